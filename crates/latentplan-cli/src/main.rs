@@ -1,0 +1,90 @@
+//! `latentplan`: the command line of latentplan.
+//!
+//! Output formats are a contract other tools parse (see the README): keep them exact.
+//! Every user error prints one line naming the file and the problem and exits with status 2.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use latentplan_core::{CSpace, JointGrid, Scene};
+
+mod dataset_cmd;
+
+/// Collision-free path planning in the latent space of a conditional GAN (Ando et al., CoRL 2020).
+#[derive(Parser, Debug)]
+#[command(name = "latentplan", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Print a scene's 32 × 24 obstacle mask: 32 lines of 24 characters, `#` occupied, `.` free.
+    Mask {
+        /// Scene file (JSON, see CONVENTIONS.md).
+        #[arg(long)]
+        scene: PathBuf,
+    },
+    /// Print a scene's C-space as CSV `theta1,theta2,collides` (θ1 outer, θ2 inner, degrees).
+    Cspace {
+        /// Scene file (JSON).
+        #[arg(long)]
+        scene: PathBuf,
+        /// Grid step in degrees.
+        #[arg(long, default_value_t = 1.0)]
+        step: f64,
+    },
+    /// Build the paper's data set (1,000 random environments + the empty one) into a folder.
+    Dataset {
+        /// Seed of the random environments; the same seed gives the same bytes.
+        #[arg(long)]
+        seed: u64,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// A user-facing failure: printed as one line, exit status 2.
+#[derive(Debug)]
+pub struct UserError(pub String);
+
+impl<E: std::fmt::Display> From<E> for UserError {
+    fn from(e: E) -> Self {
+        UserError(e.to_string())
+    }
+}
+
+/// Reads and validates a scene file; the error names the file.
+pub fn load_scene(path: &Path) -> Result<Scene, UserError> {
+    let text = std::fs::read_to_string(path).map_err(|e| UserError(format!("{}: {e}", path.display())))?;
+    Scene::from_json(&text).map_err(|e| UserError(format!("{}: {e}", path.display())))
+}
+
+fn run(cli: Cli) -> Result<(), UserError> {
+    match cli.command {
+        Command::Mask { scene } => {
+            print!("{}", load_scene(&scene)?.mask().to_text());
+        }
+        Command::Cspace { scene, step } => {
+            let grid = JointGrid::new(step).map_err(|e| UserError(format!("--step: {e}")))?;
+            let scene = load_scene(&scene)?;
+            print!("{}", CSpace::compute(&scene.mask(), grid).to_csv());
+        }
+        Command::Dataset { seed, out } => dataset_cmd::run(seed, &out)?,
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(UserError(msg)) => {
+            eprintln!("latentplan: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,184 @@
+//! Collision labels on a regular joint grid (the C-space): the 5° training grid, the 1°
+//! evaluation grid, or any other step.
+
+use crate::collision::CollisionChecker;
+use crate::kinematics::{ArmPose, Joints, LINK_LENGTH, THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN};
+use crate::mask::Mask;
+use glam::DVec2;
+
+/// A regular grid over the joint limits: θ1 from -90 upwards and θ2 from 5 upwards in steps of
+/// `step` degrees, up to and including the upper limits where the step divides the range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointGrid {
+    /// Grid spacing in degrees.
+    pub step: f64,
+    /// Number of θ1 values.
+    pub n1: usize,
+    /// Number of θ2 values.
+    pub n2: usize,
+}
+
+impl JointGrid {
+    /// The paper's training grid: 5°, 37 × 30 = 1,110 points.
+    pub const TRAINING: JointGrid = JointGrid { step: 5.0, n1: 37, n2: 30 };
+    /// The paper's evaluation grid: 1°, 181 × 146 = 26,426 points.
+    pub const EVALUATION: JointGrid = JointGrid { step: 1.0, n1: 181, n2: 146 };
+
+    /// The grid of spacing `step` degrees, or an error for a step outside `(0, 145]`.
+    pub fn new(step: f64) -> Result<JointGrid, String> {
+        if !step.is_finite() || step <= 0.0 || step > THETA2_MAX - THETA2_MIN {
+            return Err(format!("step must be a number in (0, 145] degrees, found {step}"));
+        }
+        let count = |range: f64| ((range + 1e-9) / step).floor() as usize + 1;
+        Ok(JointGrid { step, n1: count(THETA1_MAX - THETA1_MIN), n2: count(THETA2_MAX - THETA2_MIN) })
+    }
+
+    /// Number of grid points.
+    pub fn len(&self) -> usize {
+        self.n1 * self.n2
+    }
+
+    /// Whether the grid has no points (never, for a grid made by [`JointGrid::new`]).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The θ1 value of column `i`.
+    pub fn theta1(&self, i: usize) -> f64 {
+        THETA1_MIN + i as f64 * self.step
+    }
+
+    /// The θ2 value of row `j`.
+    pub fn theta2(&self, j: usize) -> f64 {
+        THETA2_MIN + j as f64 * self.step
+    }
+
+    /// The configuration at flat index `k` (θ1 outer, θ2 inner).
+    pub fn point(&self, k: usize) -> Joints {
+        Joints::new(self.theta1(k / self.n2), self.theta2(k % self.n2))
+    }
+
+    /// The flat index of the grid point nearest to `q` (clamped into the grid).
+    pub fn nearest_index(&self, q: Joints) -> usize {
+        let i = ((q.x - THETA1_MIN) / self.step).round().clamp(0.0, (self.n1 - 1) as f64) as usize;
+        let j = ((q.y - THETA2_MIN) / self.step).round().clamp(0.0, (self.n2 - 1) as f64) as usize;
+        i * self.n2 + j
+    }
+}
+
+/// Collision labels on a [`JointGrid`], θ1 in the outer loop and θ2 inner, both ascending.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CSpace {
+    /// The grid the labels are on.
+    pub grid: JointGrid,
+    /// `collides[i * n2 + j]` for θ1 index `i` and θ2 index `j`.
+    pub collides: Vec<bool>,
+}
+
+impl CSpace {
+    /// Labels every point of `grid` against `mask`.
+    ///
+    /// # Example
+    /// ```
+    /// use latentplan_core::{cspace::{CSpace, JointGrid}, mask::Mask};
+    /// let c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+    /// assert_eq!(c.collides.len(), 26_426);
+    /// assert_eq!(c.free_count(), 26_426);
+    /// ```
+    pub fn compute(mask: &Mask, grid: JointGrid) -> CSpace {
+        CSpace::compute_with(&CollisionChecker::new(mask), grid)
+    }
+
+    /// Labels every point of `grid` with a prepared checker.
+    pub fn compute_with(checker: &CollisionChecker, grid: JointGrid) -> CSpace {
+        let rad = |deg: f64| deg.to_radians().sin_cos();
+        let t1: Vec<(f64, f64)> = (0..grid.n1).map(|i| rad(grid.theta1(i))).collect();
+        let t2: Vec<(f64, f64)> = (0..grid.n2).map(|j| rad(grid.theta2(j))).collect();
+        let mut collides = Vec::with_capacity(grid.len());
+        for &(s1, c1) in &t1 {
+            let elbow = DVec2::new(c1, s1) * LINK_LENGTH;
+            if checker.segment_hits(ArmPose::BASE, elbow) {
+                collides.extend(std::iter::repeat_n(true, grid.n2));
+                continue;
+            }
+            for &(s2, c2) in &t2 {
+                // cos/sin of θ1 + θ2 by the addition formulas.
+                let dir = DVec2::new(c1 * c2 - s1 * s2, s1 * c2 + c1 * s2);
+                collides.push(checker.segment_hits(elbow, elbow + dir * LINK_LENGTH));
+            }
+        }
+        CSpace { grid, collides }
+    }
+
+    /// Number of collision-free grid points.
+    pub fn free_count(&self) -> usize {
+        self.collides.iter().filter(|c| !**c).count()
+    }
+
+    /// Whether the grid point `(i, j)` collides.
+    pub fn at(&self, i: usize, j: usize) -> bool {
+        self.collides[i * self.grid.n2 + j]
+    }
+
+    /// The labels as CSV: header `theta1,theta2,collides`, one row per grid point.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::with_capacity(self.grid.len() * 12 + 32);
+        s.push_str("theta1,theta2,collides\n");
+        for (k, c) in self.collides.iter().enumerate() {
+            let q = self.grid.point(k);
+            s.push_str(&format!("{},{},{}\n", fmt_deg(q.x), fmt_deg(q.y), u8::from(*c)));
+        }
+        s
+    }
+}
+
+/// Formats an angle without a trailing `.0` for whole degrees (`-90`, `2.5`).
+pub fn fmt_deg(x: f64) -> String {
+    let r = (x * 1e9).round() / 1e9;
+    if r == r.trunc() { format!("{}", r as i64) } else { format!("{r}") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grids_have_the_papers_sizes() {
+        assert_eq!(JointGrid::new(5.0), Ok(JointGrid::TRAINING));
+        assert_eq!(JointGrid::new(1.0), Ok(JointGrid::EVALUATION));
+        assert_eq!(JointGrid::TRAINING.len(), 1_110);
+        assert_eq!(JointGrid::EVALUATION.len(), 26_426);
+        assert!(JointGrid::new(0.0).is_err());
+        assert!(JointGrid::new(f64::NAN).is_err());
+        let g = JointGrid::new(7.0).expect("valid");
+        assert!(g.theta1(g.n1 - 1) <= 90.0 && g.theta1(g.n1 - 1) + 7.0 > 90.0);
+    }
+
+    #[test]
+    fn matches_the_checker_point_by_point() {
+        let mut m = Mask::EMPTY;
+        for (r, c) in [(10, 15), (20, 18), (15, 9), (3, 12)] {
+            m.set(r, c, true);
+        }
+        let ch = CollisionChecker::new(&m);
+        let cs = CSpace::compute_with(&ch, JointGrid::new(2.5).expect("valid"));
+        for k in 0..cs.grid.len() {
+            assert_eq!(cs.collides[k], ch.collides(cs.grid.point(k)), "at {}", cs.grid.point(k));
+        }
+        assert!(cs.free_count() < cs.grid.len());
+    }
+
+    #[test]
+    fn csv_has_the_contract_layout() {
+        let cs = CSpace::compute(&Mask::EMPTY, JointGrid::TRAINING);
+        let csv = cs.to_csv();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], "theta1,theta2,collides");
+        assert_eq!(lines[1], "-90,5,0");
+        assert_eq!(lines[2], "-90,10,0");
+        assert_eq!(lines[31], "-85,5,0");
+        assert_eq!(lines.last(), Some(&"90,150,0"));
+        assert_eq!(lines.len(), 1 + 1_110);
+        assert_eq!(fmt_deg(2.5), "2.5");
+    }
+}
