@@ -10,7 +10,9 @@ pub mod collision;
 pub mod cspace;
 pub mod dataset;
 pub mod kinematics;
+pub mod latent;
 pub mod mask;
+pub mod metrics;
 pub mod scene;
 
 pub use collision::CollisionChecker;
