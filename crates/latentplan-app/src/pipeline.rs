@@ -1,0 +1,404 @@
+//! Everything derived from the scene, recomputed incrementally and progressively.
+//!
+//! mask → collision checker and exact C-space (1° grid) → the generator's image of the latent
+//! grid → start/goal latents (inversion) → path → exact validation; and, once nothing is being
+//! dragged, the paper's 181 × 146 samples and metrics. Each step reruns only when its inputs
+//! change. While a drag is in progress, the latent grid is first mapped coarsely (64 × 64) when
+//! the full 128 × 128 grid would not fit the frame budget, and refined on later frames.
+
+use glam::DVec2;
+use latentplan_core::collision::CollisionChecker;
+use latentplan_core::cspace::{CSpace, JointGrid};
+use latentplan_core::kinematics::Joints;
+use latentplan_core::latent::{self, IdentityMap, LatentMap};
+use latentplan_core::mask::Mask;
+use latentplan_core::metrics::{self, Metrics};
+
+use crate::plan::{self, Criterion, LatentGrid, PlanError, PlannedPath, PlannerKind};
+use crate::platform::now_ms;
+
+/// Nodes per side of the paper's A* grid.
+pub const FULL: usize = 128;
+/// Nodes per side while refining.
+pub const COARSE: usize = 64;
+
+/// Where configurations come from.
+pub enum Source {
+    /// `θ = denormalize(z)`: what the generator would be on an empty scene.
+    Identity,
+}
+
+impl Source {
+    /// A short name for the metrics panel.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Source::Identity => "identity map (no model)",
+        }
+    }
+
+    fn scene_map(&self, _mask: &Mask) -> Box<dyn LatentMap> {
+        match self {
+            Source::Identity => Box::new(IdentityMap),
+        }
+    }
+}
+
+/// What the pipeline is asked to compute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs {
+    /// The obstacle mask.
+    pub mask: Mask,
+    /// Start configuration.
+    pub start: Joints,
+    /// Goal configuration.
+    pub goal: Joints,
+    /// The planner.
+    pub planner: PlannerKind,
+    /// Its criterion.
+    pub criterion: Criterion,
+}
+
+/// Where a path first collides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Collision {
+    /// The colliding configuration.
+    pub theta: Joints,
+    /// Index of the joint-path segment it lies on.
+    pub segment: usize,
+    /// Position along that segment, in `[0, 1]`.
+    pub fraction: f64,
+}
+
+/// Costs of the last run of each stage, in milliseconds.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Timings {
+    /// Checker and exact C-space.
+    pub cspace: f64,
+    /// Generator on the latent grid.
+    pub inference: f64,
+    /// Latents in that run.
+    pub inference_count: usize,
+    /// Start/goal inversion.
+    pub inversion: f64,
+    /// Planning.
+    pub plan: f64,
+    /// Exact validation of the path.
+    pub validate: f64,
+    /// Metrics (inference of 26,426 samples and scoring).
+    pub metrics: f64,
+    /// The whole update of the last frame in which the mask changed.
+    pub mask_update: f64,
+    /// The whole update of the last frame that did any work.
+    pub last_update: f64,
+    /// Grid size in use when the path was planned.
+    pub plan_grid: usize,
+}
+
+/// The derived state of one scene.
+pub struct Pipeline {
+    source: Source,
+    map: Box<dyn LatentMap>,
+    mask: Option<Mask>,
+    /// The exact collision checker of the mask.
+    pub checker: CollisionChecker,
+    /// The exact C-space on the 1° grid.
+    pub cspace: CSpace,
+    /// The latent grid and its image (n = 0 until mapped).
+    pub grid: LatentGrid,
+    /// The 181 × 146 metric samples' configurations, once computed.
+    pub samples: Option<Vec<Joints>>,
+    /// The paper's metrics, once computed.
+    pub metrics: Option<Metrics>,
+    /// Latent of the start.
+    pub z_start: DVec2,
+    /// Latent of the goal.
+    pub z_goal: DVec2,
+    z_start_for: Option<(Joints, u64)>,
+    z_goal_for: Option<(Joints, u64)>,
+    /// The planned path or why there is none.
+    pub path: Result<PlannedPath, PlanError>,
+    /// The first collision along the joint path, if any.
+    pub collision: Option<Collision>,
+    plan_key: Option<(Inputs, u64, DVec2, DVec2)>,
+    /// Bumped whenever the latent grid's mapping changes.
+    pub map_rev: u64,
+    /// Bumped whenever the metric samples change.
+    pub samples_rev: u64,
+    /// Bumped whenever the C-space changes.
+    pub cspace_rev: u64,
+    /// Bumped whenever the path changes.
+    pub path_rev: u64,
+    /// Stage costs.
+    pub timings: Timings,
+    /// Measured inference cost per latent (ms), for scheduling.
+    per_latent_ms: Option<f64>,
+}
+
+impl Pipeline {
+    /// A pipeline drawing configurations from `source`.
+    pub fn new(source: Source) -> Self {
+        let checker = CollisionChecker::new(&Mask::EMPTY);
+        Pipeline {
+            map: source.scene_map(&Mask::EMPTY),
+            source,
+            mask: None,
+            cspace: CSpace {
+                grid: JointGrid::EVALUATION,
+                collides: vec![false; JointGrid::EVALUATION.len()],
+            },
+            checker,
+            grid: LatentGrid::default(),
+            samples: None,
+            metrics: None,
+            z_start: DVec2::splat(0.5),
+            z_goal: DVec2::splat(0.5),
+            z_start_for: None,
+            z_goal_for: None,
+            path: Err(PlanError::NotReady),
+            collision: None,
+            plan_key: None,
+            map_rev: 0,
+            samples_rev: 0,
+            cspace_rev: 0,
+            path_rev: 0,
+            timings: Timings::default(),
+            per_latent_ms: None,
+        }
+    }
+
+    /// The source's name.
+    pub fn source_name(&self) -> &'static str {
+        self.source.name()
+    }
+
+    /// The current scene's latent map.
+    pub fn map(&self) -> &dyn LatentMap {
+        &*self.map
+    }
+
+    /// Configuration of a latent under the current scene.
+    pub fn theta_of(&self, z: DVec2) -> Joints {
+        self.map.map_one(z.clamp(DVec2::ZERO, DVec2::ONE))
+    }
+
+    /// Latent of a configuration (nearest grid image, no refinement): cheap, for hovering.
+    pub fn latent_of_fast(&self, q: Joints) -> DVec2 {
+        match self.grid.nearest_theta(q) {
+            Some(k) => self.grid.z[k],
+            None => latentplan_core::kinematics::normalize(q),
+        }
+    }
+
+    /// Pins the start (`goal = false`) or goal latent to `z` and returns its configuration,
+    /// which the caller stores as the new start or goal.
+    pub fn pin_latent(&mut self, goal: bool, z: DVec2) -> Joints {
+        let z = z.clamp(DVec2::ZERO, DVec2::ONE);
+        let q = self.theta_of(z);
+        if goal {
+            self.z_goal = z;
+            self.z_goal_for = Some((q, self.map_rev));
+        } else {
+            self.z_start = z;
+            self.z_start_for = Some((q, self.map_rev));
+        }
+        q
+    }
+
+    /// Whether later frames still have refinement work.
+    pub fn pending(&self) -> bool {
+        self.grid.n < FULL || self.samples.is_none()
+    }
+
+    /// Brings everything up to date with `inputs`, spending about `budget_ms` on optional
+    /// refinement; `interacting` holds back the metrics. Returns whether any work was done.
+    pub fn update(&mut self, inputs: &Inputs, interacting: bool, budget_ms: f64) -> bool {
+        let t0 = now_ms();
+        let mut worked = false;
+        let mask_changed = self.mask != Some(inputs.mask);
+        if mask_changed {
+            self.set_mask(inputs.mask);
+            worked = true;
+        }
+        if self.grid.n == 0 {
+            let fits = |n: usize| {
+                self.per_latent_ms
+                    .is_some_and(|c| c * (n * n) as f64 <= budget_ms)
+            };
+            let n = if fits(FULL) { FULL } else { COARSE };
+            self.map_grid(n);
+        }
+        worked |= self.update_path(inputs);
+        // Refinement, each stage only if its predicted cost fits what is left of the budget.
+        loop {
+            let left = budget_ms - (now_ms() - t0);
+            let cost = |n: usize| self.per_latent_ms.unwrap_or(f64::INFINITY) * n as f64;
+            if self.grid.n < FULL && (cost(FULL * FULL) <= left || !worked) {
+                self.map_grid(FULL);
+                self.update_path(inputs);
+                worked = true;
+            } else if self.samples.is_none() && !interacting && (cost(26_426) <= left || !worked) {
+                self.compute_metrics();
+                worked = true;
+            } else {
+                break;
+            }
+        }
+        if worked {
+            self.timings.last_update = now_ms() - t0;
+            if mask_changed {
+                self.timings.mask_update = self.timings.last_update;
+            }
+        }
+        worked
+    }
+
+    fn set_mask(&mut self, mask: Mask) {
+        let t = now_ms();
+        self.checker = CollisionChecker::new(&mask);
+        self.cspace = CSpace::compute_with(&self.checker, JointGrid::EVALUATION);
+        self.timings.cspace = now_ms() - t;
+        self.map = self.source.scene_map(&mask);
+        self.mask = Some(mask);
+        self.grid = LatentGrid::default();
+        self.samples = None;
+        self.metrics = None;
+        self.cspace_rev += 1;
+    }
+
+    fn map_grid(&mut self, n: usize) {
+        let t = now_ms();
+        let z: Vec<DVec2> = (0..n)
+            .flat_map(|i| (0..n).map(move |j| LatentGrid::node(n, i, j)))
+            .collect();
+        let theta = self.map.map(&z);
+        let dt = now_ms() - t;
+        self.per_latent_ms = Some(dt / z.len() as f64);
+        self.timings.inference = dt;
+        self.timings.inference_count = z.len();
+        let collides = theta.iter().map(|q| self.checker.collides(*q)).collect();
+        self.grid = LatentGrid {
+            n,
+            z,
+            theta,
+            collides,
+        };
+        self.map_rev += 1;
+    }
+
+    fn compute_metrics(&mut self) {
+        let t = now_ms();
+        let grid = JointGrid::EVALUATION;
+        let samples = self.map.map(&latent::cell_centres(grid.n1, grid.n2));
+        self.metrics = Some(metrics::score(&self.cspace, &self.checker, &samples));
+        self.samples = Some(samples);
+        self.timings.metrics = now_ms() - t;
+        self.samples_rev += 1;
+    }
+
+    /// Inverts start and goal if needed, replans and validates if anything changed.
+    fn update_path(&mut self, inputs: &Inputs) -> bool {
+        let t = now_ms();
+        let rev = self.map_rev;
+        if self.z_start_for != Some((inputs.start, rev)) {
+            self.z_start = self.grid.invert(inputs.start, &*self.map);
+            self.z_start_for = Some((inputs.start, rev));
+        }
+        if self.z_goal_for != Some((inputs.goal, rev)) {
+            self.z_goal = self.grid.invert(inputs.goal, &*self.map);
+            self.z_goal_for = Some((inputs.goal, rev));
+        }
+        let key = (*inputs, rev, self.z_start, self.z_goal);
+        if self.plan_key == Some(key) {
+            return false;
+        }
+        let t_plan = now_ms();
+        self.timings.inversion = t_plan - t;
+        let mut path = plan::plan(
+            inputs.planner,
+            inputs.criterion,
+            &self.grid,
+            &*self.map,
+            self.z_start,
+            self.z_goal,
+        );
+        if let Ok(p) = &mut path {
+            // The joint path starts and ends exactly at the chosen configurations.
+            if p.joints.first() != Some(&inputs.start) {
+                p.joints.insert(0, inputs.start);
+                p.latent.insert(0, self.z_start);
+            }
+            if p.joints.last() != Some(&inputs.goal) {
+                p.joints.push(inputs.goal);
+                p.latent.push(self.z_goal);
+            }
+        }
+        let t_val = now_ms();
+        self.timings.plan = t_val - t_plan;
+        self.timings.plan_grid = self.grid.n;
+        self.collision = path
+            .as_ref()
+            .ok()
+            .and_then(|p| self.first_collision(&p.joints));
+        self.timings.validate = now_ms() - t_val;
+        self.path = path;
+        self.plan_key = Some(key);
+        self.path_rev += 1;
+        true
+    }
+
+    fn first_collision(&self, joints: &[Joints]) -> Option<Collision> {
+        if let [only] = joints {
+            return self.checker.collides(*only).then_some(Collision {
+                theta: *only,
+                segment: 0,
+                fraction: 0.0,
+            });
+        }
+        joints.windows(2).enumerate().find_map(|(segment, w)| {
+            let q = self.checker.first_collision_on_segment(w[0], w[1])?;
+            let len = (w[1] - w[0]).length();
+            let fraction = if len > 0.0 {
+                ((q - w[0]).length() / len).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            Some(Collision {
+                theta: q,
+                segment,
+                fraction,
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use latentplan_core::Scene;
+
+    #[test]
+    fn identity_pipeline_finishes_in_one_update_and_finds_a_collision() {
+        let scene = Scene::from_json(
+            r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.0], "radius": 0.2}}]}"#,
+        )
+        .expect("valid scene");
+        let mut p = Pipeline::new(Source::Identity);
+        let inputs = Inputs {
+            mask: scene.mask(),
+            start: Joints::new(-60.0, 30.0),
+            goal: Joints::new(60.0, 30.0),
+            planner: PlannerKind::Straight,
+            criterion: Criterion::Joint,
+        };
+        assert!(p.update(&inputs, false, 1e9));
+        assert!(!p.pending());
+        assert!(p.metrics.is_some());
+        let path = p.path.as_ref().expect("a straight path always exists");
+        assert_eq!(path.joints.first(), Some(&inputs.start));
+        assert_eq!(path.joints.last(), Some(&inputs.goal));
+        // The identity map ignores the obstacle, so the straight sweep hits it.
+        assert!(p.collision.is_some());
+        // Nothing changed: nothing to do.
+        assert!(!p.update(&inputs, false, 1e9));
+    }
+}

@@ -1,0 +1,184 @@
+//! Share and export: the share link, the path (CSV, JSON), the scene (JSON; also imported by
+//! file or drag-and-drop) and a PNG of the views.
+
+use egui::Ui;
+use latentplan_core::Scene;
+use latentplan_core::kinematics;
+
+use crate::doc::{Doc, Level};
+use crate::platform;
+use crate::share;
+
+/// What the export panel asks the app to do after the frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportAction {
+    /// Take a screenshot and save the views as PNG.
+    Png,
+}
+
+/// The share and export panel.
+#[derive(Default)]
+pub struct ExportView {
+    /// Files opened through the picker.
+    pub inbox: platform::Inbox,
+    /// Native: a path to import from.
+    path: String,
+}
+
+impl ExportView {
+    /// Shows the panel; returns an action for the app.
+    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) -> Option<ExportAction> {
+        let mut action = None;
+        ui.horizontal_wrapped(|ui| {
+            if ui.button("Copy share link").on_hover_text("The link holds the scene, start, goal and planner; opening it restores them exactly.").clicked() {
+                let link = format!("{}#{}", platform::base_url(), share::encode(&doc.shared()));
+                ui.ctx().copy_text(link);
+                doc.notify(Level::Info, "share link copied to the clipboard");
+            }
+        });
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Path:");
+            let has_path = doc.pipe.path.is_ok();
+            if ui
+                .add_enabled(has_path, egui::Button::new("CSV"))
+                .on_hover_text("index, latent z1 z2, θ1 θ2 (degrees), tip x y")
+                .clicked()
+            {
+                save(
+                    doc,
+                    "latentplan-path.csv",
+                    "text/csv",
+                    path_csv(doc).into_bytes(),
+                );
+            }
+            if ui
+                .add_enabled(has_path, egui::Button::new("JSON"))
+                .on_hover_text("Planner, validity, latent and joint paths")
+                .clicked()
+            {
+                save(
+                    doc,
+                    "latentplan-path.json",
+                    "application/json",
+                    path_json(doc).into_bytes(),
+                );
+            }
+            ui.label("Views:");
+            if ui
+                .button("PNG")
+                .on_hover_text("A picture of the three views")
+                .clicked()
+            {
+                action = Some(ExportAction::Png);
+            }
+        });
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Scene:");
+            if ui
+                .button("Export JSON")
+                .on_hover_text("The scene in the project's JSON format, with start and goal")
+                .clicked()
+            {
+                save(
+                    doc,
+                    "latentplan.scene.json",
+                    "application/json",
+                    doc.full_scene().to_json().into_bytes(),
+                );
+            }
+            if cfg!(target_arch = "wasm32") {
+                if ui
+                    .button("Import…")
+                    .on_hover_text("Open a scene JSON file (or drop one onto the page)")
+                    .clicked()
+                {
+                    platform::pick_file(&self.inbox, ui.ctx());
+                }
+            } else {
+                let r = ui.add(
+                    egui::TextEdit::singleline(&mut self.path)
+                        .hint_text("path/to/scene.json")
+                        .desired_width(140.0),
+                );
+                let go = ui
+                    .button("Import")
+                    .on_hover_text("Read a scene JSON file (or drop one onto the window)")
+                    .clicked();
+                if go || (r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter))) {
+                    let text = std::fs::read_to_string(&self.path).map_err(|e| e.to_string());
+                    self.inbox.borrow_mut().push((self.path.clone(), text));
+                }
+            }
+        });
+        ui.weak("Drop a scene .json anywhere to import it.");
+        action
+    }
+
+    /// Imports files from the picker and from drag-and-drop.
+    pub fn take_files(&mut self, ctx: &egui::Context, doc: &mut Doc) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
+        for f in dropped {
+            platform::read_dropped(f, &self.inbox, ctx);
+        }
+        let files: Vec<_> = self.inbox.borrow_mut().drain(..).collect();
+        for (name, text) in files {
+            match text.and_then(|t| Scene::from_json(&t).map_err(|e| e.to_string())) {
+                Ok(scene) => {
+                    doc.checkpoint();
+                    doc.set_scene(scene);
+                    doc.notify(Level::Info, format!("imported {name}"));
+                }
+                Err(e) => doc.notify(
+                    Level::Error,
+                    format!("could not import {name}: {e} — the scene is unchanged"),
+                ),
+            }
+        }
+    }
+}
+
+fn save(doc: &mut Doc, name: &str, mime: &str, bytes: Vec<u8>) {
+    match platform::save_file(name, mime, &bytes) {
+        Ok(msg) => doc.notify(Level::Info, msg),
+        Err(e) => doc.notify(Level::Error, e),
+    }
+}
+
+/// The path as CSV: one row per vertex.
+pub fn path_csv(doc: &Doc) -> String {
+    let mut out = String::from("index,z1,z2,theta1_deg,theta2_deg,tip_x,tip_y\n");
+    if let Ok(p) = &doc.pipe.path {
+        for (i, (z, q)) in p.latent.iter().zip(&p.joints).enumerate() {
+            let tip = kinematics::forward(*q).tip;
+            out.push_str(&format!(
+                "{i},{},{},{},{},{},{}\n",
+                z.x, z.y, q.x, q.y, tip.x, tip.y
+            ));
+        }
+    }
+    out
+}
+
+/// The path as JSON.
+pub fn path_json(doc: &Doc) -> String {
+    let (latent, joints) = match &doc.pipe.path {
+        Ok(p) => (
+            p.latent.iter().map(|z| [z.x, z.y]).collect::<Vec<_>>(),
+            p.joints.iter().map(|q| [q.x, q.y]).collect::<Vec<_>>(),
+        ),
+        Err(_) => (Vec::new(), Vec::new()),
+    };
+    let v = serde_json::json!({
+        "planner": doc.planner.id(),
+        "criterion": doc.criterion.id(),
+        "mapping": doc.pipe.source_name(),
+        "start": [doc.start.x, doc.start.y],
+        "goal": [doc.goal.x, doc.goal.y],
+        "valid": doc.pipe.path.is_ok() && doc.pipe.collision.is_none(),
+        "first_collision": doc.pipe.collision.map(|c| [c.theta.x, c.theta.y]),
+        "latent": latent,
+        "joints_deg": joints,
+        "scene": doc.full_scene().to_value(),
+    });
+    serde_json::to_string_pretty(&v).unwrap_or_default()
+}

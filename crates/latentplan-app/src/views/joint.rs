@@ -1,0 +1,252 @@
+//! The joint space θ1 × θ2: the exact C-space obstacles in gray (1° grid), the configurations
+//! the generator makes coloured by their latent (the paper's Fig. 4), the joint path, start and
+//! goal (draggable).
+
+use egui::{Color32, ColorImage, Pos2, Stroke, TextureHandle, TextureOptions, Ui, Vec2, pos2};
+use glam::DVec2;
+use latentplan_core::cspace::JointGrid;
+use latentplan_core::kinematics::{THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN};
+use latentplan_core::latent;
+
+use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
+use crate::doc::{Doc, End, Hover, ViewId};
+
+/// The joint-space view.
+#[derive(Default)]
+pub struct JointView {
+    /// Colour the generated configurations (off: C-space only).
+    pub show_generated: bool,
+    /// Where the canvas was last drawn (screen points).
+    pub last_rect: Option<egui::Rect>,
+    texture: Option<TextureHandle>,
+    texture_key: Option<(u64, u64, u64, bool, bool)>,
+    drag: Option<End>,
+}
+
+const WORLD_X: (f64, f64) = (THETA1_MIN - 0.5, THETA1_MAX + 0.5);
+const WORLD_Y: (f64, f64) = (THETA2_MIN - 0.5, THETA2_MAX + 0.5);
+
+impl JointView {
+    /// A view showing the generated configurations.
+    pub fn new() -> Self {
+        JointView {
+            show_generated: true,
+            ..Default::default()
+        }
+    }
+
+    /// Whether a drag is in progress.
+    pub fn dragging(&self) -> bool {
+        self.drag.is_some()
+    }
+
+    /// Shows the view in a box of at most `max`.
+    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
+        let pal = Palette::of(ui);
+        let c = canvas(ui, "Joint space view", WORLD_X, WORLD_Y, max);
+        self.last_rect = Some(c.response.rect);
+        self.interact(&c, doc);
+        if let Some(p) = c.hover_world()
+            && self.drag.is_none()
+        {
+            let q = p.clamp(
+                DVec2::new(THETA1_MIN, THETA2_MIN),
+                DVec2::new(THETA1_MAX, THETA2_MAX),
+            );
+            doc.set_hover(Hover {
+                theta: q,
+                z: doc.pipe.latent_of_fast(q),
+                view: ViewId::Joint,
+            });
+        }
+        if ui.is_rect_visible(c.response.rect) {
+            self.update_texture(ui, doc, &pal);
+            self.paint(&c, doc, &pal);
+        }
+    }
+
+    fn interact(&mut self, c: &Canvas, doc: &mut Doc) {
+        let r = &c.response;
+        if r.drag_started() {
+            let press = r
+                .ctx
+                .input(|i| i.pointer.press_origin())
+                .or(r.interact_pointer_pos());
+            self.drag = press.and_then(|press| {
+                [End::Start, End::Goal]
+                    .into_iter()
+                    .map(|e| (e, c.pos(doc.end(e)).distance(press)))
+                    .filter(|(_, d)| *d < HANDLE_HIT)
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(e, _)| e)
+            });
+            if self.drag.is_some() {
+                doc.checkpoint();
+            }
+        }
+        if let (Some(end), Some(pos)) = (self.drag, r.interact_pointer_pos())
+            && r.dragged()
+        {
+            doc.set_end(end, c.world(pos));
+        }
+        if r.drag_stopped() {
+            self.drag = None;
+        }
+    }
+
+    fn update_texture(&mut self, ui: &Ui, doc: &Doc, pal: &Palette) {
+        let key = (
+            doc.pipe.cspace_rev,
+            doc.pipe.map_rev,
+            doc.pipe.samples_rev,
+            self.show_generated,
+            ui.visuals().dark_mode,
+        );
+        if self.texture_key == Some(key) && self.texture.is_some() {
+            return;
+        }
+        let grid = JointGrid::EVALUATION;
+        let (w, h) = (grid.n1, grid.n2);
+        let mut pixels = vec![pal.bg; w * h];
+        let at = |i: usize, j: usize| (h - 1 - j) * w + i;
+        for i in 0..w {
+            for j in 0..h {
+                if doc.pipe.cspace.at(i, j) {
+                    pixels[at(i, j)] = pal.obstacle;
+                }
+            }
+        }
+        if self.show_generated {
+            // A generated point that collides is drawn dimmed over the gray, so the C-space
+            // obstacles stay visible and the model's false positives show.
+            let cspace = &doc.pipe.cspace;
+            let put = |pixels: &mut Vec<Color32>, z: DVec2, q: DVec2| {
+                let k = grid.nearest_index(q);
+                let c = latent_color(z);
+                pixels[at(k / h, k % h)] = if cspace.collides[k] {
+                    super::mix(c, pal.obstacle, 0.7)
+                } else {
+                    c
+                };
+            };
+            if let Some(samples) = &doc.pipe.samples {
+                let zs = latent::cell_centres(grid.n1, grid.n2);
+                for (z, q) in zs.iter().zip(samples) {
+                    put(&mut pixels, *z, *q);
+                }
+            } else {
+                for (z, q) in doc.pipe.grid.z.iter().zip(&doc.pipe.grid.theta) {
+                    put(&mut pixels, *z, *q);
+                }
+            }
+        }
+        let image = ColorImage::new([w, h], pixels);
+        match &mut self.texture {
+            Some(t) => t.set(image, TextureOptions::NEAREST),
+            None => {
+                self.texture = Some(ui.ctx().load_texture(
+                    "joint-space",
+                    image,
+                    TextureOptions::NEAREST,
+                ))
+            }
+        }
+        self.texture_key = Some(key);
+    }
+
+    fn paint(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
+        let p = &c.painter;
+        let rect = c.response.rect;
+        if let Some(t) = &self.texture {
+            p.image(
+                t.id(),
+                rect,
+                egui::Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0)),
+                Color32::WHITE,
+            );
+        }
+        // Ticks.
+        for t1 in [-90.0, -45.0, 0.0, 45.0, 90.0] {
+            let at = c.pos(DVec2::new(t1, WORLD_Y.0));
+            p.line_segment([at, at - egui::vec2(0.0, 5.0)], Stroke::new(1.0, pal.text));
+            let align = if t1 < -80.0 {
+                egui::Align2::LEFT_BOTTOM
+            } else if t1 > 80.0 {
+                egui::Align2::RIGHT_BOTTOM
+            } else {
+                egui::Align2::CENTER_BOTTOM
+            };
+            super::plate_text(
+                p,
+                at - egui::vec2(0.0, 6.0),
+                align,
+                &format!("{t1:.0}°"),
+                11.0,
+            );
+        }
+        for t2 in [5.0, 50.0, 100.0, 150.0] {
+            let at = c.pos(DVec2::new(WORLD_X.0, t2));
+            p.line_segment([at, at + egui::vec2(5.0, 0.0)], Stroke::new(1.0, pal.text));
+            let align = if t2 > 140.0 {
+                egui::Align2::LEFT_TOP
+            } else {
+                egui::Align2::LEFT_CENTER
+            };
+            super::plate_text(
+                p,
+                at + egui::vec2(7.0, 0.0),
+                align,
+                &format!("{t2:.0}°"),
+                11.0,
+            );
+        }
+        super::plate_text(
+            p,
+            rect.right_top() + egui::vec2(-4.0, 4.0),
+            egui::Align2::RIGHT_TOP,
+            "θ1 →, θ2 ↑",
+            11.0,
+        );
+        if let Ok(path) = &doc.pipe.path {
+            let pts: Vec<Pos2> = path.joints.iter().map(|q| c.pos(*q)).collect();
+            p.add(egui::Shape::line(pts, Stroke::new(2.5, pal.path)));
+        }
+        if let Some(col) = doc.pipe.collision {
+            cross(p, c.pos(col.theta), 6.0, Stroke::new(2.5, pal.collision));
+        }
+        for end in [End::Start, End::Goal] {
+            let at = c.pos(doc.end(end));
+            let hot = self.drag == Some(end)
+                || c.response
+                    .hover_pos()
+                    .is_some_and(|h| h.distance(at) < HANDLE_HIT);
+            handle(
+                p,
+                at,
+                pal.end(end),
+                hot,
+                if end == End::Start { "start" } else { "goal" },
+            );
+        }
+        if let Some((q, _)) = doc.animated() {
+            p.circle_filled(c.pos(q), 5.0, pal.arm);
+        }
+        if let Some(h) = doc.hover {
+            let at = c.pos(h.theta);
+            if h.view == ViewId::Joint {
+                let s = Stroke::new(1.0, pal.ghost);
+                p.line_segment([pos2(rect.left(), at.y), pos2(rect.right(), at.y)], s);
+                p.line_segment([pos2(at.x, rect.top()), pos2(at.x, rect.bottom())], s);
+                super::plate_text(
+                    p,
+                    at + egui::vec2(8.0, 8.0),
+                    egui::Align2::LEFT_TOP,
+                    &format!("θ = ({:.0}°, {:.0}°)", h.theta.x, h.theta.y),
+                    12.0,
+                );
+            } else {
+                p.circle_stroke(at, 6.0, Stroke::new(2.0, pal.ghost));
+            }
+        }
+    }
+}

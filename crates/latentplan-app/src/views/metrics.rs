@@ -1,0 +1,45 @@
+//! Live metrics of the current scene (the paper's IoU, precision, sample precision) and the
+//! cost of each pipeline stage.
+
+use egui::Ui;
+
+use crate::doc::Doc;
+
+/// The metrics panel.
+#[derive(Debug, Default)]
+pub struct MetricsView;
+
+impl MetricsView {
+    /// Shows the panel.
+    pub fn ui(&mut self, ui: &mut Ui, doc: &Doc, frame_ms: f64) {
+        let pipe = &doc.pipe;
+        ui.weak(format!("Mapping: {}", pipe.source_name()));
+        egui::Grid::new("metrics-grid").num_columns(2).striped(true).show(ui, |ui| {
+            match &pipe.metrics {
+                Some(m) => {
+                    row(ui, "IoU", format!("{:.3}", m.iou), "Overlap of the generated set with the free joint space on the 1° grid: TP / (TP + FP + FN). Paper: 0.491 (test mean).");
+                    row(ui, "Precision", format!("{:.3}", m.precision), "Share of generated grid points that are collision-free: TP / (TP + FP). Paper: 0.986 (test mean).");
+                    row(ui, "Sample precision", format!("{:.3}", m.sample_precision), "Share of the 26,426 latent samples whose configuration is collision-free (exact check).");
+                    row(ui, "TP / FP / FN", format!("{} / {} / {}", m.tp, m.fp, m.fn_), "Grid points generated and free / generated but colliding / free but never generated.");
+                }
+                None => {
+                    row(ui, "IoU", "…".into(), "Computed once nothing is being dragged.");
+                }
+            }
+            let t = &pipe.timings;
+            row(ui, "C-space", format!("{:.1} ms", t.cspace), "Exact collision labels of the 26,426 points of the 1° grid.");
+            row(ui, "Inference", format!("{:.1} ms ({} latents)", t.inference, t.inference_count), "Generator on the latent grid (16,384 latents when refined).");
+            row(ui, "Planning", format!("{:.1} ms", t.plan), "Planner run on the latent grid.");
+            row(ui, "Validation", format!("{:.1} ms", t.validate), "Continuous exact check of the joint path.");
+            row(ui, "Metrics", format!("{:.1} ms", t.metrics), "Inference of 26,426 samples and scoring.");
+            row(ui, "Obstacle update", format!("{:.1} ms", t.mask_update), "Everything after an obstacle edit, in the frame it happened: C-space, mapping, inversion, plan, validation.");
+            row(ui, "Frame", format!("{frame_ms:.1} ms"), "The app's own time for the last frame (layout, pipeline, painting; not GPU time).");
+        });
+    }
+}
+
+fn row(ui: &mut Ui, name: &str, value: String, hint: &str) {
+    ui.label(name).on_hover_text(hint);
+    ui.monospace(value).on_hover_text(hint);
+    ui.end_row();
+}

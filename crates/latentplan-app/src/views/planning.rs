@@ -1,0 +1,189 @@
+//! Planner and criterion, the path's validity, start and goal as numbers, and playback.
+
+use egui::{RichText, Ui};
+
+use super::Palette;
+use crate::doc::{Doc, End, path_fraction};
+use crate::plan::{Criterion, PlannerKind};
+
+/// The planning panel.
+#[derive(Debug, Default)]
+pub struct PlanningView;
+
+impl PlanningView {
+    /// Shows the panel.
+    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        let pal = Palette::of(ui);
+        egui::Grid::new("planner-grid")
+            .num_columns(2)
+            .show(ui, |ui| {
+                ui.label("Planner");
+                let mut planner = doc.planner;
+                egui::ComboBox::from_id_salt("planner")
+                    .selected_text(planner.label())
+                    .show_ui(ui, |ui| {
+                        for k in PlannerKind::ALL {
+                            ui.selectable_value(&mut planner, k, k.label())
+                                .on_hover_text(k.describe());
+                        }
+                    })
+                    .response
+                    .on_hover_text(planner.describe());
+                if planner != doc.planner {
+                    doc.planner = planner;
+                    doc.touch();
+                }
+                ui.end_row();
+                ui.label("Criterion");
+                let mut criterion = doc.criterion;
+                ui.add_enabled_ui(doc.planner.uses_criterion(), |ui| {
+                    egui::ComboBox::from_id_salt("criterion")
+                        .selected_text(criterion.label())
+                        .show_ui(ui, |ui| {
+                            for c in Criterion::ALL {
+                                ui.selectable_value(&mut criterion, c, c.label())
+                                    .on_hover_text(c.describe());
+                            }
+                        })
+                        .response
+                        .on_hover_text(criterion.describe());
+                });
+                if criterion != doc.criterion {
+                    doc.criterion = criterion;
+                    doc.touch();
+                }
+                ui.end_row();
+                for end in [End::Start, End::Goal] {
+                    ui.label(
+                        RichText::new(if end == End::Start {
+                            "Start θ"
+                        } else {
+                            "Goal θ"
+                        })
+                        .color(pal.end(end)),
+                    );
+                    let mut q = doc.end(end);
+                    let changed = ui
+                        .horizontal(|ui| {
+                            let a = ui.add(
+                                egui::DragValue::new(&mut q.x)
+                                    .range(-90.0..=90.0)
+                                    .speed(0.5)
+                                    .suffix("°")
+                                    .max_decimals(1),
+                            );
+                            let b = ui.add(
+                                egui::DragValue::new(&mut q.y)
+                                    .range(5.0..=150.0)
+                                    .speed(0.5)
+                                    .suffix("°")
+                                    .max_decimals(1),
+                            );
+                            (
+                                a.changed() || b.changed(),
+                                a.drag_started()
+                                    || b.drag_started()
+                                    || a.gained_focus()
+                                    || b.gained_focus(),
+                            )
+                        })
+                        .inner;
+                    if changed.1 {
+                        doc.checkpoint();
+                    }
+                    if changed.0 {
+                        doc.set_end(end, q);
+                    }
+                    ui.end_row();
+                }
+            });
+        ui.add_space(4.0);
+        self.status_ui(ui, doc, &pal);
+        ui.add_space(4.0);
+        self.playback_ui(ui, doc);
+    }
+
+    fn status_ui(&self, ui: &mut Ui, doc: &Doc, pal: &Palette) {
+        match &doc.pipe.path {
+            Err(e) => {
+                ui.label(RichText::new(format!("✖ {e}")).color(pal.collision));
+            }
+            Ok(path) => {
+                let len: f64 = path.joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+                match doc.pipe.collision {
+                    None => {
+                        ui.label(RichText::new("✔ Valid: the exact check finds no collision along the path").color(pal.start))
+                            .on_hover_text("Every segment of the joint path is checked continuously against the occupied cells, not only its vertices.");
+                    }
+                    Some(c) => {
+                        ui.label(
+                            RichText::new(format!(
+                                "✖ Invalid: first collision at θ = ({:.1}°, {:.1}°), {:.0}% along (marked ×)",
+                                c.theta.x,
+                                c.theta.y,
+                                100.0 * path_fraction(&path.joints, c.segment, c.fraction)
+                            ))
+                            .color(pal.collision),
+                        )
+                        .on_hover_text("The generator is not perfect: some latents map to colliding configurations. Try the 'avoid bad latents' criterion, or move the start/goal.");
+                    }
+                }
+                ui.weak(format!(
+                    "{} vertices, joint length {:.0}°, planned on a {n}×{n} latent grid",
+                    path.joints.len(),
+                    len,
+                    n = doc.pipe.timings.plan_grid
+                ));
+            }
+        }
+    }
+
+    fn playback_ui(&self, ui: &mut Ui, doc: &mut Doc) {
+        ui.horizontal(|ui| {
+            let label = if doc.anim.playing {
+                "⏸ Pause"
+            } else {
+                "▶ Play"
+            };
+            if ui
+                .button(label)
+                .on_hover_text("Animate the arm along the path (Space)")
+                .clicked()
+            {
+                toggle_play(doc);
+            }
+            if ui
+                .button("|◀")
+                .on_hover_text("Back to the start (Home)")
+                .clicked()
+            {
+                doc.anim.t = 0.0;
+            }
+            ui.label("Speed");
+            ui.add(
+                egui::Slider::new(&mut doc.anim.speed, 0.1..=4.0)
+                    .logarithmic(true)
+                    .suffix("×")
+                    .max_decimals(1),
+            );
+        });
+        let r = ui
+            .add(
+                egui::Slider::new(&mut doc.anim.t, 0.0..=1.0)
+                    .show_value(false)
+                    .text("position"),
+            )
+            .on_hover_text("Scrub along the path (← →)");
+        if r.dragged() {
+            doc.anim.playing = false;
+        }
+    }
+}
+
+/// Play, or pause; playing from the end restarts.
+pub fn toggle_play(doc: &mut Doc) {
+    doc.anim.playing = !doc.anim.playing;
+    if doc.anim.playing && doc.anim.t >= 1.0 {
+        doc.anim.t = 0.0;
+    }
+}

@@ -1,0 +1,160 @@
+// Opens the built app (dist/ served on 127.0.0.1) in headless Chromium, takes screenshots and
+// measures start-up and obstacle-drag timings from the app's own console lines (LP_*).
+//
+//   python3 -m http.server 8099 --bind 127.0.0.1 --directory dist &
+//   NODE_PATH=~/.cache/latentplan-tools/node/node_modules node scripts/browser-check.mjs \
+//       http://127.0.0.1:8099/ out/
+//
+// Needs npm's playwright-core and a Chromium (CHROMIUM, default /usr/bin/chromium).
+import { createRequire } from "node:module";
+import { mkdirSync, writeFileSync } from "node:fs";
+import { join } from "node:path";
+
+const require = createRequire(import.meta.url);
+const { chromium } = require("playwright-core");
+
+const url = process.argv[2] ?? "http://127.0.0.1:8099/";
+const out = process.argv[3] ?? "out";
+mkdirSync(out, { recursive: true });
+
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
+  headless: true,
+  args: [
+    "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+  ],
+});
+
+const report = {};
+
+/** Opens `url` at a viewport size; collects LP_ console lines. */
+async function open(name, width, height, { hash = "", scheme = "dark" } = {}) {
+  const context = await browser.newContext({ viewport: { width, height }, colorScheme: scheme });
+  const page = await context.newPage();
+  const lines = [];
+  const errors = [];
+  page.on("console", (m) => {
+    const t = m.text();
+    if (t.includes("LP_")) lines.push({ t: Date.now(), text: t });
+    if (m.type() === "error") errors.push(t);
+  });
+  page.on("pageerror", (e) => errors.push(String(e)));
+  const t0 = Date.now();
+  await page.goto(url + hash, { waitUntil: "load" });
+  await page.waitForFunction(() => !document.getElementById("loading_text"), null, { timeout: 60_000 })
+    .catch(() => errors.push("loading text never removed"));
+  await waitFor(lines, "LP_READY", 60_000);
+  await page.waitForTimeout(300);
+  await page.screenshot({ path: join(out, `${name}.png`) });
+  return { page, context, lines, errors, loadMs: Date.now() - t0 };
+}
+
+async function waitFor(lines, tag, ms) {
+  const end = Date.now() + ms;
+  while (Date.now() < end) {
+    if (lines.some((l) => l.text.includes(tag))) return true;
+    await new Promise((r) => setTimeout(r, 50));
+  }
+  return false;
+}
+
+function field(line, key) {
+  const m = line.match(new RegExp(`${key}=([-0-9.]+)`));
+  return m ? Number(m[1]) : NaN;
+}
+
+function layout(lines) {
+  const l = [...lines].reverse().find((x) => x.text.includes("LP_LAYOUT"));
+  if (!l) return null;
+  const rect = (k) => l.text.match(new RegExp(`${k}=([-0-9.,]+)`))[1].split(",").map(Number);
+  return { workspace: rect("workspace"), joint: rect("joint"), latent: rect("latent") };
+}
+
+/** Workspace world (x ∈ [-1, 2], y ∈ [-2, 2]) → CSS pixels. */
+function wsToScreen(r, x, y) {
+  return [r[0] + ((x + 1) / 3) * (r[2] - r[0]), r[1] + ((2 - y) / 4) * (r[3] - r[1])];
+}
+
+const stats = (v) => {
+  const s = [...v].sort((a, b) => a - b);
+  return s.length ? { n: s.length, median: s[Math.floor(s.length / 2)], p90: s[Math.floor(s.length * 0.9)], max: s[s.length - 1] } : null;
+};
+
+// 1. Wide, dark: start-up figures and an obstacle drag.
+{
+  const { page, context, lines, errors, loadMs } = await open("wide-dark", 1440, 860);
+  const first = lines.find((l) => l.text.includes("LP_FIRST_FRAME"));
+  const ready = lines.find((l) => l.text.includes("LP_READY"));
+  report.startup = {
+    loadMs,
+    firstFrameAtMs: first ? field(first.text, "at") : null,
+    firstFrameMs: first ? field(first.text, "frame") : null,
+    readyAtMs: ready ? field(ready.text, "at") : null,
+  };
+  const lay = layout(lines);
+  report.layout = lay;
+  if (lay) {
+    // Drag the default circle (centre 1.5, 0.2) down and back, one step per frame.
+    const [x0, y0] = wsToScreen(lay.workspace, 1.5, 0.2);
+    const before = lines.length;
+    const frameWall = [];
+    await page.mouse.move(x0, y0);
+    await page.mouse.down();
+    for (let i = 1; i <= 60; i++) {
+      const dy = Math.sin((i / 60) * Math.PI * 2) * 120;
+      const t = Date.now();
+      await page.mouse.move(x0 - i * 0.5, y0 + dy);
+      await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+      frameWall.push(Date.now() - t);
+    }
+    await page.screenshot({ path: join(out, "during-drag.png") });
+    await page.mouse.up();
+    await page.waitForTimeout(500);
+    const timing = lines.slice(before).filter((l) => l.text.includes("LP_TIMING") && l.text.includes("dragging=true"));
+    report.drag = {
+      updates: timing.length,
+      pipelineMs: stats(timing.map((l) => field(l.text, "mask_update"))),
+      frameMs: stats(timing.map((l) => field(l.text, "frame"))),
+      cspaceMs: stats(timing.map((l) => field(l.text, "cspace"))),
+      inferenceMs: stats(timing.map((l) => field(l.text, "inference"))),
+      moveToSecondRafMs: stats(frameWall),
+      sample: timing.slice(0, 3).map((l) => l.text),
+    };
+    await page.screenshot({ path: join(out, "after-drag.png") });
+    // Hover the joint view's centre: ghost arm in the workspace.
+    const j = lay.joint;
+    await page.mouse.move((j[0] + j[2]) / 2, (j[1] + j[3]) / 2);
+    await page.waitForTimeout(200);
+    await page.screenshot({ path: join(out, "hover-joint.png") });
+    report.hash = await page.evaluate(() => location.hash);
+  }
+  report.errorsWide = errors;
+  await context.close();
+}
+
+// 2. Narrow phone, light: views stack.
+{
+  const { context, errors } = await open("narrow-light", 390, 844, { scheme: "light" });
+  report.errorsNarrow = errors;
+  await context.close();
+}
+
+// 3. A share link loads back; a malformed one shows a message and the default scene.
+{
+  const hash = report.hash || "#v=1&o=c1.2,1,0.3&s=-40,60&g=50,100&p=straight&c=joint";
+  const { page, context, errors } = await open("shared", 1280, 800, { hash });
+  report.sharedHashAfterLoad = await page.evaluate(() => location.hash);
+  report.sharedRoundTrip = report.sharedHashAfterLoad === hash;
+  report.errorsShared = errors;
+  await context.close();
+}
+{
+  const { context, lines, errors } = await open("malformed", 1280, 800, { hash: "#v=1&o=cNaN,0,1&zz" });
+  report.malformed = { errors, ready: lines.some((l) => l.text.includes("LP_READY")) };
+  await context.close();
+}
+
+await browser.close();
+writeFileSync(join(out, "report.json"), JSON.stringify(report, null, 2));
+console.log(JSON.stringify(report, null, 2));
