@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 use latentplan_core::{CSpace, JointGrid, Scene};
 
 mod dataset_cmd;
+pub mod plot;
 
 /// Collision-free path planning in the latent space of a conditional GAN (Ando et al., CoRL 2020).
 #[derive(Parser, Debug)]
@@ -59,7 +60,8 @@ impl<E: std::fmt::Display> From<E> for UserError {
 
 /// Reads and validates a scene file; the error names the file.
 pub fn load_scene(path: &Path) -> Result<Scene, UserError> {
-    let text = std::fs::read_to_string(path).map_err(|e| UserError(format!("{}: {e}", path.display())))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| UserError(format!("{}: {e}", path.display())))?;
     Scene::from_json(&text).map_err(|e| UserError(format!("{}: {e}", path.display())))
 }
 

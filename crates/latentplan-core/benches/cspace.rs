@@ -9,7 +9,12 @@ use std::hint::black_box;
 
 fn forty_obstacles() -> Scene {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(40);
-    Scene { obstacles: (0..40).map(|_| dataset::random_obstacle(&mut rng)).collect(), ..Scene::default() }
+    Scene {
+        obstacles: (0..40)
+            .map(|_| dataset::random_obstacle(&mut rng))
+            .collect(),
+        ..Scene::default()
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -28,7 +33,10 @@ fn bench(c: &mut Criterion) {
     use parry2d::math::{Pose, Vector};
     use parry2d::query;
     use parry2d::shape::{Cuboid, Segment};
-    let half = Cuboid::new(Vector::new(mask::CELL as f32 / 2.0, mask::CELL as f32 / 2.0));
+    let half = Cuboid::new(Vector::new(
+        mask::CELL as f32 / 2.0,
+        mask::CELL as f32 / 2.0,
+    ));
     let cells: Vec<Pose> = m
         .occupied()
         .map(|(r, c)| {
@@ -37,22 +45,30 @@ fn bench(c: &mut Criterion) {
             Pose::from_translation(Vector::new(ctr.x as f32, ctr.y as f32))
         })
         .collect();
-    c.bench_function("cspace_1deg_40_obstacles_parry2d", |b| {
+    // Each segment against every occupied cell (no broad phase): slow, so few samples.
+    let mut slow = c.benchmark_group("parry2d");
+    slow.sample_size(10);
+    slow.bench_function("cspace_1deg_40_obstacles_parry2d", |b| {
         b.iter(|| {
             let grid = JointGrid::EVALUATION;
             (0..grid.len())
                 .filter(|&k| {
                     let pose = latentplan_core::kinematics::forward(grid.point(k));
                     pose.links().iter().any(|&(a, e)| {
-                        let seg = Segment::new(Vector::new(a.x as f32, a.y as f32), Vector::new(e.x as f32, e.y as f32));
+                        let seg = Segment::new(
+                            Vector::new(a.x as f32, a.y as f32),
+                            Vector::new(e.x as f32, e.y as f32),
+                        );
                         cells.iter().any(|p| {
-                            query::intersection_test(&Pose::IDENTITY, &seg, p, &half).unwrap_or(true)
+                            query::intersection_test(&Pose::IDENTITY, &seg, p, &half)
+                                .map_or(true, |i| i.intersecting)
                         })
                     })
                 })
                 .count()
         })
     });
+    slow.finish();
 }
 
 criterion_group!(benches, bench);

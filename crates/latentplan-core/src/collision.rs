@@ -13,7 +13,7 @@
 use glam::DVec2;
 
 use crate::kinematics::{self, ArmPose, Joints};
-use crate::mask::{self, Aabb, Mask, CELL, COLS, ROWS, X_MIN, Y_MAX};
+use crate::mask::{self, Aabb, CELL, COLS, Mask, ROWS, X_MIN, Y_MAX};
 
 /// Below this clearance (workspace units) a configuration counts as touching an obstacle;
 /// the conventions let such ties fall either way.
@@ -47,13 +47,20 @@ impl CollisionChecker {
                         col += 1;
                     }
                     let (a, b) = (mask::cell_box(row, start), mask::cell_box(row, col - 1));
-                    runs.push(Aabb { min: a.min, max: b.max });
+                    runs.push(Aabb {
+                        min: a.min,
+                        max: b.max,
+                    });
                 } else {
                     col += 1;
                 }
             }
         }
-        CollisionChecker { mask: *mask, columns, runs }
+        CollisionChecker {
+            mask: *mask,
+            columns,
+            runs,
+        }
     }
 
     /// The mask this checker tests against.
@@ -70,7 +77,11 @@ impl CollisionChecker {
             return false;
         }
         let vertical = a.x == b.x;
-        let slope = if vertical { 0.0 } else { (b.y - a.y) / (b.x - a.x) };
+        let slope = if vertical {
+            0.0
+        } else {
+            (b.y - a.y) / (b.x - a.x)
+        };
         for c in c_lo as usize..=c_hi as usize {
             let bits = self.columns[c];
             if bits == 0 {
@@ -82,7 +93,11 @@ impl CollisionChecker {
                 let sx0 = X_MIN + c as f64 * CELL;
                 let (lo, hi) = (sx0.max(a.x.min(b.x)), (sx0 + CELL).min(a.x.max(b.x)));
                 let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, lo) };
-                let (y0, y1) = (a.y + (lo - a.x) * slope, a.y + (hi - a.x) * slope);
+                // Clamped to the segment's own y-extent: for a near-vertical segment reached only
+                // through the slack, extrapolating with a huge slope would overshoot wildly.
+                let (sy0, sy1) = (a.y.min(b.y), a.y.max(b.y));
+                let y0 = (a.y + (lo - a.x) * slope).clamp(sy0, sy1);
+                let y1 = (a.y + (hi - a.x) * slope).clamp(sy0, sy1);
                 (y0.min(y1), y0.max(y1))
             };
             let (ylo, yhi) = (ylo - EXTENT_SLACK, yhi + EXTENT_SLACK);
@@ -162,7 +177,8 @@ impl CollisionChecker {
         if let [only] = path {
             return self.collides(*only).then_some(*only);
         }
-        path.windows(2).find_map(|w| self.first_collision_on_segment(w[0], w[1]))
+        path.windows(2)
+            .find_map(|w| self.first_collision_on_segment(w[0], w[1]))
     }
 }
 
@@ -172,7 +188,12 @@ pub fn segment_box_distance(a: DVec2, b: DVec2, bx: &Aabb) -> f64 {
         return 0.0;
     }
     // Disjoint convex sets in the plane: a closest pair involves a vertex of one of them.
-    let corners = [bx.min, DVec2::new(bx.max.x, bx.min.y), bx.max, DVec2::new(bx.min.x, bx.max.y)];
+    let corners = [
+        bx.min,
+        DVec2::new(bx.max.x, bx.min.y),
+        bx.max,
+        DVec2::new(bx.min.x, bx.max.y),
+    ];
     let mut d = bx.distance_to_point(a).min(bx.distance_to_point(b));
     for c in corners {
         d = d.min(point_segment_distance(c, a, b));
@@ -213,7 +234,11 @@ pub fn segment_meets_box(a: DVec2, b: DVec2, bx: &Aabb) -> bool {
 pub fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     let d = b - a;
     let len2 = d.length_squared();
-    let t = if len2 == 0.0 { 0.0 } else { ((p - a).dot(d) / len2).clamp(0.0, 1.0) };
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        ((p - a).dot(d) / len2).clamp(0.0, 1.0)
+    };
     (p - (a + d * t)).length()
 }
 
@@ -240,6 +265,22 @@ mod tests {
     }
 
     #[test]
+    fn near_vertical_link_on_a_grid_line_stays_in_its_rows() {
+        // θ = (60°, 30°): link 2 is vertical up to rounding at x ≈ 0.5 (a grid line), above
+        // occupied cells that end at y = 0.625. Found by the brute-force reference test.
+        let m = Mask::of_shape(&Shape::Rect {
+            min: DVec2::new(0.497, 0.0),
+            max: DVec2::new(0.547, 0.597),
+        });
+        let ch = CollisionChecker::new(&m);
+        assert!(!ch.collides(Joints::new(60.0, 30.0)));
+        assert!(!ch.segment_hits(
+            DVec2::new(0.5 + 1e-16, 0.866),
+            DVec2::new(0.5 + 2e-16, 1.866)
+        ));
+    }
+
+    #[test]
     fn a_link_inside_a_cell_collides() {
         let ch = checker_with_cell(0, 0);
         assert!(ch.segment_hits(DVec2::new(-0.95, 1.95), DVec2::new(-0.9, 1.9)));
@@ -250,7 +291,10 @@ mod tests {
         let ch = CollisionChecker::new(&Mask::EMPTY);
         assert!(!ch.collides(Joints::new(0.0, 90.0)));
         assert_eq!(ch.clearance(Joints::new(0.0, 90.0)), f64::INFINITY);
-        assert_eq!(ch.first_collision_on_segment(Joints::new(-90.0, 5.0), Joints::new(90.0, 150.0)), None);
+        assert_eq!(
+            ch.first_collision_on_segment(Joints::new(-90.0, 5.0), Joints::new(90.0, 150.0)),
+            None
+        );
     }
 
     #[test]
@@ -266,13 +310,19 @@ mod tests {
     #[test]
     fn continuous_check_finds_a_thin_obstacle_between_free_samples() {
         // One cell in the sweep of the tip: vertices far apart in θ1 are free, the sweep is not.
-        let m = Mask::of_shape(&Shape::Rect { min: DVec2::new(1.9, -0.05), max: DVec2::new(1.95, 0.05) });
+        let m = Mask::of_shape(&Shape::Rect {
+            min: DVec2::new(1.9, -0.05),
+            max: DVec2::new(1.95, 0.05),
+        });
         let ch = CollisionChecker::new(&m);
         let (a, b) = (Joints::new(-40.0, 5.0), Joints::new(40.0, 5.0));
         assert!(!ch.collides(a) && !ch.collides(b));
         let hit = ch.first_collision_on_segment(a, b).expect("should collide");
         assert!(ch.clearance(hit) < CONTACT_TOLERANCE);
         assert!(hit.x < 0.0, "the first contact comes before θ1 = 0: {hit}");
-        assert_eq!(ch.first_collision_on_path(&[a, Joints::new(-40.0, 150.0), Joints::new(40.0, 150.0)]), None);
+        assert_eq!(
+            ch.first_collision_on_path(&[a, Joints::new(-40.0, 150.0), Joints::new(40.0, 150.0)]),
+            None
+        );
     }
 }

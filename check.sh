@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Everything CI checks, in the order CI checks it. Run from anywhere: `./check.sh`.
+set -euo pipefail
+cd "$(dirname "$0")"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/latentplan-target}"
+export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
+
+step() { printf '\n== %s\n' "$*"; }
+
+step "rustfmt"
+cargo fmt --all -- --check
+step "clippy (native, all targets, warnings are errors)"
+cargo clippy --workspace --all-targets -- -D warnings
+step "tests"
+cargo test --workspace
+step "core crate for wasm32"
+cargo build -p latentplan-core --target wasm32-unknown-unknown
