@@ -27,7 +27,11 @@ pub fn run(seed: u64, out: &Path) -> Result<(), UserError> {
             serde_json::json!({"fold": k, "test": [f.test[0], f.test[f.test.len() - 1]], "train_count": f.train.len()})
         })
         .collect();
-    let free: usize = data.environments.iter().map(|e| e.labels.free_count()).sum();
+    let free: usize = data
+        .environments
+        .iter()
+        .map(|e| e.labels.free_count())
+        .sum();
     let manifest = serde_json::json!({
         "format": "latentplan dataset",
         "format_version": dataset::FORMAT_VERSION,
@@ -45,7 +49,13 @@ pub fn run(seed: u64, out: &Path) -> Result<(), UserError> {
     });
     let json = out.join("dataset.json");
     let text = serde_json::to_string_pretty(&manifest).expect("the manifest should serialise");
-    std::fs::write(&json, text + "\n").map_err(|e| UserError(format!("{}: {e}", json.display())))?;
-    eprintln!("wrote {} ({} bytes) and {}", bin.display(), bytes.len(), json.display());
+    std::fs::write(&json, text + "\n")
+        .map_err(|e| UserError(format!("{}: {e}", json.display())))?;
+    eprintln!(
+        "wrote {} ({} bytes) and {}",
+        bin.display(),
+        bytes.len(),
+        json.display()
+    );
     Ok(())
 }

@@ -2,7 +2,9 @@
 //! evaluation grid, or any other step.
 
 use crate::collision::CollisionChecker;
-use crate::kinematics::{ArmPose, Joints, LINK_LENGTH, THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN};
+use crate::kinematics::{
+    ArmPose, Joints, LINK_LENGTH, THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN,
+};
 use crate::mask::Mask;
 use glam::DVec2;
 
@@ -20,17 +22,31 @@ pub struct JointGrid {
 
 impl JointGrid {
     /// The paper's training grid: 5°, 37 × 30 = 1,110 points.
-    pub const TRAINING: JointGrid = JointGrid { step: 5.0, n1: 37, n2: 30 };
+    pub const TRAINING: JointGrid = JointGrid {
+        step: 5.0,
+        n1: 37,
+        n2: 30,
+    };
     /// The paper's evaluation grid: 1°, 181 × 146 = 26,426 points.
-    pub const EVALUATION: JointGrid = JointGrid { step: 1.0, n1: 181, n2: 146 };
+    pub const EVALUATION: JointGrid = JointGrid {
+        step: 1.0,
+        n1: 181,
+        n2: 146,
+    };
 
     /// The grid of spacing `step` degrees, or an error for a step outside `(0, 145]`.
     pub fn new(step: f64) -> Result<JointGrid, String> {
         if !step.is_finite() || step <= 0.0 || step > THETA2_MAX - THETA2_MIN {
-            return Err(format!("step must be a number in (0, 145] degrees, found {step}"));
+            return Err(format!(
+                "step must be a number in (0, 145] degrees, found {step}"
+            ));
         }
         let count = |range: f64| ((range + 1e-9) / step).floor() as usize + 1;
-        Ok(JointGrid { step, n1: count(THETA1_MAX - THETA1_MIN), n2: count(THETA2_MAX - THETA2_MIN) })
+        Ok(JointGrid {
+            step,
+            n1: count(THETA1_MAX - THETA1_MIN),
+            n2: count(THETA2_MAX - THETA2_MIN),
+        })
     }
 
     /// Number of grid points.
@@ -60,8 +76,12 @@ impl JointGrid {
 
     /// The flat index of the grid point nearest to `q` (clamped into the grid).
     pub fn nearest_index(&self, q: Joints) -> usize {
-        let i = ((q.x - THETA1_MIN) / self.step).round().clamp(0.0, (self.n1 - 1) as f64) as usize;
-        let j = ((q.y - THETA2_MIN) / self.step).round().clamp(0.0, (self.n2 - 1) as f64) as usize;
+        let i = ((q.x - THETA1_MIN) / self.step)
+            .round()
+            .clamp(0.0, (self.n1 - 1) as f64) as usize;
+        let j = ((q.y - THETA2_MIN) / self.step)
+            .round()
+            .clamp(0.0, (self.n2 - 1) as f64) as usize;
         i * self.n2 + j
     }
 }
@@ -126,7 +146,12 @@ impl CSpace {
         s.push_str("theta1,theta2,collides\n");
         for (k, c) in self.collides.iter().enumerate() {
             let q = self.grid.point(k);
-            s.push_str(&format!("{},{},{}\n", fmt_deg(q.x), fmt_deg(q.y), u8::from(*c)));
+            s.push_str(&format!(
+                "{},{},{}\n",
+                fmt_deg(q.x),
+                fmt_deg(q.y),
+                u8::from(*c)
+            ));
         }
         s
     }
@@ -135,7 +160,11 @@ impl CSpace {
 /// Formats an angle without a trailing `.0` for whole degrees (`-90`, `2.5`).
 pub fn fmt_deg(x: f64) -> String {
     let r = (x * 1e9).round() / 1e9;
-    if r == r.trunc() { format!("{}", r as i64) } else { format!("{r}") }
+    if r == r.trunc() {
+        format!("{}", r as i64)
+    } else {
+        format!("{r}")
+    }
 }
 
 #[cfg(test)]
@@ -163,7 +192,12 @@ mod tests {
         let ch = CollisionChecker::new(&m);
         let cs = CSpace::compute_with(&ch, JointGrid::new(2.5).expect("valid"));
         for k in 0..cs.grid.len() {
-            assert_eq!(cs.collides[k], ch.collides(cs.grid.point(k)), "at {}", cs.grid.point(k));
+            assert_eq!(
+                cs.collides[k],
+                ch.collides(cs.grid.point(k)),
+                "at {}",
+                cs.grid.point(k)
+            );
         }
         assert!(cs.free_count() < cs.grid.len());
     }

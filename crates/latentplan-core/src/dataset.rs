@@ -58,21 +58,32 @@ pub struct Environment {
 impl Environment {
     /// An environment from its obstacles, labelled on the training grid.
     pub fn new(obstacles: Vec<Shape>) -> Self {
-        let scene = Scene { obstacles, ..Scene::default() };
+        let scene = Scene {
+            obstacles,
+            ..Scene::default()
+        };
         let mask = scene.mask();
         let labels = CSpace::compute(&mask, JointGrid::TRAINING);
-        Environment { obstacles: scene.obstacles, mask, labels }
+        Environment {
+            obstacles: scene.obstacles,
+            mask,
+            labels,
+        }
     }
 
     /// The environment as a scene (no start or goal).
     pub fn scene(&self) -> Scene {
-        Scene { obstacles: self.obstacles.clone(), ..Scene::default() }
+        Scene {
+            obstacles: self.obstacles.clone(),
+            ..Scene::default()
+        }
     }
 }
 
 /// Whether a mask stays out of the keep-out zone.
 pub fn respects_keep_out(m: &Mask) -> bool {
-    m.occupied().all(|(r, c)| mask::cell_box(r, c).distance_to_point(DVec2::ZERO) >= KEEP_OUT_RADIUS)
+    m.occupied()
+        .all(|(r, c)| mask::cell_box(r, c).distance_to_point(DVec2::ZERO) >= KEEP_OUT_RADIUS)
 }
 
 /// Draws one obstacle from the paper's distribution (outside the keep-out zone).
@@ -83,10 +94,19 @@ pub fn random_obstacle(rng: &mut impl Rng) -> Shape {
             rng.random_range(mask::Y_MIN..mask::Y_MAX),
         );
         let shape = if rng.random_bool(0.5) {
-            Shape::Circle { center, radius: rng.random_range(MIN_SIZE / 2.0..0.35) }
+            Shape::Circle {
+                center,
+                radius: rng.random_range(MIN_SIZE / 2.0..0.35),
+            }
         } else {
-            let half = DVec2::new(rng.random_range(MIN_SIZE..0.7), rng.random_range(MIN_SIZE..0.7)) / 2.0;
-            Shape::Rect { min: center - half, max: center + half }
+            let half = DVec2::new(
+                rng.random_range(MIN_SIZE..0.7),
+                rng.random_range(MIN_SIZE..0.7),
+            ) / 2.0;
+            Shape::Rect {
+                min: center - half,
+                max: center + half,
+            }
         };
         let m = Mask::of_shape(&shape);
         if !m.is_empty() && respects_keep_out(&m) {
@@ -104,7 +124,10 @@ pub fn random_obstacles(rng: &mut impl Rng) -> Vec<Shape> {
 /// A random scene from the paper's distribution, for a given seed.
 pub fn random_scene(seed: u64) -> Scene {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    Scene { obstacles: random_obstacles(&mut rng), ..Scene::default() }
+    Scene {
+        obstacles: random_obstacles(&mut rng),
+        ..Scene::default()
+    }
 }
 
 /// Which environments a fold trains and tests on.
@@ -158,7 +181,9 @@ impl Dataset {
             return None;
         }
         let test: Vec<usize> = (1 + k * TEST_PER_FOLD..1 + (k + 1) * TEST_PER_FOLD).collect();
-        let train = (0..=RANDOM_ENVIRONMENTS).filter(|i| !test.contains(i)).collect();
+        let train = (0..=RANDOM_ENVIRONMENTS)
+            .filter(|i| !test.contains(i))
+            .collect();
         Some(Fold { train, test })
     }
 
@@ -206,17 +231,25 @@ impl Dataset {
         }
         let version = r.u32()?;
         if version != FORMAT_VERSION {
-            return Err(DatasetError::Format(format!("format version {version}, expected {FORMAT_VERSION}")));
+            return Err(DatasetError::Format(format!(
+                "format version {version}, expected {FORMAT_VERSION}"
+            )));
         }
         let seed = r.u64()?;
         let n = r.u32()? as usize;
         let (n1, n2) = (r.u16()? as usize, r.u16()? as usize);
         let grid = JointGrid::TRAINING;
         if (n1, n2) != (grid.n1, grid.n2) {
-            return Err(DatasetError::Format(format!("label grid {n1}×{n2}, expected {}×{}", grid.n1, grid.n2)));
+            return Err(DatasetError::Format(format!(
+                "label grid {n1}×{n2}, expected {}×{}",
+                grid.n1, grid.n2
+            )));
         }
         if n > bytes.len() {
-            return Err(DatasetError::Format(format!("claims {n} environments in {} bytes", bytes.len())));
+            return Err(DatasetError::Format(format!(
+                "claims {n} environments in {} bytes",
+                bytes.len()
+            )));
         }
         let mut environments = Vec::with_capacity(n);
         for e in 0..n {
@@ -226,9 +259,19 @@ impl Dataset {
                 let kind = r.take(1)?[0];
                 let v = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
                 obstacles.push(match kind {
-                    0 => Shape::Circle { center: DVec2::new(v[0], v[1]), radius: v[2] },
-                    1 => Shape::Rect { min: DVec2::new(v[0], v[1]), max: DVec2::new(v[2], v[3]) },
-                    k => return Err(DatasetError::Format(format!("environment {e}: unknown obstacle kind {k}"))),
+                    0 => Shape::Circle {
+                        center: DVec2::new(v[0], v[1]),
+                        radius: v[2],
+                    },
+                    1 => Shape::Rect {
+                        min: DVec2::new(v[0], v[1]),
+                        max: DVec2::new(v[2], v[3]),
+                    },
+                    k => {
+                        return Err(DatasetError::Format(format!(
+                            "environment {e}: unknown obstacle kind {k}"
+                        )));
+                    }
                 });
             }
             let mut rows = [0u32; ROWS];
@@ -236,11 +279,20 @@ impl Dataset {
                 *row = r.u32()?;
             }
             let bits = r.take(grid.len().div_ceil(8))?;
-            let collides = (0..grid.len()).map(|k| bits[k / 8] >> (k % 8) & 1 == 1).collect();
-            environments.push(Environment { obstacles, mask: Mask::from_rows(rows), labels: CSpace { grid, collides } });
+            let collides = (0..grid.len())
+                .map(|k| bits[k / 8] >> (k % 8) & 1 == 1)
+                .collect();
+            environments.push(Environment {
+                obstacles,
+                mask: Mask::from_rows(rows),
+                labels: CSpace { grid, collides },
+            });
         }
         if r.pos != bytes.len() {
-            return Err(DatasetError::Format(format!("{} trailing bytes", bytes.len() - r.pos)));
+            return Err(DatasetError::Format(format!(
+                "{} trailing bytes",
+                bytes.len() - r.pos
+            )));
         }
         Ok(Dataset { seed, environments })
     }
@@ -259,13 +311,17 @@ struct Reader<'a> {
 impl<'a> Reader<'a> {
     fn take(&mut self, n: usize) -> Result<&'a [u8], DatasetError> {
         let end = self.pos.checked_add(n).filter(|&e| e <= self.bytes.len());
-        let end = end.ok_or_else(|| DatasetError::Format(format!("truncated at byte {}", self.pos)))?;
+        let end =
+            end.ok_or_else(|| DatasetError::Format(format!("truncated at byte {}", self.pos)))?;
         let s = &self.bytes[self.pos..end];
         self.pos = end;
         Ok(s)
     }
     fn array<const N: usize>(&mut self) -> Result<[u8; N], DatasetError> {
-        Ok(self.take(N)?.try_into().expect("take should return exactly N bytes"))
+        Ok(self
+            .take(N)?
+            .try_into()
+            .expect("take should return exactly N bytes"))
     }
     fn u16(&mut self) -> Result<u16, DatasetError> {
         Ok(u16::from_le_bytes(self.array()?))

@@ -25,7 +25,9 @@ pub struct IdentityMap;
 
 impl LatentMap for IdentityMap {
     fn map(&self, z: &[DVec2]) -> Vec<Joints> {
-        z.iter().map(|&z| kinematics::denormalize(z.clamp(DVec2::ZERO, DVec2::ONE))).collect()
+        z.iter()
+            .map(|&z| kinematics::denormalize(z.clamp(DVec2::ZERO, DVec2::ONE)))
+            .collect()
     }
 }
 
@@ -47,7 +49,9 @@ impl<T: LatentMap + ?Sized> LatentMap for &T {
 pub fn cell_centres(n1: usize, n2: usize) -> Vec<DVec2> {
     (0..n1)
         .flat_map(|i| {
-            (0..n2).map(move |j| DVec2::new((i as f64 + 0.5) / n1 as f64, (j as f64 + 0.5) / n2 as f64))
+            (0..n2).map(move |j| {
+                DVec2::new((i as f64 + 0.5) / n1 as f64, (j as f64 + 0.5) / n2 as f64)
+            })
         })
         .collect()
 }

@@ -112,7 +112,11 @@ impl Mask {
 
     /// Every occupied cell as `(row, col)`, row-major.
     pub fn occupied(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        (0..ROWS).flat_map(move |r| (0..COLS).filter(move |&c| self.get(r, c)).map(move |c| (r, c)))
+        (0..ROWS).flat_map(move |r| {
+            (0..COLS)
+                .filter(move |&c| self.get(r, c))
+                .map(move |c| (r, c))
+        })
     }
 
     /// Occupies every cell that `shape` overlaps with positive area.
@@ -165,13 +169,19 @@ impl Mask {
         let mut m = Mask::EMPTY;
         for (row, line) in lines.iter().enumerate() {
             if line.chars().count() != COLS {
-                return Err(format!("line {} has {} characters, expected {COLS}", row + 1, line.chars().count()));
+                return Err(format!(
+                    "line {} has {} characters, expected {COLS}",
+                    row + 1,
+                    line.chars().count()
+                ));
             }
             for (col, ch) in line.chars().enumerate() {
                 match ch {
                     '#' => m.set(row, col, true),
                     '.' => {}
-                    other => return Err(format!("line {}: unexpected character {other:?}", row + 1)),
+                    other => {
+                        return Err(format!("line {}: unexpected character {other:?}", row + 1));
+                    }
                 }
             }
         }
@@ -228,12 +238,18 @@ mod tests {
     #[test]
     fn touching_does_not_occupy() {
         // A rectangle exactly covering cell (0, 0) occupies it and no neighbour.
-        let r = Shape::Rect { min: DVec2::new(-1.0, 1.875), max: DVec2::new(-0.875, 2.0) };
+        let r = Shape::Rect {
+            min: DVec2::new(-1.0, 1.875),
+            max: DVec2::new(-0.875, 2.0),
+        };
         let m = Mask::of_shape(&r);
         assert_eq!(m.count(), 1);
         assert!(m.get(0, 0));
         // A circle touching a grid corner from outside occupies only the cells it enters.
-        let c = Shape::Circle { center: DVec2::new(0.0625, 0.0625), radius: 0.0625 };
+        let c = Shape::Circle {
+            center: DVec2::new(0.0625, 0.0625),
+            radius: 0.0625,
+        };
         assert_eq!(Mask::of_shape(&c).count(), 1);
     }
 
@@ -254,10 +270,14 @@ mod tests {
         let b = cell_box(row, col);
         (0..n).any(|i| {
             (0..n).any(|j| {
-                let p = b.min + (b.max - b.min) * DVec2::new((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64);
+                let p = b.min
+                    + (b.max - b.min)
+                        * DVec2::new((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64);
                 match *shape {
                     Shape::Circle { center, radius } => (p - center).length() < radius,
-                    Shape::Rect { min, max } => p.x > min.x && p.x < max.x && p.y > min.y && p.y < max.y,
+                    Shape::Rect { min, max } => {
+                        p.x > min.x && p.x < max.x && p.y > min.y && p.y < max.y
+                    }
                 }
             })
         })
@@ -265,11 +285,15 @@ mod tests {
 
     fn arb_shape() -> impl Strategy<Value = Shape> {
         prop_oneof![
-            (-1.2f64..2.2, -2.2f64..2.2, 0.01f64..0.8)
-                .prop_map(|(x, y, r)| Shape::Circle { center: DVec2::new(x, y), radius: r }),
-            (-1.2f64..2.2, -2.2f64..2.2, 0.01f64..1.0, 0.01f64..1.0).prop_map(|(x, y, w, h)| Shape::Rect {
-                min: DVec2::new(x, y),
-                max: DVec2::new(x + w, y + h)
+            (-1.2f64..2.2, -2.2f64..2.2, 0.01f64..0.8).prop_map(|(x, y, r)| Shape::Circle {
+                center: DVec2::new(x, y),
+                radius: r
+            }),
+            (-1.2f64..2.2, -2.2f64..2.2, 0.01f64..1.0, 0.01f64..1.0).prop_map(|(x, y, w, h)| {
+                Shape::Rect {
+                    min: DVec2::new(x, y),
+                    max: DVec2::new(x + w, y + h),
+                }
             }),
         ]
     }

@@ -92,7 +92,12 @@ impl Summary {
     /// Summarises `values`; all fields are NaN for an empty slice.
     pub fn of(values: &[f64]) -> Summary {
         if values.is_empty() {
-            return Summary { mean: f64::NAN, std: f64::NAN, min: f64::NAN, max: f64::NAN };
+            return Summary {
+                mean: f64::NAN,
+                std: f64::NAN,
+                min: f64::NAN,
+                max: f64::NAN,
+            };
         }
         let n = values.len() as f64;
         let mean = values.iter().sum::<f64>() / n;
@@ -122,7 +127,12 @@ mod tests {
         let colliding = Joints::new(90.0, 5.0);
         assert!(checker.collides(colliding));
         let free_a = Joints::new(0.0, 90.0);
-        let generated = [free_a, Joints::new(0.2, 90.3), colliding, Joints::new(10.0, 20.0)];
+        let generated = [
+            free_a,
+            Joints::new(0.2, 90.3),
+            colliding,
+            Joints::new(10.0, 20.0),
+        ];
         let s = score(&truth, &checker, &generated);
         let free_total = truth.free_count();
         // Gen = {(0,90), (90,5), (10,20)}: TP 2, FP 1, FN = free − 2.

@@ -54,8 +54,14 @@ impl Shape {
     /// The shape moved by `delta`.
     pub fn translated(&self, delta: DVec2) -> Shape {
         match *self {
-            Shape::Circle { center, radius } => Shape::Circle { center: center + delta, radius },
-            Shape::Rect { min, max } => Shape::Rect { min: min + delta, max: max + delta },
+            Shape::Circle { center, radius } => Shape::Circle {
+                center: center + delta,
+                radius,
+            },
+            Shape::Rect { min, max } => Shape::Rect {
+                min: min + delta,
+                max: max + delta,
+            },
         }
     }
 
@@ -102,7 +108,10 @@ pub enum SceneError {
 }
 
 fn invalid(path: impl Into<String>, message: impl Into<String>) -> SceneError {
-    SceneError::Invalid { path: path.into(), message: message.into() }
+    SceneError::Invalid {
+        path: path.into(),
+        message: message.into(),
+    }
 }
 
 impl Scene {
@@ -131,22 +140,39 @@ impl Scene {
 
     /// Validates a scene from an already parsed JSON value.
     pub fn from_value(v: &Value) -> Result<Scene, SceneError> {
-        let obj = v.as_object().ok_or_else(|| invalid("scene", "expected a JSON object"))?;
-        check_keys(obj, "scene", &["version", "obstacles", "cells", "start", "goal"])?;
+        let obj = v
+            .as_object()
+            .ok_or_else(|| invalid("scene", "expected a JSON object"))?;
+        check_keys(
+            obj,
+            "scene",
+            &["version", "obstacles", "cells", "start", "goal"],
+        )?;
         match obj.get("version") {
             None => return Err(invalid("version", format!("missing (expected {VERSION})"))),
             Some(Value::Number(n)) if n.as_u64() == Some(VERSION) => {}
-            Some(other) => return Err(invalid("version", format!("unsupported version {other} (expected {VERSION})"))),
+            Some(other) => {
+                return Err(invalid(
+                    "version",
+                    format!("unsupported version {other} (expected {VERSION})"),
+                ));
+            }
         }
         let mut scene = Scene::default();
         if let Some(obs) = obj.get("obstacles") {
-            let arr = obs.as_array().ok_or_else(|| invalid("obstacles", "expected an array"))?;
+            let arr = obs
+                .as_array()
+                .ok_or_else(|| invalid("obstacles", "expected an array"))?;
             for (i, o) in arr.iter().enumerate() {
-                scene.obstacles.push(parse_shape(o, &format!("obstacles[{i}]"))?);
+                scene
+                    .obstacles
+                    .push(parse_shape(o, &format!("obstacles[{i}]"))?);
             }
         }
         if let Some(cells) = obj.get("cells") {
-            let arr = cells.as_array().ok_or_else(|| invalid("cells", "expected an array of [row, col]"))?;
+            let arr = cells
+                .as_array()
+                .ok_or_else(|| invalid("cells", "expected an array of [row, col]"))?;
             for (i, c) in arr.iter().enumerate() {
                 scene.cells.push(parse_cell(c, &format!("cells[{i}]"))?);
             }
@@ -157,7 +183,10 @@ impl Scene {
                 if !kinematics::within_limits(q) {
                     return Err(invalid(
                         key,
-                        format!("[{}, {}] is outside the joint limits θ1 ∈ [-90, 90], θ2 ∈ [5, 150]", q.x, q.y),
+                        format!(
+                            "[{}, {}] is outside the joint limits θ1 ∈ [-90, 90], θ2 ∈ [5, 150]",
+                            q.x, q.y
+                        ),
                     ));
                 }
                 *slot = Some(q);
@@ -170,10 +199,16 @@ impl Scene {
     pub fn to_value(&self) -> Value {
         let mut obj = Map::new();
         obj.insert("version".into(), VERSION.into());
-        obj.insert("obstacles".into(), self.obstacles.iter().map(|s| s.to_json()).collect());
+        obj.insert(
+            "obstacles".into(),
+            self.obstacles.iter().map(|s| s.to_json()).collect(),
+        );
         obj.insert(
             "cells".into(),
-            self.cells.iter().map(|&(r, c)| serde_json::json!([r, c])).collect(),
+            self.cells
+                .iter()
+                .map(|&(r, c)| serde_json::json!([r, c]))
+                .collect(),
         );
         if let Some(q) = self.start {
             obj.insert("start".into(), serde_json::json!([q.x, q.y]));
@@ -186,39 +221,63 @@ impl Scene {
 
     /// The scene as pretty-printed JSON text.
     pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(&self.to_value()).expect("a scene value should always serialise")
+        serde_json::to_string_pretty(&self.to_value())
+            .expect("a scene value should always serialise")
     }
 }
 
 fn check_keys(obj: &Map<String, Value>, path: &str, allowed: &[&str]) -> Result<(), SceneError> {
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-        Some(k) => Err(invalid(path, format!("unknown key {k:?} (expected {})", allowed.join(", ")))),
+        Some(k) => Err(invalid(
+            path,
+            format!("unknown key {k:?} (expected {})", allowed.join(", ")),
+        )),
         None => Ok(()),
     }
 }
 
 fn parse_number(v: &Value, path: &str) -> Result<f64, SceneError> {
-    let x = v.as_f64().ok_or_else(|| invalid(path, format!("expected a number, found {v}")))?;
-    if x.is_finite() { Ok(x) } else { Err(invalid(path, "must be finite")) }
+    let x = v
+        .as_f64()
+        .ok_or_else(|| invalid(path, format!("expected a number, found {v}")))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(invalid(path, "must be finite"))
+    }
 }
 
 fn parse_vec2(v: &Value, path: &str) -> Result<DVec2, SceneError> {
     match v.as_array().map(Vec::as_slice) {
-        Some([a, b]) => Ok(DVec2::new(parse_number(a, &format!("{path}[0]"))?, parse_number(b, &format!("{path}[1]"))?)),
+        Some([a, b]) => Ok(DVec2::new(
+            parse_number(a, &format!("{path}[0]"))?,
+            parse_number(b, &format!("{path}[1]"))?,
+        )),
         _ => Err(invalid(path, format!("expected [x, y], found {v}"))),
     }
 }
 
 fn parse_shape(v: &Value, path: &str) -> Result<Shape, SceneError> {
-    let obj = v.as_object().ok_or_else(|| invalid(path, "expected {\"circle\": …} or {\"rect\": …}"))?;
+    let obj = v
+        .as_object()
+        .ok_or_else(|| invalid(path, "expected {\"circle\": …} or {\"rect\": …}"))?;
     if obj.len() != 1 {
-        return Err(invalid(path, "expected exactly one of \"circle\" or \"rect\""));
+        return Err(invalid(
+            path,
+            "expected exactly one of \"circle\" or \"rect\"",
+        ));
     }
-    let (kind, body) = obj.iter().next().expect("an object of length 1 should have an entry");
+    let (kind, body) = obj
+        .iter()
+        .next()
+        .expect("an object of length 1 should have an entry");
     let path = format!("{path}.{kind}");
-    let body = body.as_object().ok_or_else(|| invalid(&path, "expected an object"))?;
+    let body = body
+        .as_object()
+        .ok_or_else(|| invalid(&path, "expected an object"))?;
     let field = |key: &str| {
-        body.get(key).ok_or_else(|| invalid(&path, format!("missing key {key:?}")))
+        body.get(key)
+            .ok_or_else(|| invalid(&path, format!("missing key {key:?}")))
     };
     match kind.as_str() {
         "circle" => {
@@ -226,7 +285,10 @@ fn parse_shape(v: &Value, path: &str) -> Result<Shape, SceneError> {
             let center = parse_vec2(field("center")?, &format!("{path}.center"))?;
             let radius = parse_number(field("radius")?, &format!("{path}.radius"))?;
             if radius <= 0.0 {
-                return Err(invalid(format!("{path}.radius"), format!("must be positive, found {radius}")));
+                return Err(invalid(
+                    format!("{path}.radius"),
+                    format!("must be positive, found {radius}"),
+                ));
             }
             Ok(Shape::Circle { center, radius })
         }
@@ -237,18 +299,37 @@ fn parse_shape(v: &Value, path: &str) -> Result<Shape, SceneError> {
             if !(min.x < max.x && min.y < max.y) {
                 return Err(invalid(
                     &path,
-                    format!("min [{}, {}] must be below max [{}, {}] on both axes", min.x, min.y, max.x, max.y),
+                    format!(
+                        "min [{}, {}] must be below max [{}, {}] on both axes",
+                        min.x, min.y, max.x, max.y
+                    ),
                 ));
             }
             Ok(Shape::Rect { min, max })
         }
-        other => Err(invalid(path.clone(), format!("unknown shape {other:?} (expected \"circle\" or \"rect\")"))),
+        other => Err(invalid(
+            path.clone(),
+            format!("unknown shape {other:?} (expected \"circle\" or \"rect\")"),
+        )),
     }
 }
 
 fn parse_cell(v: &Value, path: &str) -> Result<(usize, usize), SceneError> {
-    let bad = || invalid(path, format!("expected [row, col] with row 0–{} and col 0–{}, found {v}", mask::ROWS - 1, mask::COLS - 1));
-    let [r, c] = v.as_array().map(Vec::as_slice).and_then(|a| <&[Value; 2]>::try_from(a).ok()).ok_or_else(bad)?;
+    let bad = || {
+        invalid(
+            path,
+            format!(
+                "expected [row, col] with row 0–{} and col 0–{}, found {v}",
+                mask::ROWS - 1,
+                mask::COLS - 1
+            ),
+        )
+    };
+    let [r, c] = v
+        .as_array()
+        .map(Vec::as_slice)
+        .and_then(|a| <&[Value; 2]>::try_from(a).ok())
+        .ok_or_else(bad)?;
     let (r, c) = (r.as_u64().ok_or_else(bad)?, c.as_u64().ok_or_else(bad)?);
     if r as usize >= mask::ROWS || c as usize >= mask::COLS {
         return Err(bad());
@@ -284,7 +365,9 @@ mod tests {
     }
 
     fn err(text: &str) -> String {
-        Scene::from_json(text).expect_err("should be rejected").to_string()
+        Scene::from_json(text)
+            .expect_err("should be rejected")
+            .to_string()
     }
 
     #[test]
@@ -294,13 +377,21 @@ mod tests {
         assert!(err(r#"{"obstacles": []}"#).contains("version: missing"));
         assert!(err(r#"{"version": 2}"#).contains("unsupported version 2"));
         assert!(err(r#"{"version": 1, "colour": 3}"#).contains("unknown key \"colour\""));
-        let e = err(r#"{"version": 1, "obstacles": [{"circle": {"center": [0, 0], "radius": 0.1}}, {"circle": {"center": [0, 0], "radius": -1}}]}"#);
+        let e = err(
+            r#"{"version": 1, "obstacles": [{"circle": {"center": [0, 0], "radius": 0.1}}, {"circle": {"center": [0, 0], "radius": -1}}]}"#,
+        );
         assert!(e.starts_with("obstacles[1].circle.radius"), "{e}");
-        let e = err(r#"{"version": 1, "obstacles": [{"circle": {"center": [0, 0], "radius": 0}}]}"#);
+        let e =
+            err(r#"{"version": 1, "obstacles": [{"circle": {"center": [0, 0], "radius": 0}}]}"#);
         assert!(e.contains("must be positive"), "{e}");
         let e = err(r#"{"version": 1, "obstacles": [{"rect": {"min": [1, 0], "max": [0, 1]}}]}"#);
-        assert!(e.starts_with("obstacles[0].rect") && e.contains("below"), "{e}");
-        let e = err(r#"{"version": 1, "obstacles": [{"rect": {"min": [0, 0], "max": [1, 1], "z": 1}}]}"#);
+        assert!(
+            e.starts_with("obstacles[0].rect") && e.contains("below"),
+            "{e}"
+        );
+        let e = err(
+            r#"{"version": 1, "obstacles": [{"rect": {"min": [0, 0], "max": [1, 1], "z": 1}}]}"#,
+        );
         assert!(e.contains("unknown key \"z\""), "{e}");
         let e = err(r#"{"version": 1, "obstacles": [{"hexagon": {}}]}"#);
         assert!(e.contains("unknown shape"), "{e}");
@@ -310,7 +401,9 @@ mod tests {
         assert!(e.starts_with("cells[0]"), "{e}");
         let e = err(r#"{"version": 1, "cells": [[-1, 2]]}"#);
         assert!(e.starts_with("cells[0]"), "{e}");
-        let e = err(r#"{"version": 1, "obstacles": [{"circle": {"center": [1e999, 0], "radius": 1}}]}"#);
+        let e = err(
+            r#"{"version": 1, "obstacles": [{"circle": {"center": [1e999, 0], "radius": 1}}]}"#,
+        );
         assert!(e.contains("invalid JSON") || e.contains("finite"), "{e}");
         let e = err(r#"{"version": 1, "start": [100, 40]}"#);
         assert!(e.starts_with("start") && e.contains("limits"), "{e}");
@@ -320,8 +413,10 @@ mod tests {
 
     #[test]
     fn shapes_outside_the_workspace_are_clipped() {
-        let s = Scene::from_json(r#"{"version": 1, "obstacles": [{"rect": {"min": [-5, -5], "max": [-0.9, 5]}}]}"#)
-            .expect("should parse");
+        let s = Scene::from_json(
+            r#"{"version": 1, "obstacles": [{"rect": {"min": [-5, -5], "max": [-0.9, 5]}}]}"#,
+        )
+        .expect("should parse");
         let m = s.mask();
         assert_eq!(m.count(), 32); // the first column only
         assert!((0..32).all(|r| m.get(r, 0)));
