@@ -65,15 +65,25 @@ pub fn load_scene(path: &Path) -> Result<Scene, UserError> {
     Scene::from_json(&text).map_err(|e| UserError(format!("{}: {e}", path.display())))
 }
 
+/// Writes command output to stdout; a closed pipe (`latentplan cspace … | head`) is not an error.
+pub fn emit(text: &str) -> Result<(), UserError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(UserError(format!("stdout: {e}"))),
+        _ => Ok(()),
+    }
+}
+
 fn run(cli: Cli) -> Result<(), UserError> {
     match cli.command {
         Command::Mask { scene } => {
-            print!("{}", load_scene(&scene)?.mask().to_text());
+            emit(&load_scene(&scene)?.mask().to_text())?;
         }
         Command::Cspace { scene, step } => {
             let grid = JointGrid::new(step).map_err(|e| UserError(format!("--step: {e}")))?;
             let scene = load_scene(&scene)?;
-            print!("{}", CSpace::compute(&scene.mask(), grid).to_csv());
+            emit(&CSpace::compute(&scene.mask(), grid).to_csv())?;
         }
         Command::Dataset { seed, out } => dataset_cmd::run(seed, &out)?,
     }
