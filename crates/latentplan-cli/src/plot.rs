@@ -162,7 +162,7 @@ pub fn histogram(
     register_font();
     let bins = bins.max(1);
     let (lo, hi) = range;
-    if !(hi > lo) {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return Err(format!("{}: empty histogram range", path.display()));
     }
     let width = (hi - lo) / bins as f64;

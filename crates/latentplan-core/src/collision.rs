@@ -257,7 +257,7 @@ mod tests {
     fn touching_a_cell_collides() {
         // Cell (16, 8) is x ∈ [0, 0.125], y ∈ [-0.125, 0].
         let ch = checker_with_cell(16, 8);
-        assert!(ch.segment_hits(DVec2::new(-1.0, 0.0), DVec2::new(-0.5, 0.0)) == false);
+        assert!(!ch.segment_hits(DVec2::new(-1.0, 0.0), DVec2::new(-0.5, 0.0)));
         assert!(ch.segment_hits(DVec2::new(-1.0, 0.0), DVec2::new(0.0, 0.0)));
         assert!(ch.segment_hits(DVec2::new(0.125, 0.5), DVec2::new(0.125, 0.0)));
         assert!(ch.segment_hits(DVec2::new(0.25, 0.0), DVec2::new(0.125, -0.125)));
