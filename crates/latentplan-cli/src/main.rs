@@ -9,7 +9,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use latentplan_core::{CSpace, JointGrid, Scene};
 
+mod bench_cmd;
 mod dataset_cmd;
+mod plan_cmd;
 pub mod plot;
 
 /// Collision-free path planning in the latent space of a conditional GAN (Ando et al., CoRL 2020).
@@ -46,6 +48,10 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Plan a path on a scene with one planner; `--list` names the planners.
+    Plan(plan_cmd::PlanCli),
+    /// Benchmarks: `scalability` (the paper's Fig. 10) and `success` (valid-path shares).
+    Bench(bench_cmd::BenchCli),
 }
 
 /// A user-facing failure: printed as one line, exit status 2.
@@ -88,6 +94,8 @@ fn run(cli: Cli) -> Result<(), UserError> {
             emit(&CSpace::compute(&scene.mask(), grid).to_csv())?;
         }
         Command::Dataset { seed, out } => dataset_cmd::run(seed, &out)?,
+        Command::Plan(a) => a.run()?,
+        Command::Bench(a) => a.run()?,
     }
     Ok(())
 }

@@ -13,6 +13,7 @@ pub mod kinematics;
 pub mod latent;
 pub mod mask;
 pub mod metrics;
+pub mod planner;
 pub mod scene;
 
 pub use collision::CollisionChecker;

@@ -1,0 +1,359 @@
+//! `latentplan plan`: one start/goal query on a scene with a planner of the catalogue.
+//!
+//! `--json` prints one object with exactly the keys `planner`, `valid`, `joint_path`,
+//! `latent_path`, `length_joint_deg`, `length_tip`, `time_ms`, `first_collision`,
+//! `fallback_used` (see the README).
+
+use std::path::PathBuf;
+
+use latentplan_core::Joints;
+use latentplan_core::latent::{IdentityMap, LatentMap};
+use latentplan_core::mask::Mask;
+use latentplan_core::planner::{self, GridAStar, Plan, PlanContext, Planner, Repair, RrtConnect};
+use serde_json::{Value, json};
+
+use crate::{UserError, load_scene};
+
+/// `latentplan plan` on the command line.
+#[derive(clap::Args, Debug, Clone)]
+pub struct PlanCli {
+    /// List the planners and exit.
+    #[arg(long)]
+    pub list: bool,
+    /// Scene file (JSON).
+    #[arg(long, required_unless_present = "list")]
+    pub scene: Option<PathBuf>,
+    /// Start `T1,T2` in degrees (default: the scene's `start`).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    pub start: Option<Joints>,
+    /// Goal `T1,T2` in degrees (default: the scene's `goal`).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    pub goal: Option<Joints>,
+    /// Planner name (`--list` names them).
+    #[arg(long, required_unless_present = "list", value_parser = parse_planner)]
+    pub planner: Option<String>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Return an invalid latent path as it is, without repair.
+    #[arg(long)]
+    pub no_repair: bool,
+    /// Joint-space planner of repair step (b): `grid-astar`, `rrt-connect` or `none`.
+    #[arg(long, default_value = "grid-astar", value_parser = ["grid-astar", "rrt-connect", "none"])]
+    pub fallback: String,
+    /// Seed of RRT-Connect (as the planner or the fallback).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+impl PlanCli {
+    /// Runs the command.
+    pub fn run(&self) -> Result<(), UserError> {
+        if self.list {
+            for (name, what) in planner::CATALOGUE {
+                println!("{name:<16} {what}");
+            }
+            return Ok(());
+        }
+        let path = self
+            .scene
+            .as_deref()
+            .ok_or_else(|| UserError("--scene is required".into()))?;
+        let name = self
+            .planner
+            .as_deref()
+            .ok_or_else(|| UserError("--planner is required".into()))?;
+        let scene = load_scene(path)?;
+        let start = self.start.or(scene.start).ok_or_else(|| {
+            UserError(format!(
+                "--start is required ({} has no start)",
+                path.display()
+            ))
+        })?;
+        let goal = self.goal.or(scene.goal).ok_or_else(|| {
+            UserError(format!(
+                "--goal is required ({} has no goal)",
+                path.display()
+            ))
+        })?;
+        let source = map_source()?;
+        let mask = scene.mask();
+        let map = source.for_scene(&mask);
+        let ctx = PlanContext::new(&mask, map.as_ref());
+        let planner = make_planner(name, self.seed)?;
+        let repair = if self.no_repair {
+            Repair::none()
+        } else {
+            self.repair()
+        };
+        let plan = planner::plan(planner.as_ref(), &ctx, start, goal, &repair)
+            .map_err(|e| UserError(format!("{}: {e}", path.display())))?;
+        if self.json {
+            println!("{}", plan_json(&plan));
+        } else {
+            print!("{}", plan_text(&plan, &source.name));
+        }
+        Ok(())
+    }
+
+    fn repair(&self) -> Repair {
+        let fallback: Option<Box<dyn Planner>> = match self.fallback.as_str() {
+            "rrt-connect" => Some(Box::new(RrtConnect {
+                seed: self.seed,
+                ..RrtConnect::default()
+            })),
+            "none" => None,
+            _ => Some(Box::new(GridAStar::default())),
+        };
+        Repair {
+            fallback,
+            ..Repair::default()
+        }
+    }
+}
+
+/// A planner of the catalogue, RRT-Connect with `seed`.
+pub fn make_planner(name: &str, seed: u64) -> Result<Box<dyn Planner>, UserError> {
+    if name == "rrt-connect" {
+        return Ok(Box::new(RrtConnect {
+            seed,
+            ..RrtConnect::default()
+        }));
+    }
+    planner::by_name(name).ok_or_else(|| {
+        UserError(format!(
+            "unknown planner `{name}` (latentplan plan --list names them)"
+        ))
+    })
+}
+
+/// Conditions a generator on one scene.
+type MakeMap = dyn Fn(&Mask) -> Box<dyn LatentMap>;
+
+/// Where the latent planners' map comes from. Switch generators here, in one place.
+pub struct MapSource {
+    /// What the map is, for output.
+    pub name: String,
+    make: Box<MakeMap>,
+}
+
+impl MapSource {
+    /// The map conditioned on one scene.
+    pub fn for_scene(&self, mask: &Mask) -> Box<dyn LatentMap> {
+        (self.make)(mask)
+    }
+
+    /// The identity map `θ = denormalize(z)`, which ignores obstacles.
+    pub fn identity() -> Self {
+        MapSource {
+            name: "identity map (no trained generator)".into(),
+            make: Box::new(|_| Box::new(IdentityMap)),
+        }
+    }
+}
+
+/// The map the `plan` and `bench` commands use.
+///
+/// The trained generator has not landed in the core yet, so this is the identity map: planners,
+/// validation and repair work, but latent paths ignore obstacles until repair. Once
+/// `model::shipped()` exists: `let g = weights::load(None)?;` and
+/// `make: Box::new(move |m| Box::new(g.scene(m)))`.
+pub fn map_source() -> Result<MapSource, UserError> {
+    Ok(MapSource::identity())
+}
+
+/// Parses `T1,T2` in degrees (`-30,40`, `-30, 40`).
+pub fn parse_joints(s: &str) -> Result<Joints, String> {
+    let err = || format!("expected T1,T2 in degrees (e.g. -30,40), found `{s}`");
+    let (a, b) = s.split_once(',').ok_or_else(err)?;
+    let a: f64 = a.trim().parse().map_err(|_| err())?;
+    let b: f64 = b.trim().parse().map_err(|_| err())?;
+    if !a.is_finite() || !b.is_finite() {
+        return Err(err());
+    }
+    Ok(Joints::new(a, b))
+}
+
+fn parse_planner(s: &str) -> Result<String, String> {
+    if planner::names().any(|n| n == s) {
+        Ok(s.to_owned())
+    } else {
+        Err(format!(
+            "unknown planner `{s}`; one of: {}",
+            planner::names().collect::<Vec<_>>().join(", ")
+        ))
+    }
+}
+
+fn pair(q: Joints) -> Value {
+    json!([q.x, q.y])
+}
+
+/// The JSON contract of `latentplan plan --json`.
+pub fn plan_json(plan: &Plan) -> Value {
+    json!({
+        "planner": plan.planner(),
+        "valid": plan.is_valid(),
+        "joint_path": plan.joint_path().iter().map(|q| pair(*q)).collect::<Vec<_>>(),
+        "latent_path": plan.latent_path().map(|z| z.iter().map(|z| pair(*z)).collect::<Vec<_>>()),
+        "length_joint_deg": plan.length_joint_deg(),
+        "length_tip": plan.length_tip(),
+        "time_ms": plan.time().as_secs_f64() * 1e3,
+        "first_collision": plan.first_collision().map(|q| json!({"theta": pair(q)})),
+        "fallback_used": plan.fallback_used(),
+    })
+}
+
+fn plan_text(plan: &Plan, generator: &str) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let valid = match (plan.is_valid(), plan.first_collision(), plan.violation()) {
+        (true, _, _) => "yes".to_owned(),
+        (false, Some(q), _) => format!("no: first collision at θ = ({:.3}, {:.3})", q.x, q.y),
+        (false, None, v) => format!("no: {v:?}"),
+    };
+    let _ = writeln!(s, "planner      {}", plan.planner());
+    let _ = writeln!(s, "valid        {valid}");
+    let _ = writeln!(
+        s,
+        "produced by  {}",
+        plan.fallback_used().unwrap_or(plan.planner())
+    );
+    let _ = writeln!(
+        s,
+        "joint path   {} vertices, {:.2}°",
+        plan.joint_path().len(),
+        plan.length_joint_deg()
+    );
+    let _ = writeln!(s, "tip path     {:.4}", plan.length_tip());
+    if let Some([a, b]) = plan.inversion_residual_deg() {
+        let _ = writeln!(s, "inversion    residual start {a:.4}°, goal {b:.4}°");
+        let _ = writeln!(s, "generator    {generator}");
+    }
+    let _ = writeln!(s, "time         {:.2} ms", plan.time().as_secs_f64() * 1e3);
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Cli, Command};
+    use clap::Parser;
+
+    fn parse(args: &[&str]) -> Result<PlanCli, clap::Error> {
+        let cli = Cli::try_parse_from(std::iter::once("latentplan").chain(args.iter().copied()))?;
+        match cli.command {
+            Command::Plan(p) => Ok(p),
+            other => panic!("parsed as {other:?}"),
+        }
+    }
+
+    #[test]
+    fn negative_angles_parse_as_typed() {
+        let p = parse(&[
+            "plan",
+            "--scene",
+            "s.json",
+            "--start",
+            "-30,40",
+            "--goal",
+            "-90,5",
+            "--planner",
+            "astar",
+        ])
+        .expect("negative angles should parse");
+        assert_eq!(p.start, Some(Joints::new(-30.0, 40.0)));
+        assert_eq!(p.goal, Some(Joints::new(-90.0, 5.0)));
+        let p = parse(&[
+            "plan",
+            "--scene",
+            "s.json",
+            "--start=-30.5, 40",
+            "--planner",
+            "grid-astar",
+        ])
+        .expect("= form");
+        assert_eq!(p.start, Some(Joints::new(-30.5, 40.0)));
+        assert!(parse(&["plan", "--list"]).expect("--list alone").list);
+    }
+
+    #[test]
+    fn bad_arguments_are_rejected() {
+        assert!(
+            parse(&[
+                "plan",
+                "--scene",
+                "s.json",
+                "--start",
+                "-30",
+                "--planner",
+                "astar"
+            ])
+            .is_err()
+        );
+        assert!(
+            parse(&[
+                "plan",
+                "--scene",
+                "s.json",
+                "--start",
+                "a,b",
+                "--planner",
+                "astar"
+            ])
+            .is_err()
+        );
+        assert!(parse(&["plan", "--scene", "s.json", "--planner", "dijkstra"]).is_err());
+        assert!(parse(&["plan", "--scene", "s.json"]).is_err());
+        assert_eq!(
+            parse_joints("1,nan"),
+            Err("expected T1,T2 in degrees (e.g. -30,40), found `1,nan`".into())
+        );
+    }
+
+    #[test]
+    fn json_has_exactly_the_contract_keys() {
+        let mask = Mask::EMPTY;
+        let ctx = PlanContext::new(&mask, &IdentityMap);
+        for name in planner::names() {
+            let p = make_planner(name, 0).expect("catalogue");
+            let plan = planner::plan(
+                p.as_ref(),
+                &ctx,
+                Joints::new(-30.0, 40.0),
+                Joints::new(50.0, 100.0),
+                &Repair::default(),
+            )
+            .expect("free endpoints");
+            let v = plan_json(&plan);
+            let mut keys: Vec<&str> = v
+                .as_object()
+                .expect("an object")
+                .keys()
+                .map(String::as_str)
+                .collect();
+            keys.sort_unstable();
+            assert_eq!(
+                keys,
+                [
+                    "fallback_used",
+                    "first_collision",
+                    "joint_path",
+                    "latent_path",
+                    "length_joint_deg",
+                    "length_tip",
+                    "planner",
+                    "time_ms",
+                    "valid"
+                ]
+            );
+            assert_eq!(v["planner"], name);
+            assert_eq!(v["joint_path"][0], json!([-30.0, 40.0]));
+            assert_eq!(
+                v["latent_path"].is_array(),
+                !name.starts_with("grid") && !name.starts_with("rrt"),
+                "{name}"
+            );
+        }
+    }
+}

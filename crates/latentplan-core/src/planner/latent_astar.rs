@@ -1,0 +1,159 @@
+//! A* on the generated latent grid (the paper's planner): 128 × 128 nodes, 8-connected, any
+//! [`Cost`], no collision checks and no generator calls during the search.
+
+use pathfinding::directed::astar::astar;
+
+use super::cost::{self, Cost, Edge, Node};
+use super::{Candidate, NodeId, PlanContext, PlanError, Planner, Request, Result, invert};
+
+const NONE: u32 = u32::MAX;
+
+/// A search state: a node, and the node before it when the cost reads it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct State {
+    node: u32,
+    prev: u32,
+}
+
+/// Latent A* with one criterion.
+///
+/// The start and goal are attached to their nearest grid nodes (by generated configuration)
+/// and inverted for the latent path; the joint path is `[start, G(nodes)…, goal]`.
+///
+/// # Example
+/// ```
+/// use latentplan_core::{latent::IdentityMap, planner::{self, Cost, LatentAStar, PlanContext, Repair}, Joints, Scene};
+/// let ctx = PlanContext::new(&Scene::empty().mask(), &IdentityMap);
+/// let (a, b) = (Joints::new(-80.0, 10.0), Joints::new(80.0, 140.0));
+/// let joint = planner::plan(&LatentAStar::new(Cost::joint()), &ctx, a, b, &Repair::none()).expect("free");
+/// let tip = planner::plan(&LatentAStar::new(Cost::tip()), &ctx, a, b, &Repair::none()).expect("free");
+/// // Each criterion wins on its own measure (up to the grid's discretisation).
+/// assert!(joint.length_joint_deg() <= tip.length_joint_deg() + 1e-6);
+/// assert!(tip.length_tip() <= joint.length_tip() + 0.05);
+/// assert_eq!(joint.latent_path().map(|z| z.len()), Some(joint.joint_path().len()));
+/// ```
+#[derive(Debug)]
+pub struct LatentAStar {
+    cost: Cost,
+    name: String,
+}
+
+impl LatentAStar {
+    /// A* with `cost`; named `astar` for [`Cost::joint`], `astar-<criterion>` otherwise.
+    pub fn new(cost: Cost) -> Self {
+        let name = if cost.name() == "joint" {
+            "astar".to_owned()
+        } else {
+            format!("astar-{}", cost.name())
+        };
+        LatentAStar { cost, name }
+    }
+
+    /// The criterion.
+    pub fn cost(&self) -> &Cost {
+        &self.cost
+    }
+}
+
+impl Planner for LatentAStar {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
+        let grid = ctx.latent_grid();
+        let removed = &request.removed;
+        let no_path = || PlanError::NoPath(self.name.clone());
+        let s = grid
+            .nearest(request.start, |k| {
+                !removed.has_node(k) && !removed.has_edge(NodeId::Start, NodeId::Grid(k))
+            })
+            .ok_or_else(no_path)?;
+        let g = grid
+            .nearest(request.goal, |k| {
+                !removed.has_node(k) && !removed.has_edge(NodeId::Grid(k), NodeId::Goal)
+            })
+            .ok_or_else(no_path)?;
+        let node = |k: u32| {
+            let k = k as usize;
+            Node {
+                index: k,
+                z: grid.z(k),
+                theta: grid.theta(k),
+            }
+        };
+        let goal_theta = grid.theta(g);
+        let uses_prev = self.cost.uses_previous();
+        let successors = |st: &State| {
+            let from = node(st.node);
+            let prev = (st.prev != NONE).then(|| node(st.prev));
+            grid.neighbours(from.index)
+                .filter(|&k| {
+                    !removed.has_node(k)
+                        && !removed.has_edge(NodeId::Grid(from.index), NodeId::Grid(k))
+                })
+                .filter_map(|k| {
+                    let to = node(k as u32);
+                    let c = cost::to_units(self.cost.edge(&Edge::new(ctx, prev, from, to)))?;
+                    let next = State {
+                        node: k as u32,
+                        prev: if uses_prev { st.node } else { NONE },
+                    };
+                    Some((next, c))
+                })
+                .collect::<Vec<_>>()
+        };
+        let heuristic = |st: &State| {
+            cost::heuristic_units(
+                self.cost
+                    .heuristic(grid.theta(st.node as usize), goal_theta),
+            )
+        };
+        let start = State {
+            node: s as u32,
+            prev: NONE,
+        };
+        let (states, _) =
+            astar(&start, successors, heuristic, |st| st.node as usize == g).ok_or_else(no_path)?;
+
+        let inv_s = invert::refine(
+            ctx.map(),
+            grid.z(s),
+            grid.theta(s),
+            request.start,
+            1.0 / (grid.n() - 1) as f64,
+        );
+        let inv_g = invert::refine(
+            ctx.map(),
+            grid.z(g),
+            grid.theta(g),
+            request.goal,
+            1.0 / (grid.n() - 1) as f64,
+        );
+        let mut nodes = vec![NodeId::Start];
+        let mut joints = vec![request.start];
+        let mut latents = vec![inv_s.0];
+        for st in &states {
+            let k = st.node as usize;
+            nodes.push(NodeId::Grid(k));
+            joints.push(grid.theta(k));
+            latents.push(grid.z(k));
+        }
+        nodes.push(NodeId::Goal);
+        joints.push(request.goal);
+        latents.push(inv_g.0);
+        Ok(Candidate {
+            joint_path: joints,
+            latent_path: Some(latents),
+            nodes: Some(nodes),
+            inversion_residual_deg: Some([
+                (inv_s.1 - request.start).length(),
+                (inv_g.1 - request.goal).length(),
+            ]),
+        })
+    }
+
+    fn replanner(&self) -> Option<&dyn Planner> {
+        Some(self)
+    }
+}
