@@ -10,9 +10,14 @@ use clap::{Parser, Subcommand};
 use latentplan_core::{CSpace, JointGrid, Scene};
 
 mod bench_cmd;
+mod cv_cmd;
 mod dataset_cmd;
+mod eval_cmd;
+mod generate_cmd;
 mod plan_cmd;
 pub mod plot;
+mod train_cmd;
+mod weights;
 
 /// Collision-free path planning in the latent space of a conditional GAN (Ando et al., CoRL 2020).
 #[derive(Parser, Debug)]
@@ -48,6 +53,14 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Train the cGAN on one fold: checkpoints, log.csv, generator.bpk and model.json in --out.
+    Train(train_cmd::TrainCli),
+    /// Score a generator on a scene or a fold with the paper's metrics.
+    Eval(eval_cmd::EvalCli),
+    /// Print the generator's map on a latent grid as CSV `z1,z2,theta1,theta2`.
+    Generate(generate_cmd::GenerateCli),
+    /// Train and score all five folds (long) and write the cross-validation table.
+    Cv(cv_cmd::CvCli),
     /// Plan a path on a scene with one planner; `--list` names the planners.
     Plan(plan_cmd::PlanCli),
     /// Benchmarks: `scalability` (the paper's Fig. 10) and `success` (valid-path shares).
@@ -96,6 +109,10 @@ fn run(cli: Cli) -> Result<(), UserError> {
         Command::Dataset { seed, out } => dataset_cmd::run(seed, &out)?,
         Command::Plan(a) => a.run()?,
         Command::Bench(a) => a.run()?,
+        Command::Train(a) => a.run()?,
+        Command::Eval(a) => a.run()?,
+        Command::Generate(a) => a.run()?,
+        Command::Cv(a) => a.run()?,
     }
     Ok(())
 }

@@ -13,8 +13,11 @@ pub mod kinematics;
 pub mod latent;
 pub mod mask;
 pub mod metrics;
+pub mod model;
 pub mod planner;
 pub mod scene;
+#[cfg(feature = "train")]
+pub mod train;
 
 pub use collision::CollisionChecker;
 pub use cspace::{CSpace, JointGrid};

@@ -1,0 +1,78 @@
+//! `latentplan generate`: the generator's output on a latent grid, as CSV
+//! `z1,z2,theta1,theta2` (latents at cell centres, z1 outer; angles in degrees, unrounded).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use latentplan_core::latent::{self, LatentMap};
+
+use crate::{UserError, load_scene, weights};
+
+/// `latentplan generate` on the command line.
+#[derive(clap::Args, Debug, Clone)]
+pub struct GenerateCli {
+    /// Scene file (JSON).
+    #[arg(long)]
+    pub scene: std::path::PathBuf,
+    /// Latent grid `N1xN2` (z1 × z2 cells).
+    #[arg(long, default_value = "181x146", value_parser = parse_grid)]
+    pub grid: (usize, usize),
+    /// Generator weights (burnpack) instead of the shipped ones.
+    #[arg(long)]
+    pub weights: Option<std::path::PathBuf>,
+}
+
+impl GenerateCli {
+    /// Runs the command.
+    pub fn run(&self) -> Result<(), UserError> {
+        run(&self.scene, self.grid, self.weights.as_deref())
+    }
+}
+
+/// Parses `N1xN2`.
+pub fn parse_grid(s: &str) -> Result<(usize, usize), String> {
+    let (a, b) = s
+        .split_once(['x', 'X', '×'])
+        .ok_or_else(|| format!("expected N1xN2, found `{s}`"))?;
+    let n = |t: &str| {
+        t.trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| format!("`{t}` is not a positive count"))
+    };
+    Ok((n(a)?, n(b)?))
+}
+
+pub fn run(
+    scene: &Path,
+    grid: (usize, usize),
+    weights_path: Option<&Path>,
+) -> Result<(), UserError> {
+    let scene = load_scene(scene)?;
+    let g = weights::load(weights_path)?;
+    let map = g.scene(&scene.mask());
+    let z = latent::cell_centres(grid.0, grid.1);
+    let thetas = map.map(&z);
+    let mut out = String::with_capacity(z.len() * 48 + 32);
+    out.push_str("z1,z2,theta1,theta2\n");
+    for (z, q) in z.iter().zip(&thetas) {
+        writeln!(out, "{},{},{},{}", z.x, z.y, q.x, q.y)
+            .expect("writing to a String should not fail");
+    }
+    print!("{out}");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_grid;
+
+    #[test]
+    fn grids_parse() {
+        assert_eq!(parse_grid("181x146"), Ok((181, 146)));
+        assert_eq!(parse_grid("128X128"), Ok((128, 128)));
+        assert!(parse_grid("0x5").is_err());
+        assert!(parse_grid("12").is_err());
+    }
+}

@@ -1,0 +1,349 @@
+//! `latentplan train`: trains the cGAN on one fold (see `latentplan_core::train`), then scores
+//! the result on the whole fold and writes `model.json`, the training curves and the IoU
+//! histograms beside the weights.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::config::Config;
+use burn::module::Module;
+use burn::tensor::Device;
+use indicatif::{ProgressBar, ProgressStyle};
+use latentplan_core::dataset::Dataset;
+use latentplan_core::latent;
+use latentplan_core::metrics;
+use latentplan_core::model::Generator;
+use latentplan_core::train::{self, LOG_FILE, RunEvent, TrainConfig};
+use serde_json::json;
+
+use crate::eval_cmd::{self, FoldEval};
+use crate::{UserError, plot};
+
+/// The scene whose metrics `model.json` records for the shipped-weights test.
+pub const REFERENCE_SCENE: &str = "examples/two-obstacles.scene.json";
+const REFERENCE_SCENE_JSON: &str = include_str!("../../../examples/two-obstacles.scene.json");
+
+/// `latentplan train` on the command line.
+#[derive(clap::Args, Debug, Clone)]
+pub struct TrainCli {
+    /// Cross-validation fold to train (0..5): tests on environments 200k+1..=200k+200.
+    #[arg(long)]
+    pub fold: usize,
+    /// Output folder: config.json, log.csv, checkpoint/, generator.bpk, model.json, PNGs.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The data set (`latentplan dataset` output folder or its dataset.lpds).
+    #[arg(long, default_value = "data")]
+    pub data: PathBuf,
+    /// Seed of initialisation and sampling (default: the configuration's, 2020).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Optimisation steps (default: the configuration's).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// A TrainConfig JSON file (as written to config.json) to start from.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Continue the run in --out from its last checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+    /// Training device: `cpu` (burn flex with autodiff), or `wgpu` in a build with `--features wgpu`.
+    #[arg(long, default_value = "cpu")]
+    pub device: String,
+    /// Skip scoring the whole fold after training.
+    #[arg(long)]
+    pub skip_eval: bool,
+    /// A note on the run recorded in model.json (machine load, …).
+    #[arg(long)]
+    pub note: Option<String>,
+}
+
+impl TrainCli {
+    /// Runs the command.
+    pub fn run(&self) -> Result<(), UserError> {
+        run(&TrainArgs {
+            fold: self.fold,
+            out: self.out.clone(),
+            data: self.data.clone(),
+            seed: self.seed,
+            steps: self.steps,
+            config: self.config.clone(),
+            resume: self.resume,
+            device: self.device.clone(),
+            skip_eval: self.skip_eval,
+            note: self.note.clone(),
+        })
+    }
+}
+
+/// What `latentplan train` was asked.
+#[derive(Debug, Clone)]
+pub struct TrainArgs {
+    pub fold: usize,
+    pub out: PathBuf,
+    pub data: PathBuf,
+    pub seed: Option<u64>,
+    pub steps: Option<usize>,
+    pub config: Option<PathBuf>,
+    pub resume: bool,
+    pub device: String,
+    pub skip_eval: bool,
+    pub note: Option<String>,
+}
+
+fn training_device(name: &str) -> Result<Device, UserError> {
+    match name {
+        "cpu" => Ok(Device::flex().autodiff()),
+        #[cfg(feature = "wgpu")]
+        "wgpu" => Ok(Device::wgpu(burn::tensor::DeviceKind::DefaultDevice).autodiff()),
+        other => Err(UserError(format!(
+            "--device {other}: this build trains on `cpu`{}",
+            if cfg!(feature = "wgpu") {
+                " or `wgpu`"
+            } else {
+                " (build with --features wgpu for `wgpu`)"
+            }
+        ))),
+    }
+}
+
+/// The configuration: the saved one when resuming, else `--config` or the defaults, with
+/// `--fold`, `--seed` and `--steps` applied.
+pub fn resolve_config(a: &TrainArgs) -> Result<TrainConfig, UserError> {
+    if a.resume {
+        let p = a.out.join("config.json");
+        let c = TrainConfig::load(&p).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
+        if c.fold != a.fold {
+            return Err(UserError(format!(
+                "{} trains fold {}, not {}",
+                a.out.display(),
+                c.fold,
+                a.fold
+            )));
+        }
+        return Ok(c);
+    }
+    let mut c = match &a.config {
+        Some(p) => TrainConfig::load(p).map_err(|e| UserError(format!("{}: {e}", p.display())))?,
+        None => TrainConfig::new(a.fold),
+    };
+    c.fold = a.fold;
+    if let Some(s) = a.seed {
+        c.seed = s;
+    }
+    if let Some(s) = a.steps {
+        c.steps = s;
+    }
+    Ok(c)
+}
+
+fn progress_bar(total: usize) -> ProgressBar {
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} steps ({elapsed} / ~{duration}) {msg}")
+            .expect("the progress template should be valid")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Draws `log.csv` as two PNGs: the losses and the hold-out metrics.
+pub fn plot_log(dir: &Path) -> Result<Vec<PathBuf>, UserError> {
+    let p = dir.join(LOG_FILE);
+    let text =
+        std::fs::read_to_string(&p).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let col = |name: &str| -> Vec<(f64, f64)> {
+        let Some(i) = header.iter().position(|h| *h == name) else {
+            return Vec::new();
+        };
+        rows.iter()
+            .filter_map(|r| Some((r[0], *r.get(i)?)))
+            .filter(|(_, y)| y.is_finite())
+            .collect()
+    };
+    let losses: Vec<plot::Series> = [
+        "loss_d",
+        "loss_gan",
+        "loss_fm",
+        "loss_identity",
+        "loss_collision",
+    ]
+    .iter()
+    .map(|n| (n.to_string(), col(n)))
+    .collect();
+    let a = dir.join("training_losses.png");
+    plot::line_chart(&a, "Training losses", "step", "loss", &losses, true).map_err(UserError)?;
+    let held: Vec<plot::Series> = [
+        ("holdout_iou", "IoU"),
+        ("holdout_precision", "precision"),
+        ("holdout_sample_precision", "sample precision"),
+    ]
+    .iter()
+    .map(|(n, label)| (label.to_string(), col(n)))
+    .collect();
+    let b = dir.join("training_holdout.png");
+    plot::line_chart(
+        &b,
+        "Held-out test scenes during training",
+        "step",
+        "mean over the hold-out scenes",
+        &held,
+        false,
+    )
+    .map_err(UserError)?;
+    Ok(vec![a, b])
+}
+
+fn machine() -> serde_json::Value {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into());
+    json!({
+        "cpu": cpu,
+        "cores": std::thread::available_parallelism().map_or(1, |n| n.get()),
+        "os": std::env::consts::OS,
+        "arch": std::env::consts::ARCH,
+    })
+}
+
+/// Writes `model.json` for a trained generator in `dir`.
+pub fn write_model_json(
+    dir: &Path,
+    config: &TrainConfig,
+    g: &Generator,
+    data: &Dataset,
+    eval: Option<&FoldEval>,
+    wall_s: f64,
+    note: Option<&str>,
+) -> Result<PathBuf, UserError> {
+    let weights = dir.join("generator.bpk");
+    let bytes = std::fs::metadata(&weights).map(|m| m.len()).unwrap_or(0);
+    let d = config
+        .discriminator
+        .init(0, &latentplan_core::model::device());
+    let reference = latentplan_core::Scene::from_json(REFERENCE_SCENE_JSON)
+        .map_err(|e| UserError(format!("{REFERENCE_SCENE}: {e}")))?
+        .mask();
+    let reference_metrics = metrics::evaluate(&g.scene(&reference), &reference);
+    let empty = latentplan_core::mask::Mask::EMPTY;
+    let v = json!({
+        "format": "latentplan generator",
+        "weights": "generator.bpk",
+        "weights_bytes": bytes,
+        "architecture": config.generator,
+        "parameters": g.num_params(),
+        "latent_mlp": {"width": config.generator.width, "depth": config.generator.depth, "fourier_bands": config.generator.bands},
+        "discriminator": {"architecture": config.discriminator, "parameters": d.num_params()},
+        "training": config,
+        "seed": config.seed,
+        "dataset_seed": data.seed,
+        "fold": config.fold,
+        "steps": config.steps,
+        "wall_time_s": wall_s,
+        "machine": machine(),
+        "note": note,
+        "metrics": eval.map(FoldEval::to_json),
+        "reference_scene": {
+            "file": REFERENCE_SCENE,
+            "metrics": reference_metrics,
+        },
+        "empty_scene": {"metrics": metrics::evaluate(&g.scene(&empty), &empty)},
+        "latent_grid_for_metrics": [latentplan_core::JointGrid::EVALUATION.n1, latentplan_core::JointGrid::EVALUATION.n2],
+        "first_latent": latent::cell_centres(1, 1)[0].to_array(),
+    });
+    let p = dir.join("model.json");
+    let text = serde_json::to_string_pretty(&v).expect("model.json should serialise") + "\n";
+    std::fs::write(&p, text).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
+    Ok(p)
+}
+
+/// Trains per `a`; returns the final generator and the run's wall time.
+pub fn train(a: &TrainArgs, data: &Dataset) -> Result<(TrainConfig, f64), UserError> {
+    let config = resolve_config(a)?;
+    let device = training_device(&a.device)?;
+    let bar = progress_bar(config.steps);
+    let mut holdout = String::from("hold-out IoU –");
+    let summary = train::run(
+        config.clone(),
+        data,
+        &a.out,
+        a.resume,
+        device,
+        |ev| match ev {
+            RunEvent::Started { step, .. } => bar.set_position(step as u64),
+            RunEvent::Step(s) => {
+                bar.set_position(s.step as u64);
+                if s.step % 10 == 0 {
+                    bar.set_message(format!(
+                        "D {:.3} G {:.3} fm {:.2e} id {:.2e} col {:.3} | {holdout}",
+                        s.loss_d, s.loss_gan, s.loss_fm, s.loss_identity, s.loss_collision
+                    ));
+                }
+            }
+            RunEvent::Eval { iou, precision, .. } => {
+                holdout = format!("hold-out IoU {iou:.3} P {precision:.3}")
+            }
+            RunEvent::Checkpoint { .. } => {}
+        },
+    )
+    .map_err(|e| UserError(e.to_string()))?;
+    bar.finish();
+    Ok((config, summary.wall_s))
+}
+
+pub fn run(a: &TrainArgs) -> Result<(), UserError> {
+    let data = eval_cmd::read_dataset(&a.data)?;
+    let t = Instant::now();
+    let (config, wall_s) = train(a, &data)?;
+    let pngs = plot_log(&a.out).unwrap_or_else(|UserError(e)| {
+        eprintln!("latentplan: no training curves: {e}");
+        Vec::new()
+    });
+    let weights = a.out.join("generator.bpk");
+    let bytes =
+        std::fs::read(&weights).map_err(|e| UserError(format!("{}: {e}", weights.display())))?;
+    let g = Generator::from_bytes_with(&config.generator, &bytes)
+        .map_err(|e| UserError(format!("{}: {e}", weights.display())))?;
+    let eval = if a.skip_eval {
+        None
+    } else {
+        Some(eval_cmd::evaluate_fold(&g, &data, config.fold)?)
+    };
+    if let Some(e) = &eval {
+        eval_cmd::write_histograms(e, &a.out)?;
+        eprint!("{}", e.to_text());
+    }
+    let p = write_model_json(
+        &a.out,
+        &config,
+        &g,
+        &data,
+        eval.as_ref(),
+        wall_s,
+        a.note.as_deref(),
+    )?;
+    for png in pngs {
+        eprintln!("wrote {}", png.display());
+    }
+    eprintln!(
+        "wrote {} and {} ({:.0} s in all)",
+        weights.display(),
+        p.display(),
+        t.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

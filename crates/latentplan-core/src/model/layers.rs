@@ -1,0 +1,115 @@
+//! Plain layers with seeded initialisation and the Fourier features of a point in `[0, 1]²`.
+//!
+//! Parameters are drawn from a caller's `ChaCha8Rng` rather than burn's global generator, so
+//! that a model is a pure function of its seed (training is deterministic for a seed, and
+//! parallel tests cannot disturb each other's initialisation).
+
+use burn::module::{Module, Param};
+use burn::nn::Linear;
+use burn::tensor::module::conv2d;
+use burn::tensor::ops::ConvOptions;
+use burn::tensor::{Device, Shape, Tensor, TensorData};
+use rand::Rng;
+
+/// The He-uniform bound `√(6 / fan_in)` (leaky ReLU with a small slope).
+pub fn fan_in_bound(fan_in: usize) -> f64 {
+    (6.0 / fan_in.max(1) as f64).sqrt()
+}
+
+/// A parameter with entries uniform in `[-bound, bound]`.
+pub fn uniform<const D: usize>(
+    shape: [usize; D],
+    bound: f64,
+    rng: &mut impl Rng,
+    device: &Device,
+) -> Param<Tensor<D>> {
+    let n = shape.iter().product();
+    let values: Vec<f32> = (0..n)
+        .map(|_| rng.random_range(-bound..=bound) as f32)
+        .collect();
+    Param::from_data(TensorData::new(values, Shape::new(shape)), device)
+}
+
+/// A parameter of zeros.
+pub fn zeros<const D: usize>(shape: [usize; D], device: &Device) -> Param<Tensor<D>> {
+    Param::from_tensor(Tensor::zeros(shape, device))
+}
+
+/// A random unit vector (the power-iteration start).
+pub fn unit_vector(n: usize, rng: &mut impl Rng, device: &Device) -> Tensor<1> {
+    let mut v: Vec<f32> = (0..n).map(|_| rng.random_range(-1.0f32..=1.0)).collect();
+    let norm = v.iter().map(|x| x * x).sum::<f32>().sqrt().max(1e-6);
+    v.iter_mut().for_each(|x| *x /= norm);
+    Tensor::from_data(TensorData::new(v, [n]), device)
+}
+
+/// A fully connected layer `[d_in, d_out]` with He-uniform weights and zero bias, scaled by `gain`.
+pub fn linear(d_in: usize, d_out: usize, gain: f64, rng: &mut impl Rng, device: &Device) -> Linear {
+    Linear {
+        weight: uniform([d_in, d_out], gain * fan_in_bound(d_in), rng, device),
+        bias: Some(zeros([d_out], device)),
+    }
+}
+
+/// A plain 2-D convolution, `k × k`, with a stride and symmetric zero padding.
+#[derive(Module, Debug)]
+pub struct Conv {
+    /// Kernel `[c_out, c_in, k, k]`.
+    pub weight: Param<Tensor<4>>,
+    /// Bias `[c_out]`.
+    pub bias: Param<Tensor<1>>,
+    /// Stride.
+    pub stride: usize,
+    /// Zero padding on every side.
+    pub padding: usize,
+}
+
+impl Conv {
+    /// A `k × k` convolution from `c_in` to `c_out` channels.
+    pub fn new(
+        c_in: usize,
+        c_out: usize,
+        k: usize,
+        stride: usize,
+        padding: usize,
+        rng: &mut impl Rng,
+        device: &Device,
+    ) -> Self {
+        Conv {
+            weight: uniform([c_out, c_in, k, k], fan_in_bound(c_in * k * k), rng, device),
+            bias: zeros([c_out], device),
+            stride,
+            padding,
+        }
+    }
+
+    /// `[batch, c_in, h, w]` → `[batch, c_out, h', w']`.
+    pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
+        let options = ConvOptions::new([self.stride; 2], [self.padding; 2], [1, 1], 1);
+        conv2d(x, self.weight.val(), Some(self.bias.val()), options)
+    }
+}
+
+/// Fourier features of points `[n, 2]` in `[0, 1]²`: `[p, sin(π k p), cos(π k p)]` for
+/// `k = 1..=bands`, shape `[n, 2 + 4·bands]`. They let a small MLP draw sharp boundaries.
+pub fn fourier(p: Tensor<2>, bands: usize) -> Tensor<2> {
+    if bands == 0 {
+        return p;
+    }
+    let [n, _] = p.dims();
+    let device = p.device();
+    let freqs: Vec<f32> = (1..=bands)
+        .map(|k| std::f32::consts::PI * k as f32)
+        .collect();
+    let freqs =
+        Tensor::<1>::from_data(TensorData::new(freqs, [bands]), &device).reshape([1, 1, bands]);
+    let angles = p.clone().unsqueeze_dim::<3>(2).mul(freqs); // [n, 2, bands]
+    let sin = angles.clone().sin().reshape([n, 2 * bands]);
+    let cos = angles.cos().reshape([n, 2 * bands]);
+    Tensor::cat(vec![p, sin, cos], 1)
+}
+
+/// Number of Fourier features for `bands` bands.
+pub fn fourier_dim(bands: usize) -> usize {
+    2 + 4 * bands
+}

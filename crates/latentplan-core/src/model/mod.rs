@@ -1,0 +1,36 @@
+//! The cGAN of Ando et al. (2020): the generator `G(z, c)` and the discriminator `D(θ, c)`,
+//! defined once here and used by training and inference alike.
+//!
+//! - [`Generator`] / [`GeneratorConfig`]: `G`, see [`generator`] for the architecture.
+//! - [`SceneGenerator`]: `G` with one scene's condition folded in; a [`LatentMap`](crate::latent::LatentMap).
+//! - [`Discriminator`] / [`DiscriminatorConfig`]: `D`, used only by training.
+//! - [`shipped`]: the trained weights embedded in the binary.
+//!
+//! Everything runs on burn's `flex` CPU backend ([`device`]), natively and in wasm.
+
+pub mod condition;
+pub mod discriminator;
+pub mod generator;
+pub mod layers;
+mod shipped;
+pub mod spectral;
+
+pub use discriminator::{Discriminator, DiscriminatorConfig};
+pub use generator::{Generator, GeneratorConfig, SceneGenerator};
+pub use shipped::{SHIPPED_WEIGHTS, shipped};
+
+/// Why a generator could not be loaded.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ModelError {
+    /// The bytes are not a burnpack record.
+    #[error("cannot decode the weights: {0}")]
+    Decode(String),
+    /// The record does not fit the architecture (a missing tensor or a shape mismatch).
+    #[error("the weights do not fit the generator architecture: {0}")]
+    Architecture(String),
+}
+
+/// The inference device: burn's flex CPU backend.
+pub fn device() -> burn::tensor::Device {
+    burn::tensor::Device::flex()
+}

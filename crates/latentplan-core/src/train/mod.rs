@@ -1,0 +1,500 @@
+//! Training the cGAN (feature `train`): the paper's three losses on a fold of the data set.
+//!
+//! Per step (one batch from [`data::draw_batch`]):
+//! 1. `G` maps the latents `z` and, for the identity loss, the free configurations `θ` (one
+//!    forward pass over both, so batch norm sees one batch).
+//! 2. `D` step, ascending eq. 2 + eq. 3: `log D(θ_free, c) + log(1 − D(G(z, c), c)) +
+//!    λ_col · log(1 − D(θ_col, c))`, written as softplus losses on the logits.
+//! 3. `G` step against the updated `D`: the non-saturating `−log D(G(z, c), c)` (eq. 2),
+//!    feature matching (the mean of D's last hidden features over each scene's samples, real
+//!    against generated), and eq. 4 `‖G(θ, c) − θ‖²` on free `θ` only.
+//!
+//! Both use Adam. Everything is a function of the seed: model initialisation, the batch
+//! sampler and the order of operations; a run resumed from a checkpoint continues exactly.
+
+pub mod data;
+mod run;
+
+use burn::config::Config;
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::activation::{sigmoid, softplus};
+use burn::tensor::{Device, Int, Tensor, TensorData};
+use glam::DVec2;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+pub use run::{CHECKPOINT_DIR, EvalScene, LOG_FILE, RunEvent, TrainError, run};
+
+use crate::model::condition::mask_batch;
+use crate::model::{Discriminator, DiscriminatorConfig, Generator, GeneratorConfig};
+use data::{Batch, SceneSampler};
+
+/// Everything a training run depends on; saved beside the weights as `config.json`.
+#[derive(Config, Debug, PartialEq)]
+pub struct TrainConfig {
+    /// Cross-validation fold (0..5).
+    pub fold: usize,
+    /// Seed of the initialisation and the sampler.
+    #[config(default = 2020)]
+    pub seed: u64,
+    /// Optimisation steps.
+    #[config(default = 20_000)]
+    pub steps: usize,
+    /// Scenes per batch (`B`).
+    #[config(default = 32)]
+    pub scenes_per_batch: usize,
+    /// Latents, free and colliding configurations per scene (`S` each).
+    #[config(default = 64)]
+    pub samples_per_scene: usize,
+    /// Jitter of the sampled configurations around their 5° grid points, degrees.
+    #[config(default = 2.5)]
+    pub jitter_deg: f64,
+    /// Adam learning rate of G.
+    #[config(default = 1e-3)]
+    pub lr_g: f64,
+    /// Adam learning rate of D.
+    #[config(default = 1e-3)]
+    pub lr_d: f64,
+    /// Adam β1.
+    #[config(default = 0.5)]
+    pub beta1: f32,
+    /// Adam β2.
+    #[config(default = 0.999)]
+    pub beta2: f32,
+    /// Fraction of the steps after which both learning rates decay linearly to zero.
+    #[config(default = 0.7)]
+    pub decay_from: f64,
+    /// Weight of G's adversarial loss (eq. 2).
+    #[config(default = 1.0)]
+    pub lambda_gan: f64,
+    /// Weight of the collision loss in D's objective (eq. 3).
+    #[config(default = 1.0)]
+    pub lambda_collision: f64,
+    /// Weight of the identity loss (eq. 4).
+    #[config(default = 10.0)]
+    pub lambda_identity: f64,
+    /// Weight of G's feature-matching loss.
+    #[config(default = 1.0)]
+    pub lambda_fm: f64,
+    /// Steps between hold-out evaluations (and log rows with IoU).
+    #[config(default = 500)]
+    pub eval_every: usize,
+    /// Held-out test-fold scenes evaluated during training.
+    #[config(default = 8)]
+    pub eval_scenes: usize,
+    /// Steps between checkpoints.
+    #[config(default = 1000)]
+    pub checkpoint_every: usize,
+    /// The generator's architecture.
+    #[config(default = "GeneratorConfig::new()")]
+    pub generator: GeneratorConfig,
+    /// The discriminator's architecture.
+    #[config(default = "DiscriminatorConfig::new()")]
+    pub discriminator: DiscriminatorConfig,
+}
+
+/// One step's losses and D's mean outputs (probabilities).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StepStats {
+    /// The step just done (1-based).
+    pub step: usize,
+    /// D's loss.
+    pub loss_d: f64,
+    /// G's adversarial loss.
+    pub loss_gan: f64,
+    /// G's feature-matching loss.
+    pub loss_fm: f64,
+    /// G's identity loss (mean squared error in the normalised space).
+    pub loss_identity: f64,
+    /// D's collision term (its loss on colliding configurations).
+    pub loss_collision: f64,
+    /// Mean `D` on free configurations.
+    pub d_free: f64,
+    /// Mean `D` on generated configurations.
+    pub d_fake: f64,
+    /// Mean `D` on colliding configurations.
+    pub d_colliding: f64,
+}
+
+/// The two networks, their optimisers and the sampler state.
+pub struct Trainer {
+    /// The configuration.
+    pub config: TrainConfig,
+    /// The generator (on the training device).
+    pub generator: Generator,
+    /// The discriminator (on the training device).
+    pub discriminator: Discriminator,
+    opt_g: ModuleOptimizer,
+    opt_d: ModuleOptimizer,
+    /// Steps done.
+    pub step: usize,
+    rng: ChaCha8Rng,
+    samplers: Vec<SceneSampler>,
+    pool: Vec<usize>,
+    device: Device,
+}
+
+fn adam(c: &TrainConfig) -> ModuleOptimizer {
+    AdamConfig::new()
+        .with_beta_1(c.beta1)
+        .with_beta_2(c.beta2)
+        .with_epsilon(1e-8)
+        .init()
+}
+
+fn points(p: &[DVec2], device: &Device) -> Tensor<2> {
+    let flat: Vec<f32> = p.iter().flat_map(|v| [v.x as f32, v.y as f32]).collect();
+    Tensor::from_data(TensorData::new(flat, [p.len(), 2]), device)
+}
+
+fn index(i: &[usize], device: &Device) -> Tensor<1, Int> {
+    let v: Vec<i64> = i.iter().map(|&x| x as i64).collect();
+    Tensor::from_data(TensorData::new(v, [i.len()]), device)
+}
+
+fn scalar(t: Tensor<1>) -> f64 {
+    f64::from(t.into_scalar::<f32>())
+}
+
+impl Trainer {
+    /// A fresh run on `samplers` (one per data-set environment), training on `pool`.
+    pub fn new(
+        config: TrainConfig,
+        samplers: Vec<SceneSampler>,
+        pool: Vec<usize>,
+        device: Device,
+    ) -> Trainer {
+        let generator = config.generator.init(config.seed, &device);
+        let discriminator = config
+            .discriminator
+            .init(config.seed.wrapping_add(1), &device);
+        let rng = ChaCha8Rng::seed_from_u64(config.seed.wrapping_add(2));
+        Trainer {
+            opt_g: adam(&config),
+            opt_d: adam(&config),
+            config,
+            generator,
+            discriminator,
+            step: 0,
+            rng,
+            samplers,
+            pool,
+            device,
+        }
+    }
+
+    /// The learning-rate factor at the current step (1, then a linear decay to 0).
+    pub fn lr_factor(&self) -> f64 {
+        let t = self.step as f64 / self.config.steps.max(1) as f64;
+        let d = self.config.decay_from.clamp(0.0, 1.0);
+        if t <= d || d >= 1.0 {
+            1.0
+        } else {
+            ((1.0 - t) / (1.0 - d)).max(0.0)
+        }
+    }
+
+    /// Draws a batch and does one D and one G update.
+    pub fn step(&mut self) -> StepStats {
+        let c = &self.config;
+        let batch = data::draw_batch(
+            &self.samplers,
+            &self.pool,
+            c.scenes_per_batch,
+            c.samples_per_scene,
+            c.jitter_deg,
+            &mut self.rng,
+        );
+        let stats = self.update(&batch);
+        self.step += 1;
+        StepStats {
+            step: self.step,
+            ..stats
+        }
+    }
+
+    fn update(&mut self, b: &Batch) -> StepStats {
+        let c = self.config.clone();
+        let dev = self.device.clone();
+        let (nb, s) = (b.masks.len(), c.samples_per_scene);
+        let n = nb * s;
+        let masks = mask_batch(&b.masks.iter().collect::<Vec<_>>(), &dev);
+        let slots: Vec<usize> = (0..nb).flat_map(|i| std::iter::repeat_n(i, s)).collect();
+        let slot_idx = index(&slots, &dev);
+        let z = points(&b.z, &dev);
+        let free = points(&b.free, &dev);
+
+        // 1. G on latents and free configurations in one pass.
+        let film = self.generator.condition(masks.clone());
+        let both_idx = Tensor::cat(vec![slot_idx.clone(), slot_idx.clone()], 0);
+        let out = self.generator.forward(
+            Tensor::cat(vec![z, free.clone()], 0),
+            film.select(0, both_idx),
+        );
+        let fake = out.clone().narrow(0, 0, n);
+        let ident = out.narrow(0, n, n);
+
+        // 2. D step.
+        let nc = b.colliding.len();
+        let mut thetas = vec![free.clone(), fake.clone().detach()];
+        let mut idx = vec![slot_idx.clone(), slot_idx.clone()];
+        if nc > 0 {
+            thetas.push(points(&b.colliding, &dev));
+            idx.push(index(&b.colliding_scene, &dev));
+        }
+        let cond_d = self.discriminator.condition(masks.clone());
+        let (logits, _) = self
+            .discriminator
+            .forward(Tensor::cat(thetas, 0), &cond_d.select(Tensor::cat(idx, 0)));
+        let l_free = logits.clone().narrow(0, 0, n);
+        let l_fake = logits.clone().narrow(0, n, n);
+        let loss_free = softplus(l_free.clone().neg(), 1.0).mean();
+        let loss_fake = softplus(l_fake.clone(), 1.0).mean();
+        let mut loss_d = loss_free.add(loss_fake);
+        let mut stats = StepStats {
+            d_free: scalar(sigmoid(l_free).mean().detach()),
+            d_fake: scalar(sigmoid(l_fake).mean().detach()),
+            ..StepStats::default()
+        };
+        if nc > 0 {
+            let l_col = logits.narrow(0, 2 * n, nc);
+            let loss_col = softplus(l_col.clone(), 1.0).mean();
+            stats.loss_collision = scalar(loss_col.clone().detach());
+            stats.d_colliding = scalar(sigmoid(l_col).mean().detach());
+            loss_d = loss_d.add(loss_col.mul_scalar(c.lambda_collision));
+        }
+        stats.loss_d = scalar(loss_d.clone().detach());
+        let grads = GradientsParams::from_grads(loss_d.backward(), &self.discriminator);
+        let lr = self.lr_factor();
+        self.discriminator = self
+            .opt_d
+            .step(c.lr_d * lr, self.discriminator.clone(), grads);
+
+        // 3. G step against the updated D (its parameters frozen for this pass).
+        let d = self.discriminator.clone().no_grad();
+        let cond_d = d.condition(masks);
+        let (logits, feats) = d.forward(
+            Tensor::cat(vec![fake, free.clone()], 0),
+            &cond_d.select(Tensor::cat(vec![slot_idx.clone(), slot_idx], 0)),
+        );
+        let loss_gan = softplus(logits.narrow(0, 0, n).neg(), 1.0).mean();
+        let width = feats.dims()[1];
+        let f_fake = feats
+            .clone()
+            .narrow(0, 0, n)
+            .reshape([nb, s, width])
+            .mean_dim(1);
+        let f_real = feats
+            .narrow(0, n, n)
+            .detach()
+            .reshape([nb, s, width])
+            .mean_dim(1);
+        let loss_fm = f_fake.sub(f_real).square().sum_dim(2).mean();
+        let loss_id = ident.sub(free).square().sum_dim(1).mean();
+        stats.loss_gan = scalar(loss_gan.clone().detach());
+        stats.loss_fm = scalar(loss_fm.clone().detach());
+        stats.loss_identity = scalar(loss_id.clone().detach());
+        let loss_g = loss_gan
+            .mul_scalar(c.lambda_gan)
+            .add(loss_fm.mul_scalar(c.lambda_fm))
+            .add(loss_id.mul_scalar(c.lambda_identity));
+        let grads = GradientsParams::from_grads(loss_g.backward(), &self.generator);
+        self.generator = self.opt_g.step(c.lr_g * lr, self.generator.clone(), grads);
+        stats
+    }
+
+    /// The generator in inference mode (no autodiff, batch norm on running statistics).
+    pub fn inference_generator(&self) -> Generator {
+        self.generator.valid()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::{Dataset, Environment, random_obstacles};
+    use crate::latent::cell_centres;
+    use crate::model::{SceneGenerator, device};
+
+    fn tiny() -> TrainConfig {
+        TrainConfig::new(0)
+            .with_scenes_per_batch(4)
+            .with_samples_per_scene(32)
+            .with_eval_scenes(1)
+            .with_generator(
+                GeneratorConfig::new()
+                    .with_width(16)
+                    .with_depth(2)
+                    .with_cond_dim(16)
+                    .with_channels([4, 4, 4]),
+            )
+            .with_discriminator(
+                DiscriminatorConfig::new()
+                    .with_width(32)
+                    .with_depth(2)
+                    .with_cond_dim(16)
+                    .with_channels([4, 4, 4]),
+            )
+    }
+
+    fn envs(n: usize) -> Vec<Environment> {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        std::iter::once(Environment::new(Vec::new()))
+            .chain((0..n).map(|_| Environment::new(random_obstacles(&mut rng))))
+            .collect()
+    }
+
+    fn mean_offset(g: &Generator, mask: &crate::mask::Mask) -> f64 {
+        let z = cell_centres(24, 24);
+        let out = SceneGenerator::new(g, mask).map_normalized(&z);
+        out.iter()
+            .zip(&z)
+            .map(|(a, b)| (*a - *b).length())
+            .sum::<f64>()
+            / z.len() as f64
+    }
+
+    /// With only the identity loss on the empty scene, a generator knocked off the identity
+    /// is pulled back to it.
+    #[test]
+    fn the_identity_loss_pulls_g_to_the_identity_on_the_empty_scene() {
+        let e = envs(0);
+        let samplers = e.iter().map(SceneSampler::new).collect();
+        let config = tiny()
+            .with_lambda_gan(0.0)
+            .with_lambda_fm(0.0)
+            .with_steps(60)
+            .with_lr_g(3e-3);
+        let mut t = Trainer::new(config, samplers, vec![0], device().autodiff());
+        t.generator = t.generator.clone().perturb_output(1, 0.8);
+        let empty = crate::mask::Mask::EMPTY;
+        let before = mean_offset(&t.inference_generator(), &empty);
+        let first = t.step().loss_identity;
+        let mut last = first;
+        for _ in 1..60 {
+            last = t.step().loss_identity;
+        }
+        let after = mean_offset(&t.inference_generator(), &empty);
+        assert!(
+            before > 0.05,
+            "the perturbation should move G off the identity ({before})"
+        );
+        assert!(
+            after < 0.25 * before,
+            "mean |G(z) − z| {before:.4} → {after:.4}"
+        );
+        assert!(last < 0.1 * first, "identity loss {first:.5} → {last:.5}");
+    }
+
+    /// The full objective on a few scenes: D learns to tell colliding from free configurations
+    /// (its loss and its output on colliding ones fall), and the identity loss stays small.
+    #[test]
+    fn the_losses_fall_in_a_smoke_run() {
+        let e = envs(6);
+        let samplers = e.iter().map(SceneSampler::new).collect();
+        let steps = 80;
+        let mut t = Trainer::new(
+            tiny().with_steps(steps),
+            samplers,
+            (0..7).collect(),
+            device().autodiff(),
+        );
+        let stats: Vec<StepStats> = (0..steps).map(|_| t.step()).collect();
+        let mean = |r: std::ops::Range<usize>, f: fn(&StepStats) -> f64| {
+            r.clone().map(|i| f(&stats[i])).sum::<f64>() / r.len() as f64
+        };
+        let (d0, d1) = (
+            mean(0..10, |s| s.loss_d),
+            mean(steps - 10..steps, |s| s.loss_d),
+        );
+        let (c0, c1) = (
+            mean(0..10, |s| s.d_colliding),
+            mean(steps - 10..steps, |s| s.d_colliding),
+        );
+        assert!(d1 < d0, "D loss {d0:.4} → {d1:.4}");
+        assert!(c1 < c0, "D on colliding {c0:.4} → {c1:.4}");
+        assert!(stats.iter().all(|s| s.loss_d.is_finite()
+            && s.loss_gan.is_finite()
+            && s.loss_identity.is_finite()));
+        assert!(mean(steps - 10..steps, |s| s.loss_identity) < 0.05);
+    }
+
+    fn temp_dir(name: &str) -> std::path::PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("latentplan-train-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    /// A run stopped at a checkpoint and resumed ends with the same weights as one that ran
+    /// straight through (and two straight runs agree: training is deterministic for a seed).
+    #[test]
+    fn a_resumed_run_equals_a_straight_one() {
+        let data = Dataset {
+            seed: 0,
+            environments: envs(1000),
+        };
+        let config = tiny()
+            .with_steps(6)
+            .with_checkpoint_every(3)
+            .with_eval_every(3)
+            .with_decay_from(1.0);
+        let straight = temp_dir("straight");
+        run(
+            config.clone(),
+            &data,
+            &straight,
+            false,
+            device().autodiff(),
+            |_| {},
+        )
+        .expect("straight run");
+        let split = temp_dir("split");
+        run(
+            config.clone().with_steps(3),
+            &data,
+            &split,
+            false,
+            device().autodiff(),
+            |_| {},
+        )
+        .expect("first half");
+        // Pretend the first half was the full run's first half: same config, then resume.
+        config.save(split.join("config.json")).expect("config");
+        let s = run(
+            config.clone(),
+            &data,
+            &split,
+            true,
+            device().autodiff(),
+            |_| {},
+        )
+        .expect("resume");
+        assert_eq!(s.steps, 6);
+        let again = temp_dir("again");
+        run(
+            config.clone(),
+            &data,
+            &again,
+            false,
+            device().autodiff(),
+            |_| {},
+        )
+        .expect("second straight run");
+        let outputs = |dir: &std::path::Path| {
+            let bytes = std::fs::read(dir.join("generator.bpk")).expect("weights");
+            let g = Generator::from_bytes_with(&config.generator, &bytes).expect("decode");
+            SceneGenerator::new(&g, &data.environments[3].mask)
+                .map_normalized(&cell_centres(16, 16))
+        };
+        let (a, b, c) = (outputs(&straight), outputs(&again), outputs(&split));
+        assert_eq!(a, b, "two straight runs differ");
+        assert_eq!(a, c, "the resumed run differs from the straight one");
+        let log = std::fs::read_to_string(split.join(LOG_FILE)).expect("log");
+        assert!(log.lines().count() >= 3, "{log}");
+        for d in [straight, again, split] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}

@@ -1,0 +1,405 @@
+//! A training run on disk: `config.json`, the CSV log, checkpoints, resumption and the final
+//! `generator.bpk`.
+//!
+//! Layout of the output folder:
+//! - `config.json`: the [`TrainConfig`] (weights, optimiser settings, architectures, seed);
+//! - `log.csv`: one row every [`LOG_EVERY`] steps (losses averaged over those steps), with the
+//!   hold-out IoU and precision filled in on evaluation steps;
+//! - `checkpoint/`: `generator.bpk`, `discriminator.bpk`, `optim_g.bpk`, `optim_d.bpk`,
+//!   `state.json` (step, sampler position, wall time so far), replaced every
+//!   `checkpoint_every` steps;
+//! - `generator.bpk`: the final generator.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::config::Config;
+use burn::module::Module;
+use burn::store::ModuleRecord;
+use burn::tensor::{Bytes, Device};
+
+use super::data::SceneSampler;
+use super::{StepStats, TrainConfig, Trainer};
+use crate::collision::CollisionChecker;
+use crate::cspace::{CSpace, JointGrid};
+use crate::dataset::{Dataset, Environment};
+use crate::latent::{self, LatentMap};
+use crate::metrics::{self, Metrics};
+use crate::model::{Generator, SceneGenerator};
+
+/// The CSV log's file name.
+pub const LOG_FILE: &str = "log.csv";
+/// The checkpoint folder's name.
+pub const CHECKPOINT_DIR: &str = "checkpoint";
+/// Steps per log row.
+pub const LOG_EVERY: usize = 50;
+const LOG_HEADER: &str = "step,elapsed_s,lr_factor,loss_d,loss_gan,loss_fm,loss_identity,loss_collision,d_free,d_fake,d_colliding,holdout_iou,holdout_precision,holdout_sample_precision";
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// Reading or writing the output folder failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// A checkpoint or configuration could not be decoded.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The request does not make sense (fold out of range, an existing run, …).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> TrainError + '_ {
+    move |source| TrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn format_err(path: &Path, message: impl ToString) -> TrainError {
+    TrainError::Format {
+        path: path.to_path_buf(),
+        message: message.to_string(),
+    }
+}
+
+/// A held-out scene with its exact 1° C-space, scored the paper's way.
+#[derive(Debug, Clone)]
+pub struct EvalScene {
+    /// The environment's index in the data set.
+    pub env: usize,
+    mask: crate::mask::Mask,
+    checker: CollisionChecker,
+    truth: CSpace,
+}
+
+impl EvalScene {
+    /// Prepares environment `env`.
+    pub fn new(env: usize, e: &Environment) -> EvalScene {
+        let checker = CollisionChecker::new(&e.mask);
+        let truth = CSpace::compute_with(&checker, JointGrid::EVALUATION);
+        EvalScene {
+            env,
+            mask: e.mask,
+            checker,
+            truth,
+        }
+    }
+
+    /// The paper's metrics of `g` on this scene.
+    pub fn score(&self, g: &Generator) -> Metrics {
+        let map = SceneGenerator::new(g, &self.mask);
+        let grid = JointGrid::EVALUATION;
+        let thetas = map.map(&latent::cell_centres(grid.n1, grid.n2));
+        metrics::score(&self.truth, &self.checker, &thetas)
+    }
+}
+
+/// What a run reports as it goes.
+#[derive(Debug, Clone, Copy)]
+pub enum RunEvent {
+    /// Training starts (or resumes) at `step` of `total`.
+    Started {
+        /// Steps already done.
+        step: usize,
+        /// Steps in all.
+        total: usize,
+    },
+    /// A step finished.
+    Step(StepStats),
+    /// The hold-out scenes were evaluated: mean IoU, precision and sample precision.
+    Eval {
+        /// After this step.
+        step: usize,
+        /// Mean IoU.
+        iou: f64,
+        /// Mean precision.
+        precision: f64,
+        /// Mean sample precision.
+        sample_precision: f64,
+    },
+    /// A checkpoint was written after `step`.
+    Checkpoint {
+        /// The step.
+        step: usize,
+    },
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSummary {
+    /// Steps done in all.
+    pub steps: usize,
+    /// Wall time of all sessions of the run, seconds.
+    pub wall_s: f64,
+    /// The last hold-out evaluation: mean IoU and precision.
+    pub holdout: Option<(f64, f64)>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct State {
+    step: usize,
+    /// The sampler's ChaCha word position (a u128 as a decimal string).
+    rng_word_pos: String,
+    elapsed_s: f64,
+}
+
+fn holdout_scenes(config: &TrainConfig, dataset: &Dataset) -> Result<Vec<EvalScene>, TrainError> {
+    let fold = Dataset::fold(config.fold)
+        .ok_or_else(|| TrainError::Invalid(format!("fold {} is not in 0..5", config.fold)))?;
+    let n = config.eval_scenes.min(fold.test.len());
+    let stride = fold.test.len() / n.max(1);
+    Ok((0..n)
+        .map(|i| fold.test[i * stride])
+        .map(|e| EvalScene::new(e, &dataset.environments[e]))
+        .collect())
+}
+
+fn mean_metrics(scenes: &[EvalScene], g: &Generator) -> (f64, f64, f64) {
+    let m: Vec<Metrics> = scenes.iter().map(|s| s.score(g)).collect();
+    let k = m.len().max(1) as f64;
+    (
+        m.iter().map(|x| x.iou).sum::<f64>() / k,
+        m.iter().map(|x| x.precision).sum::<f64>() / k,
+        m.iter().map(|x| x.sample_precision).sum::<f64>() / k,
+    )
+}
+
+fn read_bytes(path: &Path) -> Result<Bytes, TrainError> {
+    Ok(Bytes::from_bytes_vec(fs::read(path).map_err(io(path))?))
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), TrainError> {
+    let tmp = path.with_extension("tmp");
+    fs::write(&tmp, bytes).map_err(io(&tmp))?;
+    fs::rename(&tmp, path).map_err(io(path))
+}
+
+fn record_bytes<M: Module>(m: &M, path: &Path) -> Result<Vec<u8>, TrainError> {
+    Ok(m.valid()
+        .into_record()
+        .into_bytes()
+        .map_err(|e| format_err(path, e))?
+        .to_vec())
+}
+
+impl Trainer {
+    fn save_checkpoint(&self, dir: &Path, elapsed_s: f64) -> Result<(), TrainError> {
+        let ck = dir.join(CHECKPOINT_DIR);
+        fs::create_dir_all(&ck).map_err(io(&ck))?;
+        let p = ck.join("generator.bpk");
+        write(&p, &record_bytes(&self.generator, &p)?)?;
+        let p = ck.join("discriminator.bpk");
+        write(&p, &record_bytes(&self.discriminator, &p)?)?;
+        let p = ck.join("optim_g.bpk");
+        write(&p, &self.opt_g.into_bytes().map_err(|e| format_err(&p, e))?)?;
+        let p = ck.join("optim_d.bpk");
+        write(&p, &self.opt_d.into_bytes().map_err(|e| format_err(&p, e))?)?;
+        let state = State {
+            step: self.step,
+            rng_word_pos: self.rng.get_word_pos().to_string(),
+            elapsed_s,
+        };
+        let p = ck.join("state.json");
+        write(
+            &p,
+            serde_json::to_string_pretty(&state)
+                .expect("the state should serialise")
+                .as_bytes(),
+        )
+    }
+
+    fn load_checkpoint(&mut self, dir: &Path) -> Result<f64, TrainError> {
+        let ck = dir.join(CHECKPOINT_DIR);
+        let p = ck.join("state.json");
+        let text = fs::read_to_string(&p).map_err(io(&p))?;
+        let state: State = serde_json::from_str(&text).map_err(|e| format_err(&p, e))?;
+        let pos: u128 = state.rng_word_pos.parse().map_err(|e| format_err(&p, e))?;
+        let load = |name: &str| -> Result<ModuleRecord, TrainError> {
+            let p = ck.join(name);
+            ModuleRecord::from_bytes(read_bytes(&p)?).map_err(|e| format_err(&p, e))
+        };
+        let p = ck.join("generator.bpk");
+        self.generator = self
+            .generator
+            .clone()
+            .try_load_record(load("generator.bpk")?)
+            .map_err(|e| format_err(&p, e))?;
+        let p = ck.join("discriminator.bpk");
+        self.discriminator = self
+            .discriminator
+            .clone()
+            .try_load_record(load("discriminator.bpk")?)
+            .map_err(|e| format_err(&p, e))?;
+        let p = ck.join("optim_g.bpk");
+        self.opt_g = self
+            .opt_g
+            .clone()
+            .from_bytes(read_bytes(&p)?)
+            .map_err(|e| format_err(&p, e))?;
+        let p = ck.join("optim_d.bpk");
+        self.opt_d = self
+            .opt_d
+            .clone()
+            .from_bytes(read_bytes(&p)?)
+            .map_err(|e| format_err(&p, e))?;
+        self.rng.set_word_pos(pos);
+        self.step = state.step;
+        Ok(state.elapsed_s)
+    }
+}
+
+/// Keeps the log's header and rows up to `step`, creating the file if needed.
+fn prepare_log(path: &Path, step: usize) -> Result<fs::File, TrainError> {
+    let mut kept = String::from(LOG_HEADER);
+    kept.push('\n');
+    if let Ok(text) = fs::read_to_string(path) {
+        for line in text.lines().skip(1) {
+            let row_step = line.split(',').next().and_then(|s| s.parse::<usize>().ok());
+            if row_step.is_some_and(|s| s <= step) {
+                kept.push_str(line);
+                kept.push('\n');
+            }
+        }
+    }
+    fs::write(path, kept).map_err(io(path))?;
+    fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(io(path))
+}
+
+/// Trains into `out`. With `resume`, continues the run whose `config.json` and checkpoint are in
+/// `out` (and `config` must equal the saved one); without, `out` must not hold a checkpoint.
+/// `device` is the training device (autodiff enabled). Calls `on_event` as it goes.
+pub fn run(
+    config: TrainConfig,
+    dataset: &Dataset,
+    out: &Path,
+    resume: bool,
+    device: Device,
+    mut on_event: impl FnMut(RunEvent),
+) -> Result<RunSummary, TrainError> {
+    let fold = Dataset::fold(config.fold)
+        .ok_or_else(|| TrainError::Invalid(format!("fold {} is not in 0..5", config.fold)))?;
+    let largest = fold
+        .train
+        .iter()
+        .chain(&fold.test)
+        .copied()
+        .max()
+        .unwrap_or(0);
+    if dataset.environments.len() <= largest {
+        return Err(TrainError::Invalid(format!(
+            "the data set has {} environments, too few for fold {}",
+            dataset.environments.len(),
+            config.fold
+        )));
+    }
+    fs::create_dir_all(out).map_err(io(out))?;
+    let config_path = out.join("config.json");
+    let has_checkpoint = out.join(CHECKPOINT_DIR).join("state.json").exists();
+    if resume {
+        let saved = TrainConfig::load(&config_path).map_err(|e| format_err(&config_path, e))?;
+        if saved != config {
+            return Err(TrainError::Invalid(format!(
+                "{} holds a run with another configuration",
+                out.display()
+            )));
+        }
+    } else if has_checkpoint {
+        return Err(TrainError::Invalid(format!(
+            "{} already holds a run; resume it or choose another folder",
+            out.display()
+        )));
+    }
+    config.save(&config_path).map_err(io(&config_path))?;
+
+    let samplers: Vec<SceneSampler> = dataset.environments.iter().map(SceneSampler::new).collect();
+    let holdout = holdout_scenes(&config, dataset)?;
+    let mut trainer = Trainer::new(config.clone(), samplers, fold.train, device);
+    let mut elapsed_before = 0.0;
+    if resume && has_checkpoint {
+        elapsed_before = trainer.load_checkpoint(out)?;
+    }
+    let log_path = out.join(LOG_FILE);
+    let mut log = prepare_log(&log_path, trainer.step)?;
+    on_event(RunEvent::Started {
+        step: trainer.step,
+        total: config.steps,
+    });
+
+    let start = Instant::now();
+    let mut acc = [0.0f64; 8];
+    let mut acc_n = 0usize;
+    let mut last_eval = None;
+    while trainer.step < config.steps {
+        let lr = trainer.lr_factor();
+        let s = trainer.step();
+        on_event(RunEvent::Step(s));
+        let v = [
+            s.loss_d,
+            s.loss_gan,
+            s.loss_fm,
+            s.loss_identity,
+            s.loss_collision,
+            s.d_free,
+            s.d_fake,
+            s.d_colliding,
+        ];
+        acc.iter_mut().zip(v).for_each(|(a, x)| *a += x);
+        acc_n += 1;
+        let eval_now = s.step % config.eval_every.max(1) == 0 || s.step == config.steps;
+        let mut eval_cols = String::from(",,");
+        if eval_now {
+            let (iou, precision, sp) = mean_metrics(&holdout, &trainer.inference_generator());
+            on_event(RunEvent::Eval {
+                step: s.step,
+                iou,
+                precision,
+                sample_precision: sp,
+            });
+            last_eval = Some((iou, precision));
+            eval_cols = format!("{iou:.5},{precision:.5},{sp:.5}");
+        }
+        if s.step % LOG_EVERY == 0 || eval_now {
+            let elapsed = elapsed_before + start.elapsed().as_secs_f64();
+            let means: Vec<String> = acc
+                .iter()
+                .map(|a| format!("{:.6}", a / acc_n as f64))
+                .collect();
+            writeln!(
+                log,
+                "{},{elapsed:.1},{lr:.4},{},{eval_cols}",
+                s.step,
+                means.join(",")
+            )
+            .map_err(io(&log_path))?;
+            acc = [0.0; 8];
+            acc_n = 0;
+        }
+        if s.step % config.checkpoint_every.max(1) == 0 || s.step == config.steps {
+            trainer.save_checkpoint(out, elapsed_before + start.elapsed().as_secs_f64())?;
+            on_event(RunEvent::Checkpoint { step: s.step });
+        }
+    }
+    let p = out.join("generator.bpk");
+    write(&p, &record_bytes(&trainer.generator, &p)?)?;
+    Ok(RunSummary {
+        steps: trainer.step,
+        wall_s: elapsed_before + start.elapsed().as_secs_f64(),
+        holdout: last_eval,
+    })
+}
