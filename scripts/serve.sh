@@ -5,6 +5,7 @@
 #   bash scripts/serve.sh build      # only build dist/ (release, wasm-opt)
 #   bash scripts/serve.sh static     # build dist/, then serve it with python3 -m http.server
 #   PORT=9000 bash scripts/serve.sh  # another port
+#   PUBLIC_URL=/latentplan/ bash scripts/serve.sh build   # dist/ for a site under a sub-path
 #
 # Installs what is missing, from the package registries only (crates.io and npm), into a cache
 # outside the repository ($LATENTPLAN_TOOLS, default ~/.cache/latentplan-tools):
@@ -67,7 +68,7 @@ serve)
     exec trunk serve --release --address 127.0.0.1 --port "$port"
     ;;
 build)
-    trunk build --release
+    trunk build --release --public-url "${PUBLIC_URL:-/}"
     say "built dist/ ($(du -sh dist | cut -f1)); deploy it as a static site"
     ;;
 static)

@@ -236,6 +236,8 @@ impl LatentPlanApp {
         for (k, p) in [
             (Key::Num1, PlannerKind::Straight),
             (Key::Num2, PlannerKind::LatentAstar),
+            (Key::Num3, PlannerKind::GridAstar),
+            (Key::Num4, PlannerKind::RrtConnect),
         ] {
             if pressed(k) {
                 self.doc.planner = p;
@@ -356,9 +358,10 @@ impl LatentPlanApp {
                 });
             }
             Layout::Stacked => {
+                // A free gutter on the right, so that a finger can scroll past the canvases.
                 let max = vec2(
-                    avail.x,
-                    (ui.ctx().content_rect().height() * 0.75).max(240.0),
+                    avail.x - 36.0,
+                    (ui.ctx().content_rect().height() * 0.7).max(240.0),
                 );
                 self.workspace_box(ui, max);
                 ui.add_space(GAP);

@@ -17,7 +17,24 @@ pub mod views;
 
 pub use app::LatentPlanApp;
 
-/// Where configurations come from, and a message when the preferred source failed.
+/// The shipped generator, or — when its weights fail to decode — the identity map and a
+/// message saying so (the app stays usable either way).
 pub fn mapping_source() -> (pipeline::Source, Option<String>) {
-    (pipeline::Source::Identity, None)
+    source_from(latentplan_core::model::shipped())
+}
+
+/// The source for a decoded (or failed) generator.
+pub fn source_from(
+    generator: Result<latentplan_core::model::Generator, latentplan_core::model::ModelError>,
+) -> (pipeline::Source, Option<String>) {
+    match generator {
+        Ok(g) => (pipeline::Source::Model(Box::new(g)), None),
+        Err(e) => (
+            pipeline::Source::Identity,
+            Some(format!(
+                "The generator's weights could not be loaded ({e}). Showing the identity map θ = z instead: \
+                 everything works, but the mapping ignores the obstacles, so latent paths may collide."
+            )),
+        ),
+    }
 }

@@ -13,8 +13,10 @@ use latentplan_core::kinematics::Joints;
 use latentplan_core::latent::{self, IdentityMap, LatentMap};
 use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
+use latentplan_core::model::Generator;
+use latentplan_core::planner::{LatentGrid, PlanError, Violation};
 
-use crate::plan::{self, Criterion, LatentGrid, PlanError, PlannedPath, PlannerKind};
+use crate::plan::{self, Criterion, MappedGrid, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
 
 /// Nodes per side of the paper's A* grid.
@@ -24,7 +26,10 @@ pub const COARSE: usize = 64;
 
 /// Where configurations come from.
 pub enum Source {
-    /// `θ = denormalize(z)`: what the generator would be on an empty scene.
+    /// The trained generator, conditioned on each scene.
+    Model(Box<Generator>),
+    /// `θ = denormalize(z)`: what the generator would be on an empty scene; the fallback when
+    /// no weights load.
     Identity,
 }
 
@@ -32,12 +37,14 @@ impl Source {
     /// A short name for the metrics panel.
     pub fn name(&self) -> &'static str {
         match self {
-            Source::Identity => "identity map (no model)",
+            Source::Model(_) => "the shipped cGAN generator",
+            Source::Identity => "identity map θ = z (no model loaded)",
         }
     }
 
-    fn scene_map(&self, _mask: &Mask) -> Box<dyn LatentMap> {
+    fn scene_map(&self, mask: &Mask) -> Box<dyn LatentMap> {
         match self {
+            Source::Model(g) => Box::new(g.scene(mask)),
             Source::Identity => Box::new(IdentityMap),
         }
     }
@@ -58,7 +65,7 @@ pub struct Inputs {
     pub criterion: Criterion,
 }
 
-/// Where a path first collides.
+/// Where a path first collides (or otherwise fails the exact check).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Collision {
     /// The colliding configuration.
@@ -78,10 +85,10 @@ pub struct Timings {
     pub inference: f64,
     /// Latents in that run.
     pub inference_count: usize,
-    /// Start/goal inversion.
-    pub inversion: f64,
-    /// Planning.
+    /// Planning: endpoint checks, inversion, search and validation.
     pub plan: f64,
+    /// The search alone.
+    pub search: f64,
     /// Exact validation of the path.
     pub validate: f64,
     /// Metrics (inference of 26,426 samples and scoring).
@@ -103,8 +110,8 @@ pub struct Pipeline {
     pub checker: CollisionChecker,
     /// The exact C-space on the 1° grid.
     pub cspace: CSpace,
-    /// The latent grid and its image (n = 0 until mapped).
-    pub grid: LatentGrid,
+    /// The latent grid and its image, once mapped.
+    pub grid: Option<MappedGrid>,
     /// The 181 × 146 metric samples' configurations, once computed.
     pub samples: Option<Vec<Joints>>,
     /// The paper's metrics, once computed.
@@ -113,13 +120,11 @@ pub struct Pipeline {
     pub z_start: DVec2,
     /// Latent of the goal.
     pub z_goal: DVec2,
-    z_start_for: Option<(Joints, u64)>,
-    z_goal_for: Option<(Joints, u64)>,
     /// The planned path or why there is none.
     pub path: Result<PlannedPath, PlanError>,
     /// The first collision along the joint path, if any.
     pub collision: Option<Collision>,
-    plan_key: Option<(Inputs, u64, DVec2, DVec2)>,
+    plan_key: Option<(Inputs, u64)>,
     /// Bumped whenever the latent grid's mapping changes.
     pub map_rev: u64,
     /// Bumped whenever the metric samples change.
@@ -147,14 +152,14 @@ impl Pipeline {
                 collides: vec![false; JointGrid::EVALUATION.len()],
             },
             checker,
-            grid: LatentGrid::default(),
+            grid: None,
             samples: None,
             metrics: None,
             z_start: DVec2::splat(0.5),
             z_goal: DVec2::splat(0.5),
-            z_start_for: None,
-            z_goal_for: None,
-            path: Err(PlanError::NotReady),
+            path: Err(PlanError::NoPath(
+                "the latent grid is not mapped yet".into(),
+            )),
             collision: None,
             plan_key: None,
             map_rev: 0,
@@ -183,30 +188,32 @@ impl Pipeline {
 
     /// Latent of a configuration (nearest grid image, no refinement): cheap, for hovering.
     pub fn latent_of_fast(&self, q: Joints) -> DVec2 {
-        match self.grid.nearest_theta(q) {
-            Some(k) => self.grid.z[k],
+        match &self.grid {
+            Some(g) => g.nearest_latent(q),
             None => latentplan_core::kinematics::normalize(q),
         }
     }
 
-    /// Pins the start (`goal = false`) or goal latent to `z` and returns its configuration,
-    /// which the caller stores as the new start or goal.
+    /// Nodes per side of the mapped grid (0 before the first mapping).
+    pub fn grid_n(&self) -> usize {
+        self.grid.as_ref().map_or(0, MappedGrid::n)
+    }
+
+    /// The configuration of a latent dragged in the latent view: the caller makes it the new
+    /// start or goal, and the planner inverts it back to (almost exactly) `z`.
     pub fn pin_latent(&mut self, goal: bool, z: DVec2) -> Joints {
         let z = z.clamp(DVec2::ZERO, DVec2::ONE);
-        let q = self.theta_of(z);
         if goal {
             self.z_goal = z;
-            self.z_goal_for = Some((q, self.map_rev));
         } else {
             self.z_start = z;
-            self.z_start_for = Some((q, self.map_rev));
         }
-        q
+        self.theta_of(z)
     }
 
     /// Whether later frames still have refinement work.
     pub fn pending(&self) -> bool {
-        self.grid.n < FULL || self.samples.is_none()
+        self.grid_n() < FULL || self.samples.is_none()
     }
 
     /// Brings everything up to date with `inputs`, spending about `budget_ms` on optional
@@ -219,7 +226,7 @@ impl Pipeline {
             self.set_mask(inputs.mask);
             worked = true;
         }
-        if self.grid.n == 0 {
+        if self.grid.is_none() {
             let fits = |n: usize| {
                 self.per_latent_ms
                     .is_some_and(|c| c * (n * n) as f64 <= budget_ms)
@@ -232,7 +239,7 @@ impl Pipeline {
         loop {
             let left = budget_ms - (now_ms() - t0);
             let cost = |n: usize| self.per_latent_ms.unwrap_or(f64::INFINITY) * n as f64;
-            if self.grid.n < FULL && (cost(FULL * FULL) <= left || !worked) {
+            if self.grid_n() < FULL && (cost(FULL * FULL) <= left || !worked) {
                 self.map_grid(FULL);
                 self.update_path(inputs);
                 worked = true;
@@ -259,7 +266,7 @@ impl Pipeline {
         self.timings.cspace = now_ms() - t;
         self.map = self.source.scene_map(&mask);
         self.mask = Some(mask);
-        self.grid = LatentGrid::default();
+        self.grid = None;
         self.samples = None;
         self.metrics = None;
         self.cspace_rev += 1;
@@ -267,21 +274,17 @@ impl Pipeline {
 
     fn map_grid(&mut self, n: usize) {
         let t = now_ms();
-        let z: Vec<DVec2> = (0..n)
-            .flat_map(|i| (0..n).map(move |j| LatentGrid::node(n, i, j)))
-            .collect();
-        let theta = self.map.map(&z);
+        let grid = LatentGrid::generate(&*self.map, n);
         let dt = now_ms() - t;
-        self.per_latent_ms = Some(dt / z.len() as f64);
+        self.per_latent_ms = Some(dt / grid.len() as f64);
         self.timings.inference = dt;
-        self.timings.inference_count = z.len();
-        let collides = theta.iter().map(|q| self.checker.collides(*q)).collect();
-        self.grid = LatentGrid {
-            n,
-            z,
-            theta,
-            collides,
-        };
+        self.timings.inference_count = grid.len();
+        let collides = grid
+            .thetas()
+            .iter()
+            .map(|q| !q.is_finite() || self.checker.collides(*q))
+            .collect();
+        self.grid = Some(MappedGrid { grid, collides });
         self.map_rev += 1;
     }
 
@@ -295,79 +298,56 @@ impl Pipeline {
         self.samples_rev += 1;
     }
 
-    /// Inverts start and goal if needed, replans and validates if anything changed.
+    /// Replans and validates if anything changed; places the start and goal in the latent
+    /// square (the latent planner's own inversion, else the nearest grid latent).
     fn update_path(&mut self, inputs: &Inputs) -> bool {
-        let t = now_ms();
-        let rev = self.map_rev;
-        if self.z_start_for != Some((inputs.start, rev)) {
-            self.z_start = self.grid.invert(inputs.start, &*self.map);
-            self.z_start_for = Some((inputs.start, rev));
-        }
-        if self.z_goal_for != Some((inputs.goal, rev)) {
-            self.z_goal = self.grid.invert(inputs.goal, &*self.map);
-            self.z_goal_for = Some((inputs.goal, rev));
-        }
-        let key = (*inputs, rev, self.z_start, self.z_goal);
+        let key = (*inputs, self.map_rev);
         if self.plan_key == Some(key) {
             return false;
         }
-        let t_plan = now_ms();
-        self.timings.inversion = t_plan - t;
-        let mut path = plan::plan(
+        let Some(grid) = &self.grid else { return false };
+        let t = now_ms();
+        let mask = self.mask.unwrap_or(Mask::EMPTY);
+        let path = plan::plan(
             inputs.planner,
             inputs.criterion,
-            &self.grid,
+            &mask,
             &*self.map,
-            self.z_start,
-            self.z_goal,
+            grid,
+            inputs.start,
+            inputs.goal,
         );
-        if let Ok(p) = &mut path {
-            // The joint path starts and ends exactly at the chosen configurations.
-            if p.joints.first() != Some(&inputs.start) {
-                p.joints.insert(0, inputs.start);
-                p.latent.insert(0, self.z_start);
+        self.timings.plan = now_ms() - t;
+        self.timings.plan_grid = grid.n();
+        if let Ok(p) = &path {
+            self.timings.search = p.search_ms;
+            self.timings.validate = p.validate_ms;
+        }
+        match &path {
+            Ok(p) if p.latent_is_plan => {
+                self.z_start = p.latent.first().copied().unwrap_or(self.z_start);
+                self.z_goal = p.latent.last().copied().unwrap_or(self.z_goal);
             }
-            if p.joints.last() != Some(&inputs.goal) {
-                p.joints.push(inputs.goal);
-                p.latent.push(self.z_goal);
+            _ => {
+                self.z_start = grid.nearest_latent(inputs.start);
+                self.z_goal = grid.nearest_latent(inputs.goal);
             }
         }
-        let t_val = now_ms();
-        self.timings.plan = t_val - t_plan;
-        self.timings.plan_grid = self.grid.n;
-        self.collision = path
-            .as_ref()
-            .ok()
-            .and_then(|p| self.first_collision(&p.joints));
-        self.timings.validate = now_ms() - t_val;
+        self.collision = path.as_ref().ok().and_then(|p| match p.violation {
+            Some(Violation::Collision(q) | Violation::OutOfLimits(q)) => {
+                let (segment, fraction) = plan::locate(&p.joints, q);
+                Some(Collision {
+                    theta: q,
+                    segment,
+                    fraction,
+                })
+            }
+            _ => None,
+        });
         self.path = path;
         self.plan_key = Some(key);
         self.path_rev += 1;
         true
-    }
-
-    fn first_collision(&self, joints: &[Joints]) -> Option<Collision> {
-        if let [only] = joints {
-            return self.checker.collides(*only).then_some(Collision {
-                theta: *only,
-                segment: 0,
-                fraction: 0.0,
-            });
-        }
-        joints.windows(2).enumerate().find_map(|(segment, w)| {
-            let q = self.checker.first_collision_on_segment(w[0], w[1])?;
-            let len = (w[1] - w[0]).length();
-            let fraction = if len > 0.0 {
-                ((q - w[0]).length() / len).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            Some(Collision {
-                theta: q,
-                segment,
-                fraction,
-            })
-        })
     }
 }
 
@@ -400,5 +380,34 @@ mod tests {
         assert!(p.collision.is_some());
         // Nothing changed: nothing to do.
         assert!(!p.update(&inputs, false, 1e9));
+        // The paper's A* goes around it? Not with the identity map either, but grid A* does.
+        let around = Inputs {
+            planner: PlannerKind::GridAstar,
+            ..inputs
+        };
+        assert!(p.update(&around, false, 1e9));
+        assert!(p.collision.is_none(), "{:?}", p.path);
+    }
+
+    #[test]
+    fn a_colliding_start_is_a_plan_error() {
+        let scene = Scene::from_json(
+            r#"{"version": 1, "obstacles": [{"rect": {"min": [0.6, -0.2], "max": [0.9, 0.2]}}]}"#,
+        )
+        .expect("valid scene");
+        let mut p = Pipeline::new(Source::Identity);
+        let inputs = Inputs {
+            mask: scene.mask(),
+            start: Joints::new(0.0, 90.0),
+            goal: Joints::new(60.0, 30.0),
+            planner: PlannerKind::LatentAstar,
+            criterion: Criterion::Joint,
+        };
+        p.update(&inputs, false, 1e9);
+        assert!(
+            matches!(p.path, Err(PlanError::StartInCollision(_))),
+            "{:?}",
+            p.path
+        );
     }
 }

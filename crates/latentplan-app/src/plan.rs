@@ -1,32 +1,46 @@
-//! Planner choice and the planners the app runs.
+//! Planner choice, and the adapter that runs `latentplan_core::planner` for the app.
 //!
-//! The latent planners work on the generator's image of a regular latent grid (the paper's
-//! 128 × 128 A* graph); the result is always a latent polyline and its joint path.
+//! The app keeps the generated latent grid of the current scene ([`MappedGrid`]) and hands it to
+//! the core planners through [`GridMap`], so that re-planning after a start or goal drag costs
+//! no generator call on the grid.
 
 use glam::DVec2;
-use latentplan_core::kinematics::{self, Joints};
+use latentplan_core::kinematics::Joints;
 use latentplan_core::latent::LatentMap;
+use latentplan_core::mask::Mask;
+use latentplan_core::planner::{self, LatentGrid, PlanContext, PlanError, Request, Violation};
 use serde::{Deserialize, Serialize};
 
 /// Which planner runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum PlannerKind {
-    /// A straight segment from start to goal in the latent square.
+    /// A straight segment between the inverted start and goal in the latent square.
     Straight,
-    /// A* over the latent grid (the paper's planner), with a chosen edge cost.
+    /// A* over the 128 × 128 latent grid (the paper's planner), with a chosen criterion.
     #[default]
     LatentAstar,
+    /// Baseline: A* on the 1° joint grid of the exact C-space.
+    GridAstar,
+    /// Baseline: RRT-Connect in joint space (seeded).
+    RrtConnect,
 }
 
 impl PlannerKind {
     /// Every planner, in menu order.
-    pub const ALL: [PlannerKind; 2] = [PlannerKind::Straight, PlannerKind::LatentAstar];
+    pub const ALL: [PlannerKind; 4] = [
+        PlannerKind::Straight,
+        PlannerKind::LatentAstar,
+        PlannerKind::GridAstar,
+        PlannerKind::RrtConnect,
+    ];
 
-    /// The id used in share links.
+    /// The id used in share links (the core catalogue's name, without a criterion).
     pub fn id(self) -> &'static str {
         match self {
             PlannerKind::Straight => "straight",
             PlannerKind::LatentAstar => "astar",
+            PlannerKind::GridAstar => "grid-astar",
+            PlannerKind::RrtConnect => "rrt-connect",
         }
     }
 
@@ -40,6 +54,8 @@ impl PlannerKind {
         match self {
             PlannerKind::Straight => "Straight line (latent)",
             PlannerKind::LatentAstar => "A* on the latent grid",
+            PlannerKind::GridAstar => "Baseline: A* in joint space",
+            PlannerKind::RrtConnect => "Baseline: RRT-Connect",
         }
     }
 
@@ -47,17 +63,39 @@ impl PlannerKind {
     pub fn describe(self) -> &'static str {
         match self {
             PlannerKind::Straight => {
-                "Connect start and goal by a straight segment in the latent square. Every latent point is meant to be collision-free, so even this simplest plan should avoid the obstacles."
+                "Connect start and goal by a straight segment in the latent square. Every latent is meant to be collision-free, so even this simplest plan should avoid the obstacles."
             }
             PlannerKind::LatentAstar => {
-                "The paper's planner: A* over a grid of latent nodes, 8-connected; an edge costs the chosen criterion between the configurations the generator makes of its two ends."
+                "The paper's planner: A* over a 128 × 128 grid of latents, 8-connected; an edge costs the chosen criterion between the configurations the generator makes of its two ends. No collision checks during the search."
+            }
+            PlannerKind::GridAstar => {
+                "For comparison, without the cGAN: A* on the 1° grid of the exact C-space, every edge checked for collision."
+            }
+            PlannerKind::RrtConnect => {
+                "For comparison, without the cGAN: RRT-Connect in joint space with collision checks, then shortcutting (seeded, so the same scene gives the same path)."
             }
         }
+    }
+
+    /// Whether the planner searches the latent square (and so uses the generator).
+    pub fn is_latent(self) -> bool {
+        matches!(self, PlannerKind::Straight | PlannerKind::LatentAstar)
     }
 
     /// Whether the planner uses a cost criterion.
     pub fn uses_criterion(self) -> bool {
         matches!(self, PlannerKind::LatentAstar)
+    }
+
+    /// The core catalogue's name of this planner with `criterion`.
+    pub fn catalogue_name(self, criterion: Criterion) -> &'static str {
+        match (self, criterion) {
+            (PlannerKind::LatentAstar, Criterion::Joint) => "astar",
+            (PlannerKind::LatentAstar, Criterion::Tip) => "astar-tip",
+            (PlannerKind::LatentAstar, Criterion::Smooth) => "astar-smooth",
+            (PlannerKind::LatentAstar, Criterion::Clearance) => "astar-clearance",
+            (other, _) => other.id(),
+        }
     }
 }
 
@@ -69,10 +107,10 @@ pub enum Criterion {
     Joint,
     /// Distance travelled by the tip in the workspace.
     Tip,
-    /// Latent distance (a straight line, bent only by the grid).
-    Latent,
-    /// Joint distance, with nodes the generator maps into collision made impassable.
-    Safe,
+    /// Joint distance plus a penalty on joint acceleration.
+    Smooth,
+    /// Joint distance weighted against low clearance.
+    Clearance,
 }
 
 impl Criterion {
@@ -80,8 +118,8 @@ impl Criterion {
     pub const ALL: [Criterion; 4] = [
         Criterion::Joint,
         Criterion::Tip,
-        Criterion::Latent,
-        Criterion::Safe,
+        Criterion::Smooth,
+        Criterion::Clearance,
     ];
 
     /// The id used in share links.
@@ -89,8 +127,8 @@ impl Criterion {
         match self {
             Criterion::Joint => "joint",
             Criterion::Tip => "tip",
-            Criterion::Latent => "latent",
-            Criterion::Safe => "safe",
+            Criterion::Smooth => "smooth",
+            Criterion::Clearance => "clearance",
         }
     }
 
@@ -104,8 +142,8 @@ impl Criterion {
         match self {
             Criterion::Joint => "Shortest joint motion",
             Criterion::Tip => "Shortest tip travel",
-            Criterion::Latent => "Shortest latent path",
-            Criterion::Safe => "Joint motion, avoid bad latents",
+            Criterion::Smooth => "Smoothest motion",
+            Criterion::Clearance => "Keep away from obstacles",
         }
     }
 
@@ -116,251 +154,178 @@ impl Criterion {
                 "Edge cost = distance between the two configurations in joint space (degrees). The paper's criterion."
             }
             Criterion::Tip => "Edge cost = distance the arm's tip moves in the workspace.",
-            Criterion::Latent => {
-                "Edge cost = distance in the latent square: ignores the mapping entirely."
+            Criterion::Smooth => {
+                "Joint distance plus a penalty on changes of direction (joint acceleration)."
             }
-            Criterion::Safe => {
-                "Joint distance, but latent nodes that the generator maps into a collision are skipped: a guard against the model's mistakes (not in the paper)."
+            Criterion::Clearance => {
+                "Joint distance, made more expensive near obstacles: the cost grows as the clearance of the generated configuration shrinks."
             }
         }
     }
 }
 
-/// The generator's image of a regular `n × n` latent grid at cell centres, z1 outer.
-#[derive(Debug, Clone, Default)]
-pub struct LatentGrid {
-    /// Nodes per side.
-    pub n: usize,
-    /// The latents.
-    pub z: Vec<DVec2>,
-    /// Their configurations.
-    pub theta: Vec<Joints>,
-    /// Whether each configuration collides (exact check).
+/// The generator's image of the latent grid, and which of its configurations collide.
+#[derive(Debug, Clone)]
+pub struct MappedGrid {
+    /// The core planners' grid (latents `(i, j) / (n − 1)`, z1 outer).
+    pub grid: LatentGrid,
+    /// Whether each node's configuration collides (exact check).
     pub collides: Vec<bool>,
 }
 
-impl LatentGrid {
-    /// The latent of node `(i, j)`.
-    pub fn node(n: usize, i: usize, j: usize) -> DVec2 {
-        DVec2::new((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64)
+impl MappedGrid {
+    /// Nodes per side.
+    pub fn n(&self) -> usize {
+        self.grid.n()
     }
 
-    /// The node nearest to a latent.
-    pub fn nearest_node(&self, z: DVec2) -> usize {
-        let n = self.n as f64;
-        let i = (z.x * n - 0.5).round().clamp(0.0, n - 1.0) as usize;
-        let j = (z.y * n - 0.5).round().clamp(0.0, n - 1.0) as usize;
-        i * self.n + j
-    }
-
-    /// The latent whose configuration is nearest to `q` (normalised joint distance): the
-    /// inversion `z ≈ G⁻¹(q)`, refined off the grid by a short pattern search on `map`.
-    pub fn invert(&self, q: Joints, map: &dyn LatentMap) -> DVec2 {
-        let Some(k) = self.nearest_theta(q) else {
-            return kinematics::normalize(q).clamp(DVec2::ZERO, DVec2::ONE);
-        };
-        let target = kinematics::normalize(q);
-        let cost = |z: DVec2| (kinematics::normalize(map.map_one(z)) - target).length_squared();
-        let (mut z, mut best) = (self.z[k], cost(self.z[k]));
-        let mut step = 0.5 / self.n as f64;
-        for _ in 0..12 {
-            let cands: Vec<DVec2> = [DVec2::X, -DVec2::X, DVec2::Y, -DVec2::Y]
-                .iter()
-                .map(|d| (z + *d * step).clamp(DVec2::ZERO, DVec2::ONE))
-                .collect();
-            let thetas = map.map(&cands);
-            let mut improved = false;
-            for (c, t) in cands.iter().zip(thetas) {
-                let d = (kinematics::normalize(t) - target).length_squared();
-                if d < best {
-                    (best, z, improved) = (d, *c, true);
-                }
-            }
-            if !improved {
-                step *= 0.5;
-            }
+    /// The latent whose configuration is nearest to `q` among the grid nodes (no refinement):
+    /// cheap, for hovering and for showing where a joint-space path lies in the latent square.
+    pub fn nearest_latent(&self, q: Joints) -> DVec2 {
+        match self.grid.nearest(q, |_| true) {
+            Some(k) => self.grid.z(k),
+            None => latentplan_core::kinematics::normalize(q),
         }
-        z
-    }
-
-    /// The grid node whose configuration is nearest to `q` (no refinement).
-    pub fn nearest_theta(&self, q: Joints) -> Option<usize> {
-        let target = kinematics::normalize(q);
-        self.theta
-            .iter()
-            .enumerate()
-            .map(|(k, t)| (k, (kinematics::normalize(*t) - target).length_squared()))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(k, _)| k)
     }
 }
 
-/// A planned path: the latent polyline and the joint path the generator makes of it.
+/// A latent map that answers the grid's own latents from the cache and everything else from
+/// the generator.
+pub struct GridMap<'a> {
+    /// The scene's latent map.
+    pub map: &'a dyn LatentMap,
+    /// Its grid, already mapped.
+    pub grid: &'a LatentGrid,
+}
+
+impl LatentMap for GridMap<'_> {
+    fn map(&self, z: &[DVec2]) -> Vec<Joints> {
+        let g = self.grid;
+        let n = g.n();
+        let is_grid = z.len() == g.len()
+            && n >= 2
+            && z[0] == g.z(0)
+            && z[1] == g.z(1)
+            && z[n] == g.z(n)
+            && z[z.len() - 1] == g.z(g.len() - 1);
+        if is_grid {
+            g.thetas().to_vec()
+        } else {
+            self.map.map(z)
+        }
+    }
+}
+
+/// A planned path: the joint path, the latent path, and what the exact check found.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PlannedPath {
-    /// Latent vertices.
+    /// Latent vertices (one per joint vertex). For joint-space planners, the nearest grid
+    /// latent of each vertex (for display).
     pub latent: Vec<DVec2>,
-    /// Joint vertices (same length as `latent`).
+    /// Whether `latent` is the planner's own path (not a display approximation).
+    pub latent_is_plan: bool,
+    /// Joint vertices in degrees, from the requested start to the requested goal.
     pub joints: Vec<Joints>,
+    /// Why the path is not valid, if it is not.
+    pub violation: Option<Violation>,
+    /// Residuals of the start and goal inversions in degrees (latent planners).
+    pub inversion_residual_deg: Option<[f64; 2]>,
+    /// Milliseconds spent searching.
+    pub search_ms: f64,
+    /// Milliseconds spent on the exact validation.
+    pub validate_ms: f64,
 }
 
-/// Why no path came out.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum PlanError {
-    /// The graph has no route from start to goal (only with the "safe" criterion).
-    #[error("no path: every route crosses latents that the generator maps into collision")]
-    NoPath,
-    /// No latent grid to plan on yet.
-    #[error("the latent grid is not ready")]
-    NotReady,
-}
-
-/// Plans from `z_start` to `z_goal`.
+/// Plans on `grid` with the core planner `kind`/`criterion`, and validates exactly.
+///
+/// Runs the steps of `planner::plan` one by one (endpoint check, search, validation), timing
+/// each, and without its repair: the app shows the planner's own path, so that where the
+/// learned map leaks is visible (invalid, first collision marked).
 pub fn plan(
     kind: PlannerKind,
     criterion: Criterion,
-    grid: &LatentGrid,
+    mask: &Mask,
     map: &dyn LatentMap,
-    z_start: DVec2,
-    z_goal: DVec2,
+    grid: &MappedGrid,
+    start: Joints,
+    goal: Joints,
 ) -> Result<PlannedPath, PlanError> {
-    match kind {
-        PlannerKind::Straight => {
-            let steps = 128;
-            let latent: Vec<DVec2> = (0..=steps)
-                .map(|i| z_start.lerp(z_goal, i as f64 / steps as f64))
-                .collect();
-            let joints = map.map(&latent);
-            Ok(PlannedPath { latent, joints })
-        }
-        PlannerKind::LatentAstar => astar(criterion, grid, map, z_start, z_goal),
-    }
+    let cached = GridMap {
+        map,
+        grid: &grid.grid,
+    };
+    let ctx = PlanContext::new(mask, &cached).with_grid_size(grid.n());
+    planner::check_endpoints(ctx.checker(), start, goal)?;
+    let name = kind.catalogue_name(criterion);
+    let planner = planner::by_name(name)
+        .ok_or_else(|| PlanError::NoPath(format!("{name}: not in the catalogue")))?;
+    let request = Request::new(start, goal);
+    let t0 = crate::platform::now_ms();
+    let candidate = planner.search(&ctx, &request)?;
+    let t1 = crate::platform::now_ms();
+    let plan = planner::validate(name, &ctx, &request, candidate);
+    let t2 = crate::platform::now_ms();
+    let joints = plan.joint_path().to_vec();
+    let (latent, latent_is_plan) = match plan.latent_path() {
+        Some(z) if z.len() == joints.len() => (z.to_vec(), true),
+        _ => (
+            joints.iter().map(|q| grid.nearest_latent(*q)).collect(),
+            false,
+        ),
+    };
+    Ok(PlannedPath {
+        latent,
+        latent_is_plan,
+        joints,
+        violation: plan.violation(),
+        inversion_residual_deg: plan.inversion_residual_deg(),
+        search_ms: t1 - t0,
+        validate_ms: t2 - t1,
+    })
 }
 
-fn astar(
-    criterion: Criterion,
-    grid: &LatentGrid,
-    map: &dyn LatentMap,
-    z_start: DVec2,
-    z_goal: DVec2,
-) -> Result<PlannedPath, PlanError> {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
-    let n = grid.n;
-    if n == 0 || grid.theta.len() != n * n {
-        return Err(PlanError::NotReady);
-    }
-    let (s, g) = (grid.nearest_node(z_start), grid.nearest_node(z_goal));
-    let tips: Vec<DVec2> = if criterion == Criterion::Tip {
-        grid.theta
-            .iter()
-            .map(|q| kinematics::forward(*q).tip)
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let cost = |a: usize, b: usize| -> f64 {
-        match criterion {
-            Criterion::Joint | Criterion::Safe => (grid.theta[a] - grid.theta[b]).length(),
-            Criterion::Tip => (tips[a] - tips[b]).length(),
-            Criterion::Latent => (grid.z[a] - grid.z[b]).length(),
-        }
-    };
-    let heuristic = |a: usize| -> f64 {
-        match criterion {
-            Criterion::Joint | Criterion::Safe => (grid.theta[a] - grid.theta[g]).length(),
-            Criterion::Tip => (tips[a] - tips[g]).length(),
-            Criterion::Latent => (grid.z[a] - grid.z[g]).length(),
-        }
-    };
-    let blocked = |k: usize| criterion == Criterion::Safe && grid.collides[k] && k != s && k != g;
-    // Costs as scaled integers so the heap has a total order.
-    let scale = 1e6;
-    let mut dist = vec![f64::INFINITY; n * n];
-    let mut prev = vec![usize::MAX; n * n];
-    let mut heap = BinaryHeap::new();
-    dist[s] = 0.0;
-    heap.push(Reverse(((heuristic(s) * scale) as u64, s)));
-    let mut done = vec![false; n * n];
-    while let Some(Reverse((_, a))) = heap.pop() {
-        if a == g {
-            break;
-        }
-        if std::mem::replace(&mut done[a], true) {
-            continue;
-        }
-        let (ai, aj) = ((a / n) as i64, (a % n) as i64);
-        for (di, dj) in [
-            (-1, -1),
-            (-1, 0),
-            (-1, 1),
-            (0, -1),
-            (0, 1),
-            (1, -1),
-            (1, 0),
-            (1, 1),
-        ] {
-            let (bi, bj) = (ai + di, aj + dj);
-            if bi < 0 || bj < 0 || bi >= n as i64 || bj >= n as i64 {
-                continue;
-            }
-            let b = (bi as usize) * n + bj as usize;
-            if done[b] || blocked(b) {
-                continue;
-            }
-            let d = dist[a] + cost(a, b);
-            if d < dist[b] {
-                dist[b] = d;
-                prev[b] = a;
-                heap.push(Reverse((((d + heuristic(b)) * scale) as u64, b)));
-            }
+/// The segment of `path` on which `q` lies, and the fraction along it.
+pub fn locate(path: &[Joints], q: Joints) -> (usize, f64) {
+    let mut best = (0, 0.0, f64::INFINITY);
+    for (k, w) in path.windows(2).enumerate() {
+        let d = w[1] - w[0];
+        let t = if d.length_squared() > 0.0 {
+            ((q - w[0]).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let dist = (w[0] + d * t - q).length();
+        if dist < best.2 - 1e-12 {
+            best = (k, t, dist);
         }
     }
-    if !dist[g].is_finite() {
-        return Err(PlanError::NoPath);
-    }
-    let mut nodes = vec![g];
-    while let Some(&last) = nodes.last() {
-        if last == s {
-            break;
-        }
-        nodes.push(prev[last]);
-    }
-    nodes.reverse();
-    let mut latent = vec![z_start];
-    latent.extend(nodes.iter().map(|&k| grid.z[k]));
-    latent.push(z_goal);
-    latent.dedup();
-    let joints = map.map(&latent);
-    Ok(PlannedPath { latent, joints })
+    (best.0, best.1)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use latentplan_core::Scene;
     use latentplan_core::collision::CollisionChecker;
     use latentplan_core::latent::IdentityMap;
-    use latentplan_core::mask::Mask;
 
-    fn grid(n: usize) -> LatentGrid {
-        let z: Vec<DVec2> = (0..n)
-            .flat_map(|i| (0..n).map(move |j| LatentGrid::node(n, i, j)))
-            .collect();
-        let theta = IdentityMap.map(&z);
-        let checker = CollisionChecker::new(&Mask::EMPTY);
-        let collides = theta.iter().map(|q| checker.collides(*q)).collect();
-        LatentGrid {
-            n,
-            z,
-            theta,
-            collides,
-        }
+    fn mapped(mask: &Mask, n: usize) -> MappedGrid {
+        let grid = LatentGrid::generate(&IdentityMap, n);
+        let checker = CollisionChecker::new(mask);
+        let collides = grid.thetas().iter().map(|q| checker.collides(*q)).collect();
+        MappedGrid { grid, collides }
     }
 
     #[test]
     fn ids_round_trip() {
         for k in PlannerKind::ALL {
             assert_eq!(PlannerKind::from_id(k.id()), Some(k));
+            for c in Criterion::ALL {
+                assert!(
+                    planner::by_name(k.catalogue_name(c)).is_some(),
+                    "{k:?} {c:?}"
+                );
+            }
         }
         for c in Criterion::ALL {
             assert_eq!(Criterion::from_id(c.id()), Some(c));
@@ -368,29 +333,60 @@ mod tests {
     }
 
     #[test]
-    fn astar_on_identity_is_nearly_straight() {
-        let g = grid(32);
-        let (a, b) = (DVec2::new(0.1, 0.2), DVec2::new(0.9, 0.7));
-        let p = plan(
-            PlannerKind::LatentAstar,
-            Criterion::Latent,
-            &g,
-            &IdentityMap,
-            a,
-            b,
-        )
-        .expect("path");
-        assert_eq!(p.latent.first(), Some(&a));
-        assert_eq!(p.latent.last(), Some(&b));
-        let len: f64 = p.latent.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-        assert!(len < (b - a).length() * 1.1, "{len}");
+    fn grid_map_answers_the_grid_from_the_cache() {
+        struct Panics;
+        impl LatentMap for Panics {
+            fn map(&self, _z: &[DVec2]) -> Vec<Joints> {
+                panic!("the grid should come from the cache")
+            }
+        }
+        let g = mapped(&Mask::EMPTY, 16);
+        let cached = GridMap {
+            map: &Panics,
+            grid: &g.grid,
+        };
+        assert_eq!(cached.map(&LatentGrid::latents(16)), g.grid.thetas());
     }
 
     #[test]
-    fn inversion_of_identity_is_exact_enough() {
-        let g = grid(16);
-        let q = Joints::new(12.3, 45.6);
-        let z = g.invert(q, &IdentityMap);
-        assert!((IdentityMap.map_one(z) - q).length() < 0.05, "{z}");
+    fn every_planner_plans_an_empty_scene_validly() {
+        let g = mapped(&Mask::EMPTY, 32);
+        for k in PlannerKind::ALL {
+            let (a, b) = (Joints::new(-40.0, 30.0), Joints::new(50.0, 120.0));
+            let p =
+                plan(k, Criterion::Joint, &Mask::EMPTY, &IdentityMap, &g, a, b).expect("plannable");
+            assert_eq!(p.joints.first(), Some(&a), "{k:?}");
+            assert_eq!(p.joints.last(), Some(&b), "{k:?}");
+            assert_eq!(p.latent.len(), p.joints.len());
+            assert_eq!(p.latent_is_plan, k.is_latent());
+            assert!(p.violation.is_none(), "{k:?}");
+        }
+    }
+
+    #[test]
+    fn identity_straight_line_collides_and_the_collision_is_located() {
+        let scene = Scene::from_json(
+            r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.0], "radius": 0.2}}]}"#,
+        )
+        .expect("valid scene");
+        let mask = scene.mask();
+        let g = mapped(&mask, 32);
+        let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
+        let p = plan(
+            PlannerKind::Straight,
+            Criterion::Joint,
+            &mask,
+            &IdentityMap,
+            &g,
+            a,
+            b,
+        )
+        .expect("free ends");
+        let Some(Violation::Collision(q)) = p.violation else {
+            panic!("the identity map ignores obstacles")
+        };
+        let (seg, t) = locate(&p.joints, q);
+        let on = p.joints[seg].lerp(p.joints[seg + 1], t);
+        assert!((on - q).length() < 1e-6);
     }
 }

@@ -134,9 +134,9 @@ impl JointView {
                 for (z, q) in zs.iter().zip(samples) {
                     put(&mut pixels, *z, *q);
                 }
-            } else {
-                for (z, q) in doc.pipe.grid.z.iter().zip(&doc.pipe.grid.theta) {
-                    put(&mut pixels, *z, *q);
+            } else if let Some(g) = &doc.pipe.grid {
+                for (k, q) in g.grid.thetas().iter().enumerate() {
+                    put(&mut pixels, g.grid.z(k), *q);
                 }
             }
         }

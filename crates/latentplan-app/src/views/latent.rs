@@ -101,15 +101,20 @@ impl LatentView {
         if self.texture_key == Some(key) && self.texture.is_some() {
             return;
         }
-        let g = &doc.pipe.grid;
-        let n = g.n.max(1);
+        // One pixel per grid node; node (i, j) sits at latent (i, j) / (n − 1).
+        let n = doc.pipe.grid_n().max(1);
         let mut pixels = vec![Color32::BLACK; n * n];
         for i in 0..n {
             for j in 0..n {
                 let k = i * n + j;
-                let z = crate::plan::LatentGrid::node(n, i, j);
-                let mut col = latent_color(z);
-                if self.show_failures && g.collides.get(k).copied().unwrap_or(false) {
+                let s = 1.0 / (n.max(2) - 1) as f64;
+                let mut col = latent_color(DVec2::new(i as f64 * s, j as f64 * s));
+                let collides = doc
+                    .pipe
+                    .grid
+                    .as_ref()
+                    .is_some_and(|g| g.collides.get(k).copied().unwrap_or(false));
+                if self.show_failures && collides {
                     col = super::mix(col, Color32::BLACK, 0.7);
                 }
                 pixels[(n - 1 - j) * n + i] = col;
@@ -135,7 +140,7 @@ impl LatentView {
                 Color32::WHITE,
             );
         }
-        let n = doc.pipe.grid.n;
+        let n = doc.pipe.grid_n();
         if self.show_grid && doc.planner == PlannerKind::LatentAstar && n > 0 {
             // Every node where nodes are at least 6 points apart, else every k-th line.
             let spacing = rect.width() / n as f32;
@@ -158,11 +163,22 @@ impl LatentView {
         );
         if let Ok(path) = &doc.pipe.path {
             let pts: Vec<Pos2> = path.latent.iter().map(|z| c.pos(*z)).collect();
-            p.add(egui::Shape::line(
-                pts.clone(),
-                Stroke::new(4.0, Color32::from_black_alpha(120)),
-            ));
-            p.add(egui::Shape::line(pts, Stroke::new(2.0, Color32::WHITE)));
+            if path.latent_is_plan {
+                p.add(egui::Shape::line(
+                    pts.clone(),
+                    Stroke::new(4.0, Color32::from_black_alpha(120)),
+                ));
+                p.add(egui::Shape::line(pts, Stroke::new(2.0, Color32::WHITE)));
+            } else {
+                // A joint-space planner's path has no latent path: show the nearest latents of
+                // its vertices, dashed, as an approximation.
+                p.extend(egui::Shape::dashed_line(
+                    &pts,
+                    Stroke::new(2.0, Color32::WHITE),
+                    6.0,
+                    4.0,
+                ));
+            }
             if let Some(col) = doc.pipe.collision
                 && let (Some(a), Some(b)) = (
                     path.latent.get(col.segment),

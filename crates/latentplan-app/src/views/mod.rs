@@ -171,12 +171,12 @@ pub fn handle(painter: &egui::Painter, at: Pos2, color: Color32, hot: bool, labe
     painter.circle_filled(at, r, color);
     painter.circle_stroke(at, r, Stroke::new(1.5, Color32::WHITE));
     if !label.is_empty() {
-        painter.text(
+        plate_text(
+            painter,
             at + vec2(r + 3.0, -r - 3.0),
             egui::Align2::LEFT_BOTTOM,
             label,
-            egui::FontId::proportional(12.0),
-            color,
+            12.0,
         );
     }
 }

@@ -5,6 +5,7 @@ use egui::{RichText, Ui};
 use super::Palette;
 use crate::doc::{Doc, End, path_fraction};
 use crate::plan::{Criterion, PlannerKind};
+use latentplan_core::planner::Violation;
 
 /// The planning panel.
 #[derive(Debug, Default)]
@@ -104,37 +105,66 @@ impl PlanningView {
     }
 
     fn status_ui(&self, ui: &mut Ui, doc: &Doc, pal: &Palette) {
-        match &doc.pipe.path {
+        let path = match &doc.pipe.path {
             Err(e) => {
-                ui.label(RichText::new(format!("✖ {e}")).color(pal.collision));
+                ui.label(RichText::new(format!("✖ No plan: {e}")).color(pal.collision))
+                    .on_hover_text(
+                        "Move the start or goal out of the obstacles, or pick another planner.",
+                    );
+                return;
             }
-            Ok(path) => {
-                let len: f64 = path.joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-                match doc.pipe.collision {
-                    None => {
-                        ui.label(RichText::new("✔ Valid: the exact check finds no collision along the path").color(pal.start))
-                            .on_hover_text("Every segment of the joint path is checked continuously against the occupied cells, not only its vertices.");
-                    }
-                    Some(c) => {
-                        ui.label(
-                            RichText::new(format!(
-                                "✖ Invalid: first collision at θ = ({:.1}°, {:.1}°), {:.0}% along (marked ×)",
-                                c.theta.x,
-                                c.theta.y,
-                                100.0 * path_fraction(&path.joints, c.segment, c.fraction)
-                            ))
-                            .color(pal.collision),
-                        )
-                        .on_hover_text("The generator is not perfect: some latents map to colliding configurations. Try the 'avoid bad latents' criterion, or move the start/goal.");
-                    }
-                }
-                ui.weak(format!(
-                    "{} vertices, joint length {:.0}°, planned on a {n}×{n} latent grid",
-                    path.joints.len(),
-                    len,
-                    n = doc.pipe.timings.plan_grid
-                ));
+            Ok(path) => path,
+        };
+        match (path.violation, doc.pipe.collision) {
+            (None, _) => {
+                ui.label(RichText::new("✔ Valid: the exact check finds no collision along the path").color(pal.start))
+                    .on_hover_text("Every segment of the joint path is checked continuously against the occupied cells, not only its vertices.");
             }
+            (Some(Violation::Collision(_)), Some(c)) => {
+                ui.label(
+                    RichText::new(format!(
+                        "✖ Invalid: first collision at θ = ({:.1}°, {:.1}°), {:.0}% along (marked ×)",
+                        c.theta.x,
+                        c.theta.y,
+                        100.0 * path_fraction(&path.joints, c.segment, c.fraction)
+                    ))
+                    .color(pal.collision),
+                )
+                .on_hover_text(
+                    "The generator is learned, so it is not perfect: some latents map into collisions (darkened in the latent view). Try another criterion, move the start or goal, or compare with a baseline planner.",
+                );
+            }
+            (Some(v), _) => {
+                let why = match v {
+                    Violation::OutOfLimits(q) => format!(
+                        "a vertex ({:.1}°, {:.1}°) lies outside the joint limits",
+                        q.x, q.y
+                    ),
+                    Violation::NotFinite => {
+                        "the generator produced a non-finite configuration".to_owned()
+                    }
+                    Violation::WrongEndpoints => {
+                        "the path does not run from the start to the goal".to_owned()
+                    }
+                    Violation::Collision(q) => format!("collision at ({:.1}°, {:.1}°)", q.x, q.y),
+                };
+                ui.label(RichText::new(format!("✖ Invalid: {why}")).color(pal.collision));
+            }
+        }
+        let len: f64 = path.joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+        let grid = if doc.planner.is_latent() {
+            format!(", latent grid {n}×{n}", n = doc.pipe.timings.plan_grid)
+        } else {
+            String::new()
+        };
+        ui.weak(format!(
+            "{} vertices, joint length {:.0}°{grid}",
+            path.joints.len(),
+            len
+        ));
+        if let Some([s, g]) = path.inversion_residual_deg {
+            ui.weak(format!("start/goal reached from the latent square within {s:.2}° / {g:.2}°"))
+                .on_hover_text("The planner inverts the generator: it looks for the latent whose configuration is nearest to the start (goal). A large residual means the generator never produces that pose.");
         }
     }
 

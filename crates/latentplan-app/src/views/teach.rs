@@ -38,7 +38,10 @@ const KEYS: [(&str, &str); 11] = [
     ("N", "random scene from the paper's distribution"),
     ("Space", "play / pause"),
     ("Home, ← →", "rewind, scrub"),
-    ("1 2", "straight line / A* planner"),
+    (
+        "1 2 3 4",
+        "planner: straight, latent A*, joint A*, RRT-Connect",
+    ),
     ("Ctrl+Z, Ctrl+Y", "undo, redo"),
     ("L", "light / dark theme"),
     ("F1 or ?", "this help"),

@@ -41,7 +41,7 @@ impl Tool {
     /// Toolbar label.
     pub fn label(self) -> &'static str {
         match self {
-            Tool::Select => "⬉ Select",
+            Tool::Select => "Select",
             Tool::Circle => "◯ Circle",
             Tool::Rect => "▭ Rect",
             Tool::Paint => "✏ Paint",
