@@ -15,3 +15,5 @@ step "tests"
 cargo test --workspace
 step "core crate for wasm32"
 cargo build -p latentplan-core --target wasm32-unknown-unknown
+step "app for wasm32 (the browser build; scripts/serve.sh build adds Trunk, wasm-bindgen, wasm-opt)"
+cargo check -p latentplan-app --target wasm32-unknown-unknown

@@ -567,7 +567,13 @@ impl eframe::App for LatentPlanApp {
         if cfg!(target_arch = "wasm32") && !self.doc.interacting {
             self.follow_fragment();
         }
-        self.update_pipeline(&ctx);
+        if self.frames == 0 {
+            // Paint the first frame before the first (slowest) pipeline run, so the page shows
+            // the app at once; the views fill in on the next frames.
+            ctx.request_repaint();
+        } else {
+            self.update_pipeline(&ctx);
+        }
         self.animate(&ctx);
         self.save_screenshot(&ctx);
 

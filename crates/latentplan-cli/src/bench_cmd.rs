@@ -29,6 +29,9 @@ use crate::{UserError, plot};
 pub struct BenchCli {
     #[command(subcommand)]
     pub which: Bench,
+    /// Generator weights for the latent planners (a `.bpk`; default: the shipped ones).
+    #[arg(long, global = true)]
+    pub weights: Option<PathBuf>,
 }
 
 /// The benchmarks.
@@ -72,7 +75,7 @@ pub enum Bench {
 impl BenchCli {
     /// Runs the benchmark.
     pub fn run(&self) -> Result<(), UserError> {
-        let source = map_source()?;
+        let source = map_source(self.weights.as_deref())?;
         match &self.which {
             Bench::Scalability {
                 counts,

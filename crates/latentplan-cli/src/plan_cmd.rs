@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use latentplan_core::Joints;
-use latentplan_core::latent::{IdentityMap, LatentMap};
+use latentplan_core::latent::LatentMap;
 use latentplan_core::mask::Mask;
 use latentplan_core::planner::{self, GridAStar, Plan, PlanContext, Planner, Repair, RrtConnect};
 use serde_json::{Value, json};
@@ -44,6 +44,9 @@ pub struct PlanCli {
     /// Seed of RRT-Connect (as the planner or the fallback).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Generator weights (a `.bpk`; default: the shipped ones).
+    #[arg(long)]
+    pub weights: Option<PathBuf>,
 }
 
 impl PlanCli {
@@ -76,7 +79,7 @@ impl PlanCli {
                 path.display()
             ))
         })?;
-        let source = map_source()?;
+        let source = map_source(self.weights.as_deref())?;
         let mask = scene.mask();
         let map = source.for_scene(&mask);
         let ctx = PlanContext::new(&mask, map.as_ref());
@@ -143,23 +146,28 @@ impl MapSource {
         (self.make)(mask)
     }
 
-    /// The identity map `θ = denormalize(z)`, which ignores obstacles.
+    /// The identity map `θ = denormalize(z)`, which ignores obstacles (for fast tests).
+    #[cfg(test)]
     pub fn identity() -> Self {
         MapSource {
             name: "identity map (no trained generator)".into(),
-            make: Box::new(|_| Box::new(IdentityMap)),
+            make: Box::new(|_| Box::new(latentplan_core::latent::IdentityMap)),
         }
     }
 }
 
-/// The map the `plan` and `bench` commands use.
-///
-/// The trained generator has not landed in the core yet, so this is the identity map: planners,
-/// validation and repair work, but latent paths ignore obstacles until repair. Once
-/// `model::shipped()` exists: `let g = weights::load(None)?;` and
-/// `make: Box::new(move |m| Box::new(g.scene(m)))`.
-pub fn map_source() -> Result<MapSource, UserError> {
-    Ok(MapSource::identity())
+/// The map the `plan` and `bench` commands use: the shipped generator, or the one of
+/// `--weights PATH`, conditioned on each scene.
+pub fn map_source(weights: Option<&std::path::Path>) -> Result<MapSource, UserError> {
+    let g = crate::weights::load(weights)?;
+    let name = match weights {
+        None => "the shipped generator (trained/generator.bpk)".to_owned(),
+        Some(p) => format!("the generator of {}", p.display()),
+    };
+    Ok(MapSource {
+        name,
+        make: Box::new(move |m| Box::new(g.scene(m))),
+    })
 }
 
 /// Parses `T1,T2` in degrees (`-30,40`, `-30, 40`).
@@ -314,7 +322,7 @@ mod tests {
     #[test]
     fn json_has_exactly_the_contract_keys() {
         let mask = Mask::EMPTY;
-        let ctx = PlanContext::new(&mask, &IdentityMap);
+        let ctx = PlanContext::new(&mask, &latentplan_core::latent::IdentityMap);
         for name in planner::names() {
             let p = make_planner(name, 0).expect("catalogue");
             let plan = planner::plan(

@@ -105,6 +105,10 @@ impl PlanningView {
     }
 
     fn status_ui(&self, ui: &mut Ui, doc: &Doc, pal: &Palette) {
+        if doc.pipe.grid.is_none() {
+            ui.weak("Computing the mapping…");
+            return;
+        }
         let path = match &doc.pipe.path {
             Err(e) => {
                 ui.label(RichText::new(format!("✖ No plan: {e}")).color(pal.collision))

@@ -15,13 +15,13 @@
 use burn::config::Config;
 use burn::module::Module;
 use burn::nn::Linear;
-use burn::tensor::Device;
-use burn::tensor::Tensor;
 use burn::tensor::activation::leaky_relu;
+use burn::tensor::{Device, Int, Tensor};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::condition::SnMaskEncoder;
+use super::generator::GRID;
 use super::layers;
 use super::spectral::SnLinear;
 
@@ -41,11 +41,15 @@ pub struct DiscriminatorConfig {
     #[config(default = 128)]
     pub cond_dim: usize,
     /// Channels of the three mask convolutions.
-    #[config(default = "[16, 32, 32]")]
+    #[config(default = "[8, 16, 16]")]
     pub channels: [usize; 3],
     /// Negative slope of the leaky ReLUs.
     #[config(default = 0.2)]
     pub slope: f64,
+    /// Channels of the condition's feature grid over joint space (0: none), sampled
+    /// bilinearly at `θ` like G's.
+    #[config(default = 4)]
+    pub grid_channels: usize,
 }
 
 impl Default for DiscriminatorConfig {
@@ -68,8 +72,17 @@ impl DiscriminatorConfig {
             device,
         );
         let proj = layers::linear(self.cond_dim, self.width, 0.5, &mut rng, device);
+        let grid = (self.grid_channels > 0).then(|| {
+            layers::linear(
+                self.cond_dim,
+                GRID[0] * GRID[1] * self.grid_channels,
+                0.5,
+                &mut rng,
+                device,
+            )
+        });
         let mut hidden = Vec::with_capacity(self.depth);
-        let mut d_in = layers::fourier_dim(self.bands);
+        let mut d_in = layers::fourier_dim(self.bands) + self.grid_channels;
         for _ in 0..self.depth {
             hidden.push(SnLinear::new(d_in, self.width, &mut rng, device));
             d_in = self.width;
@@ -79,32 +92,26 @@ impl DiscriminatorConfig {
             encoder,
             film,
             proj,
+            grid,
             layers: hidden,
             out,
             width: self.width,
             bands: self.bands,
             slope: self.slope,
+            grid_channels: self.grid_channels,
         }
     }
 }
 
-/// One batch of conditions, embedded: FiLM rows `[b, 2·depth·width]` and projections `[b, width]`.
+/// One batch of conditions, embedded, one row per scene.
 #[derive(Debug, Clone)]
 pub struct DiscriminatorCondition {
-    /// FiLM scales and shifts per scene.
+    /// FiLM scales and shifts `[b, 2·depth·width]`.
     pub film: Tensor<2>,
-    /// Projection vectors per scene.
+    /// Projection vectors `[b, width]`.
     pub proj: Tensor<2>,
-}
-
-impl DiscriminatorCondition {
-    /// The rows for samples of scenes `index` (`[n]`).
-    pub fn select(&self, index: Tensor<1, burn::tensor::Int>) -> DiscriminatorCondition {
-        DiscriminatorCondition {
-            film: self.film.clone().select(0, index.clone()),
-            proj: self.proj.clone().select(0, index),
-        }
-    }
+    /// Feature grids `[b·37·30, grid_channels]`, when configured.
+    pub grid: Option<Tensor<2>>,
 }
 
 /// `D(θ, c)`; see the module docs.
@@ -113,41 +120,55 @@ pub struct Discriminator {
     encoder: SnMaskEncoder,
     film: Linear,
     proj: Linear,
+    grid: Option<Linear>,
     layers: Vec<SnLinear>,
     out: SnLinear,
     width: usize,
     bands: usize,
     slope: f64,
+    grid_channels: usize,
 }
 
 impl Discriminator {
     /// Embeds a batch of conditions `[b, 3, 32, 24]`.
     pub fn condition(&self, masks: Tensor<4>) -> DiscriminatorCondition {
+        let [b, _, _, _] = masks.dims();
         let e = self.encoder.forward(masks);
+        let grid = self.grid.as_ref().map(|g| {
+            g.forward(e.clone())
+                .reshape([b * GRID[0] * GRID[1], self.grid_channels])
+        });
         DiscriminatorCondition {
             film: self.film.forward(e.clone()),
             proj: self.proj.forward(e),
+            grid,
         }
     }
 
-    /// Logits `[n]` and features `[n, width]` of configurations `theta` `[n, 2]` whose
-    /// condition rows are `cond` (one row per configuration).
+    /// Logits `[n]` and features `[n, width]` of configurations `theta` `[n, 2]` of the scenes
+    /// `slot` `[n]` (rows of `cond`).
     pub fn forward(
         &self,
         theta: Tensor<2>,
         cond: &DiscriminatorCondition,
+        slot: Tensor<1, Int>,
     ) -> (Tensor<1>, Tensor<2>) {
         let w = self.width;
-        let mut h = layers::fourier(theta, self.bands);
+        let film = cond.film.clone().select(0, slot.clone());
+        let proj = cond.proj.clone().select(0, slot.clone());
+        let mut h = layers::fourier(theta.clone(), self.bands);
+        if let Some(g) = &cond.grid {
+            h = Tensor::cat(vec![h, layers::bilinear(g.clone(), GRID, theta, slot)], 1);
+        }
         for (l, layer) in self.layers.iter().enumerate() {
-            let gamma = cond.film.clone().narrow(1, 2 * l * w, w).add_scalar(1.0);
-            let beta = cond.film.clone().narrow(1, 2 * l * w + w, w);
+            let gamma = film.clone().narrow(1, 2 * l * w, w).add_scalar(1.0);
+            let beta = film.clone().narrow(1, 2 * l * w + w, w);
             h = leaky_relu(layer.forward(h).mul(gamma).add(beta), self.slope); // [n, width]
         }
         let logit = self
             .out
             .forward(h.clone())
-            .add(h.clone().mul(cond.proj.clone()).sum_dim(1)); // [n, 1]
+            .add(h.clone().mul(proj).sum_dim(1)); // [n, 1]
         (logit.squeeze_dim(1), h)
     }
 }

@@ -23,7 +23,7 @@ use burn::config::Config;
 use burn::module::Module;
 use burn::nn::Linear;
 use burn::tensor::activation::{leaky_relu, sigmoid};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Int, Tensor, TensorData};
 use glam::DVec2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -50,10 +50,10 @@ pub struct GeneratorConfig {
     #[config(default = 4)]
     pub bands: usize,
     /// Size of the condition embedding.
-    #[config(default = 128)]
+    #[config(default = 96)]
     pub cond_dim: usize,
     /// Channels of the three mask convolutions.
-    #[config(default = "[16, 32, 32]")]
+    #[config(default = "[16, 32, 16]")]
     pub channels: [usize; 3],
     /// Negative slope of the leaky ReLUs.
     #[config(default = 0.2)]
@@ -62,7 +62,14 @@ pub struct GeneratorConfig {
     /// learned gate `a` is negative (most of the free space).
     #[config(default = true)]
     pub gate: bool,
+    /// Channels of the condition's feature grid over the latent square (0: none). The grid
+    /// has [`GRID`] nodes (5° apart in joint units) and is sampled bilinearly at `z`.
+    #[config(default = 2)]
+    pub grid_channels: usize,
 }
+
+/// Nodes of the condition feature grid along z1 and z2: 37 × 30, the 5° training grid.
+pub const GRID: [usize; 2] = [37, 30];
 
 impl Default for GeneratorConfig {
     fn default() -> Self {
@@ -82,8 +89,17 @@ impl GeneratorConfig {
             &mut rng,
             device,
         );
+        let grid = (self.grid_channels > 0).then(|| {
+            layers::linear(
+                self.cond_dim,
+                GRID[0] * GRID[1] * self.grid_channels,
+                0.5,
+                &mut rng,
+                device,
+            )
+        });
         let mut layer_list = Vec::with_capacity(self.depth);
-        let mut d_in = layers::fourier_dim(self.bands);
+        let mut d_in = layers::fourier_dim(self.bands) + self.grid_channels;
         for _ in 0..self.depth {
             layer_list.push(layers::linear(d_in, self.width, 1.0, &mut rng, device));
             d_in = self.width;
@@ -105,12 +121,14 @@ impl GeneratorConfig {
         Generator {
             encoder,
             film,
+            grid,
             layers: layer_list,
             out,
             width: self.width,
             bands: self.bands,
             slope: self.slope,
             gate: self.gate,
+            grid_channels: self.grid_channels,
         }
     }
 }
@@ -120,12 +138,23 @@ impl GeneratorConfig {
 pub struct Generator {
     encoder: MaskEncoder,
     film: Linear,
+    grid: Option<Linear>,
     layers: Vec<Linear>,
     out: Linear,
     width: usize,
     bands: usize,
     slope: f64,
     gate: bool,
+    grid_channels: usize,
+}
+
+/// A batch of conditions as G uses them, one row per scene.
+#[derive(Debug, Clone)]
+pub struct GeneratorCondition {
+    /// FiLM scales and shifts `[b, 2·depth·width]`.
+    pub film: Tensor<2>,
+    /// Feature grids `[b·37·30, grid_channels]` (see [`layers::bilinear`]), when configured.
+    pub grid: Option<Tensor<2>>,
 }
 
 impl Generator {
@@ -161,22 +190,47 @@ impl Generator {
         Ok(bytes.to_vec())
     }
 
-    /// FiLM parameters of a batch of conditions: `[b, 3, 32, 24]` → `[b, 2·depth·width]`.
-    pub fn condition(&self, masks: Tensor<4>) -> Tensor<2> {
-        self.film.forward(self.encoder.forward(masks))
+    /// A batch of conditions `[b, 3, 32, 24]` (see [`condition::mask_batch`]).
+    pub fn condition(&self, masks: Tensor<4>) -> GeneratorCondition {
+        let [b, _, _, _] = masks.dims();
+        let e = self.encoder.forward(masks); // [b, cond_dim]
+        let grid = self.grid.as_ref().map(|g| {
+            g.forward(e.clone())
+                .reshape([b * GRID[0] * GRID[1], self.grid_channels])
+        });
+        GeneratorCondition {
+            film: self.film.forward(e),
+            grid,
+        }
     }
 
-    /// `G(z, c)` for latents `z` `[n, 2]` with their own FiLM rows `film` `[n, 2·depth·width]`
-    /// (rows of [`Generator::condition`], one per latent) → `[n, 2]` in `[0, 1]`.
-    pub fn forward(&self, z: Tensor<2>, film: Tensor<2>) -> Tensor<2> {
+    /// `G(z, c)` for latents `z` `[n, 2]` of the scenes `slot` `[n]` (rows of `cond`) →
+    /// `[n, 2]` in `[0, 1]`.
+    pub fn forward(
+        &self,
+        z: Tensor<2>,
+        cond: &GeneratorCondition,
+        slot: Tensor<1, Int>,
+    ) -> Tensor<2> {
         let w = self.width;
-        let mut h = layers::fourier(z.clone(), self.bands);
+        let film = cond.film.clone().select(0, slot.clone());
+        let mut h = self.inputs(z.clone(), cond.grid.clone(), slot);
         for (l, layer) in self.layers.iter().enumerate() {
             let gamma = film.clone().narrow(1, 2 * l * w, w).add_scalar(1.0);
             let beta = film.clone().narrow(1, 2 * l * w + w, w);
             h = leaky_relu(layer.forward(h).mul(gamma).add(beta), self.slope); // [n, width]
         }
         squash(z, offset(self.out.forward(h), self.gate))
+    }
+
+    /// The latent MLP's input: Fourier features of `z` and, when configured, the condition grid
+    /// sampled at `z`.
+    fn inputs(&self, z: Tensor<2>, grid: Option<Tensor<2>>, slot: Tensor<1, Int>) -> Tensor<2> {
+        let f = layers::fourier(z.clone(), self.bands);
+        match grid {
+            Some(g) => Tensor::cat(vec![f, layers::bilinear(g, GRID, z, slot)], 1),
+            None => f,
+        }
     }
 
     /// The generator with one scene's condition folded in.
@@ -208,6 +262,7 @@ pub struct SceneGenerator {
     layers: Vec<(Tensor<2>, Tensor<2>)>,
     out_w: Tensor<2>,
     out_b: Tensor<2>,
+    grid: Option<Tensor<2>>,
     bands: usize,
     slope: f64,
     gate: bool,
@@ -223,7 +278,8 @@ impl SceneGenerator {
             g.clone()
         };
         let device = g.devices().first().cloned().unwrap_or_else(super::device);
-        let film = g.condition(condition::mask_batch(&[mask], &device)); // [1, P]
+        let cond = g.condition(condition::mask_batch(&[mask], &device));
+        let film = cond.film; // [1, P]
         let w = g.width;
         let layers = g
             .layers
@@ -249,6 +305,7 @@ impl SceneGenerator {
             layers,
             out_w,
             out_b,
+            grid: cond.grid,
             bands: g.bands,
             slope: g.slope,
             gate: g.gate,
@@ -259,6 +316,14 @@ impl SceneGenerator {
     /// `[n, 2]` latents → `[n, 2]` normalised configurations.
     pub fn forward(&self, z: Tensor<2>) -> Tensor<2> {
         let mut h = layers::fourier(z.clone(), self.bands);
+        if let Some(g) = &self.grid {
+            let [n, _] = z.dims();
+            let slot = Tensor::<1, Int>::zeros([n], &self.device);
+            h = Tensor::cat(
+                vec![h, layers::bilinear(g.clone(), GRID, z.clone(), slot)],
+                1,
+            );
+        }
         for (w, b) in &self.layers {
             h = leaky_relu(h.matmul(w.clone()).add(b.clone()), self.slope);
         }
@@ -369,10 +434,10 @@ mod tests {
             ),
             &device,
         );
-        let film = g
-            .condition(condition::mask_batch(&[&mask], &device))
-            .repeat_dim(0, z.len());
-        let plain = g.forward(input, film).into_data();
+        let cond = g.condition(condition::mask_batch(&[&mask], &device));
+        let plain = g
+            .forward(input, &cond, Tensor::<1, Int>::zeros([z.len()], &device))
+            .into_data();
         let plain = plain.as_slice::<f32>().expect("f32 output");
         let mut moved = 0.0f64;
         for (k, p) in folded.iter().enumerate() {

@@ -8,7 +8,7 @@ use burn::module::{Module, Param};
 use burn::nn::Linear;
 use burn::tensor::module::conv2d;
 use burn::tensor::ops::ConvOptions;
-use burn::tensor::{Device, Shape, Tensor, TensorData};
+use burn::tensor::{Device, Int, Shape, Tensor, TensorData};
 use rand::Rng;
 
 /// The He-uniform bound `√(6 / fan_in)` (leaky ReLU with a small slope).
@@ -112,4 +112,73 @@ pub fn fourier(p: Tensor<2>, bands: usize) -> Tensor<2> {
 /// Number of Fourier features for `bands` bands.
 pub fn fourier_dim(bands: usize) -> usize {
     2 + 4 * bands
+}
+
+/// Bilinear samples of per-scene feature grids.
+///
+/// `grid` `[b·h·w, k]` holds scene `s`'s node `(i, j)` in row `s·h·w + i·w + j`; node `(i, j)`
+/// sits at `p = (i / (h − 1), j / (w − 1))`. `p` `[n, 2]` are points in `[0, 1]²` and `slot`
+/// `[n]` the scene of each point. Returns `[n, k]`, differentiable in `grid` and in `p`.
+pub fn bilinear(
+    grid: Tensor<2>,
+    [h, w]: [usize; 2],
+    p: Tensor<2>,
+    slot: Tensor<1, Int>,
+) -> Tensor<2> {
+    let [n, _] = p.dims();
+    let u = p
+        .clone()
+        .narrow(1, 0, 1)
+        .clamp(0.0, 1.0)
+        .mul_scalar((h - 1) as f64); // [n, 1]
+    let v = p.narrow(1, 1, 1).clamp(0.0, 1.0).mul_scalar((w - 1) as f64);
+    let i0 = u.clone().detach().floor().clamp(0.0, (h - 2) as f64);
+    let j0 = v.clone().detach().floor().clamp(0.0, (w - 2) as f64);
+    let fu = u.sub(i0.clone()); // [n, 1] in [0, 1]
+    let fv = v.sub(j0.clone());
+    let base = slot
+        .reshape([n, 1])
+        .mul_scalar((h * w) as i64)
+        .add(i0.int().mul_scalar(w as i64))
+        .add(j0.int());
+    let row = |offset: usize| base.clone().add_scalar(offset as i64).reshape([n]);
+    let g00 = grid.clone().select(0, row(0));
+    let g01 = grid.clone().select(0, row(1));
+    let g10 = grid.clone().select(0, row(w));
+    let g11 = grid.select(0, row(w + 1));
+    let gv = fv.clone().neg().add_scalar(1.0);
+    let top = g00.mul(gv.clone()).add(g01.mul(fv.clone()));
+    let bottom = g10.mul(gv).add(g11.mul(fv));
+    top.mul(fu.clone().neg().add_scalar(1.0))
+        .add(bottom.mul(fu))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_interpolates_each_scene_s_grid() {
+        let device = Device::flex();
+        // Two scenes, 2 × 3 grids, one channel: scene 0 holds i + 10 j, scene 1 holds 100.
+        let mut values = Vec::new();
+        for i in 0..2 {
+            for j in 0..3 {
+                values.push((i + 10 * j) as f32);
+            }
+        }
+        values.extend([100.0f32; 6]);
+        let grid = Tensor::<2>::from_data(TensorData::new(values, [12, 1]), &device);
+        let p = Tensor::<2>::from_data(
+            TensorData::new(vec![0.5f32, 0.25, 1.0, 1.0, 0.3, 0.9], [3, 2]),
+            &device,
+        );
+        let slot = Tensor::<1, Int>::from_data(TensorData::new(vec![0i64, 0, 1], [3]), &device);
+        let out = bilinear(grid, [2, 3], p, slot).into_data();
+        let out = out.as_slice::<f32>().expect("f32");
+        // (0.5, 0.25) → i = 0.5, j = 0.5 → 0.5 + 5; (1, 1) → i = 1, j = 2 → 21.
+        assert!((out[0] - 5.5).abs() < 1e-5, "{out:?}");
+        assert!((out[1] - 21.0).abs() < 1e-5, "{out:?}");
+        assert!((out[2] - 100.0).abs() < 1e-4, "{out:?}");
+    }
 }

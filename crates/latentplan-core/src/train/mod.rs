@@ -133,6 +133,8 @@ pub struct Trainer {
     samplers: Vec<SceneSampler>,
     pool: Vec<usize>,
     device: Device,
+    /// Seconds spent in sampling, G forward, D update and G update (for profiling).
+    pub phase_s: [f64; 4],
 }
 
 fn adam(c: &TrainConfig) -> ModuleOptimizer {
@@ -181,6 +183,7 @@ impl Trainer {
             samplers,
             pool,
             device,
+            phase_s: [0.0; 4],
         }
     }
 
@@ -198,6 +201,7 @@ impl Trainer {
     /// Draws a batch and does one D and one G update.
     pub fn step(&mut self) -> StepStats {
         let c = &self.config;
+        let t0 = std::time::Instant::now();
         let batch = data::draw_batch(
             &self.samplers,
             &self.pool,
@@ -206,6 +210,7 @@ impl Trainer {
             c.jitter_deg,
             &mut self.rng,
         );
+        self.phase_s[0] += t0.elapsed().as_secs_f64();
         let stats = self.update(&batch);
         self.step += 1;
         StepStats {
@@ -226,16 +231,21 @@ impl Trainer {
         let free = points(&b.free, &dev);
 
         // 1. G on latents and free configurations in one pass.
-        let film = self.generator.condition(masks.clone());
+        let t = std::time::Instant::now();
+        let cond_g = self.generator.condition(masks.clone());
         let both_idx = Tensor::cat(vec![slot_idx.clone(), slot_idx.clone()], 0);
         let out = self.generator.forward(
             Tensor::cat(vec![z, free.clone()], 0),
-            film.select(0, both_idx),
+            &cond_g,
+            both_idx.clone(),
         );
         let fake = out.clone().narrow(0, 0, n);
         let ident = out.narrow(0, n, n);
 
+        self.phase_s[1] += t.elapsed().as_secs_f64();
+
         // 2. D step.
+        let t = std::time::Instant::now();
         let nc = b.colliding.len();
         let mut thetas = vec![free.clone(), fake.clone().detach()];
         let mut idx = vec![slot_idx.clone(), slot_idx.clone()];
@@ -244,9 +254,9 @@ impl Trainer {
             idx.push(index(&b.colliding_scene, &dev));
         }
         let cond_d = self.discriminator.condition(masks.clone());
-        let (logits, _) = self
-            .discriminator
-            .forward(Tensor::cat(thetas, 0), &cond_d.select(Tensor::cat(idx, 0)));
+        let (logits, _) =
+            self.discriminator
+                .forward(Tensor::cat(thetas, 0), &cond_d, Tensor::cat(idx, 0));
         let l_free = logits.clone().narrow(0, 0, n);
         let l_fake = logits.clone().narrow(0, n, n);
         let loss_free = softplus(l_free.clone().neg(), 1.0).mean();
@@ -271,13 +281,14 @@ impl Trainer {
             .opt_d
             .step(c.lr_d * lr, self.discriminator.clone(), grads);
 
+        self.phase_s[2] += t.elapsed().as_secs_f64();
+
         // 3. G step against the updated D (its parameters frozen for this pass).
+        let t = std::time::Instant::now();
         let d = self.discriminator.clone().no_grad();
         let cond_d = d.condition(masks);
-        let (logits, feats) = d.forward(
-            Tensor::cat(vec![fake, free.clone()], 0),
-            &cond_d.select(Tensor::cat(vec![slot_idx.clone(), slot_idx], 0)),
-        );
+        let (logits, feats) =
+            d.forward(Tensor::cat(vec![fake, free.clone()], 0), &cond_d, both_idx);
         let loss_gan = softplus(logits.narrow(0, 0, n).neg(), 1.0).mean();
         let width = feats.dims()[1];
         let f_fake = feats
@@ -301,6 +312,7 @@ impl Trainer {
             .add(loss_id.mul_scalar(c.lambda_identity));
         let grads = GradientsParams::from_grads(loss_g.backward(), &self.generator);
         self.generator = self.opt_g.step(c.lr_g * lr, self.generator.clone(), grads);
+        self.phase_s[3] += t.elapsed().as_secs_f64();
         stats
     }
 

@@ -281,17 +281,14 @@ fn prepare_log(path: &Path, step: usize) -> Result<fs::File, TrainError> {
         .map_err(io(path))
 }
 
-/// Trains into `out`. With `resume`, continues the run whose `config.json` and checkpoint are in
-/// `out` (and `config` must equal the saved one); without, `out` must not hold a checkpoint.
-/// `device` is the training device (autodiff enabled). Calls `on_event` as it goes.
-pub fn run(
-    config: TrainConfig,
+/// Checks that `dataset` covers `config`'s fold and that `out` fits the request (with `resume`,
+/// a run of the same configuration; without, no checkpoint), then saves `config.json`.
+fn prepare_out(
+    config: &TrainConfig,
     dataset: &Dataset,
     out: &Path,
     resume: bool,
-    device: Device,
-    mut on_event: impl FnMut(RunEvent),
-) -> Result<RunSummary, TrainError> {
+) -> Result<(crate::dataset::Fold, bool), TrainError> {
     let fold = Dataset::fold(config.fold)
         .ok_or_else(|| TrainError::Invalid(format!("fold {} is not in 0..5", config.fold)))?;
     let largest = fold
@@ -313,7 +310,7 @@ pub fn run(
     let has_checkpoint = out.join(CHECKPOINT_DIR).join("state.json").exists();
     if resume {
         let saved = TrainConfig::load(&config_path).map_err(|e| format_err(&config_path, e))?;
-        if saved != config {
+        if &saved != config {
             return Err(TrainError::Invalid(format!(
                 "{} holds a run with another configuration",
                 out.display()
@@ -326,7 +323,21 @@ pub fn run(
         )));
     }
     config.save(&config_path).map_err(io(&config_path))?;
+    Ok((fold, has_checkpoint))
+}
 
+/// Trains into `out`. With `resume`, continues the run whose `config.json` and checkpoint are in
+/// `out` (and `config` must equal the saved one); without, `out` must not hold a checkpoint.
+/// `device` is the training device (autodiff enabled). Calls `on_event` as it goes.
+pub fn run(
+    config: TrainConfig,
+    dataset: &Dataset,
+    out: &Path,
+    resume: bool,
+    device: Device,
+    mut on_event: impl FnMut(RunEvent),
+) -> Result<RunSummary, TrainError> {
+    let (fold, has_checkpoint) = prepare_out(&config, dataset, out, resume)?;
     let samplers: Vec<SceneSampler> = dataset.environments.iter().map(SceneSampler::new).collect();
     let holdout = holdout_scenes(&config, dataset)?;
     let mut trainer = Trainer::new(config.clone(), samplers, fold.train, device);
@@ -361,7 +372,7 @@ pub fn run(
         ];
         acc.iter_mut().zip(v).for_each(|(a, x)| *a += x);
         acc_n += 1;
-        let eval_now = s.step % config.eval_every.max(1) == 0 || s.step == config.steps;
+        let eval_now = s.step.is_multiple_of(config.eval_every.max(1)) || s.step == config.steps;
         let mut eval_cols = String::from(",,");
         if eval_now {
             let (iou, precision, sp) = mean_metrics(&holdout, &trainer.inference_generator());
@@ -374,7 +385,7 @@ pub fn run(
             last_eval = Some((iou, precision));
             eval_cols = format!("{iou:.5},{precision:.5},{sp:.5}");
         }
-        if s.step % LOG_EVERY == 0 || eval_now {
+        if s.step.is_multiple_of(LOG_EVERY) || eval_now {
             let elapsed = elapsed_before + start.elapsed().as_secs_f64();
             let means: Vec<String> = acc
                 .iter()
@@ -389,8 +400,15 @@ pub fn run(
             .map_err(io(&log_path))?;
             acc = [0.0; 8];
             acc_n = 0;
+            if std::env::var_os("LATENTPLAN_PROFILE").is_some() {
+                let p = trainer.phase_s;
+                eprintln!(
+                    "step {}: sample {:.1} s, G forward {:.1} s, D update {:.1} s, G update {:.1} s",
+                    s.step, p[0], p[1], p[2], p[3]
+                );
+            }
         }
-        if s.step % config.checkpoint_every.max(1) == 0 || s.step == config.steps {
+        if s.step.is_multiple_of(config.checkpoint_every.max(1)) || s.step == config.steps {
             trainer.save_checkpoint(out, elapsed_before + start.elapsed().as_secs_f64())?;
             on_event(RunEvent::Checkpoint { step: s.step });
         }
