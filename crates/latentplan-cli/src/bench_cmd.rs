@@ -85,7 +85,7 @@ impl BenchCli {
                 out,
             } => {
                 let rows = scalability(&source, counts, (*scenes).max(1), (*repeats).max(1), *seed);
-                print!("{}", scalability_table(&rows, &source.name));
+                crate::emit(&scalability_table(&rows, &source.name))?;
                 write_scalability(&rows, out)
             }
             Bench::Success {
@@ -100,7 +100,7 @@ impl BenchCli {
                     (*envs).clamp(1, dataset::TEST_PER_FOLD),
                     *seed,
                 )?;
-                print!("{}", success_table(&result, &source.name));
+                crate::emit(&success_table(&result, &source.name))?;
                 let path = out.join("success.csv");
                 std::fs::create_dir_all(out)
                     .map_err(|e| UserError(format!("{}: {e}", out.display())))?;

@@ -106,8 +106,7 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainArgs) -> Result<(), UserErr
         &out.join("cv.json"),
         &(serde_json::to_string_pretty(&json).expect("the table should serialise") + "\n"),
     )?;
-    print!("{md}");
-    Ok(())
+    crate::emit(&md)
 }
 
 fn write(p: &PathBuf, s: &str) -> Result<(), UserError> {

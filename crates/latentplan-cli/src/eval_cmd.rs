@@ -214,15 +214,12 @@ pub fn run_scene(
     let mask = scene.mask();
     let m = metrics::evaluate(&g.scene(&mask), &mask);
     if as_json {
-        println!(
-            "{}",
-            serde_json::to_string(&m).expect("metrics should serialise")
-        );
+        crate::emit(&(serde_json::to_string(&m).expect("metrics should serialise") + "\n"))?;
     } else {
-        println!(
-            "iou {:.4}\nprecision {:.4}\nsample_precision {:.4}\ntp {}\nfp {}\nfn {}",
+        crate::emit(&format!(
+            "iou {:.4}\nprecision {:.4}\nsample_precision {:.4}\ntp {}\nfp {}\nfn {}\n",
             m.iou, m.precision, m.sample_precision, m.tp, m.fp, m.fn_
-        );
+        ))?;
     }
     Ok(())
 }
@@ -240,12 +237,12 @@ pub fn run_fold(
     let e = evaluate_fold(&g, &data, k)?;
     let pngs = write_histograms(&e, plots)?;
     if as_json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&e.to_json()).expect("the table should serialise")
-        );
+        crate::emit(
+            &(serde_json::to_string_pretty(&e.to_json()).expect("the table should serialise")
+                + "\n"),
+        )?;
     } else {
-        print!("{}", e.to_text());
+        crate::emit(&e.to_text())?;
     }
     for p in pngs {
         eprintln!("wrote {}", p.display());

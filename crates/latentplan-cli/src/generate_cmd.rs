@@ -60,8 +60,7 @@ pub fn run(
         writeln!(out, "{},{},{},{}", z.x, z.y, q.x, q.y)
             .expect("writing to a String should not fail");
     }
-    print!("{out}");
-    Ok(())
+    crate::emit(&out)
 }
 
 #[cfg(test)]

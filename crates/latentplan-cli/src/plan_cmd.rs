@@ -53,10 +53,11 @@ impl PlanCli {
     /// Runs the command.
     pub fn run(&self) -> Result<(), UserError> {
         if self.list {
-            for (name, what) in planner::CATALOGUE {
-                println!("{name:<16} {what}");
-            }
-            return Ok(());
+            let list: String = planner::CATALOGUE
+                .iter()
+                .map(|(name, what)| format!("{name:<16} {what}\n"))
+                .collect();
+            return crate::emit(&list);
         }
         let path = self
             .scene
@@ -92,9 +93,9 @@ impl PlanCli {
         let plan = planner::plan(planner.as_ref(), &ctx, start, goal, &repair)
             .map_err(|e| UserError(format!("{}: {e}", path.display())))?;
         if self.json {
-            println!("{}", plan_json(&plan));
+            crate::emit(&format!("{}\n", plan_json(&plan)))?;
         } else {
-            print!("{}", plan_text(&plan, &source.name));
+            crate::emit(&plan_text(&plan, &source.name))?;
         }
         Ok(())
     }

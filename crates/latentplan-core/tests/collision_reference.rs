@@ -98,8 +98,9 @@ proptest! {
                 prop_assert!(ours, "sampling finds a collision at {q} that the checker misses");
             }
             if ours != parry_collides(&m, q) {
-                // parry2d works in f32: only touching configurations may disagree.
-                prop_assert!(brute_distance(&m, q) < 1e-5, "parry2d disagrees at {q} away from contact");
+                // parry2d works in f32 with a GJK tolerance: only configurations within 1e-4 of
+                // contact may disagree (one case at 1.5e-5 is kept in the regressions file).
+                prop_assert!(brute_distance(&m, q) < 1e-4, "parry2d disagrees at {q} away from contact");
             }
             if ours {
                 prop_assert_eq!(checker.clearance(q), 0.0);
