@@ -59,7 +59,9 @@ if ! { has wasm-opt && wasm-opt --version | grep -q "version $binaryen_version";
     has npm || die "npm not found: install Node.js (npm provides wasm-opt through the binaryen package)"
     say "installing wasm-opt (npm binaryen@$binaryen_version) into $tools/node"
     mkdir -p "$tools/node"
-    npm install --silent --no-audit --no-fund --prefix "$tools/node" "binaryen@$binaryen_version"
+    npm install --loglevel=error --no-audit --no-fund --prefix "$tools/node" "binaryen@$binaryen_version" ||
+        npm install --loglevel=error --no-audit --no-fund --prefix "$tools/node" "binaryen@$binaryen_version" ||
+        die "npm could not install binaryen@$binaryen_version (is the npm registry reachable?)"
 fi
 
 case "$mode" in
