@@ -4,6 +4,9 @@ set -euo pipefail
 cd "$(dirname "$0")"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/latentplan-target}"
 export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
+# Property tests draw from a fixed seed, so a run is reproducible; PROPTEST_RNG_SEED=random (or
+# another number) explores new cases. Failures found so far replay from *.proptest-regressions.
+export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-2020}"
 
 step() { printf '\n== %s\n' "$*"; }
 
@@ -17,3 +20,5 @@ step "core crate for wasm32"
 cargo build -p latentplan-core --target wasm32-unknown-unknown
 step "app for wasm32 (the browser build; scripts/serve.sh build adds Trunk, wasm-bindgen, wasm-opt)"
 cargo check -p latentplan-app --target wasm32-unknown-unknown
+step "browser end-to-end (Trunk build of dist/, headless Chromium: scripts/e2e.sh)"
+bash scripts/e2e.sh

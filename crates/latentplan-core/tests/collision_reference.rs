@@ -98,9 +98,10 @@ proptest! {
                 prop_assert!(ours, "sampling finds a collision at {q} that the checker misses");
             }
             if ours != parry_collides(&m, q) {
-                // parry2d works in f32 with a GJK tolerance: only configurations within 1e-4 of
-                // contact may disagree (one case at 1.5e-5 is kept in the regressions file).
-                prop_assert!(brute_distance(&m, q) < 1e-4, "parry2d disagrees at {q} away from contact");
+                // parry2d works in f32 with a GJK tolerance, and reports contact up to ~1e-4 away
+                // (cases at 1.5e-5 and 1.04e-4, confirmed by independent sampling, are kept in
+                // the regressions file): only configurations within 1e-3 of contact may disagree.
+                prop_assert!(brute_distance(&m, q) < 1e-3, "parry2d disagrees at {q} away from contact");
             }
             if ours {
                 prop_assert_eq!(checker.clearance(q), 0.0);

@@ -123,7 +123,7 @@ fn endpoint_errors_are_typed() {
         ));
     }
     let msg = PlanError::StartInCollision(hit).to_string();
-    assert_eq!(msg, "start (0, 5) is in collision");
+    assert_eq!(msg, "start (0.0°, 5.0°) is in collision");
 }
 
 #[test]
