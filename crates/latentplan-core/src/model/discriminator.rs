@@ -21,7 +21,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::condition::SnMaskEncoder;
-use super::generator::GRID;
 use super::layers;
 use super::spectral::SnLinear;
 
@@ -72,15 +71,7 @@ impl DiscriminatorConfig {
             device,
         );
         let proj = layers::linear(self.cond_dim, self.width, 0.5, &mut rng, device);
-        let grid = (self.grid_channels > 0).then(|| {
-            layers::linear(
-                self.cond_dim,
-                GRID[0] * GRID[1] * self.grid_channels,
-                0.5,
-                &mut rng,
-                device,
-            )
-        });
+        let grid = layers::grid_head(self.cond_dim, self.grid_channels, &mut rng, device);
         let mut hidden = Vec::with_capacity(self.depth);
         let mut d_in = layers::fourier_dim(self.bands) + self.grid_channels;
         for _ in 0..self.depth {
@@ -132,12 +123,8 @@ pub struct Discriminator {
 impl Discriminator {
     /// Embeds a batch of conditions `[b, 3, 32, 24]`.
     pub fn condition(&self, masks: Tensor<4>) -> DiscriminatorCondition {
-        let [b, _, _, _] = masks.dims();
         let e = self.encoder.forward(masks);
-        let grid = self.grid.as_ref().map(|g| {
-            g.forward(e.clone())
-                .reshape([b * GRID[0] * GRID[1], self.grid_channels])
-        });
+        let grid = layers::grid_rows(self.grid.as_ref(), e.clone(), self.grid_channels);
         DiscriminatorCondition {
             film: self.film.forward(e.clone()),
             proj: self.proj.forward(e),
@@ -156,10 +143,7 @@ impl Discriminator {
         let w = self.width;
         let film = cond.film.clone().select(0, slot.clone());
         let proj = cond.proj.clone().select(0, slot.clone());
-        let mut h = layers::fourier(theta.clone(), self.bands);
-        if let Some(g) = &cond.grid {
-            h = Tensor::cat(vec![h, layers::bilinear(g.clone(), GRID, theta, slot)], 1);
-        }
+        let mut h = layers::point_inputs(theta, self.bands, cond.grid.clone(), slot);
         for (l, layer) in self.layers.iter().enumerate() {
             let gamma = film.clone().narrow(1, 2 * l * w, w).add_scalar(1.0);
             let beta = film.clone().narrow(1, 2 * l * w + w, w);

@@ -68,8 +68,7 @@ pub struct GeneratorConfig {
     pub grid_channels: usize,
 }
 
-/// Nodes of the condition feature grid along z1 and z2: 37 × 30, the 5° training grid.
-pub const GRID: [usize; 2] = [37, 30];
+pub use super::layers::GRID;
 
 impl Default for GeneratorConfig {
     fn default() -> Self {
@@ -89,15 +88,7 @@ impl GeneratorConfig {
             &mut rng,
             device,
         );
-        let grid = (self.grid_channels > 0).then(|| {
-            layers::linear(
-                self.cond_dim,
-                GRID[0] * GRID[1] * self.grid_channels,
-                0.5,
-                &mut rng,
-                device,
-            )
-        });
+        let grid = layers::grid_head(self.cond_dim, self.grid_channels, &mut rng, device);
         let mut layer_list = Vec::with_capacity(self.depth);
         let mut d_in = layers::fourier_dim(self.bands) + self.grid_channels;
         for _ in 0..self.depth {
@@ -192,12 +183,8 @@ impl Generator {
 
     /// A batch of conditions `[b, 3, 32, 24]` (see [`condition::mask_batch`]).
     pub fn condition(&self, masks: Tensor<4>) -> GeneratorCondition {
-        let [b, _, _, _] = masks.dims();
         let e = self.encoder.forward(masks); // [b, cond_dim]
-        let grid = self.grid.as_ref().map(|g| {
-            g.forward(e.clone())
-                .reshape([b * GRID[0] * GRID[1], self.grid_channels])
-        });
+        let grid = layers::grid_rows(self.grid.as_ref(), e.clone(), self.grid_channels);
         GeneratorCondition {
             film: self.film.forward(e),
             grid,
@@ -214,23 +201,13 @@ impl Generator {
     ) -> Tensor<2> {
         let w = self.width;
         let film = cond.film.clone().select(0, slot.clone());
-        let mut h = self.inputs(z.clone(), cond.grid.clone(), slot);
+        let mut h = layers::point_inputs(z.clone(), self.bands, cond.grid.clone(), slot);
         for (l, layer) in self.layers.iter().enumerate() {
             let gamma = film.clone().narrow(1, 2 * l * w, w).add_scalar(1.0);
             let beta = film.clone().narrow(1, 2 * l * w + w, w);
             h = leaky_relu(layer.forward(h).mul(gamma).add(beta), self.slope); // [n, width]
         }
         squash(z, offset(self.out.forward(h), self.gate))
-    }
-
-    /// The latent MLP's input: Fourier features of `z` and, when configured, the condition grid
-    /// sampled at `z`.
-    fn inputs(&self, z: Tensor<2>, grid: Option<Tensor<2>>, slot: Tensor<1, Int>) -> Tensor<2> {
-        let f = layers::fourier(z.clone(), self.bands);
-        match grid {
-            Some(g) => Tensor::cat(vec![f, layers::bilinear(g, GRID, z, slot)], 1),
-            None => f,
-        }
     }
 
     /// The generator with one scene's condition folded in.
@@ -315,15 +292,9 @@ impl SceneGenerator {
 
     /// `[n, 2]` latents → `[n, 2]` normalised configurations.
     pub fn forward(&self, z: Tensor<2>) -> Tensor<2> {
-        let mut h = layers::fourier(z.clone(), self.bands);
-        if let Some(g) = &self.grid {
-            let [n, _] = z.dims();
-            let slot = Tensor::<1, Int>::zeros([n], &self.device);
-            h = Tensor::cat(
-                vec![h, layers::bilinear(g.clone(), GRID, z.clone(), slot)],
-                1,
-            );
-        }
+        let [n, _] = z.dims();
+        let slot = Tensor::<1, Int>::zeros([n], &self.device);
+        let mut h = layers::point_inputs(z.clone(), self.bands, self.grid.clone(), slot);
         for (w, b) in &self.layers {
             h = leaky_relu(h.matmul(w.clone()).add(b.clone()), self.slope);
         }

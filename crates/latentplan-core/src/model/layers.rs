@@ -114,6 +114,43 @@ pub fn fourier_dim(bands: usize) -> usize {
     2 + 4 * bands
 }
 
+/// Nodes of the condition feature grids along the square's two axes: 37 × 30, the 5° training
+/// grid.
+pub const GRID: [usize; 2] = [37, 30];
+
+/// The dense head that turns a condition embedding (`cond_dim`) into a feature grid of
+/// `channels` per [`GRID`] node; none when `channels` is 0.
+pub fn grid_head(
+    cond_dim: usize,
+    channels: usize,
+    rng: &mut impl Rng,
+    device: &Device,
+) -> Option<Linear> {
+    (channels > 0).then(|| linear(cond_dim, GRID[0] * GRID[1] * channels, 0.5, rng, device))
+}
+
+/// The feature grids of a batch of embeddings `e` `[b, cond_dim]` through `head`, as
+/// [`bilinear`] reads them: `[b·37·30, channels]`.
+pub fn grid_rows(head: Option<&Linear>, e: Tensor<2>, channels: usize) -> Option<Tensor<2>> {
+    let [b, _] = e.dims();
+    head.map(|h| h.forward(e).reshape([b * GRID[0] * GRID[1], channels]))
+}
+
+/// The input of a conditioned MLP at points `p` `[n, 2]` of the scenes `slot`: Fourier features
+/// of `p` and, when there are feature grids, their bilinear samples at `p`.
+pub fn point_inputs(
+    p: Tensor<2>,
+    bands: usize,
+    grid: Option<Tensor<2>>,
+    slot: Tensor<1, Int>,
+) -> Tensor<2> {
+    let f = fourier(p.clone(), bands);
+    match grid {
+        Some(g) => Tensor::cat(vec![f, bilinear(g, GRID, p, slot)], 1),
+        None => f,
+    }
+}
+
 /// Bilinear samples of per-scene feature grids.
 ///
 /// `grid` `[b·h·w, k]` holds scene `s`'s node `(i, j)` in row `s·h·w + i·w + j`; node `(i, j)`
