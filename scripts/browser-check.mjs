@@ -6,25 +6,15 @@
 //       http://127.0.0.1:8099/ out/
 //
 // Needs npm's playwright-core and a Chromium (CHROMIUM, default /usr/bin/chromium).
-import { createRequire } from "node:module";
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-
-const require = createRequire(import.meta.url);
-const { chromium } = require("playwright-core");
+import { field, launch, layout as layoutOf, stats, wsToScreen } from "./browser-lib.mjs";
 
 const url = process.argv[2] ?? "http://127.0.0.1:8099/";
 const out = process.argv[3] ?? "out";
 mkdirSync(out, { recursive: true });
 
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
-  headless: true,
-  args: [
-    "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-  ],
-});
+const browser = await launch();
 
 const report = {};
 
@@ -59,27 +49,7 @@ async function waitFor(lines, tag, ms) {
   return false;
 }
 
-function field(line, key) {
-  const m = line.match(new RegExp(`${key}=([-0-9.]+)`));
-  return m ? Number(m[1]) : NaN;
-}
-
-function layout(lines) {
-  const l = [...lines].reverse().find((x) => x.text.includes("LP_LAYOUT"));
-  if (!l) return null;
-  const rect = (k) => l.text.match(new RegExp(`${k}=([-0-9.,]+)`))[1].split(",").map(Number);
-  return { workspace: rect("workspace"), joint: rect("joint"), latent: rect("latent") };
-}
-
-/** Workspace world (x ∈ [-1, 2], y ∈ [-2, 2]) → CSS pixels. */
-function wsToScreen(r, x, y) {
-  return [r[0] + ((x + 1) / 3) * (r[2] - r[0]), r[1] + ((2 - y) / 4) * (r[3] - r[1])];
-}
-
-const stats = (v) => {
-  const s = [...v].sort((a, b) => a - b);
-  return s.length ? { n: s.length, median: s[Math.floor(s.length / 2)], p90: s[Math.floor(s.length * 0.9)], max: s[s.length - 1] } : null;
-};
+const layout = (lines) => layoutOf(lines.map((l) => l.text));
 
 // 1. Wide, dark: start-up figures and an obstacle drag.
 {

@@ -6,12 +6,9 @@
 //   node scripts/e2e.mjs http://127.0.0.1:PORT/ OUT_DIR
 //
 // Needs npm's playwright-core (NODE_PATH) and Chromium (CHROMIUM, default /usr/bin/chromium).
-import { createRequire } from "node:module";
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-
-const require = createRequire(import.meta.url);
-const { chromium } = require("playwright-core");
+import { field, launch, layout, stats, wsToScreen } from "./browser-lib.mjs";
 
 const url = process.argv[2] ?? "http://127.0.0.1:8099/";
 const out = process.argv[3] ?? "out/e2e";
@@ -23,12 +20,7 @@ const fail = (what) => {
   console.error(`e2e: FAIL: ${what}`);
 };
 
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
-  headless: true,
-  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync"],
-});
+const browser = await launch();
 const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
 const page = await context.newPage();
 const lines = [];
@@ -48,7 +40,6 @@ async function waitFor(tag, from, ms) {
   }
   return false;
 }
-const field = (t, k) => Number((t.match(new RegExp(`${k}=([-0-9.]+)`)) ?? [])[1]);
 const frames = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 const hash = () => page.evaluate(() => location.hash);
 
@@ -67,12 +58,10 @@ const blank = await page.evaluate(() => {
 });
 if (blank) fail("no app canvas on the page");
 
-const layoutLine = [...lines].reverse().find((t) => t.includes("LP_LAYOUT"));
-if (!layoutLine) fail("the app printed no layout (LP_LAYOUT)");
-const rect = (k) => layoutLine.match(new RegExp(`${k}=([-0-9.,]+)`))[1].split(",").map(Number);
-const ws = layoutLine ? rect("workspace") : [0, 0, 1, 1];
-// Workspace world (x ∈ [-1, 2], y ∈ [-2, 2]) → CSS pixels.
-const px = (x, y) => [ws[0] + ((x + 1) / 3) * (ws[2] - ws[0]), ws[1] + ((2 - y) / 4) * (ws[3] - ws[1])];
+const views = layout(lines);
+if (!views) fail("the app printed no layout (LP_LAYOUT)");
+const ws = views ? views.workspace : [0, 0, 1, 1];
+const px = (x, y) => wsToScreen(ws, x, y);
 
 async function drag(from, to, steps, onStep) {
   await page.mouse.move(...from);
@@ -127,10 +116,6 @@ await page.goto(url + "#v=1&o=cNaN,0,1&zz", { waitUntil: "load" });
 if (!(await waitFor("LP_READY", n2, 90_000))) fail("not ready on a malformed fragment");
 
 await browser.close();
-const stats = (v) => {
-  const s = [...v].sort((a, b) => a - b);
-  return s.length ? { n: s.length, median: s[Math.floor(s.length / 2)], max: s[s.length - 1] } : null;
-};
 figures.edit = { maskUpdateMs: stats(timing), frameMs: stats(frameMs) };
 figures.failures = failures;
 writeFileSync(join(out, "e2e.json"), JSON.stringify(figures, null, 2));
