@@ -140,6 +140,107 @@ impl CSpace {
         self.collides[i * self.grid.n2 + j]
     }
 
+    /// Chamfer distances (degrees, 1 and √2 steps between neighbouring grid points) from every
+    /// grid point to the nearest point of the other class: for a free point, to the nearest
+    /// collision; for a colliding one, to the nearest free point. Where the other class is
+    /// absent the distance is `f32::INFINITY`.
+    pub fn distances(&self) -> Vec<f32> {
+        let (n1, n2) = (self.grid.n1, self.grid.n2);
+        let step = self.grid.step as f32;
+        let diag = step * std::f32::consts::SQRT_2;
+        let mut out = vec![0.0f32; self.collides.len()];
+        for target in [true, false] {
+            // Distance to the nearest point whose label is `target`, for the others.
+            let mut d: Vec<f32> = self
+                .collides
+                .iter()
+                .map(|c| if *c == target { 0.0 } else { f32::INFINITY })
+                .collect();
+            let at = |i: usize, j: usize| i * n2 + j;
+            for i in 0..n1 {
+                for j in 0..n2 {
+                    let mut v = d[at(i, j)];
+                    if i > 0 {
+                        v = v.min(d[at(i - 1, j)] + step);
+                        if j > 0 {
+                            v = v.min(d[at(i - 1, j - 1)] + diag);
+                        }
+                        if j + 1 < n2 {
+                            v = v.min(d[at(i - 1, j + 1)] + diag);
+                        }
+                    }
+                    if j > 0 {
+                        v = v.min(d[at(i, j - 1)] + step);
+                    }
+                    d[at(i, j)] = v;
+                }
+            }
+            for i in (0..n1).rev() {
+                for j in (0..n2).rev() {
+                    let mut v = d[at(i, j)];
+                    if i + 1 < n1 {
+                        v = v.min(d[at(i + 1, j)] + step);
+                        if j > 0 {
+                            v = v.min(d[at(i + 1, j - 1)] + diag);
+                        }
+                        if j + 1 < n2 {
+                            v = v.min(d[at(i + 1, j + 1)] + diag);
+                        }
+                    }
+                    if j + 1 < n2 {
+                        v = v.min(d[at(i, j + 1)] + step);
+                    }
+                    d[at(i, j)] = v;
+                }
+            }
+            for (k, c) in self.collides.iter().enumerate() {
+                if *c != target {
+                    out[k] = d[k];
+                }
+            }
+        }
+        out
+    }
+
+    /// The C-space grown by a safety margin: a grid point is marked when some colliding grid
+    /// point lies within `margin_deg` of it (Euclidean, in degrees over both joints). A margin
+    /// of zero (or less) returns the labels unchanged.
+    ///
+    /// # Example
+    /// ```
+    /// use latentplan_core::{cspace::{CSpace, JointGrid}, mask::Mask};
+    /// let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+    /// c.collides[90 * 146 + 70] = true; // one colliding point at θ = (0°, 75°)
+    /// let grown = c.dilated(2.0);
+    /// assert_eq!(grown.collides.iter().filter(|x| **x).count(), 13); // a disc of radius 2
+    /// ```
+    pub fn dilated(&self, margin_deg: f64) -> CSpace {
+        let r = margin_deg / self.grid.step;
+        if r.is_nan() || r <= 0.0 {
+            return self.clone();
+        }
+        let reach = r.floor() as isize;
+        let offsets: Vec<(isize, isize)> = (-reach..=reach)
+            .flat_map(|di| (-reach..=reach).map(move |dj| (di, dj)))
+            .filter(|&(di, dj)| ((di * di + dj * dj) as f64) <= r * r + 1e-9)
+            .collect();
+        let (n1, n2) = (self.grid.n1 as isize, self.grid.n2 as isize);
+        let mut collides = self.collides.clone();
+        for (k, _) in self.collides.iter().enumerate().filter(|(_, c)| **c) {
+            let (i, j) = ((k / self.grid.n2) as isize, (k % self.grid.n2) as isize);
+            for &(di, dj) in &offsets {
+                let (a, b) = (i + di, j + dj);
+                if (0..n1).contains(&a) && (0..n2).contains(&b) {
+                    collides[(a * n2 + b) as usize] = true;
+                }
+            }
+        }
+        CSpace {
+            grid: self.grid,
+            collides,
+        }
+    }
+
     /// The labels as CSV: header `theta1,theta2,collides`, one row per grid point.
     pub fn to_csv(&self) -> String {
         let mut s = String::with_capacity(self.grid.len() * 12 + 32);
@@ -181,6 +282,46 @@ mod tests {
         assert!(JointGrid::new(f64::NAN).is_err());
         let g = JointGrid::new(7.0).expect("valid");
         assert!(g.theta1(g.n1 - 1) <= 90.0 && g.theta1(g.n1 - 1) + 7.0 > 90.0);
+    }
+
+    #[test]
+    fn distances_reach_the_other_class() {
+        let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+        assert!(c.distances().iter().all(|d| d.is_infinite()));
+        c.collides[90 * 146 + 70] = true;
+        let d = c.distances();
+        assert_eq!(
+            d[90 * 146 + 70],
+            1.0,
+            "a lone collision is 1° from free space"
+        );
+        assert_eq!(d[93 * 146 + 70], 3.0);
+        assert!((d[92 * 146 + 72] - 2.0 * std::f32::consts::SQRT_2).abs() < 1e-5);
+        assert_eq!(d[90 * 146 + 60], 10.0);
+    }
+
+    #[test]
+    fn dilation_grows_by_the_margin_and_keeps_the_grid() {
+        let mut m = Mask::EMPTY;
+        m.set(4, 12, true);
+        let c = CSpace::compute(&m, JointGrid::EVALUATION);
+        assert_eq!(c.dilated(0.0), c);
+        let g = c.dilated(3.0);
+        assert_eq!(g.grid, c.grid);
+        for k in 0..c.grid.len() {
+            assert!(
+                !c.collides[k] || g.collides[k],
+                "dilation keeps every collision"
+            );
+            if g.collides[k] && !c.collides[k] {
+                let q = c.grid.point(k);
+                let near = (0..c.grid.len())
+                    .filter(|&l| c.collides[l])
+                    .any(|l| (c.grid.point(l) - q).length() <= 3.0 + 1e-9);
+                assert!(near, "{q} was marked with no collision within 3°");
+            }
+        }
+        assert!(g.free_count() < c.free_count());
     }
 
     #[test]

@@ -7,12 +7,18 @@
 //! draw that changes class is redrawn (up to [`RETRIES`] times, then the grid point itself is
 //! used, whose label is exact). The jitter lets D see the boundaries at full resolution
 //! instead of on the 5° grid.
+//!
+//! With a safety margin ([`SceneSampler::with_margin`]) a configuration within the margin of a
+//! collision counts as colliding: the 1° C-space grown by the margin
+//! ([`CSpace::dilated`]) relabels the grid points and the jittered draws. G then learns to map
+//! onto the free space shrunk by the margin, trading coverage (IoU) for precision.
 
 use glam::DVec2;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::collision::CollisionChecker;
+use crate::cspace::{CSpace, JointGrid};
 use crate::dataset::Environment;
 use crate::kinematics::{self, Joints};
 use crate::mask::Mask;
@@ -20,12 +26,19 @@ use crate::mask::Mask;
 /// Redraws of a jittered configuration that changed class.
 pub const RETRIES: usize = 4;
 
+/// The clearance loss's penetration stops growing this deep inside an obstacle (degrees).
+pub const MAX_PENETRATION_DEG: f32 = 30.0;
+
 /// One environment prepared for sampling.
 #[derive(Debug, Clone)]
 pub struct SceneSampler {
     /// The obstacle mask.
     pub mask: Mask,
     checker: CollisionChecker,
+    /// The 1° C-space grown by the safety margin (`None`: no margin).
+    grown: Option<CSpace>,
+    /// The penetration field of the clearance loss on the 1° grid (`None`: not used).
+    penetration: Option<Vec<f32>>,
     free: Vec<Joints>,
     colliding: Vec<Joints>,
 }
@@ -33,21 +46,96 @@ pub struct SceneSampler {
 impl SceneSampler {
     /// Prepares an environment: its checker and its free and colliding 5° grid points.
     pub fn new(env: &Environment) -> Self {
+        Self::with_margin(env, 0.0)
+    }
+
+    /// Like [`SceneSampler::new`], but configurations within `margin_deg` of a collision (on
+    /// the 1° grid, see [`CSpace::dilated`]) count as colliding. A margin of 0 is exact.
+    pub fn with_margin(env: &Environment, margin_deg: f64) -> Self {
+        let checker = CollisionChecker::new(&env.mask);
+        let grown = (margin_deg > 0.0)
+            .then(|| CSpace::compute_with(&checker, JointGrid::EVALUATION).dilated(margin_deg));
+        let mut s = SceneSampler {
+            mask: env.mask,
+            checker,
+            grown,
+            penetration: None,
+            free: Vec::new(),
+            colliding: Vec::new(),
+        };
         let grid = env.labels.grid;
-        let (mut free, mut colliding) = (Vec::new(), Vec::new());
         for (k, c) in env.labels.collides.iter().enumerate() {
-            if *c {
-                colliding.push(grid.point(k))
+            let q = grid.point(k);
+            if *c || s.in_margin(q) {
+                s.colliding.push(q)
             } else {
-                free.push(grid.point(k))
+                s.free.push(q)
             }
         }
-        SceneSampler {
-            mask: env.mask,
-            checker: CollisionChecker::new(&env.mask),
-            free,
-            colliding,
-        }
+        s
+    }
+
+    /// Prepares the clearance loss: on the 1° grid, how far each point is from having
+    /// `clearance_deg` of free space around it — `clearance − distance to the nearest
+    /// collision` for free points (0 beyond the clearance), `clearance + distance to the
+    /// nearest free point` inside C-space obstacles (degrees).
+    pub fn with_clearance(mut self, clearance_deg: f64) -> Self {
+        let cs = CSpace::compute_with(&self.checker, JointGrid::EVALUATION);
+        let c = clearance_deg as f32;
+        let field = cs
+            .distances()
+            .iter()
+            .zip(&cs.collides)
+            .map(|(d, col)| {
+                let d = d.min(MAX_PENETRATION_DEG);
+                if *col { c + d } else { (c - d).max(0.0) }
+            })
+            .collect();
+        self.penetration = Some(field);
+        self
+    }
+
+    /// The penetration at `q` (normalised joints) and its gradient with respect to `q`
+    /// (bilinear between the 1° grid points), or zeros without a clearance field.
+    pub fn penetration(&self, q: DVec2) -> (f64, DVec2) {
+        let Some(field) = &self.penetration else {
+            return (0.0, DVec2::ZERO);
+        };
+        let grid = JointGrid::EVALUATION;
+        let deg = kinematics::denormalize(q);
+        let u = (deg.x - grid.theta1(0)).clamp(0.0, (grid.n1 - 1) as f64);
+        let v = (deg.y - grid.theta2(0)).clamp(0.0, (grid.n2 - 1) as f64);
+        let (i, j) = (
+            (u.floor() as usize).min(grid.n1 - 2),
+            (v.floor() as usize).min(grid.n2 - 2),
+        );
+        let (fx, fy) = (u - i as f64, v - j as f64);
+        let p = |a: usize, b: usize| f64::from(field[(i + a) * grid.n2 + j + b]);
+        let (p00, p10, p01, p11) = (p(0, 0), p(1, 0), p(0, 1), p(1, 1));
+        let value = p00 * (1.0 - fx) * (1.0 - fy)
+            + p10 * fx * (1.0 - fy)
+            + p01 * (1.0 - fx) * fy
+            + p11 * fx * fy;
+        let du = (1.0 - fy) * (p10 - p00) + fy * (p11 - p01);
+        let dv = (1.0 - fx) * (p01 - p00) + fx * (p11 - p10);
+        // Degrees per unit of the normalised joints.
+        let scale = DVec2::new(
+            kinematics::THETA1_MAX - kinematics::THETA1_MIN,
+            kinematics::THETA2_MAX - kinematics::THETA2_MIN,
+        );
+        (value, DVec2::new(du, dv) * scale)
+    }
+
+    /// Whether `q` (degrees) lies within the safety margin of a collision.
+    fn in_margin(&self, q: Joints) -> bool {
+        self.grown
+            .as_ref()
+            .is_some_and(|g| g.collides[g.grid.nearest_index(q)])
+    }
+
+    /// The training label of `q` (degrees): colliding, or within the margin of a collision.
+    pub fn label(&self, q: Joints) -> bool {
+        self.in_margin(q) || self.checker.collides(q)
     }
 
     /// Whether the scene has any free grid point (a scene without one cannot train G).
@@ -82,7 +170,7 @@ impl SceneSampler {
             } else {
                 base
             };
-            if self.checker.collides(q) == colliding {
+            if self.label(q) == colliding {
                 return Some(kinematics::normalize(q));
             }
         }
@@ -103,6 +191,8 @@ pub struct Batch {
     pub colliding: Vec<DVec2>,
     /// Slot of each colliding configuration.
     pub colliding_scene: Vec<usize>,
+    /// The sampler (index into `samplers`) of each slot.
+    pub scenes: Vec<usize>,
 }
 
 /// Draws one batch of `scenes` slots with `per_scene` samples of each kind from `pool`
@@ -117,12 +207,14 @@ pub fn draw_batch(
 ) -> Batch {
     let mut b = Batch::default();
     while b.masks.len() < scenes {
-        let s = &samplers[pool[rng.random_range(0..pool.len())]];
+        let k = pool[rng.random_range(0..pool.len())];
+        let s = &samplers[k];
         if !s.has_free() {
             continue;
         }
         let slot = b.masks.len();
         b.masks.push(s.mask);
+        b.scenes.push(k);
         for _ in 0..per_scene {
             b.z.push(DVec2::new(rng.random::<f64>(), rng.random::<f64>()));
             b.free.push(

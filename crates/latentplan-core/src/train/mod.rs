@@ -50,6 +50,18 @@ pub struct TrainConfig {
     /// Jitter of the sampled configurations around their 5° grid points, degrees.
     #[config(default = 2.5)]
     pub jitter_deg: f64,
+    /// Safety margin, degrees: configurations this close to a collision (on the 1° grid) count
+    /// as colliding for D and are left out of the identity loss (0: the exact C-space).
+    #[config(default = 0.0)]
+    pub margin_deg: f64,
+    /// Weight of G's clearance loss: the mean penetration of its generated configurations
+    /// into the C-space obstacles grown by `clearance_deg` (degrees; exact 1° C-space, see
+    /// [`SceneSampler::with_clearance`]). 0: the paper's losses only.
+    #[config(default = 0.0)]
+    pub lambda_clearance: f64,
+    /// The clearance the clearance loss asks of generated configurations, degrees.
+    #[config(default = 1.0)]
+    pub clearance_deg: f64,
     /// Adam learning rate of G.
     #[config(default = 1e-3)]
     pub lr_g: f64,
@@ -115,6 +127,9 @@ pub struct StepStats {
     pub d_fake: f64,
     /// Mean `D` on colliding configurations.
     pub d_colliding: f64,
+    /// G's clearance loss (mean penetration of generated configurations, degrees).
+    #[serde(default)]
+    pub loss_clearance: f64,
 }
 
 /// The two networks, their optimisers and the sampler state.
@@ -241,6 +256,7 @@ impl Trainer {
         );
         let fake = out.clone().narrow(0, 0, n);
         let ident = out.narrow(0, n, n);
+        let clearance = (c.lambda_clearance > 0.0).then(|| self.clearance_gradient(b, &fake));
 
         self.phase_s[1] += t.elapsed().as_secs_f64();
 
@@ -287,8 +303,11 @@ impl Trainer {
         let t = std::time::Instant::now();
         let d = self.discriminator.clone().no_grad();
         let cond_d = d.condition(masks);
-        let (logits, feats) =
-            d.forward(Tensor::cat(vec![fake, free.clone()], 0), &cond_d, both_idx);
+        let (logits, feats) = d.forward(
+            Tensor::cat(vec![fake.clone(), free.clone()], 0),
+            &cond_d,
+            both_idx,
+        );
         let loss_gan = softplus(logits.narrow(0, 0, n).neg(), 1.0).mean();
         let width = feats.dims()[1];
         let f_fake = feats
@@ -306,14 +325,45 @@ impl Trainer {
         stats.loss_gan = scalar(loss_gan.clone().detach());
         stats.loss_fm = scalar(loss_fm.clone().detach());
         stats.loss_identity = scalar(loss_id.clone().detach());
-        let loss_g = loss_gan
+        let mut loss_g = loss_gan
             .mul_scalar(c.lambda_gan)
             .add(loss_fm.mul_scalar(c.lambda_fm))
             .add(loss_id.mul_scalar(c.lambda_identity));
+        if let Some((value, gradient)) = clearance {
+            // d(mean penetration)/d(fake) is `gradient`, known from the field: the product's
+            // gradient with respect to G's parameters is the clearance loss's.
+            stats.loss_clearance = value;
+            let surrogate = fake.mul(gradient).sum().div_scalar(n as f32);
+            loss_g = loss_g.add(surrogate.mul_scalar(c.lambda_clearance));
+        }
         let grads = GradientsParams::from_grads(loss_g.backward(), &self.generator);
         self.generator = self.opt_g.step(c.lr_g * lr, self.generator.clone(), grads);
         self.phase_s[3] += t.elapsed().as_secs_f64();
         stats
+    }
+
+    /// The clearance loss at G's generated configurations `fake` (normalised, `S` per slot of
+    /// `b`): its value (mean penetration, degrees) and its gradient with respect to `fake`,
+    /// read from each scene's penetration field.
+    fn clearance_gradient(&self, b: &Batch, fake: &Tensor<2>) -> (f64, Tensor<2>) {
+        let s = self.config.samples_per_scene;
+        let values: Vec<f32> = fake
+            .clone()
+            .detach()
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap_or_default();
+        let n = values.len() / 2;
+        let mut total = 0.0;
+        let mut grad = Vec::with_capacity(2 * n);
+        for (i, q) in values.chunks_exact(2).enumerate() {
+            let sampler = &self.samplers[b.scenes[i / s]];
+            let (v, g) = sampler.penetration(DVec2::new(f64::from(q[0]), f64::from(q[1])));
+            total += v;
+            grad.extend([g.x as f32, g.y as f32]);
+        }
+        let gradient = Tensor::from_data(TensorData::new(grad, [n, 2]), &self.device);
+        (total / n.max(1) as f64, gradient)
     }
 
     /// The generator in inference mode (no autodiff, batch norm on running statistics).
@@ -365,6 +415,110 @@ mod tests {
             .map(|(a, b)| (*a - *b).length())
             .sum::<f64>()
             / z.len() as f64
+    }
+
+    /// With a safety margin, every free draw keeps that margin from the exact C-space (up to
+    /// the 1° grid's rounding) and every draw labelled colliding is within it.
+    #[test]
+    fn a_margin_keeps_free_draws_away_from_collisions() {
+        use crate::collision::CollisionChecker;
+        use crate::cspace::{CSpace, JointGrid};
+        let e = envs(4);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for env in &e[1..] {
+            let exact = CSpace::compute(&env.mask, JointGrid::EVALUATION);
+            let blocked: Vec<DVec2> = (0..exact.grid.len())
+                .filter(|&k| exact.collides[k])
+                .map(|k| exact.grid.point(k))
+                .collect();
+            let checker = CollisionChecker::new(&env.mask);
+            let s = SceneSampler::with_margin(env, 3.0);
+            let clearance = |q: DVec2| {
+                blocked
+                    .iter()
+                    .map(|b| (*b - q).length())
+                    .fold(f64::INFINITY, f64::min)
+            };
+            for _ in 0..200 {
+                let q =
+                    crate::kinematics::denormalize(s.sample(false, 2.5, &mut rng).expect("free"));
+                assert!(!checker.collides(q), "a free draw collides at {q}");
+                assert!(
+                    clearance(q) > 3.0 - 0.75,
+                    "{q} is only {:.2}° from a collision",
+                    clearance(q)
+                );
+                if let Some(c) = s.sample(true, 2.5, &mut rng) {
+                    let c = crate::kinematics::denormalize(c);
+                    assert!(
+                        checker.collides(c) || clearance(c) <= 3.0 + 0.75,
+                        "{c} is far from any collision"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The penetration field is zero with the clearance around it, positive inside C-space
+    /// obstacles, and its gradient points into them (the loss descends out of them).
+    #[test]
+    fn the_penetration_field_grows_into_obstacles() {
+        let e = envs(3);
+        let checker = crate::collision::CollisionChecker::new(&e[1].mask);
+        let s = SceneSampler::new(&e[1]).with_clearance(1.0);
+        let grid = crate::cspace::JointGrid::EVALUATION;
+        let mut inside = 0;
+        for k in (0..grid.len()).step_by(7) {
+            let q = grid.point(k);
+            let (v, g) = s.penetration(crate::kinematics::normalize(q));
+            if checker.collides(q) {
+                assert!(v >= 1.0, "penetration {v} inside an obstacle at {q}");
+                inside += 1;
+                // One small step against the gradient lowers the penetration.
+                let next = crate::kinematics::normalize(q) - g.normalize_or_zero() * 1e-3;
+                if g.length() > 0.0 {
+                    assert!(s.penetration(next).0 <= v + 1e-9, "descent at {q}");
+                }
+            }
+        }
+        assert!(inside > 0, "the scene should have C-space obstacles");
+        assert_eq!(
+            SceneSampler::new(&e[0])
+                .with_clearance(1.0)
+                .penetration(DVec2::splat(0.5)),
+            (0.0, DVec2::ZERO)
+        );
+    }
+
+    /// With only the clearance loss, G moves its configurations out of the obstacles.
+    #[test]
+    fn the_clearance_loss_pulls_generated_points_out_of_obstacles() {
+        let e = envs(4);
+        let samplers = e
+            .iter()
+            .map(|x| SceneSampler::new(x).with_clearance(1.0))
+            .collect();
+        let config = tiny()
+            .with_lambda_gan(0.0)
+            .with_lambda_fm(0.0)
+            .with_lambda_identity(0.0)
+            .with_lambda_clearance(1.0)
+            .with_steps(60)
+            .with_lr_g(3e-3);
+        let mut t = Trainer::new(config, samplers, (1..5).collect(), device().autodiff());
+        let first: f64 = (0..5).map(|_| t.step().loss_clearance).sum::<f64>() / 5.0;
+        for _ in 5..55 {
+            t.step();
+        }
+        let last: f64 = (0..5).map(|_| t.step().loss_clearance).sum::<f64>() / 5.0;
+        assert!(
+            first > 0.1,
+            "the scenes should start with penetration ({first:.3}°)"
+        );
+        assert!(
+            last < 0.5 * first,
+            "mean penetration {first:.3}° → {last:.3}°"
+        );
     }
 
     /// With only the identity loss on the empty scene, a generator knocked off the identity

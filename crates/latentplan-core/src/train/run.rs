@@ -35,7 +35,11 @@ pub const LOG_FILE: &str = "log.csv";
 pub const CHECKPOINT_DIR: &str = "checkpoint";
 /// Steps per log row.
 pub const LOG_EVERY: usize = 50;
-const LOG_HEADER: &str = "step,elapsed_s,lr_factor,loss_d,loss_gan,loss_fm,loss_identity,loss_collision,d_free,d_fake,d_colliding,holdout_iou,holdout_precision,holdout_sample_precision";
+const LOG_HEADER: &str = "step,elapsed_s,lr_factor,loss_d,loss_gan,loss_fm,loss_identity,loss_collision,d_free,d_fake,d_colliding,holdout_iou,holdout_precision,holdout_sample_precision,loss_clearance";
+
+/// The largest safety margin or clearance a run accepts, degrees (beyond it little free space
+/// is left).
+pub const MAX_MARGIN_DEG: f64 = 20.0;
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
@@ -291,6 +295,24 @@ fn prepare_out(
 ) -> Result<(crate::dataset::Fold, bool), TrainError> {
     let fold = Dataset::fold(config.fold)
         .ok_or_else(|| TrainError::Invalid(format!("fold {} is not in 0..5", config.fold)))?;
+    if !(0.0..=MAX_MARGIN_DEG).contains(&config.margin_deg) {
+        return Err(TrainError::Invalid(format!(
+            "margin_deg must be in 0..={MAX_MARGIN_DEG} degrees, found {}",
+            config.margin_deg
+        )));
+    }
+    if !(0.0..=MAX_MARGIN_DEG).contains(&config.clearance_deg) {
+        return Err(TrainError::Invalid(format!(
+            "clearance_deg must be in 0..={MAX_MARGIN_DEG} degrees, found {}",
+            config.clearance_deg
+        )));
+    }
+    if !(config.lambda_clearance >= 0.0 && config.lambda_clearance.is_finite()) {
+        return Err(TrainError::Invalid(format!(
+            "lambda_clearance must be a number ≥ 0, found {}",
+            config.lambda_clearance
+        )));
+    }
     let largest = fold
         .train
         .iter()
@@ -338,7 +360,18 @@ pub fn run(
     mut on_event: impl FnMut(RunEvent),
 ) -> Result<RunSummary, TrainError> {
     let (fold, has_checkpoint) = prepare_out(&config, dataset, out, resume)?;
-    let samplers: Vec<SceneSampler> = dataset.environments.iter().map(SceneSampler::new).collect();
+    let samplers: Vec<SceneSampler> = dataset
+        .environments
+        .iter()
+        .map(|e| {
+            let s = SceneSampler::with_margin(e, config.margin_deg);
+            if config.lambda_clearance > 0.0 {
+                s.with_clearance(config.clearance_deg)
+            } else {
+                s
+            }
+        })
+        .collect();
     let holdout = holdout_scenes(&config, dataset)?;
     let mut trainer = Trainer::new(config.clone(), samplers, fold.train, device);
     let mut elapsed_before = 0.0;
@@ -353,7 +386,7 @@ pub fn run(
     });
 
     let start = Instant::now();
-    let mut acc = [0.0f64; 8];
+    let mut acc = [0.0f64; 9];
     let mut acc_n = 0usize;
     let mut last_eval = None;
     while trainer.step < config.steps {
@@ -369,11 +402,12 @@ pub fn run(
             s.d_free,
             s.d_fake,
             s.d_colliding,
+            s.loss_clearance,
         ];
         acc.iter_mut().zip(v).for_each(|(a, x)| *a += x);
         acc_n += 1;
         let eval_now = s.step.is_multiple_of(config.eval_every.max(1)) || s.step == config.steps;
-        let mut eval_cols = String::from(",,");
+        let mut eval_cols = String::from(",,,");
         if eval_now {
             let (iou, precision, sp) = mean_metrics(&holdout, &trainer.inference_generator());
             on_event(RunEvent::Eval {
@@ -383,7 +417,7 @@ pub fn run(
                 sample_precision: sp,
             });
             last_eval = Some((iou, precision));
-            eval_cols = format!("{iou:.5},{precision:.5},{sp:.5}");
+            eval_cols = format!("{iou:.5},{precision:.5},{sp:.5},");
         }
         if s.step.is_multiple_of(LOG_EVERY) || eval_now {
             let elapsed = elapsed_before + start.elapsed().as_secs_f64();
@@ -391,14 +425,16 @@ pub fn run(
                 .iter()
                 .map(|a| format!("{:.6}", a / acc_n as f64))
                 .collect();
+            // The clearance loss (added later) is the last column, after the hold-out ones.
             writeln!(
                 log,
-                "{},{elapsed:.1},{lr:.4},{},{eval_cols}",
+                "{},{elapsed:.1},{lr:.4},{},{eval_cols}{}",
                 s.step,
-                means.join(",")
+                means[..8].join(","),
+                means[8]
             )
             .map_err(io(&log_path))?;
-            acc = [0.0; 8];
+            acc = [0.0; 9];
             acc_n = 0;
             if std::env::var_os("LATENTPLAN_PROFILE").is_some() {
                 let p = trainer.phase_s;
