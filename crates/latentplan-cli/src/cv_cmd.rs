@@ -8,7 +8,7 @@ use latentplan_core::dataset::FOLDS;
 use latentplan_core::metrics::{Metrics, Summary};
 use latentplan_core::model::Generator;
 
-use crate::train_cmd::{self, TrainArgs};
+use crate::train_cmd::{self, RunOptions, TrainCli};
 use crate::{UserError, eval_cmd};
 
 /// `latentplan cv` on the command line.
@@ -17,50 +17,34 @@ pub struct CvCli {
     /// Output folder: fold0..fold4 (each a `latentplan train` folder), cv.md, cv.json.
     #[arg(long)]
     pub out: PathBuf,
-    /// The data set.
-    #[arg(long, default_value = "data")]
-    pub data: PathBuf,
-    /// Seed (default: the configuration's).
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Steps per fold (default: the configuration's).
-    #[arg(long)]
-    pub steps: Option<usize>,
-    /// A TrainConfig JSON file to start every fold from.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// A note recorded in each fold's model.json.
-    #[arg(long)]
-    pub note: Option<String>,
+    /// Data set, seed, steps per fold, the configuration every fold starts from, note.
+    #[command(flatten)]
+    pub options: RunOptions,
 }
 
 impl CvCli {
     /// Runs the command.
     pub fn run(&self) -> Result<(), UserError> {
-        let base = TrainArgs {
+        let base = TrainCli {
             fold: 0,
             out: self.out.clone(),
-            data: self.data.clone(),
-            seed: self.seed,
-            steps: self.steps,
-            config: self.config.clone(),
+            options: self.options.clone(),
             resume: false,
             device: "cpu".into(),
             skip_eval: true,
-            note: self.note.clone(),
         };
-        run(&self.out, &self.data, &base)
+        run(&self.out, &self.options.data, &base)
     }
 }
 
 /// Trains fold after fold into `out/fold{k}` (resuming a fold that has a checkpoint, skipping
 /// one that already has `model.json`), then writes `out/cv.md` and `out/cv.json`.
-pub fn run(out: &Path, data_path: &Path, base: &TrainArgs) -> Result<(), UserError> {
+pub fn run(out: &Path, data_path: &Path, base: &TrainCli) -> Result<(), UserError> {
     let data = eval_cmd::read_dataset(data_path)?;
     let mut evals = Vec::new();
     for k in 0..FOLDS {
         let dir = out.join(format!("fold{k}"));
-        let a = TrainArgs {
+        let a = TrainCli {
             fold: k,
             out: dir.clone(),
             resume: dir.join("checkpoint").join("state.json").exists(),
@@ -70,7 +54,7 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainArgs) -> Result<(), UserErr
             if dir.join("generator.bpk").exists() && dir.join("model.json").exists() {
                 eprintln!("fold {k}: already trained in {}", dir.display());
                 (
-                    train_cmd::resolve_config(&TrainArgs {
+                    train_cmd::resolve_config(&TrainCli {
                         resume: true,
                         ..a.clone()
                     })?,
@@ -94,7 +78,7 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainArgs) -> Result<(), UserErr
                 &data,
                 Some(&e),
                 wall_s,
-                base.note.as_deref(),
+                base.options.note.as_deref(),
             )?;
         }
         eprint!("{}", e.to_text());

@@ -23,15 +23,9 @@ use crate::{UserError, plot};
 pub const REFERENCE_SCENE: &str = "examples/two-obstacles.scene.json";
 const REFERENCE_SCENE_JSON: &str = include_str!("../../../examples/two-obstacles.scene.json");
 
-/// `latentplan train` on the command line.
+/// What a training run shares with `latentplan cv`: data set, seed, steps, configuration, note.
 #[derive(clap::Args, Debug, Clone)]
-pub struct TrainCli {
-    /// Cross-validation fold to train (0..5): tests on environments 200k+1..=200k+200.
-    #[arg(long)]
-    pub fold: usize,
-    /// Output folder: config.json, log.csv, checkpoint/, generator.bpk, model.json, PNGs.
-    #[arg(long)]
-    pub out: PathBuf,
+pub struct RunOptions {
     /// The data set (`latentplan dataset` output folder or its dataset.lpds).
     #[arg(long, default_value = "data")]
     pub data: PathBuf,
@@ -44,6 +38,23 @@ pub struct TrainCli {
     /// A TrainConfig JSON file (as written to config.json) to start from.
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// A note on the run recorded in model.json (machine load, …).
+    #[arg(long)]
+    pub note: Option<String>,
+}
+
+/// `latentplan train` on the command line (and what `latentplan cv` asks of each fold).
+#[derive(clap::Args, Debug, Clone)]
+pub struct TrainCli {
+    /// Cross-validation fold to train (0..5): tests on environments 200k+1..=200k+200.
+    #[arg(long)]
+    pub fold: usize,
+    /// Output folder: config.json, log.csv, checkpoint/, generator.bpk, model.json, PNGs.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Data set, seed, steps, configuration and note.
+    #[command(flatten)]
+    pub options: RunOptions,
     /// Continue the run in --out from its last checkpoint.
     #[arg(long)]
     pub resume: bool,
@@ -53,42 +64,13 @@ pub struct TrainCli {
     /// Skip scoring the whole fold after training.
     #[arg(long)]
     pub skip_eval: bool,
-    /// A note on the run recorded in model.json (machine load, …).
-    #[arg(long)]
-    pub note: Option<String>,
 }
 
 impl TrainCli {
     /// Runs the command.
     pub fn run(&self) -> Result<(), UserError> {
-        run(&TrainArgs {
-            fold: self.fold,
-            out: self.out.clone(),
-            data: self.data.clone(),
-            seed: self.seed,
-            steps: self.steps,
-            config: self.config.clone(),
-            resume: self.resume,
-            device: self.device.clone(),
-            skip_eval: self.skip_eval,
-            note: self.note.clone(),
-        })
+        run(self)
     }
-}
-
-/// What `latentplan train` was asked.
-#[derive(Debug, Clone)]
-pub struct TrainArgs {
-    pub fold: usize,
-    pub out: PathBuf,
-    pub data: PathBuf,
-    pub seed: Option<u64>,
-    pub steps: Option<usize>,
-    pub config: Option<PathBuf>,
-    pub resume: bool,
-    pub device: String,
-    pub skip_eval: bool,
-    pub note: Option<String>,
 }
 
 fn training_device(name: &str) -> Result<Device, UserError> {
@@ -109,7 +91,7 @@ fn training_device(name: &str) -> Result<Device, UserError> {
 
 /// The configuration: the saved one when resuming, else `--config` or the defaults, with
 /// `--fold`, `--seed` and `--steps` applied.
-pub fn resolve_config(a: &TrainArgs) -> Result<TrainConfig, UserError> {
+pub fn resolve_config(a: &TrainCli) -> Result<TrainConfig, UserError> {
     if a.resume {
         let p = a.out.join("config.json");
         let c = TrainConfig::load(&p).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
@@ -123,15 +105,15 @@ pub fn resolve_config(a: &TrainArgs) -> Result<TrainConfig, UserError> {
         }
         return Ok(c);
     }
-    let mut c = match &a.config {
+    let mut c = match &a.options.config {
         Some(p) => TrainConfig::load(p).map_err(|e| UserError(format!("{}: {e}", p.display())))?,
         None => TrainConfig::new(a.fold),
     };
     c.fold = a.fold;
-    if let Some(s) = a.seed {
+    if let Some(s) = a.options.seed {
         c.seed = s;
     }
-    if let Some(s) = a.steps {
+    if let Some(s) = a.options.steps {
         c.steps = s;
     }
     Ok(c)
@@ -272,7 +254,7 @@ pub fn write_model_json(
 }
 
 /// Trains per `a`; returns the final generator and the run's wall time.
-pub fn train(a: &TrainArgs, data: &Dataset) -> Result<(TrainConfig, f64), UserError> {
+pub fn train(a: &TrainCli, data: &Dataset) -> Result<(TrainConfig, f64), UserError> {
     let config = resolve_config(a)?;
     let device = training_device(&a.device)?;
     let bar = progress_bar(config.steps);
@@ -305,8 +287,8 @@ pub fn train(a: &TrainArgs, data: &Dataset) -> Result<(TrainConfig, f64), UserEr
     Ok((config, summary.wall_s))
 }
 
-pub fn run(a: &TrainArgs) -> Result<(), UserError> {
-    let data = eval_cmd::read_dataset(&a.data)?;
+pub fn run(a: &TrainCli) -> Result<(), UserError> {
+    let data = eval_cmd::read_dataset(&a.options.data)?;
     let t = Instant::now();
     let (config, wall_s) = train(a, &data)?;
     let pngs = plot_log(&a.out).unwrap_or_else(|UserError(e)| {
@@ -334,7 +316,7 @@ pub fn run(a: &TrainArgs) -> Result<(), UserError> {
         &data,
         eval.as_ref(),
         wall_s,
-        a.note.as_deref(),
+        a.options.note.as_deref(),
     )?;
     for png in pngs {
         eprintln!("wrote {}", png.display());
