@@ -288,10 +288,10 @@ impl LatentPlanApp {
                 self.doc.touch();
             }
             let (can_undo, can_redo) = self.doc.can_undo();
-            if ui.add_enabled(can_undo, egui::Button::new("↶")).on_hover_text("Undo (Ctrl+Z)").clicked() {
+            if ui.add_enabled(can_undo, egui::Button::new("⟲")).on_hover_text("Undo (Ctrl+Z)").clicked() {
                 self.doc.undo();
             }
-            if ui.add_enabled(can_redo, egui::Button::new("↷")).on_hover_text("Redo (Ctrl+Y)").clicked() {
+            if ui.add_enabled(can_redo, egui::Button::new("⟳")).on_hover_text("Redo (Ctrl+Y)").clicked() {
                 self.doc.redo();
             }
             ui.separator();
@@ -317,7 +317,7 @@ impl LatentPlanApp {
                 Level::Error => ("✖", ui.visuals().error_fg_color),
             };
             ui.horizontal_wrapped(|ui| {
-                if ui.small_button("✕").on_hover_text("Dismiss").clicked() {
+                if ui.small_button("🗙").on_hover_text("Dismiss").clicked() {
                     dismiss = Some(i);
                 }
                 ui.label(RichText::new(format!("{icon} {}", m.text)).color(color));
@@ -555,6 +555,23 @@ impl LatentPlanApp {
 
 impl eframe::App for LatentPlanApp {
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        self.sync_state();
+        eframe::set_value(storage, APP_KEY, &self.state);
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+}
+
+impl LatentPlanApp {
+    /// One frame of the whole app in `ui` (the eframe host calls this; so does the offscreen
+    /// harness in `tests/`, which needs no window).
+    pub fn show(&mut self, ui: &mut Ui) {
         let t0 = now_ms();
         let ctx = ui.ctx().clone();
         if self.frames == 0 {
@@ -620,17 +637,6 @@ impl eframe::App for LatentPlanApp {
         self.log_frame();
     }
 
-    fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        self.sync_state();
-        eframe::set_value(storage, APP_KEY, &self.state);
-    }
-
-    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
-        visuals.panel_fill.to_normalized_gamma_f32()
-    }
-}
-
-impl LatentPlanApp {
     /// Console lines a browser test reads: first frame, readiness, obstacle-edit timings and
     /// where the views are (CSS pixels), so a script can drag things.
     fn log_frame(&mut self) {

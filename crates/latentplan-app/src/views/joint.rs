@@ -2,7 +2,7 @@
 //! the generator makes coloured by their latent (the paper's Fig. 4), the joint path, start and
 //! goal (draggable).
 
-use egui::{Color32, ColorImage, Pos2, Stroke, TextureHandle, TextureOptions, Ui, Vec2, pos2};
+use egui::{Color32, ColorImage, Pos2, Stroke, TextureHandle, Ui, Vec2, pos2};
 use glam::DVec2;
 use latentplan_core::cspace::JointGrid;
 use latentplan_core::kinematics::{THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN};
@@ -23,8 +23,10 @@ pub struct JointView {
     drag: Option<End>,
 }
 
-const WORLD_X: (f64, f64) = (THETA1_MIN - 0.5, THETA1_MAX + 0.5);
-const WORLD_Y: (f64, f64) = (THETA2_MIN - 0.5, THETA2_MAX + 0.5);
+/// The canvas's θ1 range, degrees (half a 1° cell beyond the limits).
+pub const WORLD_X: (f64, f64) = (THETA1_MIN - 0.5, THETA1_MAX + 0.5);
+/// The canvas's θ2 range, degrees (top edge at the upper end).
+pub const WORLD_Y: (f64, f64) = (THETA2_MIN - 0.5, THETA2_MAX + 0.5);
 
 impl JointView {
     /// A view showing the generated configurations.
@@ -140,31 +142,19 @@ impl JointView {
                 }
             }
         }
-        let image = ColorImage::new([w, h], pixels);
-        match &mut self.texture {
-            Some(t) => t.set(image, TextureOptions::NEAREST),
-            None => {
-                self.texture = Some(ui.ctx().load_texture(
-                    "joint-space",
-                    image,
-                    TextureOptions::NEAREST,
-                ))
-            }
-        }
+        super::upload(
+            ui,
+            &mut self.texture,
+            "joint-space",
+            ColorImage::new([w, h], pixels),
+        );
         self.texture_key = Some(key);
     }
 
     fn paint(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
         let p = &c.painter;
         let rect = c.response.rect;
-        if let Some(t) = &self.texture {
-            p.image(
-                t.id(),
-                rect,
-                egui::Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0)),
-                Color32::WHITE,
-            );
-        }
+        super::paint_texture(p, self.texture.as_ref(), rect);
         // Ticks.
         for t1 in [-90.0, -45.0, 0.0, 45.0, 90.0] {
             let at = c.pos(DVec2::new(t1, WORLD_Y.0));
@@ -204,7 +194,7 @@ impl JointView {
             p,
             rect.right_top() + egui::vec2(-4.0, 4.0),
             egui::Align2::RIGHT_TOP,
-            "θ1 →, θ2 ↑",
+            "θ1 ➡, θ2 ⬆",
             11.0,
         );
         if let Ok(path) = &doc.pipe.path {

@@ -1,7 +1,7 @@
 //! The latent square `[0, 1]²` under its 2-D colour map: latents the generator maps into a
 //! collision shaded, the A* grid, the latent path, start and goal (draggable).
 
-use egui::{Color32, ColorImage, Pos2, Stroke, TextureHandle, TextureOptions, Ui, Vec2, pos2};
+use egui::{Color32, ColorImage, Pos2, Stroke, TextureHandle, Ui, Vec2, pos2};
 use glam::DVec2;
 
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
@@ -120,26 +120,19 @@ impl LatentView {
                 pixels[(n - 1 - j) * n + i] = col;
             }
         }
-        let image = ColorImage::new([n, n], pixels);
-        let options = TextureOptions::NEAREST;
-        match &mut self.texture {
-            Some(t) => t.set(image, options),
-            None => self.texture = Some(ui.ctx().load_texture("latent-space", image, options)),
-        }
+        super::upload(
+            ui,
+            &mut self.texture,
+            "latent-space",
+            ColorImage::new([n, n], pixels),
+        );
         self.texture_key = Some(key);
     }
 
     fn paint(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
         let p = &c.painter;
         let rect = c.response.rect;
-        if let Some(t) = &self.texture {
-            p.image(
-                t.id(),
-                rect,
-                egui::Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0)),
-                Color32::WHITE,
-            );
-        }
+        super::paint_texture(p, self.texture.as_ref(), rect);
         let n = doc.pipe.grid_n();
         if self.show_grid && doc.planner == PlannerKind::LatentAstar && n > 0 {
             // Every node where nodes are at least 6 points apart, else every k-th line.
@@ -158,7 +151,7 @@ impl LatentView {
             p,
             rect.left_bottom() + egui::vec2(4.0, -4.0),
             egui::Align2::LEFT_BOTTOM,
-            "z1 →, z2 ↑",
+            "z1 ➡, z2 ⬆",
             11.0,
         );
         if let Ok(path) = &doc.pipe.path {

@@ -73,6 +73,29 @@ pub fn canvas(ui: &mut Ui, label: &str, x: (f64, f64), y: (f64, f64), max: Vec2)
     }
 }
 
+/// Uploads a view's raster (pixel-exact, no smoothing) into `texture`, creating it the first
+/// time.
+pub fn upload(
+    ui: &Ui,
+    texture: &mut Option<egui::TextureHandle>,
+    name: &str,
+    image: egui::ColorImage,
+) {
+    let options = egui::TextureOptions::NEAREST;
+    match texture {
+        Some(t) => t.set(image, options),
+        None => *texture = Some(ui.ctx().load_texture(name, image, options)),
+    }
+}
+
+/// Paints a view's raster over the whole canvas `rect`.
+pub fn paint_texture(painter: &egui::Painter, texture: Option<&egui::TextureHandle>, rect: Rect) {
+    if let Some(t) = texture {
+        let uv = Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0));
+        painter.image(t.id(), rect, uv, Color32::WHITE);
+    }
+}
+
 /// The colours of the views, for the current theme.
 #[derive(Debug, Clone, Copy)]
 pub struct Palette {
@@ -106,37 +129,43 @@ impl Palette {
     /// The palette for `ui`'s theme.
     pub fn of(ui: &Ui) -> Self {
         if ui.visuals().dark_mode {
-            Palette {
-                bg: Color32::from_gray(24),
-                grid: Color32::from_gray(45),
-                obstacle: Color32::from_gray(105),
-                outline: Color32::from_rgb(230, 230, 230),
-                start: Color32::from_rgb(80, 200, 120),
-                goal: Color32::from_rgb(255, 150, 60),
-                path: Color32::from_rgb(110, 170, 255),
-                collision: Color32::from_rgb(255, 70, 70),
-                arm: Color32::from_rgb(240, 240, 240),
-                ghost: Color32::from_rgba_unmultiplied(200, 200, 255, 110),
-                text: Color32::from_gray(210),
-                keep_out: Color32::from_rgba_unmultiplied(220, 60, 60, 45),
-            }
+            Palette::DARK
         } else {
-            Palette {
-                bg: Color32::from_gray(252),
-                grid: Color32::from_gray(228),
-                obstacle: Color32::from_gray(150),
-                outline: Color32::from_gray(30),
-                start: Color32::from_rgb(20, 150, 70),
-                goal: Color32::from_rgb(220, 100, 0),
-                path: Color32::from_rgb(30, 90, 220),
-                collision: Color32::from_rgb(220, 0, 0),
-                arm: Color32::from_gray(20),
-                ghost: Color32::from_rgba_unmultiplied(60, 60, 140, 90),
-                text: Color32::from_gray(40),
-                keep_out: Color32::from_rgba_unmultiplied(220, 40, 40, 40),
-            }
+            Palette::LIGHT
         }
     }
+
+    /// The dark theme's colours.
+    pub const DARK: Palette = Palette {
+        bg: Color32::from_gray(24),
+        grid: Color32::from_gray(45),
+        obstacle: Color32::from_gray(105),
+        outline: Color32::from_rgb(230, 230, 230),
+        start: Color32::from_rgb(80, 200, 120),
+        goal: Color32::from_rgb(255, 150, 60),
+        path: Color32::from_rgb(110, 170, 255),
+        collision: Color32::from_rgb(255, 70, 70),
+        arm: Color32::from_rgb(240, 240, 240),
+        ghost: Color32::from_rgba_unmultiplied_const(200, 200, 255, 110),
+        text: Color32::from_gray(210),
+        keep_out: Color32::from_rgba_unmultiplied_const(220, 60, 60, 45),
+    };
+
+    /// The light theme's colours.
+    pub const LIGHT: Palette = Palette {
+        bg: Color32::from_gray(252),
+        grid: Color32::from_gray(228),
+        obstacle: Color32::from_gray(150),
+        outline: Color32::from_gray(30),
+        start: Color32::from_rgb(20, 150, 70),
+        goal: Color32::from_rgb(220, 100, 0),
+        path: Color32::from_rgb(30, 90, 220),
+        collision: Color32::from_rgb(220, 0, 0),
+        arm: Color32::from_gray(20),
+        ghost: Color32::from_rgba_unmultiplied_const(60, 60, 140, 90),
+        text: Color32::from_gray(40),
+        keep_out: Color32::from_rgba_unmultiplied_const(220, 40, 40, 40),
+    };
 
     /// Colour of one end.
     pub fn end(&self, end: crate::doc::End) -> Color32 {

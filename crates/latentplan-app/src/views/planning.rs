@@ -18,7 +18,7 @@ impl PlanningView {
         egui::Grid::new("planner-grid")
             .num_columns(2)
             .show(ui, |ui| {
-                ui.label("Planner");
+                let label = ui.label("Planner");
                 let mut planner = doc.planner;
                 egui::ComboBox::from_id_salt("planner")
                     .selected_text(planner.label())
@@ -29,13 +29,14 @@ impl PlanningView {
                         }
                     })
                     .response
+                    .labelled_by(label.id)
                     .on_hover_text(planner.describe());
                 if planner != doc.planner {
                     doc.planner = planner;
                     doc.touch();
                 }
                 ui.end_row();
-                ui.label("Criterion");
+                let label = ui.label("Criterion");
                 let mut criterion = doc.criterion;
                 ui.add_enabled_ui(doc.planner.uses_criterion(), |ui| {
                     egui::ComboBox::from_id_salt("criterion")
@@ -47,6 +48,7 @@ impl PlanningView {
                             }
                         })
                         .response
+                        .labelled_by(label.id)
                         .on_hover_text(criterion.describe());
                 });
                 if criterion != doc.criterion {
@@ -193,13 +195,14 @@ impl PlanningView {
             {
                 doc.anim.t = 0.0;
             }
-            ui.label("Speed");
+            let label = ui.label("Speed");
             ui.add(
                 egui::Slider::new(&mut doc.anim.speed, 0.1..=4.0)
                     .logarithmic(true)
                     .suffix("×")
                     .max_decimals(1),
-            );
+            )
+            .labelled_by(label.id);
         });
         let r = ui
             .add(
@@ -207,7 +210,7 @@ impl PlanningView {
                     .show_value(false)
                     .text("position"),
             )
-            .on_hover_text("Scrub along the path (← →)");
+            .on_hover_text("Scrub along the path (⬅ ➡)");
         if r.dragged() {
             doc.anim.playing = false;
         }

@@ -37,7 +37,7 @@ const KEYS: [(&str, &str); 11] = [
     ("Delete", "remove the selected shape"),
     ("N", "random scene from the paper's distribution"),
     ("Space", "play / pause"),
-    ("Home, ← →", "rewind, scrub"),
+    ("Home, ⬅ ➡", "rewind, scrub"),
     (
         "1 2 3 4",
         "planner: straight, latent A*, joint A*, RRT-Connect",

@@ -42,10 +42,10 @@ impl Tool {
     pub fn label(self) -> &'static str {
         match self {
             Tool::Select => "Select",
-            Tool::Circle => "◯ Circle",
-            Tool::Rect => "▭ Rect",
+            Tool::Circle => "○ Circle",
+            Tool::Rect => "◻ Rect",
             Tool::Paint => "✏ Paint",
-            Tool::Erase => "⌫ Erase",
+            Tool::Erase => "🗑 Erase",
         }
     }
 
@@ -103,8 +103,10 @@ pub struct WorkspaceView {
     drag: Option<Drag>,
 }
 
-const WORLD_X: (f64, f64) = (X_MIN, X_MAX);
-const WORLD_Y: (f64, f64) = (Y_MIN, Y_MAX);
+/// The canvas's x range (workspace units).
+pub const WORLD_X: (f64, f64) = (X_MIN, X_MAX);
+/// The canvas's y range (top edge at the upper end).
+pub const WORLD_Y: (f64, f64) = (Y_MIN, Y_MAX);
 const MIN_SIZE: f64 = 0.04;
 
 impl WorkspaceView {
