@@ -1,0 +1,257 @@
+//! The offscreen harness of the latentplan app.
+//!
+//! [egui_kittest] runs the real [`LatentPlanApp`] (the same code as the browser and the native
+//! window) in a headless [`Harness`], renders its frames with wgpu — on this machine's CPU via
+//! Mesa's lavapipe — and hands the tests the pixels. The helpers here open the app on a fixed
+//! scene, let its pipeline finish (C-space, the generator's mapping, the plan), find each view
+//! by its accessibility label and crop it from the frame, and map world coordinates of a view
+//! (workspace x/y, joint degrees, latents) to pixels, so a test can look for the path where it
+//! must be drawn.
+//!
+//! Snapshots are compared with the committed PNGs in `tests/snapshots/` under the thresholds of
+//! `tests/kittest.toml`; `UPDATE_SNAPSHOTS=1 cargo test -p latentplan-harness` rewrites them
+//! (after a deliberate change of the views or of the shipped weights).
+#![warn(missing_docs)]
+
+use egui::{Pos2, Rect, pos2};
+use egui_kittest::{Harness, SnapshotOptions, kittest::Queryable as _};
+use image::{Rgba, RgbaImage};
+use latentplan_app::app::{AppState, Theme};
+use latentplan_app::plan::PlannerKind;
+use latentplan_app::{LatentPlanApp, views};
+use latentplan_core::Scene;
+
+/// Window size of every run, in points (one point is one pixel).
+pub const WINDOW: [f32; 2] = [1280.0, 760.0];
+
+/// The accessibility labels of the three views.
+pub const WORKSPACE: &str = "Workspace view";
+/// The joint-space view's label.
+pub const JOINT: &str = "Joint space view";
+/// The latent view's label.
+pub const LATENT: &str = "Latent space view";
+
+/// Frames the app may take to finish its pipeline after a change.
+const MAX_SETTLE_FRAMES: usize = 400;
+
+/// A scene of the harness: `tests/scenes/NAME.json`, else the repository's
+/// `examples/NAME.scene.json` (the conventions' scene format).
+///
+/// # Panics
+/// When the file is missing or not a valid scene (the scenes are part of the harness).
+pub fn scene(name: &str) -> Scene {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let own = format!("{root}/scenes/{name}.json");
+    let path = if std::path::Path::new(&own).exists() {
+        own
+    } else {
+        format!("{root}/../examples/{name}.scene.json")
+    };
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    Scene::from_json(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// The app on `scene` with `planner`, light theme, generated colours on, at [`WINDOW`], its
+/// pipeline finished.
+pub fn open(scene: &Scene, planner: PlannerKind) -> Harness<'static, LatentPlanApp> {
+    let state = AppState {
+        scene_json: scene.to_json(),
+        planner,
+        theme: Theme::Light,
+        teach_open: false,
+        ..AppState::default()
+    };
+    let mut harness = Harness::builder()
+        .with_size(WINDOW)
+        .with_pixels_per_point(1.0)
+        .with_max_steps(MAX_SETTLE_FRAMES as u64)
+        .wgpu()
+        .build_ui_state(
+            |ui, app: &mut LatentPlanApp| app.show(ui),
+            LatentPlanApp::with_state(state, ""),
+        );
+    settle(&mut harness);
+    harness
+}
+
+/// Steps frames until the pipeline has nothing pending and the arm is not animating.
+///
+/// # Panics
+/// When that takes more than [`MAX_SETTLE_FRAMES`] frames.
+pub fn settle(harness: &mut Harness<'_, LatentPlanApp>) {
+    // A few frames first: an input event takes a frame to reach the document.
+    for _ in 0..3 {
+        harness.step();
+    }
+    for _ in 0..MAX_SETTLE_FRAMES {
+        let doc = &harness.state().doc;
+        if !doc.pipe.pending() && !doc.anim.playing {
+            harness.step();
+            return;
+        }
+        harness.step();
+    }
+    panic!("the app did not settle within {MAX_SETTLE_FRAMES} frames");
+}
+
+/// The screen rectangle of the view labelled `label` (points = pixels here).
+pub fn view_rect(harness: &Harness<'_, LatentPlanApp>, label: &str) -> Rect {
+    harness.get_by_label(label).rect()
+}
+
+/// The current frame, rendered offscreen.
+///
+/// # Panics
+/// When wgpu cannot render (no adapter: install Mesa's `mesa-vulkan-drivers`).
+pub fn frame(harness: &mut Harness<'_, LatentPlanApp>) -> RgbaImage {
+    harness
+        .render()
+        .unwrap_or_else(|e| panic!("offscreen rendering failed ({e}); is lavapipe installed?"))
+}
+
+/// With `LP_DUMP=DIR` in the environment, saves `image` as `DIR/NAME.png` (to look at what a
+/// test saw); otherwise does nothing.
+pub fn dump(image: &RgbaImage, name: &str) {
+    if let Ok(dir) = std::env::var("LP_DUMP") {
+        let path = std::path::Path::new(&dir).join(format!("{name}.png"));
+        if let Err(e) = image.save(&path) {
+            eprintln!("LP_DUMP: {}: {e}", path.display());
+        }
+    }
+}
+
+/// The pixels of `rect` (rounded to whole pixels, clipped to the image).
+pub fn crop(image: &RgbaImage, rect: Rect) -> RgbaImage {
+    let x0 = rect.min.x.round().max(0.0) as u32;
+    let y0 = rect.min.y.round().max(0.0) as u32;
+    let x1 = (rect.max.x.round() as u32).min(image.width());
+    let y1 = (rect.max.y.round() as u32).min(image.height());
+    image::imageops::crop_imm(image, x0, y0, x1.saturating_sub(x0), y1.saturating_sub(y0))
+        .to_image()
+}
+
+/// Each view cropped from the frame, as `(label, pixels)`.
+pub fn views(harness: &mut Harness<'_, LatentPlanApp>) -> Vec<(&'static str, RgbaImage)> {
+    let image = frame(harness);
+    dump(&image, &format!("frame_{}", harness.state().doc.revision));
+    [WORKSPACE, JOINT, LATENT]
+        .into_iter()
+        .map(|label| (label, crop(&image, view_rect(harness, label))))
+        .collect()
+}
+
+/// The file-name part of a view's snapshot.
+pub fn short_name(label: &str) -> &'static str {
+    match label {
+        WORKSPACE => "workspace",
+        JOINT => "joint",
+        _ => "latent",
+    }
+}
+
+/// Compares each view of the current frame with its committed snapshot `NAME_VIEW.png`.
+/// Returns the failures (empty when all match), so a test can report every view at once.
+pub fn snapshot_views(harness: &mut Harness<'_, LatentPlanApp>, name: &str) -> Vec<String> {
+    let options = SnapshotOptions::default();
+    views(harness)
+        .into_iter()
+        .filter_map(|(label, image)| {
+            let file = format!("{name}_{}", short_name(label));
+            egui_kittest::try_image_snapshot_options(&image, &file, &options)
+                .err()
+                .map(|e| format!("{file}: {e}"))
+        })
+        .collect()
+}
+
+/// A world → pixel map of one view: the canvas rectangle and the world box it shows (top
+/// edge at the upper y).
+#[derive(Debug, Clone, Copy)]
+pub struct ViewMap {
+    /// The canvas on screen.
+    pub rect: Rect,
+    /// World x range.
+    pub x: (f64, f64),
+    /// World y range (drawn upwards).
+    pub y: (f64, f64),
+}
+
+impl ViewMap {
+    /// The three views' maps, from their labels' rectangles and the views' world boxes.
+    pub fn of(harness: &Harness<'_, LatentPlanApp>, label: &str) -> ViewMap {
+        let (x, y) = match label {
+            WORKSPACE => (views::workspace::WORLD_X, views::workspace::WORLD_Y),
+            JOINT => (views::joint::WORLD_X, views::joint::WORLD_Y),
+            _ => ((0.0, 1.0), (0.0, 1.0)),
+        };
+        ViewMap {
+            rect: view_rect(harness, label),
+            x,
+            y,
+        }
+    }
+
+    /// The screen position of world point `(px, py)`.
+    pub fn pos(&self, px: f64, py: f64) -> Pos2 {
+        let fx = (px - self.x.0) / (self.x.1 - self.x.0);
+        let fy = (self.y.1 - py) / (self.y.1 - self.y.0);
+        pos2(
+            self.rect.min.x + fx as f32 * self.rect.width(),
+            self.rect.min.y + fy as f32 * self.rect.height(),
+        )
+    }
+
+    /// The world point at screen position `p`.
+    pub fn world(&self, p: Pos2) -> (f64, f64) {
+        let fx = f64::from((p.x - self.rect.min.x) / self.rect.width());
+        let fy = f64::from((p.y - self.rect.min.y) / self.rect.height());
+        (
+            self.x.0 + fx * (self.x.1 - self.x.0),
+            self.y.1 - fy * (self.y.1 - self.y.0),
+        )
+    }
+
+    /// The position relative to the cropped view image.
+    pub fn local(&self, p: Pos2) -> Pos2 {
+        pos2(p.x - self.rect.min.x.round(), p.y - self.rect.min.y.round())
+    }
+}
+
+/// Whether some pixel within `radius` of `at` has a colour within `tolerance` (largest channel
+/// difference) of `color`.
+pub fn color_near(image: &RgbaImage, at: Pos2, radius: i32, color: [u8; 3], tolerance: u8) -> bool {
+    let (cx, cy) = (at.x.round() as i32, at.y.round() as i32);
+    (-radius..=radius).any(|dy| {
+        (-radius..=radius).any(|dx| {
+            let (x, y) = (cx + dx, cy + dy);
+            x >= 0
+                && y >= 0
+                && (x as u32) < image.width()
+                && (y as u32) < image.height()
+                && close(*image.get_pixel(x as u32, y as u32), color, tolerance)
+        })
+    })
+}
+
+/// Whether `p` is within `tolerance` of `color` in every channel.
+pub fn close(p: Rgba<u8>, color: [u8; 3], tolerance: u8) -> bool {
+    (0..3).all(|c| p.0[c].abs_diff(color[c]) <= tolerance)
+}
+
+/// The share of `image`'s pixels within `tolerance` of `color`.
+pub fn share_of(image: &RgbaImage, color: [u8; 3], tolerance: u8) -> f64 {
+    let n = image
+        .pixels()
+        .filter(|p| close(**p, color, tolerance))
+        .count();
+    n as f64 / f64::from(image.width() * image.height()).max(1.0)
+}
+
+/// Pixels that differ between two images of the same size (any channel by more than 8).
+pub fn changed_pixels(a: &RgbaImage, b: &RgbaImage) -> usize {
+    assert_eq!(a.dimensions(), b.dimensions(), "images of different sizes");
+    a.pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| (0..3).any(|c| p.0[c].abs_diff(q.0[c]) > 8))
+        .count()
+}
