@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use latentplan_core::dataset::Dataset;
-use latentplan_core::metrics::{self, Metrics, Summary};
+use latentplan_core::metrics::{self, FpDepths, Metrics, Summary};
 use latentplan_core::model::Generator;
 use serde_json::json;
 
@@ -60,6 +60,10 @@ pub struct FoldEval {
     pub fold: usize,
     pub train: Vec<Metrics>,
     pub test: Vec<Metrics>,
+    /// How deep the false positives of all training environments lie in the obstacles.
+    pub train_fp: FpDepths,
+    /// The same over the test environments.
+    pub test_fp: FpDepths,
 }
 
 fn summary_json(m: &[Metrics]) -> serde_json::Value {
@@ -75,7 +79,16 @@ fn summary_json(m: &[Metrics]) -> serde_json::Value {
 impl FoldEval {
     /// The Table 1 statistics as JSON.
     pub fn to_json(&self) -> serde_json::Value {
-        json!({"fold": self.fold, "train": summary_json(&self.train), "test": summary_json(&self.test)})
+        json!({
+            "fold": self.fold,
+            "train": summary_json(&self.train),
+            "test": summary_json(&self.test),
+            "false_positive_depths": {
+                "bins_deg": metrics::FP_DEPTH_BINS,
+                "train": self.train_fp.0,
+                "test": self.test_fp.0,
+            },
+        })
     }
 
     /// The Table 1 statistics as text.
@@ -100,6 +113,17 @@ impl FoldEval {
                 ));
             }
         }
+        s.push_str(
+            "False positives by depth into the obstacles (share of all, distance to free space)\n",
+        );
+        s.push_str("                  ≤1°     ≤2°     ≤4°     ≤8°     >8°\n");
+        for (set, d) in [("Train", &self.train_fp), ("Test", &self.test_fp)] {
+            let v = d.shares();
+            s.push_str(&format!(
+                "  {set:<16}{:.3}   {:.3}   {:.3}   {:.3}   {:.3}\n",
+                v[0], v[1], v[2], v[3], v[4]
+            ));
+        }
         s
     }
 }
@@ -110,7 +134,7 @@ pub fn evaluate_envs(
     data: &Dataset,
     envs: &[usize],
     bar: &ProgressBar,
-) -> Vec<Metrics> {
+) -> (Vec<Metrics>, FpDepths) {
     let next = AtomicUsize::new(0);
     let results = Mutex::new(vec![None; envs.len()]);
     let workers = std::thread::available_parallelism()
@@ -123,19 +147,21 @@ pub fn evaluate_envs(
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&e) = envs.get(i) else { break };
                     let mask = &data.environments[e].mask;
-                    let m = metrics::evaluate(&g.scene(mask), mask);
+                    let m = metrics::evaluate_with_depths(&g.scene(mask), mask);
                     results.lock().expect("no worker should panic")[i] = Some(m);
                     bar.inc(1);
                 }
             });
         }
     });
-    results
+    let scored: Vec<(Metrics, FpDepths)> = results
         .into_inner()
         .expect("no worker should panic")
         .into_iter()
         .map(|m| m.expect("every environment should be scored"))
-        .collect()
+        .collect();
+    let depths = scored.iter().fold(FpDepths::default(), |a, (_, d)| a + *d);
+    (scored.into_iter().map(|(m, _)| m).collect(), depths)
 }
 
 /// A progress bar for scoring `n` environments.
@@ -165,13 +191,15 @@ pub fn evaluate_fold(g: &Generator, data: &Dataset, k: usize) -> Result<FoldEval
         )));
     }
     let b = bar(fold.train.len() + fold.test.len(), "scoring");
-    let train = evaluate_envs(g, data, &fold.train, &b);
-    let test = evaluate_envs(g, data, &fold.test, &b);
+    let (train, train_fp) = evaluate_envs(g, data, &fold.train, &b);
+    let (test, test_fp) = evaluate_envs(g, data, &fold.test, &b);
     b.finish_and_clear();
     Ok(FoldEval {
         fold: k,
         train,
         test,
+        train_fp,
+        test_fp,
     })
 }
 

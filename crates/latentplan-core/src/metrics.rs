@@ -75,6 +75,68 @@ pub fn evaluate(map: &dyn LatentMap, mask: &Mask) -> Metrics {
     score(&truth, &checker, &thetas)
 }
 
+/// Upper edges (degrees) of the depth bins of [`FpDepths`]; the last bin is everything deeper.
+pub const FP_DEPTH_BINS: [f32; 4] = [1.0, 2.0, 4.0, 8.0];
+
+/// How deep the false positives lie inside the C-space obstacles: counts of generated-but-
+/// colliding grid points by their distance to the nearest free grid point (chamfer, degrees),
+/// in the bins `≤ 1°, ≤ 2°, ≤ 4°, ≤ 8°, > 8°`. Shallow ones are boundary errors a safety
+/// margin would remove; deep ones are latents the map sends across obstacles.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FpDepths(pub [usize; 5]);
+
+impl FpDepths {
+    /// The depths of `generated`'s false positives on `truth` (the 1° C-space).
+    pub fn of(truth: &CSpace, generated: &[Joints]) -> FpDepths {
+        let grid = truth.grid;
+        let mut hit = vec![false; grid.len()];
+        for &q in generated {
+            hit[grid.nearest_index(q)] = true;
+        }
+        let depth = truth.distances();
+        let mut bins = [0usize; 5];
+        for k in (0..grid.len()).filter(|&k| hit[k] && truth.collides[k]) {
+            let b = FP_DEPTH_BINS
+                .iter()
+                .position(|edge| depth[k] <= *edge)
+                .unwrap_or(FP_DEPTH_BINS.len());
+            bins[b] += 1;
+        }
+        FpDepths(bins)
+    }
+
+    /// The share of false positives in each bin (zeros without false positives).
+    pub fn shares(&self) -> [f64; 5] {
+        let n: usize = self.0.iter().sum();
+        self.0
+            .map(|c| if n == 0 { 0.0 } else { c as f64 / n as f64 })
+    }
+}
+
+impl std::ops::Add for FpDepths {
+    type Output = FpDepths;
+
+    /// The sum of two tallies.
+    fn add(self, other: FpDepths) -> FpDepths {
+        let mut b = self.0;
+        b.iter_mut().zip(other.0).for_each(|(a, x)| *a += x);
+        FpDepths(b)
+    }
+}
+
+/// The paper's evaluation of a latent map on one scene, with the depths of its false
+/// positives.
+pub fn evaluate_with_depths(map: &dyn LatentMap, mask: &Mask) -> (Metrics, FpDepths) {
+    let checker = CollisionChecker::new(mask);
+    let truth = CSpace::compute_with(&checker, JointGrid::EVALUATION);
+    let grid = JointGrid::EVALUATION;
+    let thetas = map.map(&latent::cell_centres(grid.n1, grid.n2));
+    (
+        score(&truth, &checker, &thetas),
+        FpDepths::of(&truth, &thetas),
+    )
+}
+
 /// Mean, standard deviation (population), minimum and maximum of a set of values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -148,6 +210,29 @@ mod tests {
         assert_eq!((s.tp, s.fp, s.fn_), (26_426, 0, 0));
         assert_eq!(s.iou, 1.0);
         assert_eq!(s.precision, 1.0);
+    }
+
+    /// A 21 × 21 block of colliding grid points; generated points on its edge, 3° and 10° in.
+    #[test]
+    fn false_positive_depths_by_hand() {
+        let grid = JointGrid::EVALUATION;
+        let mut truth = CSpace {
+            grid,
+            collides: vec![false; grid.len()],
+        };
+        for i in 80..=100 {
+            for j in 40..=60 {
+                truth.collides[i * grid.n2 + j] = true;
+            }
+        }
+        let at = |i: usize, j: usize| grid.point(i * grid.n2 + j);
+        let generated = [at(80, 50), at(83, 50), at(90, 50), at(90, 50), at(10, 10)];
+        // Depths: 1° (edge), 4° (three in), 11° (the centre, counted once), and a free point.
+        let d = FpDepths::of(&truth, &generated);
+        assert_eq!(d, FpDepths([1, 0, 1, 0, 1]));
+        assert_eq!((d + d).0, [2, 0, 2, 0, 2]);
+        assert_eq!(FpDepths::default().shares(), [0.0; 5]);
+        assert!((d.shares()[4] - 1.0 / 3.0).abs() < 1e-12);
     }
 
     #[test]
