@@ -7,6 +7,12 @@ export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
 # Property tests draw from a fixed seed, so a run is reproducible; PROPTEST_RNG_SEED=random (or
 # another number) explores new cases. Failures found so far replay from *.proptest-regressions.
 export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-2020}"
+# The offscreen harness (tests/) renders with wgpu on lavapipe, whose window-system probing
+# prints "XDG_RUNTIME_DIR is invalid" once per frame where none is set (CI, containers).
+if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
+    export XDG_RUNTIME_DIR="$CARGO_TARGET_DIR/xdg-runtime"
+    mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
+fi
 
 step() { printf '\n== %s\n' "$*"; }
 
