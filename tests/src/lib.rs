@@ -54,15 +54,26 @@ pub fn scene(name: &str) -> Scene {
 /// The app on `scene` with `planner`, light theme, generated colours on, at [`WINDOW`], its
 /// pipeline finished.
 pub fn open(scene: &Scene, planner: PlannerKind) -> Harness<'static, LatentPlanApp> {
+    open_with(scene, planner, Theme::Light, WINDOW)
+}
+
+/// The app on `scene` with `planner` in `theme` in a window of `size` points, its pipeline
+/// finished.
+pub fn open_with(
+    scene: &Scene,
+    planner: PlannerKind,
+    theme: Theme,
+    size: [f32; 2],
+) -> Harness<'static, LatentPlanApp> {
     let state = AppState {
         scene_json: scene.to_json(),
         planner,
-        theme: Theme::Light,
+        theme,
         teach_open: false,
         ..AppState::default()
     };
     let mut harness = Harness::builder()
-        .with_size(WINDOW)
+        .with_size(size)
         .with_pixels_per_point(1.0)
         .with_max_steps(MAX_SETTLE_FRAMES as u64)
         .wgpu()

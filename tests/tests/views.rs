@@ -105,6 +105,33 @@ fn every_view_matches_its_snapshot() {
     );
 }
 
+/// The dark theme in a window narrower than the side-by-side layout: the views stack.
+#[test]
+fn the_dark_theme_and_the_stacked_layout_match_their_snapshots() {
+    let mut h = open_with(
+        &scene("clutter"),
+        PlannerKind::LatentAstar,
+        latentplan_app::app::Theme::Dark,
+        [620.0, 1500.0],
+    );
+    let [w, j, l] = [WORKSPACE, JOINT, LATENT].map(|label| view_rect(&h, label));
+    assert!(
+        w.bottom() <= j.top() && j.bottom() <= l.top(),
+        "the views should stack: {w:?} {j:?} {l:?}"
+    );
+    assert_eq!(
+        h.ctx.theme(),
+        egui::Theme::Dark,
+        "the dark theme should be on"
+    );
+    let failures = snapshot_views(&mut h, "dark_stacked");
+    assert!(
+        failures.is_empty(),
+        "snapshots differ:\n{}",
+        failures.join("\n")
+    );
+}
+
 #[test]
 fn an_invalid_path_is_marked_where_it_collides() {
     let mut h = open(&scene("clutter"), PlannerKind::Straight);
