@@ -221,11 +221,6 @@ impl ViewMap {
             self.y.1 - fy * (self.y.1 - self.y.0),
         )
     }
-
-    /// The position relative to the cropped view image.
-    pub fn local(&self, p: Pos2) -> Pos2 {
-        pos2(p.x - self.rect.min.x.round(), p.y - self.rect.min.y.round())
-    }
 }
 
 /// Whether some pixel within `radius` of `at` has a colour within `tolerance` (largest channel
@@ -247,15 +242,6 @@ pub fn color_near(image: &RgbaImage, at: Pos2, radius: i32, color: [u8; 3], tole
 /// Whether `p` is within `tolerance` of `color` in every channel.
 pub fn close(p: Rgba<u8>, color: [u8; 3], tolerance: u8) -> bool {
     (0..3).all(|c| p.0[c].abs_diff(color[c]) <= tolerance)
-}
-
-/// The share of `image`'s pixels within `tolerance` of `color`.
-pub fn share_of(image: &RgbaImage, color: [u8; 3], tolerance: u8) -> f64 {
-    let n = image
-        .pixels()
-        .filter(|p| close(**p, color, tolerance))
-        .count();
-    n as f64 / f64::from(image.width() * image.height()).max(1.0)
 }
 
 /// Pixels that differ between two images of the same size (any channel by more than 8).

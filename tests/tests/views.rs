@@ -249,6 +249,24 @@ fn the_path_appears_in_all_three_views() {
     check(LATENT, dense(&path.latent), WHITE);
 }
 
+/// Asserts that the view labelled `label` changed by more than `at_least` pixels between two
+/// [`views`] of the app.
+fn assert_view_changed(
+    before: &[(&str, image::RgbaImage)],
+    after: &[(&str, image::RgbaImage)],
+    label: &str,
+    at_least: usize,
+    what: &str,
+) {
+    let pick = |v: &[(&str, image::RgbaImage)]| {
+        v.iter()
+            .position(|(l, _)| *l == label)
+            .unwrap_or_else(|| panic!("no {label} in the views"))
+    };
+    let n = changed_pixels(&before[pick(before)].1, &after[pick(after)].1);
+    assert!(n > at_least, "{what} changed {n} pixels of the {label}");
+}
+
 #[test]
 fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
     let mut h = open(&scene("one-obstacle"), PlannerKind::LatentAstar);
@@ -267,14 +285,8 @@ fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
         "the drag drew no obstacle"
     );
     let drawn = views(&mut h);
-    for ((label, a), (_, b)) in before.iter().zip(&drawn) {
-        if *label != LATENT {
-            assert!(
-                changed_pixels(a, b) > 100,
-                "{label}: a new obstacle changed {} pixels",
-                changed_pixels(a, b)
-            );
-        }
+    for label in [WORKSPACE, JOINT] {
+        assert_view_changed(&before, &drawn, label, 100, "a new obstacle");
     }
 
     // Drag the start handle in the joint view.
@@ -292,13 +304,7 @@ fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
         "the start moved from {start} to {moved} only"
     );
     let dragged = views(&mut h);
-    let (_, a) = &drawn[1];
-    let (_, b) = &dragged[1];
-    assert!(
-        changed_pixels(a, b) > 50,
-        "moving the start changed {} joint-view pixels",
-        changed_pixels(a, b)
-    );
+    assert_view_changed(&drawn, &dragged, JOINT, 50, "moving the start");
 
     // Plan with another planner, chosen from the planner menu.
     let path_before = h.state().doc.pipe.path.clone().expect("a path").joints;
@@ -315,13 +321,7 @@ fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
         "the new planner gave the same path"
     );
     let planned = views(&mut h);
-    let (_, a) = &dragged[1];
-    let (_, b) = &planned[1];
-    assert!(
-        changed_pixels(a, b) > 50,
-        "re-planning changed {} joint-view pixels",
-        changed_pixels(a, b)
-    );
+    assert_view_changed(&dragged, &planned, JOINT, 50, "re-planning");
 
     // Play the path: the arm ends at the goal.
     h.get_by_label("▶ Play").click();
@@ -332,11 +332,5 @@ fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
         "the animation did not reach the goal"
     );
     let played = views(&mut h);
-    let (_, a) = &planned[0];
-    let (_, b) = &played[0];
-    assert!(
-        changed_pixels(a, b) > 50,
-        "playing changed {} workspace pixels",
-        changed_pixels(a, b)
-    );
+    assert_view_changed(&planned, &played, WORKSPACE, 50, "playing");
 }

@@ -68,11 +68,18 @@ pub fn score(truth: &CSpace, checker: &CollisionChecker, generated: &[Joints]) -
 
 /// The paper's evaluation of a latent map on one scene: 181 × 146 latents at cell centres.
 pub fn evaluate(map: &dyn LatentMap, mask: &Mask) -> Metrics {
+    let (checker, truth, thetas) = sample(map, mask);
+    score(&truth, &checker, &thetas)
+}
+
+/// The scene's checker and 1° C-space, and the map's configurations at the 181 × 146 latent
+/// cell centres.
+fn sample(map: &dyn LatentMap, mask: &Mask) -> (CollisionChecker, CSpace, Vec<Joints>) {
     let checker = CollisionChecker::new(mask);
     let truth = CSpace::compute_with(&checker, JointGrid::EVALUATION);
     let grid = JointGrid::EVALUATION;
     let thetas = map.map(&latent::cell_centres(grid.n1, grid.n2));
-    score(&truth, &checker, &thetas)
+    (checker, truth, thetas)
 }
 
 /// Upper edges (degrees) of the depth bins of [`FpDepths`]; the last bin is everything deeper.
@@ -127,10 +134,7 @@ impl std::ops::Add for FpDepths {
 /// The paper's evaluation of a latent map on one scene, with the depths of its false
 /// positives.
 pub fn evaluate_with_depths(map: &dyn LatentMap, mask: &Mask) -> (Metrics, FpDepths) {
-    let checker = CollisionChecker::new(mask);
-    let truth = CSpace::compute_with(&checker, JointGrid::EVALUATION);
-    let grid = JointGrid::EVALUATION;
-    let thetas = map.map(&latent::cell_centres(grid.n1, grid.n2));
+    let (checker, truth, thetas) = sample(map, mask);
     (
         score(&truth, &checker, &thetas),
         FpDepths::of(&truth, &thetas),
