@@ -71,7 +71,12 @@ serve)
     ;;
 build)
     trunk build --release --public-url "${PUBLIC_URL:-/}"
-    say "built dist/ ($(du -sh dist | cut -f1)); deploy it as a static site"
+    wasm=$(ls dist/*.wasm 2>/dev/null | head -n 1)
+    sizes=""
+    if [ -n "$wasm" ]; then
+        sizes=", wasm $(wc -c < "$wasm") bytes, $(gzip -9 -c "$wasm" | wc -c) gzipped"
+    fi
+    say "built dist/ ($(du -sh dist | cut -f1)$sizes); deploy it as a static site"
     ;;
 static)
     trunk build --release
