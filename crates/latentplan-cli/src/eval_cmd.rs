@@ -64,6 +64,30 @@ pub struct FoldEval {
     pub train_fp: FpDepths,
     /// The same over the test environments.
     pub test_fp: FpDepths,
+    /// Each training environment's share of free space in its largest free component.
+    pub train_largest: Vec<f64>,
+    /// The same for each test environment.
+    pub test_largest: Vec<f64>,
+}
+
+/// Count, mean IoU and mean precision of the environments whose free space is in one piece
+/// (`one_piece`) or split.
+fn by_pieces(m: &[Metrics], largest: &[f64], one_piece: bool) -> (usize, f64, f64) {
+    let picked: Vec<&Metrics> = m
+        .iter()
+        .zip(largest)
+        .filter(|(_, l)| (**l >= metrics::ONE_PIECE_SHARE) == one_piece)
+        .map(|(x, _)| x)
+        .collect();
+    let n = picked.len();
+    let mean = |f: fn(&Metrics) -> f64| {
+        if n == 0 {
+            f64::NAN
+        } else {
+            picked.iter().map(|x| f(x)).sum::<f64>() / n as f64
+        }
+    };
+    (n, mean(|x| x.iou), mean(|x| x.precision))
 }
 
 fn summary_json(m: &[Metrics]) -> serde_json::Value {
@@ -88,7 +112,27 @@ impl FoldEval {
                 "train": self.train_fp.0,
                 "test": self.test_fp.0,
             },
+            "by_free_space": self.pieces_json(),
         })
+    }
+
+    fn sets(&self) -> [(&'static str, &[Metrics], &[f64]); 2] {
+        [
+            ("train", &self.train, &self.train_largest),
+            ("test", &self.test, &self.test_largest),
+        ]
+    }
+
+    fn pieces_json(&self) -> serde_json::Value {
+        let mut out = json!({ "one_piece_share": metrics::ONE_PIECE_SHARE });
+        for (set, m, l) in self.sets() {
+            let group = |one| {
+                let (n, iou, precision) = by_pieces(m, l, one);
+                json!({"count": n, "iou_mean": iou, "precision_mean": precision})
+            };
+            out[set] = json!({"one_piece": group(true), "split": group(false)});
+        }
+        out
     }
 
     /// The Table 1 statistics as text.
@@ -124,17 +168,30 @@ impl FoldEval {
                 v[0], v[1], v[2], v[3], v[4]
             ));
         }
+        s.push_str(&format!(
+            "By free space (in one piece: its largest component holds ≥ {:.0} % of it)\n",
+            100.0 * metrics::ONE_PIECE_SHARE
+        ));
+        s.push_str("                  scenes  IoU     precision\n");
+        for (set, m, l) in self.sets() {
+            for (label, one) in [("one piece", true), ("split", false)] {
+                let (n, iou, p) = by_pieces(m, l, one);
+                let name = format!("{set} {label}");
+                s.push_str(&format!("  {name:<16}{n:<8}{iou:.3}   {p:.3}\n"));
+            }
+        }
         s
     }
 }
 
-/// Scores `g` on the environments `envs` of `data`, on all cores.
+/// Scores `g` on the environments `envs` of `data`, on all cores: per environment its metrics and
+/// the share of its free space in the largest component, and the false positives' depths over all.
 pub fn evaluate_envs(
     g: &Generator,
     data: &Dataset,
     envs: &[usize],
     bar: &ProgressBar,
-) -> (Vec<Metrics>, FpDepths) {
+) -> (Vec<Metrics>, FpDepths, Vec<f64>) {
     let next = AtomicUsize::new(0);
     let results = Mutex::new(vec![None; envs.len()]);
     let workers = std::thread::available_parallelism()
@@ -147,21 +204,27 @@ pub fn evaluate_envs(
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&e) = envs.get(i) else { break };
                     let mask = &data.environments[e].mask;
-                    let m = metrics::evaluate_with_depths(&g.scene(mask), mask);
+                    let m = metrics::evaluate_in_detail(&g.scene(mask), mask);
                     results.lock().expect("no worker should panic")[i] = Some(m);
                     bar.inc(1);
                 }
             });
         }
     });
-    let scored: Vec<(Metrics, FpDepths)> = results
+    let scored: Vec<metrics::Detail> = results
         .into_inner()
         .expect("no worker should panic")
         .into_iter()
         .map(|m| m.expect("every environment should be scored"))
         .collect();
-    let depths = scored.iter().fold(FpDepths::default(), |a, (_, d)| a + *d);
-    (scored.into_iter().map(|(m, _)| m).collect(), depths)
+    let depths = scored
+        .iter()
+        .fold(FpDepths::default(), |a, d| a + d.fp_depths);
+    (
+        scored.iter().map(|d| d.metrics).collect(),
+        depths,
+        scored.iter().map(|d| d.largest_component_share).collect(),
+    )
 }
 
 /// A progress bar for scoring `n` environments.
@@ -191,8 +254,8 @@ pub fn evaluate_fold(g: &Generator, data: &Dataset, k: usize) -> Result<FoldEval
         )));
     }
     let b = bar(fold.train.len() + fold.test.len(), "scoring");
-    let (train, train_fp) = evaluate_envs(g, data, &fold.train, &b);
-    let (test, test_fp) = evaluate_envs(g, data, &fold.test, &b);
+    let (train, train_fp, train_largest) = evaluate_envs(g, data, &fold.train, &b);
+    let (test, test_fp, test_largest) = evaluate_envs(g, data, &fold.test, &b);
     b.finish_and_clear();
     Ok(FoldEval {
         fold: k,
@@ -200,6 +263,8 @@ pub fn evaluate_fold(g: &Generator, data: &Dataset, k: usize) -> Result<FoldEval
         test,
         train_fp,
         test_fp,
+        train_largest,
+        test_largest,
     })
 }
 
@@ -276,4 +341,47 @@ pub fn run_fold(
         eprintln!("wrote {}", p.display());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn m(iou: f64, precision: f64) -> Metrics {
+        Metrics {
+            iou,
+            precision,
+            sample_precision: precision,
+            tp: 0,
+            fp: 0,
+            fn_: 0,
+        }
+    }
+
+    /// Scenes are grouped by the share of their largest free component, at the threshold.
+    #[test]
+    fn scenes_group_by_whether_their_free_space_is_in_one_piece() {
+        let scores = [m(0.8, 1.0), m(0.6, 0.9), m(0.4, 0.5), m(0.9, 0.98)];
+        let largest = [1.0, 0.7, 0.5, metrics::ONE_PIECE_SHARE];
+        let (n, iou, p) = by_pieces(&scores, &largest, true);
+        assert_eq!(n, 2);
+        assert!((iou - 0.85).abs() < 1e-12 && (p - 0.99).abs() < 1e-12);
+        let (n, iou, p) = by_pieces(&scores, &largest, false);
+        assert_eq!(n, 2);
+        assert!((iou - 0.5).abs() < 1e-12 && (p - 0.7).abs() < 1e-12);
+        let (n, iou, _) = by_pieces(&scores[..1], &largest[..1], false);
+        assert_eq!(n, 0);
+        assert!(iou.is_nan());
+        let e = FoldEval {
+            fold: 3,
+            train: scores.to_vec(),
+            test: scores[..2].to_vec(),
+            train_fp: FpDepths::default(),
+            test_fp: FpDepths::default(),
+            train_largest: largest.to_vec(),
+            test_largest: largest[..2].to_vec(),
+        };
+        assert_eq!(e.to_json()["by_free_space"]["test"]["split"]["count"], 1);
+        assert!(e.to_text().contains("test split"));
+    }
 }

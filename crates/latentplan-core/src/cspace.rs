@@ -7,6 +7,7 @@ use crate::kinematics::{
 };
 use crate::mask::Mask;
 use glam::DVec2;
+use pathfinding::directed::bfs::bfs_reach;
 
 /// A regular grid over the joint limits: θ1 from -90 upwards and θ2 from 5 upwards in steps of
 /// `step` degrees, up to and including the upper limits where the step divides the range.
@@ -241,6 +242,76 @@ impl CSpace {
         }
     }
 
+    /// The free grid points grouped into 4-connected components (a step along one joint at a
+    /// time, so a component's points are joined through free points only), largest first;
+    /// each component lists its grid indices ascending.
+    pub fn free_components(&self) -> Vec<Vec<usize>> {
+        let (n1, n2) = (self.grid.n1, self.grid.n2);
+        let free = |k: usize| !self.collides[k];
+        let mut seen = vec![false; self.collides.len()];
+        let mut components = Vec::new();
+        for start in 0..self.collides.len() {
+            if seen[start] || !free(start) {
+                continue;
+            }
+            let mut component: Vec<usize> = bfs_reach(start, |&k| {
+                let (i, j) = (k / n2, k % n2);
+                let mut next = Vec::with_capacity(4);
+                if i > 0 {
+                    next.push(k - n2);
+                }
+                if i + 1 < n1 {
+                    next.push(k + n2);
+                }
+                if j > 0 {
+                    next.push(k - 1);
+                }
+                if j + 1 < n2 {
+                    next.push(k + 1);
+                }
+                next.into_iter().filter(|&m| free(m))
+            })
+            .collect();
+            component.sort_unstable();
+            for &k in &component {
+                seen[k] = true;
+            }
+            components.push(component);
+        }
+        // Stable: equal sizes keep the order of their first grid point.
+        components.sort_by_key(|c| std::cmp::Reverse(c.len()));
+        components
+    }
+
+    /// The C-space with only its largest free component left free (see
+    /// [`CSpace::free_components`]): every other free point is marked. A continuous map of the
+    /// connected latent square onto free space that is split into several components must
+    /// cross obstacles between them; onto one component it need not.
+    ///
+    /// # Example
+    /// ```
+    /// use latentplan_core::{cspace::{CSpace, JointGrid}, mask::Mask};
+    /// let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+    /// for j in 0..146 {
+    ///     c.collides[10 * 146 + j] = true; // a wall at θ1 = -80° cuts off θ1 < -80°
+    /// }
+    /// let one = c.largest_component();
+    /// assert_eq!(one.free_count(), 170 * 146);
+    /// assert!(one.at(5, 0) && !one.at(11, 0));
+    /// ```
+    pub fn largest_component(&self) -> CSpace {
+        let mut collides = vec![true; self.collides.len()];
+        if let Some(largest) = self.free_components().first() {
+            for &k in largest {
+                collides[k] = false;
+            }
+        }
+        CSpace {
+            grid: self.grid,
+            collides,
+        }
+    }
+
     /// The labels as CSV: header `theta1,theta2,collides`, one row per grid point.
     pub fn to_csv(&self) -> String {
         let mut s = String::with_capacity(self.grid.len() * 12 + 32);
@@ -322,6 +393,33 @@ mod tests {
             }
         }
         assert!(g.free_count() < c.free_count());
+    }
+
+    #[test]
+    fn free_components_split_at_walls() {
+        let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+        assert_eq!(c.free_components().len(), 1);
+        // Walls at θ1 indices 20 and 100 (all θ2): components of 20, 79 and 80 columns.
+        for i in [20, 100] {
+            for j in 0..146 {
+                c.collides[i * 146 + j] = true;
+            }
+        }
+        let sizes: Vec<usize> = c.free_components().iter().map(Vec::len).collect();
+        assert_eq!(sizes, vec![80 * 146, 79 * 146, 20 * 146]);
+        // A diagonal contact does not connect (4-connectivity).
+        let mut d = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+        d.collides.iter_mut().for_each(|x| *x = true);
+        d.collides[0] = false;
+        d.collides[146 + 1] = false;
+        assert_eq!(d.free_components().len(), 2);
+        assert_eq!(d.largest_component().free_count(), 1);
+        let all = CSpace {
+            grid: c.grid,
+            collides: vec![true; c.collides.len()],
+        };
+        assert!(all.free_components().is_empty());
+        assert_eq!(all.largest_component().free_count(), 0);
     }
 
     #[test]

@@ -131,14 +131,38 @@ impl std::ops::Add for FpDepths {
     }
 }
 
-/// The paper's evaluation of a latent map on one scene, with the depths of its false
-/// positives.
-pub fn evaluate_with_depths(map: &dyn LatentMap, mask: &Mask) -> (Metrics, FpDepths) {
+/// One scene's evaluation in detail: the metrics, where the false positives lie, and how the
+/// free space falls apart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Detail {
+    /// The paper's metrics.
+    pub metrics: Metrics,
+    /// The depths of the false positives.
+    pub fp_depths: FpDepths,
+    /// The share of the free grid points in the largest connected free component (4-connected,
+    /// [`CSpace::free_components`]; 1 for a scene without free space). Below 1 the free space
+    /// is split, and a continuous map covering all of it must cross obstacles.
+    pub largest_component_share: f64,
+}
+
+/// Free space whose largest component holds at least this share of the free grid points is
+/// "in one piece" for [`Detail`]-based summaries; below it, "split".
+pub const ONE_PIECE_SHARE: f64 = 0.98;
+
+/// The paper's evaluation of a latent map on one scene, in detail.
+pub fn evaluate_in_detail(map: &dyn LatentMap, mask: &Mask) -> Detail {
     let (checker, truth, thetas) = sample(map, mask);
-    (
-        score(&truth, &checker, &thetas),
-        FpDepths::of(&truth, &thetas),
-    )
+    let free = truth.free_count();
+    let largest = truth.free_components().first().map_or(0, Vec::len);
+    Detail {
+        metrics: score(&truth, &checker, &thetas),
+        fp_depths: FpDepths::of(&truth, &thetas),
+        largest_component_share: if free == 0 {
+            1.0
+        } else {
+            largest as f64 / free as f64
+        },
+    }
 }
 
 /// Mean, standard deviation (population), minimum and maximum of a set of values.
