@@ -5,7 +5,6 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use burn::config::Config;
 use burn::module::Module;
 use burn::tensor::Device;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -94,7 +93,7 @@ fn training_device(name: &str) -> Result<Device, UserError> {
 pub fn resolve_config(a: &TrainCli) -> Result<TrainConfig, UserError> {
     if a.resume {
         let p = a.out.join("config.json");
-        let c = TrainConfig::load(&p).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
+        let c = TrainConfig::read(&p).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
         if c.fold != a.fold {
             return Err(UserError(format!(
                 "{} trains fold {}, not {}",
@@ -106,7 +105,7 @@ pub fn resolve_config(a: &TrainCli) -> Result<TrainConfig, UserError> {
         return Ok(c);
     }
     let mut c = match &a.options.config {
-        Some(p) => TrainConfig::load(p).map_err(|e| UserError(format!("{}: {e}", p.display())))?,
+        Some(p) => TrainConfig::read(p).map_err(|e| UserError(format!("{}: {e}", p.display())))?,
         None => TrainConfig::new(a.fold),
     };
     c.fold = a.fold;

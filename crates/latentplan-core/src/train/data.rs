@@ -8,10 +8,14 @@
 //! used, whose label is exact). The jitter lets D see the boundaries at full resolution
 //! instead of on the 5° grid.
 //!
-//! With a safety margin ([`SceneSampler::with_margin`]) a configuration within the margin of a
-//! collision counts as colliding: the 1° C-space grown by the margin
-//! ([`CSpace::dilated`]) relabels the grid points and the jittered draws. G then learns to map
-//! onto the free space shrunk by the margin, trading coverage (IoU) for precision.
+//! The sampler can aim G at less than the whole free space ([`SceneSampler::with_target`]): with
+//! a safety margin a configuration within the margin of a collision counts as colliding (the
+//! 1° C-space grown by the margin, [`CSpace::dilated`]), and with `largest_component` only the
+//! largest connected free component counts as free ([`CSpace::largest_component`]). The target
+//! relabels the grid points and the jittered draws, so D sees everything outside it as fake
+//! and the identity loss asks for it nowhere. G then trades coverage (IoU) for precision: a
+//! continuous map of the latent square onto several separate components must cross the
+//! obstacles between them, onto one it need not.
 
 use glam::DVec2;
 use rand::Rng;
@@ -35,8 +39,8 @@ pub struct SceneSampler {
     /// The obstacle mask.
     pub mask: Mask,
     checker: CollisionChecker,
-    /// The 1° C-space grown by the safety margin (`None`: no margin).
-    grown: Option<CSpace>,
+    /// The 1° C-space whose free points are G's target (`None`: the exact free space).
+    target: Option<CSpace>,
     /// The penetration field of the clearance loss on the 1° grid (`None`: not used).
     penetration: Option<Vec<f32>>,
     free: Vec<Joints>,
@@ -52,13 +56,25 @@ impl SceneSampler {
     /// Like [`SceneSampler::new`], but configurations within `margin_deg` of a collision (on
     /// the 1° grid, see [`CSpace::dilated`]) count as colliding. A margin of 0 is exact.
     pub fn with_margin(env: &Environment, margin_deg: f64) -> Self {
+        Self::with_target(env, margin_deg, false)
+    }
+
+    /// Like [`SceneSampler::with_margin`], and with `largest_component` only the largest
+    /// connected component of the free space left by the margin counts as free.
+    pub fn with_target(env: &Environment, margin_deg: f64, largest_component: bool) -> Self {
         let checker = CollisionChecker::new(&env.mask);
-        let grown = (margin_deg > 0.0)
-            .then(|| CSpace::compute_with(&checker, JointGrid::EVALUATION).dilated(margin_deg));
+        let target = (margin_deg > 0.0 || largest_component).then(|| {
+            let grown = CSpace::compute_with(&checker, JointGrid::EVALUATION).dilated(margin_deg);
+            if largest_component {
+                grown.largest_component()
+            } else {
+                grown
+            }
+        });
         let mut s = SceneSampler {
             mask: env.mask,
             checker,
-            grown,
+            target,
             penetration: None,
             free: Vec::new(),
             colliding: Vec::new(),
@@ -66,7 +82,7 @@ impl SceneSampler {
         let grid = env.labels.grid;
         for (k, c) in env.labels.collides.iter().enumerate() {
             let q = grid.point(k);
-            if *c || s.in_margin(q) {
+            if *c || s.off_target(q) {
                 s.colliding.push(q)
             } else {
                 s.free.push(q)
@@ -78,9 +94,13 @@ impl SceneSampler {
     /// Prepares the clearance loss: on the 1° grid, how far each point is from having
     /// `clearance_deg` of free space around it — `clearance − distance to the nearest
     /// collision` for free points (0 beyond the clearance), `clearance + distance to the
-    /// nearest free point` inside C-space obstacles (degrees).
+    /// nearest free point` inside C-space obstacles (degrees). With a target
+    /// ([`SceneSampler::with_target`]) "free" means on target.
     pub fn with_clearance(mut self, clearance_deg: f64) -> Self {
-        let cs = CSpace::compute_with(&self.checker, JointGrid::EVALUATION);
+        let cs = match &self.target {
+            Some(t) => t.clone(),
+            None => CSpace::compute_with(&self.checker, JointGrid::EVALUATION),
+        };
         let c = clearance_deg as f32;
         let field = cs
             .distances()
@@ -126,16 +146,17 @@ impl SceneSampler {
         (value, DVec2::new(du, dv) * scale)
     }
 
-    /// Whether `q` (degrees) lies within the safety margin of a collision.
-    fn in_margin(&self, q: Joints) -> bool {
-        self.grown
+    /// Whether `q` (degrees) lies off the target: within the safety margin of a collision or
+    /// outside the largest free component (on the 1° grid).
+    fn off_target(&self, q: Joints) -> bool {
+        self.target
             .as_ref()
-            .is_some_and(|g| g.collides[g.grid.nearest_index(q)])
+            .is_some_and(|t| t.collides[t.grid.nearest_index(q)])
     }
 
-    /// The training label of `q` (degrees): colliding, or within the margin of a collision.
+    /// The training label of `q` (degrees): colliding, or off the target.
     pub fn label(&self, q: Joints) -> bool {
-        self.in_margin(q) || self.checker.collides(q)
+        self.off_target(q) || self.checker.collides(q)
     }
 
     /// Whether the scene has any free grid point (a scene without one cannot train G).

@@ -54,6 +54,11 @@ pub struct TrainConfig {
     /// as colliding for D and are left out of the identity loss (0: the exact C-space).
     #[config(default = 0.0)]
     pub margin_deg: f64,
+    /// Aim G at the largest connected component of the free space only (after the margin):
+    /// free points in the other components count as colliding for D and are left out of the
+    /// identity loss. Off: the whole free space, as in the paper.
+    #[config(default = false)]
+    pub largest_component: bool,
     /// Weight of G's clearance loss: the mean penetration of its generated configurations
     /// into the C-space obstacles grown by `clearance_deg` (degrees; exact 1° C-space, see
     /// [`SceneSampler::with_clearance`]). 0: the paper's losses only.
@@ -104,6 +109,45 @@ pub struct TrainConfig {
     /// The discriminator's architecture.
     #[config(default = "DiscriminatorConfig::new()")]
     pub discriminator: DiscriminatorConfig,
+}
+
+impl TrainConfig {
+    /// Reads a configuration written by [`Config::save`], filling options the file lacks
+    /// (a file from before they existed) with their defaults. An option the configuration does
+    /// not have is an error that names it, so a misspelt option is not silently dropped.
+    pub fn read(path: &std::path::Path) -> Result<TrainConfig, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+        let mut value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| e.to_string())?;
+        let fold = value.get("fold").and_then(|f| f.as_u64()).unwrap_or(0) as usize;
+        let defaults = serde_json::to_value(TrainConfig::new(fold)).map_err(|e| e.to_string())?;
+        fill_defaults(&mut value, &defaults, "")?;
+        serde_json::from_value(value).map_err(|e| e.to_string())
+    }
+}
+
+/// Adds to the object `value` every key of `defaults` it lacks (recursively); a key of `value`
+/// that `defaults` lacks is an error.
+fn fill_defaults(
+    value: &mut serde_json::Value,
+    defaults: &serde_json::Value,
+    path: &str,
+) -> Result<(), String> {
+    let (Some(v), Some(d)) = (value.as_object_mut(), defaults.as_object()) else {
+        return Ok(());
+    };
+    if let Some(unknown) = v.keys().find(|k| !d.contains_key(*k)) {
+        return Err(format!("unknown option `{path}{unknown}`"));
+    }
+    for (k, dv) in d {
+        match v.get_mut(k) {
+            Some(vv) => fill_defaults(vv, dv, &format!("{path}{k}."))?,
+            None => {
+                v.insert(k.clone(), dv.clone());
+            }
+        }
+    }
+    Ok(())
 }
 
 /// One step's losses and D's mean outputs (probabilities).
@@ -398,6 +442,104 @@ mod tests {
                     .with_cond_dim(16)
                     .with_channels([4, 4, 4]),
             )
+    }
+
+    /// With `largest_component`, free draws come only from the largest free component, and
+    /// the free points of the other components are drawn as colliding.
+    #[test]
+    fn the_largest_component_target_leaves_the_other_components_out() {
+        use crate::collision::CollisionChecker;
+        use crate::cspace::{CSpace, JointGrid};
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        // The first random environment whose free space splits into two sizeable components.
+        let (env, exact) = std::iter::repeat_with(|| Environment::new(random_obstacles(&mut rng)))
+            .take(500)
+            .map(|e| {
+                let c = CSpace::compute(&e.mask, JointGrid::EVALUATION);
+                (e, c)
+            })
+            .find(|(_, c)| c.free_components().get(1).is_some_and(|s| s.len() >= 1_000))
+            .expect("some random environment should split its free space");
+        let largest = exact.largest_component();
+        assert!(largest.free_count() < exact.free_count());
+        let checker = CollisionChecker::new(&env.mask);
+        let s = SceneSampler::with_target(&env, 0.0, true);
+        let on_target = |q: DVec2| !largest.collides[largest.grid.nearest_index(q)];
+        let mut free_but_off_target = 0;
+        for _ in 0..2_000 {
+            let q = crate::kinematics::denormalize(s.sample(false, 2.5, &mut rng).expect("free"));
+            assert!(
+                !checker.collides(q) && on_target(q),
+                "{q} is off the target"
+            );
+            let c = crate::kinematics::denormalize(s.sample(true, 2.5, &mut rng).expect("some"));
+            assert!(checker.collides(c) || !on_target(c), "{c} is on the target");
+            if !checker.collides(c) {
+                free_but_off_target += 1;
+            }
+        }
+        assert!(
+            free_but_off_target > 0,
+            "no draw came from the other components"
+        );
+        // Without the option the same scene's free draws reach the other components too.
+        let all = SceneSampler::with_target(&env, 0.0, false);
+        let reached = (0..2_000)
+            .map(|_| {
+                crate::kinematics::denormalize(all.sample(false, 2.5, &mut rng).expect("free"))
+            })
+            .any(|q| !on_target(q));
+        assert!(reached);
+    }
+
+    /// A configuration file from before an option existed loads with that option's default;
+    /// an unknown option is an error naming it.
+    #[test]
+    fn config_files_fill_missing_options_and_reject_unknown_ones() {
+        let dir = std::env::temp_dir().join(format!("lp-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a temporary folder");
+        let c = TrainConfig::new(2)
+            .with_steps(123)
+            .with_largest_component(true);
+        let mut v = serde_json::to_value(&c).expect("a config serialises");
+        let p = dir.join("full.json");
+        std::fs::write(&p, v.to_string()).expect("a written file");
+        assert_eq!(TrainConfig::read(&p).expect("the file loads"), c);
+        let o = v.as_object_mut().expect("an object");
+        o.remove("largest_component");
+        o.remove("margin_deg");
+        o["generator"]
+            .as_object_mut()
+            .expect("an object")
+            .remove("gate");
+        let p = dir.join("old.json");
+        std::fs::write(&p, v.to_string()).expect("a written file");
+        let old = TrainConfig::read(&p).expect("the file loads");
+        assert_eq!(old, c.clone().with_largest_component(false));
+        v["generator"]["gatee"] = serde_json::json!(true);
+        let p = dir.join("typo.json");
+        std::fs::write(&p, v.to_string()).expect("a written file");
+        let e = TrainConfig::read(&p).expect_err("a typo is an error");
+        assert!(e.contains("generator.gatee"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// `trained/config.json` loads (the README's reproduction command trains from it) and is
+    /// the configuration the shipped model card records.
+    #[test]
+    fn the_shipped_configuration_loads_and_matches_its_model_card() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../trained");
+        let config = TrainConfig::read(&root.join("config.json")).expect("trained/config.json");
+        let card: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(root.join("model.json")).expect("trained/model.json"),
+        )
+        .expect("the model card is JSON");
+        let p = std::env::temp_dir().join(format!("lp-card-config-{}.json", std::process::id()));
+        std::fs::write(&p, card["training"].to_string()).expect("a written file");
+        let recorded = TrainConfig::read(&p).expect("the card's configuration loads");
+        std::fs::remove_file(&p).ok();
+        assert_eq!(config, recorded);
+        assert_eq!(config.steps, card["steps"]);
     }
 
     fn envs(n: usize) -> Vec<Environment> {

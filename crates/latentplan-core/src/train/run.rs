@@ -331,7 +331,7 @@ fn prepare_out(
     let config_path = out.join("config.json");
     let has_checkpoint = out.join(CHECKPOINT_DIR).join("state.json").exists();
     if resume {
-        let saved = TrainConfig::load(&config_path).map_err(|e| format_err(&config_path, e))?;
+        let saved = TrainConfig::read(&config_path).map_err(|e| format_err(&config_path, e))?;
         if &saved != config {
             return Err(TrainError::Invalid(format!(
                 "{} holds a run with another configuration",
@@ -364,7 +364,7 @@ pub fn run(
         .environments
         .iter()
         .map(|e| {
-            let s = SceneSampler::with_margin(e, config.margin_deg);
+            let s = SceneSampler::with_target(e, config.margin_deg, config.largest_component);
             if config.lambda_clearance > 0.0 {
                 s.with_clearance(config.clearance_deg)
             } else {
