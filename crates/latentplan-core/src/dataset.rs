@@ -71,6 +71,30 @@ impl Environment {
         }
     }
 
+    /// The environment mirrored about the x axis (y → −y), labelled afresh. The workspace and
+    /// the obstacle distribution are symmetric about y = 0 (the mask's rows flip, row r to
+    /// 31 − r), so the mirror is another environment of the same distribution; the joint
+    /// limits are not symmetric (θ2 ≥ 5°), so its C-space is not the original's mirrored and
+    /// its labels are computed exactly.
+    pub fn mirrored(&self) -> Environment {
+        let flip = |p: DVec2| DVec2::new(p.x, -p.y);
+        let obstacles = self
+            .obstacles
+            .iter()
+            .map(|s| match *s {
+                Shape::Circle { center, radius } => Shape::Circle {
+                    center: flip(center),
+                    radius,
+                },
+                Shape::Rect { min, max } => Shape::Rect {
+                    min: DVec2::new(min.x, -max.y),
+                    max: DVec2::new(max.x, -min.y),
+                },
+            })
+            .collect();
+        Environment::new(obstacles)
+    }
+
     /// The environment as a scene (no start or goal).
     pub fn scene(&self) -> Scene {
         Scene {
@@ -339,6 +363,25 @@ impl<'a> Reader<'a> {
 
 #[cfg(test)]
 mod tests {
+
+    /// Mirroring flips the mask's rows, keeps the keep-out zone, and undoes itself.
+    #[test]
+    fn mirroring_flips_the_rows() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for _ in 0..50 {
+            let e = Environment::new(random_obstacles(&mut rng));
+            let m = e.mirrored();
+            for r in 0..mask::ROWS {
+                for c in 0..mask::COLS {
+                    assert_eq!(m.mask.get(r, c), e.mask.get(mask::ROWS - 1 - r, c));
+                }
+            }
+            assert!(respects_keep_out(&m.mask));
+            assert_eq!(m.mirrored(), e);
+            assert_eq!(m.labels, CSpace::compute(&m.mask, JointGrid::TRAINING));
+        }
+    }
+
     use super::*;
 
     #[test]

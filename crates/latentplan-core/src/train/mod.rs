@@ -59,6 +59,11 @@ pub struct TrainConfig {
     /// identity loss. Off: the whole free space, as in the paper.
     #[config(default = false)]
     pub largest_component: bool,
+    /// Also train on every training environment mirrored about y = 0
+    /// ([`crate::dataset::Environment::mirrored`]): twice the layouts from the same distribution, labelled
+    /// exactly; the test environments stay unseen. Off: the paper's training set.
+    #[config(default = false)]
+    pub mirror: bool,
     /// Weight of G's clearance loss: the mean penetration of its generated configurations
     /// into the C-space obstacles grown by `clearance_deg` (degrees; exact 1° C-space, see
     /// [`SceneSampler::with_clearance`]). 0: the paper's losses only.

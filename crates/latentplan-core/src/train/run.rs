@@ -348,6 +348,36 @@ fn prepare_out(
     Ok((fold, has_checkpoint))
 }
 
+/// A sampler for every environment of the data set, and the training pool: `train`, and with
+/// `config.mirror` the mirrored training environments appended after the data set's.
+fn samplers(
+    config: &TrainConfig,
+    dataset: &Dataset,
+    train: &[usize],
+) -> (Vec<SceneSampler>, Vec<usize>) {
+    let sampler = |e: &Environment| {
+        let s = SceneSampler::with_target(e, config.margin_deg, config.largest_component);
+        if config.lambda_clearance > 0.0 {
+            s.with_clearance(config.clearance_deg)
+        } else {
+            s
+        }
+    };
+    let mut samplers: Vec<SceneSampler> = dataset.environments.iter().map(sampler).collect();
+    let mut pool = train.to_vec();
+    if config.mirror {
+        // The mirrored training environments follow the data set's, in the fold's order.
+        for &k in train {
+            let e = &dataset.environments[k];
+            if !e.obstacles.is_empty() {
+                pool.push(samplers.len());
+                samplers.push(sampler(&e.mirrored()));
+            }
+        }
+    }
+    (samplers, pool)
+}
+
 /// Trains into `out`. With `resume`, continues the run whose `config.json` and checkpoint are in
 /// `out` (and `config` must equal the saved one); without, `out` must not hold a checkpoint.
 /// `device` is the training device (autodiff enabled). Calls `on_event` as it goes.
@@ -360,20 +390,9 @@ pub fn run(
     mut on_event: impl FnMut(RunEvent),
 ) -> Result<RunSummary, TrainError> {
     let (fold, has_checkpoint) = prepare_out(&config, dataset, out, resume)?;
-    let samplers: Vec<SceneSampler> = dataset
-        .environments
-        .iter()
-        .map(|e| {
-            let s = SceneSampler::with_target(e, config.margin_deg, config.largest_component);
-            if config.lambda_clearance > 0.0 {
-                s.with_clearance(config.clearance_deg)
-            } else {
-                s
-            }
-        })
-        .collect();
+    let (samplers, pool) = samplers(&config, dataset, &fold.train);
     let holdout = holdout_scenes(&config, dataset)?;
-    let mut trainer = Trainer::new(config.clone(), samplers, fold.train, device);
+    let mut trainer = Trainer::new(config.clone(), samplers, pool, device);
     let mut elapsed_before = 0.0;
     if resume && has_checkpoint {
         elapsed_before = trainer.load_checkpoint(out)?;
@@ -456,4 +475,32 @@ pub fn run(
         wall_s: elapsed_before + start.elapsed().as_secs_f64(),
         holdout: last_eval,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::random_obstacles;
+    use rand::SeedableRng;
+
+    /// With `mirror`, the pool gains one mirrored copy of each training environment that has
+    /// obstacles; the test environments are never mirrored into it.
+    #[test]
+    fn mirroring_adds_the_training_environments_mirrored() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let dataset = Dataset {
+            seed: 0,
+            environments: std::iter::once(Environment::new(Vec::new()))
+                .chain((0..4).map(|_| Environment::new(random_obstacles(&mut rng))))
+                .collect(),
+        };
+        let train = [0, 1, 3];
+        let plain = TrainConfig::new(0);
+        let (s, pool) = samplers(&plain, &dataset, &train);
+        assert_eq!((s.len(), pool), (5, train.to_vec()));
+        let (s, pool) = samplers(&plain.with_mirror(true), &dataset, &train);
+        assert_eq!((s.len(), pool), (7, vec![0, 1, 3, 5, 6]));
+        assert_eq!(s[5].mask, dataset.environments[1].mirrored().mask);
+        assert_eq!(s[6].mask, dataset.environments[3].mirrored().mask);
+    }
 }
