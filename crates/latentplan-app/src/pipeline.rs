@@ -110,6 +110,9 @@ pub struct Pipeline {
     pub checker: CollisionChecker,
     /// The exact C-space on the 1° grid.
     pub cspace: CSpace,
+    /// Sizes (grid points) of the free space's connected pieces, largest first
+    /// ([`CSpace::free_components`]).
+    pub free_pieces: Vec<usize>,
     /// The latent grid and its image, once mapped.
     pub grid: Option<MappedGrid>,
     /// The 181 × 146 metric samples' configurations, once computed.
@@ -151,6 +154,7 @@ impl Pipeline {
                 grid: JointGrid::EVALUATION,
                 collides: vec![false; JointGrid::EVALUATION.len()],
             },
+            free_pieces: vec![JointGrid::EVALUATION.len()],
             checker,
             grid: None,
             samples: None,
@@ -263,6 +267,7 @@ impl Pipeline {
         let t = now_ms();
         self.checker = CollisionChecker::new(&mask);
         self.cspace = CSpace::compute_with(&self.checker, JointGrid::EVALUATION);
+        self.free_pieces = self.cspace.free_components().iter().map(Vec::len).collect();
         self.timings.cspace = now_ms() - t;
         self.map = self.source.scene_map(&mask);
         self.mask = Some(mask);

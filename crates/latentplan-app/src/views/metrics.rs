@@ -26,8 +26,9 @@ impl MetricsView {
                     row(ui, "IoU", "…".into(), "Computed once nothing is being dragged.");
                 }
             }
+            row(ui, "Free space", pieces(&pipe.free_pieces), "Connected pieces of the free joint space (4-connected on the 1° grid). A continuous map of the latent square that covered several pieces would have to cross the obstacles between them; the shipped generator is trained on the largest piece only, so it leaves the others unreached (FN) rather than crossing into obstacles (FP). Start and goal in different pieces cannot be joined by any collision-free path.");
             let t = &pipe.timings;
-            row(ui, "C-space", format!("{:.1} ms", t.cspace), "Exact collision labels of the 26,426 points of the 1° grid.");
+            row(ui, "C-space", format!("{:.1} ms", t.cspace), "Exact collision labels of the 26,426 points of the 1° grid, and their connected pieces.");
             row(ui, "Inference", format!("{:.1} ms ({} latents)", t.inference, t.inference_count), "Generator on the latent grid (16,384 latents when refined).");
             row(ui, "Planning", format!("{:.1} ms", t.plan), "Planner run on the latent grid.");
             row(ui, "Validation", format!("{:.1} ms", t.validate), "Continuous exact check of the joint path.");
@@ -38,8 +39,34 @@ impl MetricsView {
     }
 }
 
+/// "1 piece", or "3 pieces, largest 93 %"; "none" without free space.
+fn pieces(sizes: &[usize]) -> String {
+    let free: usize = sizes.iter().sum();
+    match sizes {
+        [] => "none".into(),
+        [_] => "1 piece".into(),
+        [largest, ..] => format!(
+            "{} pieces, largest {:.0} %",
+            sizes.len(),
+            100.0 * *largest as f64 / free as f64
+        ),
+    }
+}
+
 fn row(ui: &mut Ui, name: &str, value: String, hint: &str) {
     ui.label(name).on_hover_text(hint);
     ui.monospace(value).on_hover_text(hint);
     ui.end_row();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pieces;
+
+    #[test]
+    fn pieces_read_as_words() {
+        assert_eq!(pieces(&[]), "none");
+        assert_eq!(pieces(&[26_426]), "1 piece");
+        assert_eq!(pieces(&[930, 50, 20]), "3 pieces, largest 93 %");
+    }
 }

@@ -21,7 +21,7 @@ const STEPS: [(&str, &str); 5] = [
     ),
     (
         "Honest limits",
-        "The network is learned, so it makes mistakes: darkened latents map into a collision, and it never reaches all of the free space (the IoU). Every path here is therefore checked exactly, and an invalid one is marked with a red ×.",
+        "The network is learned, so it makes mistakes: darkened latents map into a collision, and it never reaches all of the free space (the IoU). Where the obstacles cut the free space into separate pieces, it is trained to cover only the largest one: reaching the others would mean crossing obstacles. Every path here is therefore checked exactly, and an invalid one is marked with a red ×.",
     ),
     (
         "Try it",
