@@ -329,6 +329,16 @@ impl CSpace {
     }
 }
 
+/// The share of the largest piece among pieces of `sizes` (largest first, as
+/// [`CSpace::free_components`] gives them); 1 for no pieces at all.
+pub fn largest_share(sizes: &[usize]) -> f64 {
+    let total: usize = sizes.iter().sum();
+    match sizes.first() {
+        Some(&largest) if total > 0 => largest as f64 / total as f64,
+        _ => 1.0,
+    }
+}
+
 /// Formats an angle without a trailing `.0` for whole degrees (`-90`, `2.5`).
 pub fn fmt_deg(x: f64) -> String {
     let r = (x * 1e9).round() / 1e9;

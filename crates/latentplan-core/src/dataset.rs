@@ -363,6 +363,7 @@ impl<'a> Reader<'a> {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
 
     /// Mirroring flips the mask's rows, keeps the keep-out zone, and undoes itself.
     #[test]
@@ -378,11 +379,10 @@ mod tests {
             }
             assert!(respects_keep_out(&m.mask));
             assert_eq!(m.mirrored(), e);
+            // Labelled afresh, not flipped: the joint limits are not symmetric.
             assert_eq!(m.labels, CSpace::compute(&m.mask, JointGrid::TRAINING));
         }
     }
-
-    use super::*;
 
     #[test]
     fn same_seed_same_bytes_and_round_trip() {

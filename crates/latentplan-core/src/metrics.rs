@@ -152,16 +152,11 @@ pub const ONE_PIECE_SHARE: f64 = 0.98;
 /// The paper's evaluation of a latent map on one scene, in detail.
 pub fn evaluate_in_detail(map: &dyn LatentMap, mask: &Mask) -> Detail {
     let (checker, truth, thetas) = sample(map, mask);
-    let free = truth.free_count();
-    let largest = truth.free_components().first().map_or(0, Vec::len);
+    let sizes: Vec<usize> = truth.free_components().iter().map(Vec::len).collect();
     Detail {
         metrics: score(&truth, &checker, &thetas),
         fp_depths: FpDepths::of(&truth, &thetas),
-        largest_component_share: if free == 0 {
-            1.0
-        } else {
-            largest as f64 / free as f64
-        },
+        largest_component_share: crate::cspace::largest_share(&sizes),
     }
 }
 

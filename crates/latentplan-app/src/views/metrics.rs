@@ -26,7 +26,7 @@ impl MetricsView {
                     row(ui, "IoU", "…".into(), "Computed once nothing is being dragged.");
                 }
             }
-            row(ui, "Free space", pieces(&pipe.free_pieces), "Connected pieces of the free joint space (4-connected on the 1° grid). A continuous map of the latent square that covered several pieces would have to cross the obstacles between them; the shipped generator is trained on the largest piece only, so it leaves the others unreached (FN) rather than crossing into obstacles (FP). Start and goal in different pieces cannot be joined by any collision-free path.");
+            row(ui, "Free space", pieces(&pipe.free_pieces), "Connected pieces of the free joint space (4-connected on the 1° grid). A continuous map of the latent square that covered several pieces would have to cross the obstacles between them; the shipped generator is trained on the largest piece only, so it leaves the others unreached (FN) rather than crossing into obstacles (FP). Start and goal in different pieces cannot be joined by a collision-free path on the 1° grid; start and goal both inside a smaller piece are left to the repair (a joint-space fallback planner).");
             let t = &pipe.timings;
             row(ui, "C-space", format!("{:.1} ms", t.cspace), "Exact collision labels of the 26,426 points of the 1° grid, and their connected pieces.");
             row(ui, "Inference", format!("{:.1} ms ({} latents)", t.inference, t.inference_count), "Generator on the latent grid (16,384 latents when refined).");
@@ -39,16 +39,15 @@ impl MetricsView {
     }
 }
 
-/// "1 piece", or "3 pieces, largest 93 %"; "none" without free space.
+/// "1 piece", or "3 pieces, largest 93 %" (rounded down, so a sliver beside it never reads
+/// 100 %); "none" without free space.
 fn pieces(sizes: &[usize]) -> String {
-    let free: usize = sizes.iter().sum();
-    match sizes {
-        [] => "none".into(),
-        [_] => "1 piece".into(),
-        [largest, ..] => format!(
-            "{} pieces, largest {:.0} %",
-            sizes.len(),
-            100.0 * *largest as f64 / free as f64
+    match sizes.len() {
+        0 => "none".into(),
+        1 => "1 piece".into(),
+        n => format!(
+            "{n} pieces, largest {:.0} %",
+            (100.0 * latentplan_core::cspace::largest_share(sizes)).floor()
         ),
     }
 }
@@ -68,5 +67,6 @@ mod tests {
         assert_eq!(pieces(&[]), "none");
         assert_eq!(pieces(&[26_426]), "1 piece");
         assert_eq!(pieces(&[930, 50, 20]), "3 pieces, largest 93 %");
+        assert_eq!(pieces(&[26_000, 1]), "2 pieces, largest 99 %");
     }
 }

@@ -1,6 +1,7 @@
 //! Training batches drawn from a fold's environments.
 //!
-//! Per step: `B` scenes uniformly from the training environments; per scene `S` free and `S`
+//! Per step: `B` scenes uniformly from the training environments (and their mirrored copies,
+//! with `TrainConfig::mirror`); per scene `S` free and `S`
 //! colliding configurations and `S` latents `z ~ U[0, 1]²`. Configurations start from the
 //! environment's 5° labels and are jittered uniformly within ±`jitter` degrees (a 5° grid
 //! point's cell, for the default 2.5°), then relabelled exactly with [`CollisionChecker`]: a

@@ -65,8 +65,9 @@ pub struct TrainConfig {
     #[config(default = false)]
     pub mirror: bool,
     /// Weight of G's clearance loss: the mean penetration of its generated configurations
-    /// into the C-space obstacles grown by `clearance_deg` (degrees; exact 1° C-space, see
-    /// [`SceneSampler::with_clearance`]). 0: the paper's losses only.
+    /// into what is off G's target — the C-space obstacles, and with `margin_deg` or
+    /// `largest_component` the margin and the other pieces too — grown by `clearance_deg`
+    /// (degrees; 1° grid, see [`SceneSampler::with_clearance`]). 0: the paper's losses only.
     #[config(default = 0.0)]
     pub lambda_clearance: f64,
     /// The clearance the clearance loss asks of generated configurations, degrees.
@@ -119,12 +120,17 @@ pub struct TrainConfig {
 impl TrainConfig {
     /// Reads a configuration written by [`Config::save`], filling options the file lacks
     /// (a file from before they existed) with their defaults. An option the configuration does
-    /// not have is an error that names it, so a misspelt option is not silently dropped.
+    /// not have is an error that names it, so a misspelt option is not silently dropped; so is
+    /// a missing `fold`, which has no default. (The configuration holds numbers, arrays and
+    /// nested structs only; a future enum or map field would need its own rule here.)
     pub fn read(path: &std::path::Path) -> Result<TrainConfig, String> {
         let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
         let mut value: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| e.to_string())?;
-        let fold = value.get("fold").and_then(|f| f.as_u64()).unwrap_or(0) as usize;
+        let fold = value
+            .get("fold")
+            .and_then(serde_json::Value::as_u64)
+            .ok_or("the configuration has no `fold`")? as usize;
         let defaults = serde_json::to_value(TrainConfig::new(fold)).map_err(|e| e.to_string())?;
         fill_defaults(&mut value, &defaults, "")?;
         serde_json::from_value(value).map_err(|e| e.to_string())
@@ -224,7 +230,8 @@ fn scalar(t: Tensor<1>) -> f64 {
 }
 
 impl Trainer {
-    /// A fresh run on `samplers` (one per data-set environment), training on `pool`.
+    /// A fresh run on `samplers` (one per data-set environment, then any mirrored training
+    /// environments), training on the sampler indices in `pool`.
     pub fn new(
         config: TrainConfig,
         samplers: Vec<SceneSampler>,
@@ -526,6 +533,10 @@ mod tests {
         std::fs::write(&p, v.to_string()).expect("a written file");
         let e = TrainConfig::read(&p).expect_err("a typo is an error");
         assert!(e.contains("generator.gatee"), "{e}");
+        v.as_object_mut().expect("an object").remove("fold");
+        std::fs::write(&p, v.to_string()).expect("a written file");
+        let e = TrainConfig::read(&p).expect_err("no fold is an error");
+        assert!(e.contains("fold"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }
 
@@ -629,6 +640,18 @@ mod tests {
             }
         }
         assert!(inside > 0, "the scene should have C-space obstacles");
+        // With a target, what is off it counts as obstacle: a 2° margin is penetrated by
+        // 1° + the distance to the target's free points.
+        let t = SceneSampler::with_target(&e[1], 2.0, false).with_clearance(1.0);
+        let exact = crate::cspace::CSpace::compute(&e[1].mask, grid);
+        let (i, j) = (1..grid.n1 - 1)
+            .flat_map(|i| (1..grid.n2 - 1).map(move |j| (i, j)))
+            .find(|&(i, j)| !exact.at(i, j) && exact.at(i + 1, j))
+            .expect("a free point next to an obstacle");
+        let near = crate::kinematics::normalize(grid.point(i * grid.n2 + j));
+        // Without a target it is 1° from the obstacle: clear of the 1° clearance.
+        assert_eq!(s.penetration(near).0, 0.0);
+        assert!(t.penetration(near).0 >= 2.0, "{}", t.penetration(near).0);
         assert_eq!(
             SceneSampler::new(&e[0])
                 .with_clearance(1.0)
