@@ -70,6 +70,7 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainCli) -> Result<(), UserErro
             .map_err(|e| UserError(format!("{}: {e}", w.display())))?;
         let e = eval_cmd::evaluate_fold(&g, &data, k)?;
         eval_cmd::write_histograms(&e, &dir)?;
+        eval_cmd::write_csv(&e, &dir.join(eval_cmd::csv_name(k)))?;
         if wall_s.is_finite() {
             train_cmd::write_model_json(
                 &dir,

@@ -35,6 +35,11 @@ pub struct EvalCli {
     /// Folder for the IoU histogram PNGs, for --fold.
     #[arg(long, default_value = ".")]
     pub plots: PathBuf,
+    /// Also write each environment's figures to this CSV file, for --fold: which set it is in,
+    /// its index in the data set, the share of its free space in the largest piece, its free
+    /// and generated point counts, IoU, precision and sample precision.
+    #[arg(long, requires = "fold")]
+    pub csv: Option<PathBuf>,
 }
 
 impl EvalCli {
@@ -42,13 +47,7 @@ impl EvalCli {
     pub fn run(&self) -> Result<(), UserError> {
         match (&self.scene, self.fold) {
             (Some(scene), _) => run_scene(scene, self.weights.as_deref(), self.json),
-            (None, Some(k)) => run_fold(
-                k,
-                &self.data,
-                self.weights.as_deref(),
-                &self.plots,
-                self.json,
-            ),
+            (None, Some(k)) => run_fold(self, k),
             (None, None) => Err(UserError("eval: give --scene FILE or --fold K".into())),
         }
     }
@@ -58,6 +57,10 @@ impl EvalCli {
 #[derive(Debug, Clone)]
 pub struct FoldEval {
     pub fold: usize,
+    /// The data set's indices of the training environments, in the order of `train`.
+    pub train_envs: Vec<usize>,
+    /// The same for `test`.
+    pub test_envs: Vec<usize>,
     pub train: Vec<Metrics>,
     pub test: Vec<Metrics>,
     /// How deep the false positives of all training environments lie in the obstacles.
@@ -133,6 +136,32 @@ impl FoldEval {
             out[set] = json!({"one_piece": group(true), "split": group(false)});
         }
         out
+    }
+
+    /// One CSV row per environment, training environments first.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from(
+            "set,environment,largest_share,free,generated,iou,precision,sample_precision,tp,fp,fn\n",
+        );
+        for (set, envs, m, l) in [
+            ("train", &self.train_envs, &self.train, &self.train_largest),
+            ("test", &self.test_envs, &self.test, &self.test_largest),
+        ] {
+            for ((e, x), share) in envs.iter().zip(m).zip(l) {
+                s.push_str(&format!(
+                    "{set},{e},{share:.4},{},{},{:.5},{:.5},{:.5},{},{},{}\n",
+                    x.tp + x.fn_,
+                    x.tp + x.fp,
+                    x.iou,
+                    x.precision,
+                    x.sample_precision,
+                    x.tp,
+                    x.fp,
+                    x.fn_
+                ));
+            }
+        }
+        s
     }
 
     /// The Table 1 statistics as text.
@@ -259,6 +288,8 @@ pub fn evaluate_fold(g: &Generator, data: &Dataset, k: usize) -> Result<FoldEval
     b.finish_and_clear();
     Ok(FoldEval {
         fold: k,
+        train_envs: fold.train,
+        test_envs: fold.test,
         train,
         test,
         train_fp,
@@ -284,6 +315,16 @@ pub fn write_histograms(e: &FoldEval, dir: &Path) -> Result<Vec<PathBuf>, UserEr
         paths.push(p);
     }
     Ok(paths)
+}
+
+/// Writes each environment's figures ([`FoldEval::to_csv`]) to `path`.
+pub fn write_csv(e: &FoldEval, path: &Path) -> Result<(), UserError> {
+    std::fs::write(path, e.to_csv()).map_err(|err| UserError(format!("{}: {err}", path.display())))
+}
+
+/// The per-environment CSV's name in a training run's folder.
+pub fn csv_name(fold: usize) -> String {
+    format!("environments_fold{fold}.csv")
 }
 
 /// Reads a data set given as a file or as the folder `latentplan dataset` wrote.
@@ -318,18 +359,16 @@ pub fn run_scene(
 }
 
 /// `latentplan eval --fold K`.
-pub fn run_fold(
-    k: usize,
-    data: &Path,
-    weights_path: Option<&Path>,
-    plots: &Path,
-    as_json: bool,
-) -> Result<(), UserError> {
-    let g = weights::load(weights_path)?;
-    let data = read_dataset(data)?;
+fn run_fold(cli: &EvalCli, k: usize) -> Result<(), UserError> {
+    let g = weights::load(cli.weights.as_deref())?;
+    let data = read_dataset(&cli.data)?;
     let e = evaluate_fold(&g, &data, k)?;
-    let pngs = write_histograms(&e, plots)?;
-    if as_json {
+    let pngs = write_histograms(&e, &cli.plots)?;
+    if let Some(csv) = &cli.csv {
+        write_csv(&e, csv)?;
+        eprintln!("wrote {}", csv.display());
+    }
+    if cli.json {
         crate::emit(
             &(serde_json::to_string_pretty(&e.to_json()).expect("the table should serialise")
                 + "\n"),
@@ -374,6 +413,8 @@ mod tests {
         assert!(iou.is_nan());
         let e = FoldEval {
             fold: 3,
+            train_envs: vec![0, 1, 2, 5],
+            test_envs: vec![3, 4],
             train: scores.to_vec(),
             test: scores[..2].to_vec(),
             train_fp: FpDepths::default(),
@@ -383,5 +424,15 @@ mod tests {
         };
         assert_eq!(e.to_json()["by_free_space"]["test"]["split"]["count"], 1);
         assert!(e.to_text().contains("test split"));
+        let csv = e.to_csv();
+        let rows: Vec<&str> = csv.lines().collect();
+        assert_eq!(rows.len(), 1 + 4 + 2);
+        assert!(rows[0].starts_with("set,environment,largest_share,"));
+        assert!(rows[4].starts_with("train,5,0.9800,"), "{}", rows[4]);
+        assert!(
+            rows[6].starts_with("test,4,0.7000,0,0,0.60000,0.90000,"),
+            "{}",
+            rows[6]
+        );
     }
 }

@@ -306,6 +306,7 @@ pub fn run(a: &TrainCli) -> Result<(), UserError> {
     };
     if let Some(e) = &eval {
         eval_cmd::write_histograms(e, &a.out)?;
+        eval_cmd::write_csv(e, &a.out.join(eval_cmd::csv_name(e.fold)))?;
         eprint!("{}", e.to_text());
     }
     let p = write_model_json(
