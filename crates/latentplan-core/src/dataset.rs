@@ -95,6 +95,19 @@ impl Environment {
         Environment::new(obstacles)
     }
 
+    /// The environment with every obstacle moved by `delta`, labelled afresh; `None` when an
+    /// obstacle would leave the workspace (occupy no cell) or enter the keep-out zone, the
+    /// two rules every random obstacle obeys. Obstacle centres are uniform over the
+    /// workspace, so a small shift gives another layout of about the same distribution.
+    pub fn shifted(&self, delta: DVec2) -> Option<Environment> {
+        let obstacles: Vec<Shape> = self.obstacles.iter().map(|s| s.translated(delta)).collect();
+        let valid = obstacles.iter().all(|s| {
+            let m = Mask::of_shape(s);
+            !m.is_empty() && respects_keep_out(&m)
+        });
+        valid.then(|| Environment::new(obstacles))
+    }
+
     /// The environment as a scene (no start or goal).
     pub fn scene(&self) -> Scene {
         Scene {
@@ -366,6 +379,37 @@ mod tests {
     use super::*;
 
     /// Mirroring flips the mask's rows, keeps the keep-out zone, and undoes itself.
+    #[test]
+    fn shifting_moves_the_mask_and_keeps_the_rules() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut kept = 0;
+        for _ in 0..40 {
+            let e = Environment::new(random_obstacles(&mut rng));
+            // A shift by whole cells moves every occupied cell by as many rows and columns.
+            if let Some(m) = e.shifted(DVec2::new(2.0 * mask::CELL, -mask::CELL)) {
+                kept += 1;
+                assert!(respects_keep_out(&m.mask));
+                assert_eq!(m.labels, CSpace::compute(&m.mask, JointGrid::TRAINING));
+                // (Row 0 and columns 0 and 1 may gain cells from parts of the obstacles that
+                // reached outside the workspace before the shift.)
+                for r in 1..mask::ROWS {
+                    for c in 2..mask::COLS {
+                        assert_eq!(m.mask.get(r, c), e.mask.get(r - 1, c - 2), "{r} {c}");
+                    }
+                }
+            }
+        }
+        assert!(kept > 20, "most small shifts should be valid, kept {kept}");
+        // A shift that drags an obstacle into the base's keep-out zone is refused.
+        let e = Environment::new(vec![Shape::Circle {
+            center: DVec2::new(1.0, 0.0),
+            radius: 0.2,
+        }]);
+        assert!(e.shifted(DVec2::new(-0.5, 0.0)).is_none());
+        assert!(e.shifted(DVec2::new(5.0, 0.0)).is_none());
+        assert_eq!(e.shifted(DVec2::ZERO).map(|m| m.mask), Some(e.mask));
+    }
+
     #[test]
     fn mirroring_flips_the_rows() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);

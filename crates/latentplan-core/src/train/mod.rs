@@ -30,6 +30,9 @@ use crate::model::condition::mask_batch;
 use crate::model::{Discriminator, DiscriminatorConfig, Generator, GeneratorConfig};
 use data::{Batch, SceneSampler};
 
+/// The largest offset of [`TrainConfig::shifts`], workspace units per axis (two mask cells).
+pub const SHIFT_MAX: f64 = 0.25;
+
 /// Everything a training run depends on; saved beside the weights as `config.json`.
 #[derive(Config, Debug, PartialEq)]
 pub struct TrainConfig {
@@ -64,6 +67,13 @@ pub struct TrainConfig {
     /// exactly; the test environments stay unseen. Off: the paper's training set.
     #[config(default = false)]
     pub mirror: bool,
+    /// Also train on this many copies of every training environment (and, with `mirror`, of
+    /// its mirror) with all obstacles shifted together by a random offset of up to
+    /// [`SHIFT_MAX`] in x and y ([`crate::dataset::Environment::shifted`]; offsets that break
+    /// the data set's rules are redrawn). Seeded by `seed`; the test environments stay unseen.
+    /// 0: no shifted copies.
+    #[config(default = 0)]
+    pub shifts: usize,
     /// Weight of G's clearance loss: the mean penetration of its generated configurations
     /// into what is off G's target — the C-space obstacles, and with `margin_deg` or
     /// `largest_component` the margin and the other pieces too — grown by `clearance_deg`

@@ -20,8 +20,12 @@ use burn::module::Module;
 use burn::store::ModuleRecord;
 use burn::tensor::{Bytes, Device};
 
+use glam::DVec2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
 use super::data::SceneSampler;
-use super::{StepStats, TrainConfig, Trainer};
+use super::{SHIFT_MAX, StepStats, TrainConfig, Trainer};
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid};
 use crate::dataset::{Dataset, Environment};
@@ -348,8 +352,9 @@ fn prepare_out(
     Ok((fold, has_checkpoint))
 }
 
-/// A sampler for every environment of the data set, and the training pool: `train`, and with
-/// `config.mirror` the mirrored training environments appended after the data set's.
+/// A sampler for every environment of the data set, and the training pool: `train`, then with
+/// `config.mirror` the mirrored training environments and with `config.shifts` their shifted
+/// copies, appended after the data set's.
 fn samplers(
     config: &TrainConfig,
     dataset: &Dataset,
@@ -365,17 +370,51 @@ fn samplers(
     };
     let mut samplers: Vec<SceneSampler> = dataset.environments.iter().map(sampler).collect();
     let mut pool = train.to_vec();
+    let mut extra = |e: Environment, samplers: &mut Vec<SceneSampler>| {
+        pool.push(samplers.len());
+        samplers.push(sampler(&e));
+    };
+    // The training environments with obstacles, then (with `mirror`) their mirrors, in the
+    // fold's order.
+    let mut bases: Vec<Environment> = train
+        .iter()
+        .map(|&k| &dataset.environments[k])
+        .filter(|e| !e.obstacles.is_empty())
+        .cloned()
+        .collect();
     if config.mirror {
-        // The mirrored training environments follow the data set's, in the fold's order.
-        for &k in train {
-            let e = &dataset.environments[k];
-            if !e.obstacles.is_empty() {
-                pool.push(samplers.len());
-                samplers.push(sampler(&e.mirrored()));
+        let mirrors: Vec<Environment> = bases.iter().map(Environment::mirrored).collect();
+        for e in &mirrors {
+            extra(e.clone(), &mut samplers);
+        }
+        bases.extend(mirrors);
+    }
+    if config.shifts > 0 {
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ SHIFT_STREAM);
+        for e in &bases {
+            for _ in 0..config.shifts {
+                if let Some(s) = random_shift(e, &mut rng) {
+                    extra(s, &mut samplers);
+                }
             }
         }
     }
     (samplers, pool)
+}
+
+/// Mixed into the seed for the shifts' random stream, so that it differs from training's.
+const SHIFT_STREAM: u64 = 0x5348_4946_5453;
+
+/// `e` shifted by a random offset of up to [`SHIFT_MAX`] per axis, redrawn until the shifted
+/// environment obeys the data set's rules (at most 32 draws; `None` if none did).
+fn random_shift(e: &Environment, rng: &mut ChaCha8Rng) -> Option<Environment> {
+    (0..32).find_map(|_| {
+        let d = DVec2::new(
+            rng.random_range(-SHIFT_MAX..=SHIFT_MAX),
+            rng.random_range(-SHIFT_MAX..=SHIFT_MAX),
+        );
+        e.shifted(d)
+    })
 }
 
 /// Trains into `out`. With `resume`, continues the run whose `config.json` and checkpoint are in
@@ -498,9 +537,36 @@ mod tests {
         let plain = TrainConfig::new(0);
         let (s, pool) = samplers(&plain, &dataset, &train);
         assert_eq!((s.len(), pool), (5, train.to_vec()));
-        let (s, pool) = samplers(&plain.with_mirror(true), &dataset, &train);
+        let (s, pool) = samplers(&plain.clone().with_mirror(true), &dataset, &train);
         assert_eq!((s.len(), pool), (7, vec![0, 1, 3, 5, 6]));
         assert_eq!(s[5].mask, dataset.environments[1].mirrored().mask);
         assert_eq!(s[6].mask, dataset.environments[3].mirrored().mask);
+        // Shifted copies follow: two per training environment with obstacles and per mirror,
+        // each a valid layout that moves the original's obstacles by one offset.
+        let shifted = plain.clone().with_mirror(true).with_shifts(2);
+        let (s, pool) = samplers(&shifted, &dataset, &train);
+        assert!(s.len() > 7 && s.len() <= 7 + 8, "{}", s.len());
+        assert_eq!(
+            pool,
+            (0..s.len())
+                .filter(|&i| i != 2 && i != 4)
+                .collect::<Vec<_>>()
+        );
+        for x in &s[7..] {
+            assert!(crate::dataset::respects_keep_out(&x.mask));
+            assert!(!x.mask.is_empty());
+        }
+        let (again, _) = samplers(&shifted, &dataset, &train);
+        assert!(
+            s.iter().zip(&again).all(|(a, b)| a.mask == b.mask),
+            "seeded"
+        );
+        let (other, _) = samplers(&shifted.with_seed(7), &dataset, &train);
+        assert!(
+            s[7..]
+                .iter()
+                .zip(&other[7..])
+                .any(|(a, b)| a.mask != b.mask)
+        );
     }
 }
