@@ -141,15 +141,17 @@ impl FoldEval {
     /// One CSV row per environment, training environments first.
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
-            "set,environment,largest_share,free,generated,iou,precision,sample_precision,tp,fp,fn\n",
+            "set,environment,largest_share,one_piece,free,generated,iou,precision,sample_precision,tp,fp,fn\n",
         );
         for (set, envs, m, l) in [
             ("train", &self.train_envs, &self.train, &self.train_largest),
             ("test", &self.test_envs, &self.test, &self.test_largest),
         ] {
+            debug_assert!(envs.len() == m.len() && m.len() == l.len());
             for ((e, x), share) in envs.iter().zip(m).zip(l) {
                 s.push_str(&format!(
-                    "{set},{e},{share:.4},{},{},{:.5},{:.5},{:.5},{},{},{}\n",
+                    "{set},{e},{share:.6},{},{},{},{:.5},{:.5},{:.5},{},{},{}\n",
+                    *share >= metrics::ONE_PIECE_SHARE,
                     x.tp + x.fn_,
                     x.tp + x.fp,
                     x.iou,
@@ -276,7 +278,14 @@ pub fn evaluate_fold(g: &Generator, data: &Dataset, k: usize) -> Result<FoldEval
             latentplan_core::dataset::FOLDS
         ))
     })?;
-    if data.environments.len() <= fold.test.iter().copied().max().unwrap_or(0) {
+    let last = fold
+        .train
+        .iter()
+        .chain(&fold.test)
+        .copied()
+        .max()
+        .unwrap_or(0);
+    if data.environments.len() <= last {
         return Err(UserError(format!(
             "the data set has only {} environments",
             data.environments.len()
@@ -317,8 +326,18 @@ pub fn write_histograms(e: &FoldEval, dir: &Path) -> Result<Vec<PathBuf>, UserEr
     Ok(paths)
 }
 
-/// Writes each environment's figures ([`FoldEval::to_csv`]) to `path`.
+/// Creates (or empties) the file `path` and its folder.
+fn create_file(path: &Path) -> Result<(), UserError> {
+    let err = |e: std::io::Error| UserError(format!("{}: {e}", path.display()));
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(err)?;
+    }
+    std::fs::File::create(path).map(drop).map_err(err)
+}
+
+/// Writes each environment's figures ([`FoldEval::to_csv`]) to `path`, creating its folder.
 pub fn write_csv(e: &FoldEval, path: &Path) -> Result<(), UserError> {
+    create_file(path)?;
     std::fs::write(path, e.to_csv()).map_err(|err| UserError(format!("{}: {err}", path.display())))
 }
 
@@ -362,6 +381,10 @@ pub fn run_scene(
 fn run_fold(cli: &EvalCli, k: usize) -> Result<(), UserError> {
     let g = weights::load(cli.weights.as_deref())?;
     let data = read_dataset(&cli.data)?;
+    // Scoring a fold takes minutes: find out first whether the CSV can be written at all.
+    if let Some(csv) = &cli.csv {
+        create_file(csv)?;
+    }
     let e = evaluate_fold(&g, &data, k)?;
     let pngs = write_histograms(&e, &cli.plots)?;
     if let Some(csv) = &cli.csv {
@@ -391,9 +414,9 @@ mod tests {
             iou,
             precision,
             sample_precision: precision,
-            tp: 0,
-            fp: 0,
-            fn_: 0,
+            tp: 7,
+            fp: 4,
+            fn_: 5,
         }
     }
 
@@ -428,11 +451,13 @@ mod tests {
         let rows: Vec<&str> = csv.lines().collect();
         assert_eq!(rows.len(), 1 + 4 + 2);
         assert!(rows[0].starts_with("set,environment,largest_share,"));
-        assert!(rows[4].starts_with("train,5,0.9800,"), "{}", rows[4]);
-        assert!(
-            rows[6].starts_with("test,4,0.7000,0,0,0.60000,0.90000,"),
-            "{}",
-            rows[6]
+        assert_eq!(
+            rows[4],
+            "train,5,0.980000,true,12,11,0.90000,0.98000,0.98000,7,4,5"
+        );
+        assert_eq!(
+            rows[6],
+            "test,4,0.700000,false,12,11,0.60000,0.90000,0.90000,7,4,5"
         );
     }
 }

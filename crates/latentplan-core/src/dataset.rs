@@ -98,7 +98,9 @@ impl Environment {
     /// The environment with every obstacle moved by `delta`, labelled afresh; `None` when an
     /// obstacle would leave the workspace (occupy no cell) or enter the keep-out zone, the
     /// two rules every random obstacle obeys. Obstacle centres are uniform over the
-    /// workspace, so a small shift gives another layout of about the same distribution.
+    /// workspace, so a small shift gives another layout of nearly the same distribution (near
+    /// the workspace's edges a shifted centre may lie just outside it, which the data set's
+    /// generator never draws; the obstacle then keeps only the cells that remain inside).
     pub fn shifted(&self, delta: DVec2) -> Option<Environment> {
         let obstacles: Vec<Shape> = self.obstacles.iter().map(|s| s.translated(delta)).collect();
         let valid = obstacles.iter().all(|s| {
@@ -378,7 +380,8 @@ impl<'a> Reader<'a> {
 mod tests {
     use super::*;
 
-    /// Mirroring flips the mask's rows, keeps the keep-out zone, and undoes itself.
+    /// A shift by whole cells moves the mask by as many rows and columns; shifts that break
+    /// the data set's rules are refused.
     #[test]
     fn shifting_moves_the_mask_and_keeps_the_rules() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -410,6 +413,7 @@ mod tests {
         assert_eq!(e.shifted(DVec2::ZERO).map(|m| m.mask), Some(e.mask));
     }
 
+    /// Mirroring flips the mask's rows, keeps the keep-out zone, and undoes itself.
     #[test]
     fn mirroring_flips_the_rows() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);

@@ -67,10 +67,11 @@ pub struct TrainConfig {
     /// exactly; the test environments stay unseen. Off: the paper's training set.
     #[config(default = false)]
     pub mirror: bool,
-    /// Also train on this many copies of every training environment (and, with `mirror`, of
-    /// its mirror) with all obstacles shifted together by a random offset of up to
+    /// Also train on up to this many copies of every training environment with obstacles (and,
+    /// with `mirror`, of its mirror) with all obstacles shifted together by a random offset of up to
     /// [`SHIFT_MAX`] in x and y ([`crate::dataset::Environment::shifted`]; offsets that break
-    /// the data set's rules are redrawn). Seeded by `seed`; the test environments stay unseen.
+    /// the data set's rules are redrawn; a copy is left out if 32 draws all fail). Seeded by
+    /// `seed`; the test environments stay unseen.
     /// 0: no shifted copies.
     #[config(default = 0)]
     pub shifts: usize,
@@ -240,8 +241,8 @@ fn scalar(t: Tensor<1>) -> f64 {
 }
 
 impl Trainer {
-    /// A fresh run on `samplers` (one per data-set environment, then any mirrored training
-    /// environments), training on the sampler indices in `pool`.
+    /// A fresh run on `samplers` (one per data-set environment, then any mirrored and shifted
+    /// training environments), training on the sampler indices in `pool`.
     pub fn new(
         config: TrainConfig,
         samplers: Vec<SceneSampler>,

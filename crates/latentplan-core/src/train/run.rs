@@ -541,8 +541,8 @@ mod tests {
         assert_eq!((s.len(), pool), (7, vec![0, 1, 3, 5, 6]));
         assert_eq!(s[5].mask, dataset.environments[1].mirrored().mask);
         assert_eq!(s[6].mask, dataset.environments[3].mirrored().mask);
-        // Shifted copies follow: two per training environment with obstacles and per mirror,
-        // each a valid layout that moves the original's obstacles by one offset.
+        // Shifted copies follow: up to two per training environment with obstacles and per
+        // mirror, each a valid layout (see the next test for the offsets).
         let shifted = plain.clone().with_mirror(true).with_shifts(2);
         let (s, pool) = samplers(&shifted, &dataset, &train);
         assert!(s.len() > 7 && s.len() <= 7 + 8, "{}", s.len());
@@ -556,7 +556,8 @@ mod tests {
             assert!(crate::dataset::respects_keep_out(&x.mask));
             assert!(!x.mask.is_empty());
         }
-        let (again, _) = samplers(&shifted, &dataset, &train);
+        let (again, again_pool) = samplers(&shifted, &dataset, &train);
+        assert_eq!((again.len(), &again_pool), (s.len(), &pool), "seeded");
         assert!(
             s.iter().zip(&again).all(|(a, b)| a.mask == b.mask),
             "seeded"
@@ -568,5 +569,29 @@ mod tests {
                 .zip(&other[7..])
                 .any(|(a, b)| a.mask != b.mask)
         );
+    }
+
+    /// A random shift moves every obstacle by one offset of at most `SHIFT_MAX` per axis.
+    #[test]
+    fn a_random_shift_moves_all_obstacles_by_one_small_offset() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let mut shifts = ChaCha8Rng::seed_from_u64(1);
+        let mut moved = 0;
+        for _ in 0..20 {
+            let e = Environment::new(random_obstacles(&mut rng));
+            let Some(x) = random_shift(&e, &mut shifts) else {
+                continue;
+            };
+            moved += 1;
+            assert_eq!(x.obstacles.len(), e.obstacles.len());
+            let d = x.obstacles[0].bounds().min - e.obstacles[0].bounds().min;
+            assert!(d.abs().max_element() <= SHIFT_MAX + 1e-12, "{d}");
+            for (a, b) in e.obstacles.iter().zip(&x.obstacles) {
+                assert!((b.bounds().min - a.bounds().min - d).length() < 1e-9);
+                assert!((b.bounds().max - a.bounds().max - d).length() < 1e-9);
+            }
+            assert_eq!(x, Environment::new(x.obstacles.clone()), "labelled afresh");
+        }
+        assert!(moved >= 15, "most environments have a valid shift, {moved}");
     }
 }
