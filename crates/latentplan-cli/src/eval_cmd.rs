@@ -278,14 +278,7 @@ pub fn evaluate_fold(g: &Generator, data: &Dataset, k: usize) -> Result<FoldEval
             latentplan_core::dataset::FOLDS
         ))
     })?;
-    let last = fold
-        .train
-        .iter()
-        .chain(&fold.test)
-        .copied()
-        .max()
-        .unwrap_or(0);
-    if data.environments.len() <= last {
+    if data.environments.len() <= fold.last_index() {
         return Err(UserError(format!(
             "the data set has only {} environments",
             data.environments.len()
@@ -327,18 +320,20 @@ pub fn write_histograms(e: &FoldEval, dir: &Path) -> Result<Vec<PathBuf>, UserEr
 }
 
 /// Creates (or empties) the file `path` and its folder.
-fn create_file(path: &Path) -> Result<(), UserError> {
+fn create_file(path: &Path) -> Result<std::fs::File, UserError> {
     let err = |e: std::io::Error| UserError(format!("{}: {e}", path.display()));
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(err)?;
     }
-    std::fs::File::create(path).map(drop).map_err(err)
+    std::fs::File::create(path).map_err(err)
 }
 
 /// Writes each environment's figures ([`FoldEval::to_csv`]) to `path`, creating its folder.
 pub fn write_csv(e: &FoldEval, path: &Path) -> Result<(), UserError> {
-    create_file(path)?;
-    std::fs::write(path, e.to_csv()).map_err(|err| UserError(format!("{}: {err}", path.display())))
+    use std::io::Write;
+    create_file(path)?
+        .write_all(e.to_csv().as_bytes())
+        .map_err(|err| UserError(format!("{}: {err}", path.display())))
 }
 
 /// The per-environment CSV's name in a training run's folder.
@@ -383,7 +378,7 @@ fn run_fold(cli: &EvalCli, k: usize) -> Result<(), UserError> {
     let data = read_dataset(&cli.data)?;
     // Scoring a fold takes minutes: find out first whether the CSV can be written at all.
     if let Some(csv) = &cli.csv {
-        create_file(csv)?;
+        drop(create_file(csv)?);
     }
     let e = evaluate_fold(&g, &data, k)?;
     let pngs = write_histograms(&e, &cli.plots)?;

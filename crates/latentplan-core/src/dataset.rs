@@ -103,11 +103,10 @@ impl Environment {
     /// generator never draws; the obstacle then keeps only the cells that remain inside).
     pub fn shifted(&self, delta: DVec2) -> Option<Environment> {
         let obstacles: Vec<Shape> = self.obstacles.iter().map(|s| s.translated(delta)).collect();
-        let valid = obstacles.iter().all(|s| {
-            let m = Mask::of_shape(s);
-            !m.is_empty() && respects_keep_out(&m)
-        });
-        valid.then(|| Environment::new(obstacles))
+        obstacles
+            .iter()
+            .all(obeys_the_rules)
+            .then(|| Environment::new(obstacles))
     }
 
     /// The environment as a scene (no start or goal).
@@ -123,6 +122,13 @@ impl Environment {
 pub fn respects_keep_out(m: &Mask) -> bool {
     m.occupied()
         .all(|(r, c)| mask::cell_box(r, c).distance_to_point(DVec2::ZERO) >= KEEP_OUT_RADIUS)
+}
+
+/// Whether an obstacle obeys the data set's rules: it occupies a cell of the workspace and none
+/// of the keep-out zone.
+fn obeys_the_rules(shape: &Shape) -> bool {
+    let m = Mask::of_shape(shape);
+    !m.is_empty() && respects_keep_out(&m)
 }
 
 /// Draws one obstacle from the paper's distribution (outside the keep-out zone).
@@ -147,8 +153,7 @@ pub fn random_obstacle(rng: &mut impl Rng) -> Shape {
                 max: center + half,
             }
         };
-        let m = Mask::of_shape(&shape);
-        if !m.is_empty() && respects_keep_out(&m) {
+        if obeys_the_rules(&shape) {
             return shape;
         }
     }
@@ -176,6 +181,18 @@ pub struct Fold {
     pub train: Vec<usize>,
     /// Environment indices for testing: 200 random ones.
     pub test: Vec<usize>,
+}
+
+impl Fold {
+    /// The largest environment index the fold uses: a data set needs more environments than it.
+    pub fn last_index(&self) -> usize {
+        self.train
+            .iter()
+            .chain(&self.test)
+            .copied()
+            .max()
+            .unwrap_or(0)
+    }
 }
 
 /// The data set: environment 0 is empty, 1..=1000 are random.
@@ -468,6 +485,8 @@ mod tests {
             assert_eq!(f.train.len(), 801);
             assert!(f.train.contains(&0));
             assert!(f.test.iter().all(|t| !f.train.contains(t)));
+            // Fold 4 tests the last environment, the others train on it.
+            assert_eq!(f.last_index(), RANDOM_ENVIRONMENTS);
             for t in f.test {
                 tested[t] += 1;
             }

@@ -317,14 +317,7 @@ fn prepare_out(
             config.lambda_clearance
         )));
     }
-    let largest = fold
-        .train
-        .iter()
-        .chain(&fold.test)
-        .copied()
-        .max()
-        .unwrap_or(0);
-    if dataset.environments.len() <= largest {
+    if dataset.environments.len() <= fold.last_index() {
         return Err(TrainError::Invalid(format!(
             "the data set has {} environments, too few for fold {}",
             dataset.environments.len(),
@@ -370,9 +363,9 @@ fn samplers(
     };
     let mut samplers: Vec<SceneSampler> = dataset.environments.iter().map(sampler).collect();
     let mut pool = train.to_vec();
-    let mut extra = |e: Environment, samplers: &mut Vec<SceneSampler>| {
+    let mut extra = |e: &Environment, samplers: &mut Vec<SceneSampler>| {
         pool.push(samplers.len());
-        samplers.push(sampler(&e));
+        samplers.push(sampler(e));
     };
     // The training environments with obstacles, then (with `mirror`) their mirrors, in the
     // fold's order.
@@ -385,7 +378,7 @@ fn samplers(
     if config.mirror {
         let mirrors: Vec<Environment> = bases.iter().map(Environment::mirrored).collect();
         for e in &mirrors {
-            extra(e.clone(), &mut samplers);
+            extra(e, &mut samplers);
         }
         bases.extend(mirrors);
     }
@@ -394,7 +387,7 @@ fn samplers(
         for e in &bases {
             for _ in 0..config.shifts {
                 if let Some(s) = random_shift(e, &mut rng) {
-                    extra(s, &mut samplers);
+                    extra(&s, &mut samplers);
                 }
             }
         }
