@@ -300,9 +300,35 @@ impl CSpace {
     /// assert!(one.at(5, 0) && !one.at(11, 0));
     /// ```
     pub fn largest_component(&self) -> CSpace {
+        self.main_components(1.0)
+    }
+
+    /// The C-space with its largest free component left free, and every other component with
+    /// more than `ratio` times the largest's points (see [`CSpace::free_components`]); every
+    /// other free point is marked. `ratio` 1 keeps the largest alone, like
+    /// [`CSpace::largest_component`] (of equal largest components, the first).
+    ///
+    /// Where two components are close in size, which one is the largest can flip with a small
+    /// change of the scene; keeping both there makes the kept set change only by adding or
+    /// removing a component much smaller than the largest.
+    ///
+    /// # Example
+    /// ```
+    /// use latentplan_core::{cspace::{CSpace, JointGrid}, mask::Mask};
+    /// let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+    /// for j in 0..146 {
+    ///     c.collides[80 * 146 + j] = true; // a wall at θ1 = -10°: 80 and 100 columns
+    /// }
+    /// assert_eq!(c.main_components(0.5).free_count(), 180 * 146);
+    /// assert_eq!(c.main_components(0.9).free_count(), 100 * 146);
+    /// ```
+    pub fn main_components(&self, ratio: f64) -> CSpace {
         let mut collides = vec![true; self.collides.len()];
-        if let Some(largest) = self.free_components().first() {
-            for &k in largest {
+        let components = self.free_components();
+        if let Some(largest) = components.first() {
+            let floor = ratio * largest.len() as f64;
+            let others = components[1..].iter().filter(|c| c.len() as f64 > floor);
+            for &k in std::iter::once(largest).chain(others).flatten() {
                 collides[k] = false;
             }
         }
@@ -430,6 +456,33 @@ mod tests {
         };
         assert!(all.free_components().is_empty());
         assert_eq!(all.largest_component().free_count(), 0);
+        assert_eq!(all.main_components(0.5).free_count(), 0);
+    }
+
+    #[test]
+    fn main_components_keep_the_pieces_close_to_the_largest() {
+        let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+        // Components of 80, 79 and 20 columns, as above.
+        for i in [20, 100] {
+            for j in 0..146 {
+                c.collides[i * 146 + j] = true;
+            }
+        }
+        let kept = |r: f64| c.main_components(r).free_count() / 146;
+        assert_eq!(kept(1.0), 80);
+        assert_eq!(kept(0.99), 80); // 79 < 0.99 · 80
+        assert_eq!(kept(0.98), 80 + 79);
+        assert_eq!(kept(0.5), 80 + 79);
+        assert_eq!(kept(0.25), 80 + 79);
+        // Strictly more than the ratio: 20 columns are exactly a quarter of 80.
+        assert_eq!(kept(0.2499), 80 + 79 + 20);
+        assert_eq!(
+            c.main_components(1.0).collides,
+            c.largest_component().collides
+        );
+        // The 79-column piece is kept as it is: its points, and no others.
+        let m = c.main_components(0.5);
+        assert!(!m.at(50, 7) && !m.at(150, 7) && m.at(10, 7) && m.at(20, 7));
     }
 
     #[test]

@@ -12,7 +12,8 @@
 //! The sampler can aim G at less than the whole free space ([`SceneSampler::with_target`]): with
 //! a safety margin a configuration within the margin of a collision counts as colliding (the
 //! 1° C-space grown by the margin, [`CSpace::dilated`]), and with `largest_component` only the
-//! largest connected free component counts as free ([`CSpace::largest_component`]). The target
+//! largest connected free component counts as free ([`CSpace::largest_component`]; with a piece
+//! ratio below 1, also the components close to it in size, [`CSpace::main_components`]). The target
 //! relabels the grid points and the jittered draws, so D sees everything outside it as fake
 //! and the identity loss asks for it nowhere. G then trades coverage (IoU) for precision: a
 //! continuous map of the latent square onto several separate components must cross the
@@ -63,13 +64,19 @@ impl SceneSampler {
     /// Like [`SceneSampler::with_margin`], and with `largest_component` only the largest
     /// connected component of the free space left by the margin counts as free.
     pub fn with_target(env: &Environment, margin_deg: f64, largest_component: bool) -> Self {
+        Self::with_pieces(env, margin_deg, largest_component.then_some(1.0))
+    }
+
+    /// Like [`SceneSampler::with_margin`], and with `Some(ratio)` only the main components of
+    /// the free space left by the margin count as free ([`CSpace::main_components`]: the
+    /// largest and those with more than `ratio` times its points).
+    pub fn with_pieces(env: &Environment, margin_deg: f64, pieces: Option<f64>) -> Self {
         let checker = CollisionChecker::new(&env.mask);
-        let target = (margin_deg > 0.0 || largest_component).then(|| {
+        let target = (margin_deg > 0.0 || pieces.is_some()).then(|| {
             let grown = CSpace::compute_with(&checker, JointGrid::EVALUATION).dilated(margin_deg);
-            if largest_component {
-                grown.largest_component()
-            } else {
-                grown
+            match pieces {
+                Some(ratio) => grown.main_components(ratio),
+                None => grown,
             }
         });
         let mut s = SceneSampler {

@@ -62,6 +62,14 @@ pub struct TrainConfig {
     /// identity loss. Off: the whole free space, as in the paper.
     #[config(default = false)]
     pub largest_component: bool,
+    /// With `largest_component`, also keep in G's target every other piece with more than
+    /// this fraction of the largest's points ([`CSpace::main_components`]): where two pieces
+    /// are close in size, which is the largest is hard to tell from the mask, and G is asked
+    /// to cover both instead. 1: the largest piece alone.
+    ///
+    /// [`CSpace::main_components`]: crate::cspace::CSpace::main_components
+    #[config(default = 1.0)]
+    pub piece_ratio: f64,
     /// Also train on every training environment mirrored about y = 0
     /// ([`crate::dataset::Environment::mirrored`]): twice the layouts from the same distribution, labelled
     /// exactly; the test environments stay unseen. Off: the paper's training set.

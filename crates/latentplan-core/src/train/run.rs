@@ -311,6 +311,12 @@ fn prepare_out(
             config.clearance_deg
         )));
     }
+    if !(config.piece_ratio > 0.0 && config.piece_ratio <= 1.0) {
+        return Err(TrainError::Invalid(format!(
+            "piece_ratio must be in (0, 1], found {}",
+            config.piece_ratio
+        )));
+    }
     if !(config.lambda_clearance >= 0.0 && config.lambda_clearance.is_finite()) {
         return Err(TrainError::Invalid(format!(
             "lambda_clearance must be a number ≥ 0, found {}",
@@ -354,7 +360,8 @@ fn samplers(
     train: &[usize],
 ) -> (Vec<SceneSampler>, Vec<usize>) {
     let sampler = |e: &Environment| {
-        let s = SceneSampler::with_target(e, config.margin_deg, config.largest_component);
+        let pieces = config.largest_component.then_some(config.piece_ratio);
+        let s = SceneSampler::with_pieces(e, config.margin_deg, pieces);
         if config.lambda_clearance > 0.0 {
             s.with_clearance(config.clearance_deg)
         } else {
@@ -562,6 +569,35 @@ mod tests {
                 .zip(&other[7..])
                 .any(|(a, b)| a.mask != b.mask)
         );
+    }
+
+    /// Options out of range are refused by name before the output folder is touched.
+    #[test]
+    fn out_of_range_options_are_refused_by_name() {
+        let dataset = Dataset {
+            seed: 0,
+            environments: vec![Environment::new(Vec::new())],
+        };
+        let out = std::env::temp_dir().join(format!("lp-refused-{}", std::process::id()));
+        let refused = |c: TrainConfig, name: &str| match prepare_out(&c, &dataset, &out, false) {
+            Err(TrainError::Invalid(m)) => assert!(m.starts_with(name), "{m}"),
+            other => panic!("{name}: expected a refusal, got {other:?}"),
+        };
+        let c = TrainConfig::new(0);
+        for r in [0.0, -0.5, 1.5, f64::NAN] {
+            refused(c.clone().with_piece_ratio(r), "piece_ratio");
+        }
+        refused(c.clone().with_margin_deg(25.0), "margin_deg");
+        refused(
+            c.clone().with_lambda_clearance(f64::INFINITY),
+            "lambda_clearance",
+        );
+        // Valid options pass these checks; the one-environment data set is then too short.
+        match prepare_out(&c.with_piece_ratio(0.5), &dataset, &out, false) {
+            Err(TrainError::Invalid(m)) => assert!(!m.starts_with("piece_ratio"), "{m}"),
+            other => panic!("expected the data set to be too short, got {other:?}"),
+        }
+        assert!(!out.exists(), "nothing was written");
     }
 
     /// A random shift moves every obstacle by one offset of at most `SHIFT_MAX` per axis.
