@@ -310,7 +310,7 @@ impl CSpace {
     ///
     /// Where two components are close in size, which one is the largest can flip with a small
     /// change of the scene; keeping both there makes the kept set change only by adding or
-    /// removing a component much smaller than the largest.
+    /// removing a component of at most `ratio` times the largest's points.
     ///
     /// # Example
     /// ```
@@ -476,13 +476,23 @@ mod tests {
         assert_eq!(kept(0.25), 80 + 79);
         // Strictly more than the ratio: 20 columns are exactly a quarter of 80.
         assert_eq!(kept(0.2499), 80 + 79 + 20);
-        assert_eq!(
-            c.main_components(1.0).collides,
-            c.largest_component().collides
-        );
+        // Ratio 1 keeps exactly the largest component's points.
+        let largest = &c.free_components()[0];
+        let one = c.main_components(1.0);
+        assert!((0..c.collides.len()).all(|k| one.collides[k] != largest.contains(&k)));
         // The 79-column piece is kept as it is: its points, and no others.
         let m = c.main_components(0.5);
         assert!(!m.at(50, 7) && !m.at(150, 7) && m.at(10, 7) && m.at(20, 7));
+        // Two equal largest pieces (a wall at index 90: 90 columns each): ratio 1 keeps the
+        // first (θ1 below the wall), any ratio below 1 both.
+        let mut t = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+        for j in 0..146 {
+            t.collides[90 * 146 + j] = true;
+        }
+        let first = t.main_components(1.0);
+        assert_eq!(first.free_count(), 90 * 146);
+        assert!(!first.at(0, 7) && first.at(91, 7));
+        assert_eq!(t.main_components(0.99).free_count(), 180 * 146);
     }
 
     #[test]

@@ -317,6 +317,12 @@ fn prepare_out(
             config.piece_ratio
         )));
     }
+    if config.piece_ratio < 1.0 && !config.largest_component {
+        return Err(TrainError::Invalid(format!(
+            "piece_ratio {} has no effect without largest_component",
+            config.piece_ratio
+        )));
+    }
     if !(config.lambda_clearance >= 0.0 && config.lambda_clearance.is_finite()) {
         return Err(TrainError::Invalid(format!(
             "lambda_clearance must be a number ≥ 0, found {}",
@@ -587,17 +593,65 @@ mod tests {
         for r in [0.0, -0.5, 1.5, f64::NAN] {
             refused(c.clone().with_piece_ratio(r), "piece_ratio");
         }
+        refused(
+            c.clone().with_piece_ratio(0.5),
+            "piece_ratio 0.5 has no effect",
+        );
         refused(c.clone().with_margin_deg(25.0), "margin_deg");
         refused(
             c.clone().with_lambda_clearance(f64::INFINITY),
             "lambda_clearance",
         );
         // Valid options pass these checks; the one-environment data set is then too short.
-        match prepare_out(&c.with_piece_ratio(0.5), &dataset, &out, false) {
+        let valid = c.with_largest_component(true).with_piece_ratio(0.5);
+        match prepare_out(&valid, &dataset, &out, false) {
             Err(TrainError::Invalid(m)) => assert!(!m.starts_with("piece_ratio"), "{m}"),
             other => panic!("expected the data set to be too short, got {other:?}"),
         }
         assert!(!out.exists(), "nothing was written");
+    }
+
+    /// `piece_ratio` reaches the samplers: with 0.5, a scene split into two pieces of similar
+    /// size draws free configurations from both; with 1, from the largest only.
+    #[test]
+    fn the_piece_ratio_keeps_a_second_piece_of_similar_size() {
+        use crate::cspace::{CSpace, JointGrid};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        // The first random environment whose second piece has 60–95 % of the largest's points
+        // (also after the default 0° margin), both sizeable.
+        let (env, exact) = std::iter::repeat_with(|| Environment::new(random_obstacles(&mut rng)))
+            .take(2_000)
+            .map(|e| {
+                let c = CSpace::compute(&e.mask, JointGrid::EVALUATION);
+                (e, c)
+            })
+            .find(|(_, c)| {
+                let p = c.free_components();
+                p.len() >= 2 && p[1].len() >= 1_000 && {
+                    let r = p[1].len() as f64 / p[0].len() as f64;
+                    (0.6..0.95).contains(&r)
+                }
+            })
+            .expect("some random environment should split into two similar pieces");
+        let second = exact.free_components().swap_remove(1);
+        let in_second = |q: glam::DVec2| second.binary_search(&exact.grid.nearest_index(q)).is_ok();
+        let dataset = Dataset {
+            seed: 0,
+            environments: vec![env],
+        };
+        let reaches_second = |ratio: f64| {
+            let config = TrainConfig::new(0)
+                .with_largest_component(true)
+                .with_piece_ratio(ratio);
+            let (s, _) = samplers(&config, &dataset, &[0]);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+            (0..2_000).any(|_| {
+                let q = s[0].sample(false, 2.5, &mut rng).expect("free");
+                in_second(crate::kinematics::denormalize(q))
+            })
+        };
+        assert!(reaches_second(0.5));
+        assert!(!reaches_second(1.0));
     }
 
     /// A random shift moves every obstacle by one offset of at most `SHIFT_MAX` per axis.
