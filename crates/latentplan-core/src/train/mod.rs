@@ -65,7 +65,8 @@ pub struct TrainConfig {
     /// With `largest_component`, also keep in G's target every other piece with more than
     /// this fraction of the largest's points ([`CSpace::main_components`]): where two pieces
     /// are close in size, which is the largest is hard to tell from the mask, and G is asked
-    /// to cover both instead. 1: the largest piece alone.
+    /// to cover both instead. 1: the largest piece alone. Below 1 it needs `largest_component`
+    /// (training refuses it otherwise).
     ///
     /// [`CSpace::main_components`]: crate::cspace::CSpace::main_components
     #[config(default = 1.0)]
