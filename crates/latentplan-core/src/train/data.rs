@@ -58,19 +58,14 @@ impl SceneSampler {
     /// Like [`SceneSampler::new`], but configurations within `margin_deg` of a collision (on
     /// the 1° grid, see [`CSpace::dilated`]) count as colliding. A margin of 0 is exact.
     pub fn with_margin(env: &Environment, margin_deg: f64) -> Self {
-        Self::with_target(env, margin_deg, false)
-    }
-
-    /// Like [`SceneSampler::with_margin`], and with `largest_component` only the largest
-    /// connected component of the free space left by the margin counts as free.
-    pub fn with_target(env: &Environment, margin_deg: f64, largest_component: bool) -> Self {
-        Self::with_pieces(env, margin_deg, largest_component.then_some(1.0))
+        Self::with_target(env, margin_deg, None)
     }
 
     /// Like [`SceneSampler::with_margin`], and with `Some(ratio)` only the main components of
     /// the free space left by the margin count as free ([`CSpace::main_components`]: the
-    /// largest and those with more than `ratio` times its points).
-    pub fn with_pieces(env: &Environment, margin_deg: f64, pieces: Option<f64>) -> Self {
+    /// largest and those with more than `ratio` times its points; `Some(1.0)`: the largest
+    /// alone).
+    pub fn with_target(env: &Environment, margin_deg: f64, pieces: Option<f64>) -> Self {
         let checker = CollisionChecker::new(&env.mask);
         let target = (margin_deg > 0.0 || pieces.is_some()).then(|| {
             let grown = CSpace::compute_with(&checker, JointGrid::EVALUATION).dilated(margin_deg);

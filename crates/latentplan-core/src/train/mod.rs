@@ -495,7 +495,7 @@ mod tests {
         let largest = exact.largest_component();
         assert!(largest.free_count() < exact.free_count());
         let checker = CollisionChecker::new(&env.mask);
-        let s = SceneSampler::with_target(&env, 0.0, true);
+        let s = SceneSampler::with_target(&env, 0.0, Some(1.0));
         let on_target = |q: DVec2| !largest.collides[largest.grid.nearest_index(q)];
         let mut free_but_off_target = 0;
         for _ in 0..2_000 {
@@ -515,7 +515,7 @@ mod tests {
             "no draw came from the other components"
         );
         // Without the option the same scene's free draws reach the other components too.
-        let all = SceneSampler::with_target(&env, 0.0, false);
+        let all = SceneSampler::with_target(&env, 0.0, None);
         let reached = (0..2_000)
             .map(|_| {
                 crate::kinematics::denormalize(all.sample(false, 2.5, &mut rng).expect("free"))
@@ -662,7 +662,7 @@ mod tests {
         assert!(inside > 0, "the scene should have C-space obstacles");
         // With a target, what is off it counts as obstacle: a 2° margin is penetrated by
         // 1° + the distance to the target's free points.
-        let t = SceneSampler::with_target(&e[1], 2.0, false).with_clearance(1.0);
+        let t = SceneSampler::with_target(&e[1], 2.0, None).with_clearance(1.0);
         let exact = crate::cspace::CSpace::compute(&e[1].mask, grid);
         let (i, j) = (1..grid.n1 - 1)
             .flat_map(|i| (1..grid.n2 - 1).map(move |j| (i, j)))

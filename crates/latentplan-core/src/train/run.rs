@@ -367,7 +367,7 @@ fn samplers(
 ) -> (Vec<SceneSampler>, Vec<usize>) {
     let sampler = |e: &Environment| {
         let pieces = config.largest_component.then_some(config.piece_ratio);
-        let s = SceneSampler::with_pieces(e, config.margin_deg, pieces);
+        let s = SceneSampler::with_target(e, config.margin_deg, pieces);
         if config.lambda_clearance > 0.0 {
             s.with_clearance(config.clearance_deg)
         } else {
@@ -619,22 +619,22 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         // The first random environment whose second piece has 60–95 % of the largest's points
         // (also after the default 0° margin), both sizeable.
-        let (env, exact) = std::iter::repeat_with(|| Environment::new(random_obstacles(&mut rng)))
-            .take(2_000)
-            .map(|e| {
-                let c = CSpace::compute(&e.mask, JointGrid::EVALUATION);
-                (e, c)
-            })
-            .find(|(_, c)| {
-                let p = c.free_components();
-                p.len() >= 2 && p[1].len() >= 1_000 && {
-                    let r = p[1].len() as f64 / p[0].len() as f64;
-                    (0.6..0.95).contains(&r)
-                }
-            })
-            .expect("some random environment should split into two similar pieces");
-        let second = exact.free_components().swap_remove(1);
-        let in_second = |q: glam::DVec2| second.binary_search(&exact.grid.nearest_index(q)).is_ok();
+        let (env, grid, mut pieces) =
+            std::iter::repeat_with(|| Environment::new(random_obstacles(&mut rng)))
+                .take(2_000)
+                .map(|e| {
+                    let c = CSpace::compute(&e.mask, JointGrid::EVALUATION);
+                    (e, c.grid, c.free_components())
+                })
+                .find(|(_, _, p)| {
+                    p.len() >= 2 && p[1].len() >= 1_000 && {
+                        let r = p[1].len() as f64 / p[0].len() as f64;
+                        (0.6..0.95).contains(&r)
+                    }
+                })
+                .expect("some random environment should split into two similar pieces");
+        let second = pieces.swap_remove(1);
+        let in_second = |q: glam::DVec2| second.binary_search(&grid.nearest_index(q)).is_ok();
         let dataset = Dataset {
             seed: 0,
             environments: vec![env],
