@@ -1,8 +1,14 @@
-//! `latentplan cv`: trains and scores all five folds (long: about an hour per fold on two
-//! cores; never run in CI) and writes the cross-validation table like the paper's Table 1.
+//! `latentplan cv`: trains and scores all five folds (long; never run in CI), several folds
+//! side by side, and writes the cross-validation table like the paper's Table 1.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use indicatif::MultiProgress;
+use latentplan_core::dataset::Dataset;
+use latentplan_core::train::TrainConfig;
 
 use latentplan_core::dataset::FOLDS;
 use latentplan_core::metrics::{Metrics, Summary};
@@ -17,6 +23,9 @@ pub struct CvCli {
     /// Output folder: fold0..fold4 (each a `latentplan train` folder), cv.md, cv.json.
     #[arg(long)]
     pub out: PathBuf,
+    /// Folds trained side by side, each on `--threads` threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
     /// Data set, seed, steps per fold, the configuration every fold starts from, note.
     #[command(flatten)]
     pub options: RunOptions,
@@ -33,37 +42,62 @@ impl CvCli {
             device: "cpu".into(),
             skip_eval: true,
         };
-        run(&self.out, &self.options.data, &base)
+        let jobs = self.jobs.map_or_else(
+            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            usize::from,
+        );
+        run(&self.out, &self.options.data, &base, jobs)
     }
 }
 
-/// Trains fold after fold into `out/fold{k}` (resuming a fold that has a checkpoint, skipping
-/// one that already has `model.json`), then writes `out/cv.md` and `out/cv.json`.
-pub fn run(out: &Path, data_path: &Path, base: &TrainCli) -> Result<(), UserError> {
+/// One fold's training folder.
+fn fold_dir(out: &Path, k: usize) -> PathBuf {
+    out.join(format!("fold{k}"))
+}
+
+/// Whether fold `k` is already trained (weights and `model.json`).
+fn is_trained(out: &Path, k: usize) -> bool {
+    let dir = fold_dir(out, k);
+    dir.join("generator.bpk").exists() && dir.join("model.json").exists()
+}
+
+/// `latentplan train` arguments for fold `k` (resuming a checkpoint that is there).
+fn fold_args(base: &TrainCli, out: &Path, k: usize) -> TrainCli {
+    let dir = fold_dir(out, k);
+    TrainCli {
+        fold: k,
+        resume: dir.join("checkpoint").join("state.json").exists(),
+        out: dir,
+        ..base.clone()
+    }
+}
+
+/// Trains the folds that lack `model.json` into `out/fold{k}`, `jobs` at a time (resuming a
+/// fold that has a checkpoint), then scores every fold and writes `out/cv.md` and
+/// `out/cv.json`. Each fold's result is the same whatever `jobs` is.
+pub fn run(out: &Path, data_path: &Path, base: &TrainCli, jobs: usize) -> Result<(), UserError> {
     let data = eval_cmd::read_dataset(data_path)?;
+    let todo: Vec<usize> = (0..FOLDS).filter(|&k| !is_trained(out, k)).collect();
+    for k in (0..FOLDS).filter(|k| !todo.contains(k)) {
+        eprintln!(
+            "fold {k}: already trained in {}",
+            fold_dir(out, k).display()
+        );
+    }
+    let trained = train_folds(out, base, &data, &todo, jobs)?;
     let mut evals = Vec::new();
     for k in 0..FOLDS {
-        let dir = out.join(format!("fold{k}"));
-        let a = TrainCli {
-            fold: k,
-            out: dir.clone(),
-            resume: dir.join("checkpoint").join("state.json").exists(),
-            ..base.clone()
+        let dir = fold_dir(out, k);
+        let (config, wall_s) = match trained.iter().find(|(j, ..)| *j == k) {
+            Some((_, config, wall_s)) => (config.clone(), *wall_s),
+            None => (
+                train_cmd::resolve_config(&TrainCli {
+                    resume: true,
+                    ..fold_args(base, out, k)
+                })?,
+                f64::NAN,
+            ),
         };
-        let (config, wall_s) =
-            if dir.join("generator.bpk").exists() && dir.join("model.json").exists() {
-                eprintln!("fold {k}: already trained in {}", dir.display());
-                (
-                    train_cmd::resolve_config(&TrainCli {
-                        resume: true,
-                        ..a.clone()
-                    })?,
-                    f64::NAN,
-                )
-            } else {
-                eprintln!("fold {k}: training into {}", dir.display());
-                train_cmd::train(&a, &data)?
-            };
         let w = dir.join("generator.bpk");
         let bytes = std::fs::read(&w).map_err(|e| UserError(format!("{}: {e}", w.display())))?;
         let g = Generator::from_bytes_with(&config.generator, &bytes)
@@ -92,6 +126,45 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainCli) -> Result<(), UserErro
         &(serde_json::to_string_pretty(&json).expect("the table should serialise") + "\n"),
     )?;
     crate::emit(&md)
+}
+
+/// Trains the folds `todo`, `jobs` side by side, one progress bar each; returns each fold's
+/// configuration and wall time. A fold that fails does not stop the others; the first failure
+/// is returned once all have ended.
+fn train_folds(
+    out: &Path,
+    base: &TrainCli,
+    data: &Dataset,
+    todo: &[usize],
+    jobs: usize,
+) -> Result<Vec<(usize, TrainConfig, f64)>, UserError> {
+    let bars = MultiProgress::new();
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, todo.len().max(1)) {
+            scope.spawn(|| {
+                while let Some(&k) = todo.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    let a = fold_args(base, out, k);
+                    let _ = bars.println(format!("fold {k}: training into {}", a.out.display()));
+                    let r = train_cmd::train_with(&a, data, |steps| {
+                        bars.add(train_cmd::progress_bar(steps).with_prefix(format!("fold {k} ")))
+                    })
+                    .map_err(|UserError(e)| UserError(format!("fold {k}: {e}")));
+                    if let Err(UserError(e)) = &r {
+                        let _ = bars.println(e);
+                    }
+                    results.lock().expect("no fold should panic").push((k, r));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().expect("no fold should panic");
+    results.sort_by_key(|(k, _)| *k);
+    results
+        .into_iter()
+        .map(|(k, r)| r.map(|(config, wall_s)| (k, config, wall_s)))
+        .collect()
 }
 
 fn write(p: &PathBuf, s: &str) -> Result<(), UserError> {
@@ -142,4 +215,93 @@ pub fn table(evals: &[eval_cmd::FoldEval]) -> (String, serde_json::Value) {
         "paper": {"train_iou": 0.493, "test_iou": 0.491, "train_precision": 0.990, "test_precision": 0.986},
     });
     (md, json)
+}
+
+#[cfg(test)]
+mod tests {
+    use latentplan_core::dataset::{Environment, random_obstacles};
+    use latentplan_core::latent::cell_centres;
+    use latentplan_core::model::{DiscriminatorConfig, GeneratorConfig, SceneGenerator};
+    use rand::SeedableRng;
+
+    use super::*;
+
+    /// A data set the folds can train on in seconds: mostly empty environments, every tenth
+    /// with random obstacles.
+    fn quick_dataset() -> Dataset {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        Dataset {
+            seed: 0,
+            environments: (0..=1000)
+                .map(|i| {
+                    Environment::new(if i % 10 == 3 {
+                        random_obstacles(&mut rng)
+                    } else {
+                        Vec::new()
+                    })
+                })
+                .collect(),
+        }
+    }
+
+    /// Two folds trained side by side (`--jobs 2`) end with the same generators as the same
+    /// folds trained one after the other, each in its own folder.
+    #[test]
+    fn folds_side_by_side_train_as_they_do_one_by_one() {
+        let data = quick_dataset();
+        let root = std::env::temp_dir().join(format!("latentplan-cv-jobs-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(&root).expect("a temporary folder");
+        let config = TrainConfig::new(0)
+            .with_steps(20)
+            .with_scenes_per_batch(4)
+            .with_samples_per_scene(16)
+            .with_eval_every(100)
+            .with_eval_scenes(1)
+            .with_generator(GeneratorConfig::new().with_width(16).with_cond_dim(16))
+            .with_discriminator(DiscriminatorConfig::new().with_width(16).with_cond_dim(16));
+        let config_file = root.join("config.json");
+        std::fs::write(
+            &config_file,
+            serde_json::to_string(&config).expect("the configuration should serialise"),
+        )
+        .expect("the configuration file");
+        let base = TrainCli {
+            fold: 0,
+            out: root.clone(),
+            options: RunOptions {
+                data: root.clone(),
+                seed: None,
+                steps: None,
+                config: Some(config_file),
+                note: None,
+                threads: 1,
+            },
+            resume: false,
+            device: "cpu".into(),
+            skip_eval: true,
+        };
+        let maps = |jobs: usize| {
+            let out = root.join(format!("jobs{jobs}"));
+            let trained = train_folds(&out, &base, &data, &[1, 3], jobs).expect("training");
+            assert_eq!(trained.iter().map(|t| t.0).collect::<Vec<_>>(), [1, 3]);
+            trained
+                .iter()
+                .map(|(k, c, _)| {
+                    let w = std::fs::read(fold_dir(&out, *k).join("generator.bpk"))
+                        .expect("weights in the fold's folder");
+                    let g = Generator::from_bytes_with(&c.generator, &w).expect("weights decode");
+                    SceneGenerator::new(&g, &data.environments[3].mask)
+                        .map_normalized(&cell_centres(16, 16))
+                })
+                .collect::<Vec<_>>()
+        };
+        let (side_by_side, one_by_one) = (maps(2), maps(1));
+        assert!(side_by_side == one_by_one, "--jobs changed a fold's result");
+        assert!(
+            side_by_side[0] != side_by_side[1],
+            "folds 1 and 3 trained alike"
+        );
+        let _ = std::fs::remove_dir_all(&root);
+    }
 }

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use latentplan_core::{CSpace, JointGrid, Scene};
 
+mod alloc;
 mod bench_cmd;
 mod cv_cmd;
 mod dataset_cmd;
@@ -118,6 +119,7 @@ fn run(cli: Cli) -> Result<(), UserError> {
 }
 
 fn main() -> ExitCode {
+    alloc::keep_freed_memory();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

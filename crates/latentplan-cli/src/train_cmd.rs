@@ -40,6 +40,11 @@ pub struct RunOptions {
     /// A note on the run recorded in model.json (machine load, …).
     #[arg(long)]
     pub note: Option<String>,
+    /// CPU threads of a training run's kernels. The networks are small: on the project's 2-core
+    /// machine one thread trains faster than two, and leaves the other core to a second run
+    /// (`cv --jobs`). The result does not depend on it.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: u16,
 }
 
 /// `latentplan train` on the command line (and what `latentplan cv` asks of each fold).
@@ -118,14 +123,15 @@ pub fn resolve_config(a: &TrainCli) -> Result<TrainConfig, UserError> {
     Ok(c)
 }
 
-fn progress_bar(total: usize) -> ProgressBar {
-    let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} steps ({elapsed} / ~{duration}) {msg}")
-            .expect("the progress template should be valid")
-            .progress_chars("=> "),
-    );
-    bar
+/// A training run's progress bar over `steps`, its prefix (`cv`'s fold name) at the front.
+pub fn progress_bar(steps: usize) -> ProgressBar {
+    ProgressBar::new(steps as u64).with_style(
+        ProgressStyle::with_template(
+            "{prefix}{bar:30} {pos}/{len} steps ({elapsed} / ~{duration}) {msg}",
+        )
+        .expect("the progress template should be valid")
+        .progress_chars("=> "),
+    )
 }
 
 /// Draws `log.csv` as two PNGs: the losses and the hold-out metrics.
@@ -252,11 +258,37 @@ pub fn write_model_json(
     Ok(p)
 }
 
-/// Trains per `a`; returns the final generator and the run's wall time.
+/// Trains per `a`, with a progress bar on the terminal; returns the configuration and the
+/// run's wall time.
 pub fn train(a: &TrainCli, data: &Dataset) -> Result<(TrainConfig, f64), UserError> {
+    train_with(a, data, progress_bar)
+}
+
+/// [`train`], with the progress bar made by `make_bar(steps)` (`cv` puts several on one
+/// terminal), in a pool of `a.options.threads` threads of its own.
+pub fn train_with(
+    a: &TrainCli,
+    data: &Dataset,
+    make_bar: impl FnOnce(usize) -> ProgressBar,
+) -> Result<(TrainConfig, f64), UserError> {
     let config = resolve_config(a)?;
     let device = training_device(&a.device)?;
-    let bar = progress_bar(config.steps);
+    let bar = make_bar(config.steps);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(usize::from(a.options.threads))
+        .thread_name(|i| format!("train-{i}"))
+        .build()
+        .map_err(|e| UserError(format!("--threads {}: {e}", a.options.threads)))?;
+    pool.install(|| train_in_pool(a, data, config, device, &bar))
+}
+
+fn train_in_pool(
+    a: &TrainCli,
+    data: &Dataset,
+    config: TrainConfig,
+    device: Device,
+    bar: &ProgressBar,
+) -> Result<(TrainConfig, f64), UserError> {
     let mut holdout = String::from("hold-out IoU –");
     let summary = train::run(
         config.clone(),
@@ -328,4 +360,56 @@ pub fn run(a: &TrainCli) -> Result<(), UserError> {
         t.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use latentplan_core::dataset::{Environment, random_obstacles};
+    use latentplan_core::latent::cell_centres;
+    use latentplan_core::model::SceneGenerator;
+    use latentplan_core::train::Trainer;
+    use latentplan_core::train::data::SceneSampler;
+    use rand::SeedableRng;
+
+    use super::*;
+
+    /// `--threads` changes only the speed: a few steps of the shipped architecture at the
+    /// shipped batch size (big enough for burn's matrix products to split across threads)
+    /// end with the same generator on one thread and on three.
+    #[test]
+    fn the_generator_does_not_depend_on_the_thread_count() {
+        let config = TrainConfig::read(Path::new("../../trained/config.json"))
+            .expect("the shipped training configuration should load")
+            .with_steps(3);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let envs: Vec<Environment> = (0..4)
+            .map(|_| Environment::new(random_obstacles(&mut rng)))
+            .collect();
+        let z = cell_centres(32, 32);
+        let map = |g: &Generator| SceneGenerator::new(g, &envs[1].mask).map_normalized(&z);
+        let train_on = |threads: usize| {
+            let samplers = envs.iter().map(SceneSampler::new).collect();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a thread pool should start");
+            pool.install(|| {
+                let mut t = Trainer::new(
+                    config.clone(),
+                    samplers,
+                    (0..envs.len()).collect(),
+                    Device::flex().autodiff(),
+                );
+                for _ in 0..config.steps {
+                    t.step();
+                }
+                map(&t.inference_generator())
+            })
+        };
+        let one = train_on(1);
+        assert!(one == train_on(3), "one thread and three train differently");
+        // The steps did train: the map left the initial one.
+        let initial = map(&config.generator.init(config.seed, &Device::flex()));
+        assert!(one != initial, "three steps left the generator as it was");
+    }
 }
