@@ -7,12 +7,10 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use indicatif::MultiProgress;
-use latentplan_core::dataset::Dataset;
-use latentplan_core::train::TrainConfig;
-
-use latentplan_core::dataset::FOLDS;
+use latentplan_core::dataset::{Dataset, FOLDS};
 use latentplan_core::metrics::{Metrics, Summary};
 use latentplan_core::model::Generator;
+use latentplan_core::train::TrainConfig;
 
 use crate::train_cmd::{self, RunOptions, TrainCli};
 use crate::{UserError, eval_cmd};
@@ -23,7 +21,8 @@ pub struct CvCli {
     /// Output folder: fold0..fold4 (each a `latentplan train` folder), cv.md, cv.json.
     #[arg(long)]
     pub out: PathBuf,
-    /// Folds trained side by side, each on `--threads` threads (default: one per core).
+    /// Folds trained side by side, each on `--threads` threads (default: the cores divided by
+    /// `--threads`, at least one).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
     /// Data set, seed, steps per fold, the configuration every fold starts from, note.
@@ -43,7 +42,10 @@ impl CvCli {
             skip_eval: true,
         };
         let jobs = self.jobs.map_or_else(
-            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            || {
+                let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+                (cores / usize::from(self.options.threads)).max(1)
+            },
             usize::from,
         );
         run(&self.out, &self.options.data, &base, jobs)
@@ -73,8 +75,10 @@ fn fold_args(base: &TrainCli, out: &Path, k: usize) -> TrainCli {
 }
 
 /// Trains the folds that lack `model.json` into `out/fold{k}`, `jobs` at a time (resuming a
-/// fold that has a checkpoint), then scores every fold and writes `out/cv.md` and
-/// `out/cv.json`. Each fold's result is the same whatever `jobs` is.
+/// fold that has a checkpoint), scores every fold that trained, and when all five did writes
+/// `out/cv.md` and `out/cv.json`; else returns the lowest-numbered fold's failure (a rerun
+/// resumes the failed folds and only scores the others). Each fold's result is the same
+/// whatever `jobs` is.
 pub fn run(out: &Path, data_path: &Path, base: &TrainCli, jobs: usize) -> Result<(), UserError> {
     let data = eval_cmd::read_dataset(data_path)?;
     let todo: Vec<usize> = (0..FOLDS).filter(|&k| !is_trained(out, k)).collect();
@@ -84,12 +88,19 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainCli, jobs: usize) -> Result
             fold_dir(out, k).display()
         );
     }
-    let trained = train_folds(out, base, &data, &todo, jobs)?;
+    let mut trained = train_folds(out, base, &data, &todo, jobs);
     let mut evals = Vec::new();
+    let mut failure = None;
     for k in 0..FOLDS {
         let dir = fold_dir(out, k);
-        let (config, wall_s) = match trained.iter().find(|(j, ..)| *j == k) {
-            Some((_, config, wall_s)) => (config.clone(), *wall_s),
+        let (config, wall_s) = match trained.iter().position(|(j, _)| *j == k) {
+            Some(i) => match trained.swap_remove(i).1 {
+                Ok(done) => done,
+                Err(e) => {
+                    failure.get_or_insert(e);
+                    continue;
+                }
+            },
             None => (
                 train_cmd::resolve_config(&TrainCli {
                     resume: true,
@@ -119,6 +130,9 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainCli, jobs: usize) -> Result
         eprint!("{}", e.to_text());
         evals.push(e);
     }
+    if let Some(e) = failure {
+        return Err(e);
+    }
     let (md, json) = table(&evals);
     write(&out.join("cv.md"), &md)?;
     write(
@@ -128,17 +142,23 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainCli, jobs: usize) -> Result
     crate::emit(&md)
 }
 
+/// A fold's training: its configuration and wall time, or its failure.
+type FoldRun = Result<(TrainConfig, f64), UserError>;
+
 /// Trains the folds `todo`, `jobs` side by side, one progress bar each; returns each fold's
-/// configuration and wall time. A fold that fails does not stop the others; the first failure
-/// is returned once all have ended.
+/// configuration and wall time, or its failure, in fold order. A fold that fails does not stop
+/// the others.
 fn train_folds(
     out: &Path,
     base: &TrainCli,
     data: &Dataset,
     todo: &[usize],
     jobs: usize,
-) -> Result<Vec<(usize, TrainConfig, f64)>, UserError> {
+) -> Vec<(usize, FoldRun)> {
     let bars = MultiProgress::new();
+    // Printed above the bars on a terminal, and to stderr as usual when it is a log file
+    // (where the bars are hidden and `MultiProgress::println` prints nothing).
+    let say = |line: String| bars.suspend(|| eprintln!("{line}"));
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
     std::thread::scope(|scope| {
@@ -146,13 +166,13 @@ fn train_folds(
             scope.spawn(|| {
                 while let Some(&k) = todo.get(next.fetch_add(1, Ordering::Relaxed)) {
                     let a = fold_args(base, out, k);
-                    let _ = bars.println(format!("fold {k}: training into {}", a.out.display()));
+                    say(format!("fold {k}: training into {}", a.out.display()));
                     let r = train_cmd::train_with(&a, data, |steps| {
                         bars.add(train_cmd::progress_bar(steps).with_prefix(format!("fold {k} ")))
                     })
                     .map_err(|UserError(e)| UserError(format!("fold {k}: {e}")));
                     if let Err(UserError(e)) = &r {
-                        let _ = bars.println(e);
+                        say(format!("latentplan: {e}"));
                     }
                     results.lock().expect("no fold should panic").push((k, r));
                 }
@@ -162,9 +182,6 @@ fn train_folds(
     let mut results = results.into_inner().expect("no fold should panic");
     results.sort_by_key(|(k, _)| *k);
     results
-        .into_iter()
-        .map(|(k, r)| r.map(|(config, wall_s)| (k, config, wall_s)))
-        .collect()
 }
 
 fn write(p: &PathBuf, s: &str) -> Result<(), UserError> {
@@ -283,12 +300,13 @@ mod tests {
         };
         let maps = |jobs: usize| {
             let out = root.join(format!("jobs{jobs}"));
-            let trained = train_folds(&out, &base, &data, &[1, 3], jobs).expect("training");
+            let trained = train_folds(&out, &base, &data, &[1, 3], jobs);
             assert_eq!(trained.iter().map(|t| t.0).collect::<Vec<_>>(), [1, 3]);
             trained
-                .iter()
-                .map(|(k, c, _)| {
-                    let w = std::fs::read(fold_dir(&out, *k).join("generator.bpk"))
+                .into_iter()
+                .map(|(k, r)| (k, r.expect("training").0))
+                .map(|(k, c)| {
+                    let w = std::fs::read(fold_dir(&out, k).join("generator.bpk"))
                         .expect("weights in the fold's folder");
                     let g = Generator::from_bytes_with(&c.generator, &w).expect("weights decode");
                     SceneGenerator::new(&g, &data.environments[3].mask)

@@ -110,16 +110,21 @@ fn run(cli: Cli) -> Result<(), UserError> {
         Command::Dataset { seed, out } => dataset_cmd::run(seed, &out)?,
         Command::Plan(a) => a.run()?,
         Command::Bench(a) => a.run()?,
-        Command::Train(a) => a.run()?,
+        Command::Train(a) => {
+            alloc::keep_freed_memory();
+            a.run()?
+        }
         Command::Eval(a) => a.run()?,
         Command::Generate(a) => a.run()?,
-        Command::Cv(a) => a.run()?,
+        Command::Cv(a) => {
+            alloc::keep_freed_memory();
+            a.run()?
+        }
     }
     Ok(())
 }
 
 fn main() -> ExitCode {
-    alloc::keep_freed_memory();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

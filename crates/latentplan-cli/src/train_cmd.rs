@@ -378,9 +378,11 @@ mod tests {
     /// end with the same generator on one thread and on three.
     #[test]
     fn the_generator_does_not_depend_on_the_thread_count() {
-        let config = TrainConfig::read(Path::new("../../trained/config.json"))
-            .expect("the shipped training configuration should load")
-            .with_steps(3);
+        let config = TrainConfig::read(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../trained/config.json"),
+        )
+        .expect("the shipped training configuration should load")
+        .with_steps(3);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let envs: Vec<Environment> = (0..4)
             .map(|_| Environment::new(random_obstacles(&mut rng)))
