@@ -274,12 +274,17 @@ pub fn train_with(
     let config = resolve_config(a)?;
     let device = training_device(&a.device)?;
     let bar = make_bar(config.steps);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(usize::from(a.options.threads))
-        .thread_name(|i| format!("train-{i}"))
-        .build()
+    let pool = training_pool(usize::from(a.options.threads))
         .map_err(|e| UserError(format!("--threads {}: {e}", a.options.threads)))?;
     pool.install(|| train_in_pool(a, data, config, device, &bar))
+}
+
+/// The thread pool a training run's kernels run in (`--threads`).
+fn training_pool(threads: usize) -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("train-{i}"))
+        .build()
 }
 
 fn train_in_pool(
@@ -391,10 +396,7 @@ mod tests {
         let map = |g: &Generator| SceneGenerator::new(g, &envs[1].mask).map_normalized(&z);
         let train_on = |threads: usize| {
             let samplers = envs.iter().map(SceneSampler::new).collect();
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .expect("a thread pool should start");
+            let pool = training_pool(threads).expect("a thread pool should start");
             pool.install(|| {
                 let mut t = Trainer::new(
                     config.clone(),
