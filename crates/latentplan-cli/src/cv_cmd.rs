@@ -75,7 +75,8 @@ fn fold_args(base: &TrainCli, out: &Path, k: usize) -> TrainCli {
 }
 
 /// Trains the folds that lack `model.json` into `out/fold{k}`, `jobs` at a time (resuming a
-/// fold that has a checkpoint), scores every fold that trained, and when all five did writes
+/// fold that has a checkpoint), scores and plots the training curves of every fold that
+/// trained, and when all five did writes
 /// `out/cv.md` and `out/cv.json`; else returns the lowest-numbered fold's failure (a rerun
 /// resumes the failed folds and only scores the others). Each fold's result is the same
 /// whatever `jobs` is.
@@ -116,6 +117,9 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainCli, jobs: usize) -> Result
         let e = eval_cmd::evaluate_fold(&g, &data, k)?;
         eval_cmd::write_histograms(&e, &dir)?;
         eval_cmd::write_csv(&e, &dir.join(eval_cmd::csv_name(k)))?;
+        if let Err(UserError(why)) = train_cmd::plot_log(&dir) {
+            eprintln!("fold {k}: no training curves: {why}");
+        }
         if wall_s.is_finite() {
             train_cmd::write_model_json(
                 &dir,
