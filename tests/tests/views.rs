@@ -71,7 +71,7 @@ fn every_view_matches_its_snapshot() {
         ("empty", "empty", PlannerKind::LatentAstar),
         ("one_obstacle", "one-obstacle", PlannerKind::LatentAstar),
         ("clutter", "clutter", PlannerKind::LatentAstar),
-        ("invalid_latent_path", "clutter", PlannerKind::Straight),
+        ("invalid_latent_path", "clutter-leak", PlannerKind::Straight),
     ] {
         let mut h = open(&scene(scene_name), planner);
         let doc = &h.state().doc;
@@ -134,7 +134,7 @@ fn the_dark_theme_and_the_stacked_layout_match_their_snapshots() {
 
 #[test]
 fn an_invalid_path_is_marked_where_it_collides() {
-    let mut h = open(&scene("clutter"), PlannerKind::Straight);
+    let mut h = open(&scene("clutter-leak"), PlannerKind::Straight);
     let hit = h
         .state()
         .doc
