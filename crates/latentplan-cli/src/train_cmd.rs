@@ -41,8 +41,9 @@ pub struct RunOptions {
     #[arg(long)]
     pub note: Option<String>,
     /// CPU threads of a training run's kernels. The networks are small: on the project's 2-core
-    /// machine one thread trains faster than two, and leaves the other core to a second run
-    /// (`cv --jobs`). The result does not depend on it.
+    /// machine a second thread makes one run at most 5 % faster, while two one-thread runs side
+    /// by side (`cv --jobs`) train about 1.7 times the steps of one two-thread run. The result
+    /// does not depend on it.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: u16,
 }
