@@ -70,8 +70,15 @@ pub fn open_with(
         planner,
         theme,
         teach_open: false,
+        // The snapshots show the shipped generator's own map; `open_state` can adapt it.
+        adapt: false,
         ..AppState::default()
     };
+    open_state(state, size)
+}
+
+/// The app in `state` in a window of `size` points, its pipeline finished.
+pub fn open_state(state: AppState, size: [f32; 2]) -> Harness<'static, LatentPlanApp> {
     let mut harness = Harness::builder()
         .with_size(size)
         .with_pixels_per_point(1.0)

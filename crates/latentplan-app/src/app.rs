@@ -8,7 +8,7 @@ use latentplan_core::{Scene, dataset};
 use serde::{Deserialize, Serialize};
 
 use crate::doc::{Doc, Level};
-use crate::pipeline::Pipeline;
+use crate::pipeline::{Adaptation, Pipeline};
 use crate::plan::{Criterion, PlannerKind};
 use crate::platform::{self, now_ms};
 use crate::share;
@@ -64,6 +64,8 @@ pub struct AppState {
     pub theme: Theme,
     /// Seed of the next random scene.
     pub seed: u64,
+    /// Adapt the map to the scene in front of the user.
+    pub adapt: bool,
 }
 
 impl Default for AppState {
@@ -80,6 +82,7 @@ impl Default for AppState {
             teach_open: true,
             theme: Theme::System,
             seed: 1,
+            adapt: true,
         }
     }
 }
@@ -105,6 +108,10 @@ pub struct LatentPlanApp {
     drag_updates: Vec<f64>,
     timing_log: Option<String>,
     ready: bool,
+    /// Whether the current adaptation's end was logged.
+    adapted_logged: bool,
+    /// The app's frame times while adaptation runs (logged when it ends).
+    adapt_frames: Vec<f64>,
     layout_log: String,
 }
 
@@ -148,6 +155,7 @@ impl LatentPlanApp {
                 );
             }
         }
+        doc.adapt = state.adapt;
         let mut workspace = WorkspaceView::default();
         workspace.tool = state.tool;
         let mut joint = JointView::new();
@@ -174,6 +182,8 @@ impl LatentPlanApp {
             drag_updates: Vec::new(),
             timing_log: None,
             ready: false,
+            adapted_logged: false,
+            adapt_frames: Vec::new(),
             layout_log: String::new(),
         }
     }
@@ -187,6 +197,7 @@ impl LatentPlanApp {
         self.state.show_generated = self.joint.show_generated;
         self.state.show_failures = self.latent.show_failures;
         self.state.show_grid = self.latent.show_grid;
+        self.state.adapt = self.doc.adapt;
     }
 
     fn apply_theme(&self, ctx: &egui::Context) {
@@ -423,6 +434,7 @@ impl LatentPlanApp {
         egui::CollapsingHeader::new(RichText::new("Metrics").strong())
             .default_open(true)
             .show(ui, |ui| {
+                self.metrics.adapt_ui(ui, &mut self.doc);
                 self.metrics.ui(ui, &self.doc, self.frame_ms);
             });
         egui::CollapsingHeader::new(RichText::new("Share & export").strong())
@@ -647,9 +659,32 @@ impl LatentPlanApp {
                 self.frame_ms
             );
         }
-        if !self.ready && !self.doc.pipe.pending() {
+        if !self.ready && self.doc.pipe.shipped_ready() {
             self.ready = true;
             log::info!("LP_READY at={:.1}ms frame={:.1}ms", now_ms(), self.frame_ms);
+        }
+        let adapted = matches!(self.doc.pipe.adaptation, Adaptation::Done { .. });
+        if adapted && !self.adapted_logged {
+            if let Adaptation::Done { steps, ms } = self.doc.pipe.adaptation {
+                log::info!(
+                    "LP_ADAPTED at={:.1}ms steps={steps} refine={ms:.1}ms frame={:.1}ms",
+                    now_ms(),
+                    self.frame_ms
+                );
+            }
+        }
+        self.adapted_logged = adapted;
+        if matches!(self.doc.pipe.adaptation, Adaptation::Running { .. }) {
+            self.adapt_frames.push(self.frame_ms);
+        } else if !self.adapt_frames.is_empty() {
+            let mut v = std::mem::take(&mut self.adapt_frames);
+            v.sort_by(f64::total_cmp);
+            log::info!(
+                "LP_ADAPT_FRAMES frames={} median={:.2}ms max={:.2}ms",
+                v.len(),
+                v[v.len() / 2],
+                v[v.len() - 1]
+            );
         }
         if let Some(line) = self.timing_log.take() {
             log::info!("{line} frame={:.2}ms", self.frame_ms);

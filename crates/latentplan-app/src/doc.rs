@@ -131,6 +131,8 @@ pub struct Doc {
     pub anim: Animation,
     /// Whether anything is being dragged this frame.
     pub interacting: bool,
+    /// Adapt the map to the scene (the *Adapt to this scene* toggle).
+    pub adapt: bool,
     /// Messages to show.
     pub messages: Vec<Message>,
     /// Bumped on every edit of what a share link carries.
@@ -155,6 +157,7 @@ impl Doc {
             hover_next: None,
             anim: Animation::default(),
             interacting: false,
+            adapt: true,
             messages: Vec::new(),
             revision: 0,
             undo: Vec::new(),
@@ -274,6 +277,7 @@ impl Doc {
             goal: self.goal,
             planner: self.planner,
             criterion: self.criterion,
+            adapt: self.adapt,
         }
     }
 

@@ -5,6 +5,10 @@
 //! dragged, the paper's 181 × 146 samples and metrics. Each step reruns only when its inputs
 //! change. While a drag is in progress, the latent grid is first mapped coarsely (64 × 64) when
 //! the full 128 × 128 grid would not fit the frame budget, and refined on later frames.
+//!
+//! Once an edit ends, the generator adapts to the scene ([`latentplan_core::refine`]): a few
+//! refinement steps a frame, each frame's result mapped, planned and validated, until the
+//! default budget is spent. A new edit restarts it from the shipped generator.
 
 use glam::DVec2;
 use latentplan_core::collision::CollisionChecker;
@@ -13,8 +17,10 @@ use latentplan_core::kinematics::Joints;
 use latentplan_core::latent::{self, IdentityMap, LatentMap};
 use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
-use latentplan_core::model::Generator;
+use latentplan_core::cspace::TargetPiece;
+use latentplan_core::model::{Generator, SceneGenerator};
 use latentplan_core::planner::{LatentGrid, PlanError, Violation};
+use latentplan_core::refine::{self, RefineConfig, Refiner, Target};
 
 use crate::plan::{self, Criterion, MappedGrid, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
@@ -42,12 +48,44 @@ impl Source {
         }
     }
 
-    fn scene_map(&self, mask: &Mask) -> Box<dyn LatentMap> {
+    fn scene_map(&self, mask: &Mask) -> Option<SceneGenerator> {
         match self {
-            Source::Model(g) => Box::new(g.scene(mask)),
-            Source::Identity => Box::new(IdentityMap),
+            Source::Model(g) => Some(g.scene(mask)),
+            Source::Identity => None,
         }
     }
+}
+
+/// How far the map's adaptation to the scene got.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Adaptation {
+    /// Off (the toggle), or nothing to adapt (no model loaded).
+    Off,
+    /// Waiting for the edit to end.
+    Waiting,
+    /// Running: steps done of the budget.
+    Running {
+        /// Steps done.
+        steps: usize,
+        /// The budget.
+        of: usize,
+    },
+    /// Finished after `steps`, in `ms` of refinement time.
+    Done {
+        /// Steps done.
+        steps: usize,
+        /// Refinement time (ms).
+        ms: f64,
+    },
+    /// The scene cannot be adapted to (no free space).
+    Failed(&'static str),
+}
+
+/// The scene's refinement and what it targets.
+struct Adapting {
+    refiner: Refiner,
+    /// The target piece it was made for.
+    piece: TargetPiece,
 }
 
 /// What the pipeline is asked to compute.
@@ -63,6 +101,8 @@ pub struct Inputs {
     pub planner: PlannerKind,
     /// Its criterion.
     pub criterion: Criterion,
+    /// Adapt the map to the scene.
+    pub adapt: bool,
 }
 
 /// Where a path first collides (or otherwise fails the exact check).
@@ -99,12 +139,25 @@ pub struct Timings {
     pub last_update: f64,
     /// Grid size in use when the path was planned.
     pub plan_grid: usize,
+    /// Adaptation steps in the last frame that ran any, and their time.
+    pub adapt_steps: usize,
+    /// Their time (ms).
+    pub adapt: f64,
 }
 
 /// The derived state of one scene.
 pub struct Pipeline {
     source: Source,
     map: Box<dyn LatentMap>,
+    /// The shipped generator folded on the current scene (none without a model).
+    shipped: Option<SceneGenerator>,
+    adapting: Option<Adapting>,
+    /// Whether the map shown is the adapted one.
+    adapted_shown: bool,
+    /// Refinement steps of a full adaptation.
+    pub adapt_budget: usize,
+    /// How far adaptation got.
+    pub adaptation: Adaptation,
     mask: Option<Mask>,
     /// The exact collision checker of the mask.
     pub checker: CollisionChecker,
@@ -146,8 +199,17 @@ impl Pipeline {
     /// A pipeline drawing configurations from `source`.
     pub fn new(source: Source) -> Self {
         let checker = CollisionChecker::new(&Mask::EMPTY);
+        let shipped = source.scene_map(&Mask::EMPTY);
         Pipeline {
-            map: source.scene_map(&Mask::EMPTY),
+            map: match &shipped {
+                Some(g) => Box::new(g.clone()),
+                None => Box::new(IdentityMap),
+            },
+            shipped,
+            adapting: None,
+            adapted_shown: false,
+            adapt_budget: refine::DEFAULT_STEPS,
+            adaptation: Adaptation::Off,
             source,
             mask: None,
             cspace: CSpace {
@@ -178,6 +240,11 @@ impl Pipeline {
     /// The source's name.
     pub fn source_name(&self) -> &'static str {
         self.source.name()
+    }
+
+    /// Whether the map shown (and planned on) is the one adapted to this scene.
+    pub fn adapted_shown(&self) -> bool {
+        self.adapted_shown
     }
 
     /// The current scene's latent map.
@@ -215,9 +282,19 @@ impl Pipeline {
         self.theta_of(z)
     }
 
+    /// Whether the first mapping, plan and metrics are done (adaptation may still run).
+    pub fn shipped_ready(&self) -> bool {
+        self.grid_n() == FULL && (self.samples.is_some() || self.adapted_shown)
+    }
+
     /// Whether later frames still have refinement work.
     pub fn pending(&self) -> bool {
-        self.grid_n() < FULL || self.samples.is_none()
+        self.grid_n() < FULL
+            || self.samples.is_none()
+            || matches!(
+                self.adaptation,
+                Adaptation::Running { .. } | Adaptation::Waiting
+            )
     }
 
     /// Brings everything up to date with `inputs`, spending about `budget_ms` on optional
@@ -239,6 +316,13 @@ impl Pipeline {
             self.map_grid(n);
         }
         worked |= self.update_path(inputs);
+        // Adaptation starts once the shipped map is shown with its metrics, so that a viewer
+        // sees where it starts from.
+        if self.grid_n() == FULL
+            && (self.samples.is_some() || self.adapting.is_some() || !inputs.adapt)
+        {
+            worked |= self.adapt(inputs, interacting, budget_ms - (now_ms() - t0));
+        }
         // Refinement, each stage only if its predicted cost fits what is left of the budget.
         loop {
             let left = budget_ms - (now_ms() - t0);
@@ -269,7 +353,18 @@ impl Pipeline {
         self.cspace = CSpace::compute_with(&self.checker, JointGrid::EVALUATION);
         self.free_pieces = self.cspace.free_components().iter().map(Vec::len).collect();
         self.timings.cspace = now_ms() - t;
-        self.map = self.source.scene_map(&mask);
+        self.shipped = self.source.scene_map(&mask);
+        self.map = match &self.shipped {
+            Some(g) => Box::new(g.clone()),
+            None => Box::new(IdentityMap),
+        };
+        self.adapting = None;
+        self.adapted_shown = false;
+        self.adaptation = if self.shipped.is_some() {
+            Adaptation::Waiting
+        } else {
+            Adaptation::Off
+        };
         self.mask = Some(mask);
         self.grid = None;
         self.samples = None;
@@ -291,6 +386,100 @@ impl Pipeline {
             .collect();
         self.grid = Some(MappedGrid { grid, collides });
         self.map_rev += 1;
+    }
+
+    /// Shows the shipped or the adapted map as `inputs.adapt` asks, and spends up to
+    /// `left_ms` on adaptation steps once nothing is being dragged. Returns whether the map
+    /// changed.
+    fn adapt(&mut self, inputs: &Inputs, interacting: bool, left_ms: f64) -> bool {
+        let Some(shipped) = &self.shipped else {
+            return false;
+        };
+        if !inputs.adapt {
+            self.adaptation = Adaptation::Off;
+            if self.adapted_shown {
+                let g = shipped.clone();
+                self.show_map(Box::new(g));
+                self.adapted_shown = false;
+                return true;
+            }
+            return false;
+        }
+        if interacting {
+            return false;
+        }
+        // The target piece follows start and goal; a new piece starts over from the shipped G.
+        let piece = self.cspace.target_piece(Some((inputs.start, inputs.goal)));
+        let Some(piece) = piece else {
+            self.adaptation = Adaptation::Failed("no collision-free configuration");
+            return false;
+        };
+        if self.adapting.as_ref().is_none_or(|a| a.piece != piece) {
+            let target = match Target::new(&self.cspace, Some((inputs.start, inputs.goal))) {
+                Ok(t) => t,
+                Err(_) => {
+                    self.adaptation = Adaptation::Failed("no collision-free configuration");
+                    return false;
+                }
+            };
+            self.adapting = Some(Adapting {
+                refiner: Refiner::new(shipped, target, RefineConfig::default()),
+                piece,
+            });
+        }
+        let Some(a) = self.adapting.as_mut() else {
+            return false;
+        };
+        let done = a.refiner.steps();
+        if done >= self.adapt_budget {
+            self.adaptation = Adaptation::Done {
+                steps: done,
+                ms: a.refiner.elapsed().as_secs_f64() * 1e3,
+            };
+            if !self.adapted_shown {
+                let g = a.refiner.map();
+                self.show_map(Box::new(g));
+                self.adapted_shown = true;
+                return true;
+            }
+            return false;
+        }
+        // Half of what is left of the frame, the other half for mapping and planning; at least
+        // one step a frame, so that adaptation always progresses.
+        let t = now_ms();
+        let budget = std::time::Duration::from_secs_f64((0.5 * left_ms).max(0.0) / 1e3);
+        let mut steps = a.refiner.run(self.adapt_budget - done, Some(budget));
+        if steps == 0 {
+            a.refiner.step();
+            steps = 1;
+        }
+        self.timings.adapt_steps = steps;
+        self.timings.adapt = now_ms() - t;
+        let steps = a.refiner.steps();
+        self.adaptation = if steps >= self.adapt_budget {
+            Adaptation::Done {
+                steps,
+                ms: a.refiner.elapsed().as_secs_f64() * 1e3,
+            }
+        } else {
+            Adaptation::Running {
+                steps,
+                of: self.adapt_budget,
+            }
+        };
+        let g = a.refiner.map();
+        self.show_map(Box::new(g));
+        self.adapted_shown = true;
+        true
+    }
+
+    /// Makes `map` the scene's map: the grid is mapped again, the path replanned, the metrics
+    /// recomputed on later frames.
+    fn show_map(&mut self, map: Box<dyn LatentMap>) {
+        self.map = map;
+        self.samples = None;
+        self.metrics = None;
+        self.map_grid(FULL);
     }
 
     fn compute_metrics(&mut self) {
@@ -374,6 +563,7 @@ mod tests {
             goal: Joints::new(60.0, 30.0),
             planner: PlannerKind::Straight,
             criterion: Criterion::Joint,
+            adapt: true,
         };
         assert!(p.update(&inputs, false, 1e9));
         assert!(!p.pending());
@@ -407,6 +597,7 @@ mod tests {
             goal: Joints::new(60.0, 30.0),
             planner: PlannerKind::LatentAstar,
             criterion: Criterion::Joint,
+            adapt: true,
         };
         p.update(&inputs, false, 1e9);
         assert!(

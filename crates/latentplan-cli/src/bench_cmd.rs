@@ -70,12 +70,15 @@ pub enum Bench {
         #[arg(long, default_value = ".")]
         out: PathBuf,
     },
+    /// The shipped map against the map adapted to each scene (wild scenes and fold 0's test
+    /// scenes): precision, coverage, edge precision, latent A* without repair, time.
+    Adapt(crate::bench_adapt::AdaptArgs),
 }
 
 impl BenchCli {
     /// Runs the benchmark.
     pub fn run(&self) -> Result<(), UserError> {
-        let source = map_source(self.weights.as_deref())?;
+        let source = || map_source(self.weights.as_deref());
         match &self.which {
             Bench::Scalability {
                 counts,
@@ -84,6 +87,7 @@ impl BenchCli {
                 seed,
                 out,
             } => {
+                let source = source()?;
                 let rows = scalability(&source, counts, (*scenes).max(1), (*repeats).max(1), *seed);
                 crate::emit(&scalability_table(&rows, &source.name))?;
                 write_scalability(&rows, out)
@@ -94,6 +98,7 @@ impl BenchCli {
                 seed,
                 out,
             } => {
+                let source = source()?;
                 let result = success(
                     &source,
                     *pairs,
@@ -109,11 +114,15 @@ impl BenchCli {
                 eprintln!("wrote {}", path.display());
                 Ok(())
             }
+            Bench::Adapt(args) => {
+                let g = crate::weights::load(self.weights.as_deref())?;
+                args.run(&g, &crate::weights::name(self.weights.as_deref()))
+            }
         }
     }
 }
 
-fn progress(len: usize, what: &str) -> ProgressBar {
+pub(crate) fn progress(len: usize, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed})")

@@ -7,6 +7,27 @@ use latentplan_core::dataset::{self, Dataset};
 
 use crate::UserError;
 
+/// The scene families `latentplan dataset` writes.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    /// The paper's data set.
+    Paper,
+    /// The wild family (`latentplan_core::wild`).
+    Wild,
+}
+
+/// Writes the first `count` wild scenes of `seed` into `out`, one file each.
+pub fn run_wild(seed: u64, count: usize, out: &Path) -> Result<(), UserError> {
+    std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
+    for (i, scene) in latentplan_core::wild::scenes(seed, count).iter().enumerate() {
+        let path = out.join(latentplan_core::wild::file_name(i));
+        std::fs::write(&path, scene.to_json() + "\n")
+            .map_err(|e| UserError(format!("{}: {e}", path.display())))?;
+    }
+    eprintln!("wrote {count} wild scenes (seed {seed}) to {}", out.display());
+    Ok(())
+}
+
 pub fn run(seed: u64, out: &Path) -> Result<(), UserError> {
     std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
     let bar = ProgressBar::new((dataset::RANDOM_ENVIRONMENTS + 1) as u64);

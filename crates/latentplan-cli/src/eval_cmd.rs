@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use latentplan_core::dataset::Dataset;
-use latentplan_core::metrics::{self, FpDepths, Metrics, Summary};
+use latentplan_core::metrics::{self, FpDepths, MapMetrics, Metrics, SceneTruth, Summary};
 use latentplan_core::model::Generator;
 use serde_json::json;
 
@@ -17,9 +17,13 @@ use crate::{UserError, load_scene, plot, weights};
 /// `latentplan eval` on the command line: exactly one of `--scene` and `--fold`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct EvalCli {
-    /// Score one scene file: iou, precision, sample_precision, tp, fp, fn.
-    #[arg(long, conflicts_with = "fold", required_unless_present = "fold")]
+    /// Score one scene file: iou, precision, sample_precision, tp, fp, fn, and the map's
+    /// coverage of the target piece and edge precision (CONVENTIONS.md).
+    #[arg(long, conflicts_with_all = ["fold", "scenes"], required_unless_present_any = ["fold", "scenes"])]
     pub scene: Option<PathBuf>,
+    /// Score every scene file (`*.json`) in a folder: one row per scene.
+    #[arg(long, conflicts_with = "fold")]
+    pub scenes: Option<PathBuf>,
     /// Score a fold's 801 training and 200 test environments (Table 1 statistics).
     #[arg(long)]
     pub fold: Option<usize>,
@@ -40,15 +44,26 @@ pub struct EvalCli {
     /// and generated point counts, IoU, precision and sample precision.
     #[arg(long, requires = "fold")]
     pub csv: Option<PathBuf>,
+    /// Adapting the map to each scene first (`--scene`, `--scenes`).
+    #[command(flatten)]
+    pub refine: crate::adapt::RefineArgs,
 }
 
 impl EvalCli {
     /// Runs the command.
     pub fn run(&self) -> Result<(), UserError> {
-        match (&self.scene, self.fold) {
-            (Some(scene), _) => run_scene(scene, self.weights.as_deref(), self.json),
-            (None, Some(k)) => run_fold(self, k),
-            (None, None) => Err(UserError("eval: give --scene FILE or --fold K".into())),
+        if self.fold.is_some() && self.refine.steps().is_some() {
+            return Err(UserError(
+                "--refine applies to --scene and --scenes, not to --fold".into(),
+            ));
+        }
+        match (&self.scene, &self.scenes, self.fold) {
+            (Some(scene), _, _) => run_scene(scene, self),
+            (None, Some(dir), _) => run_scenes(dir, self),
+            (None, None, Some(k)) => run_fold(self, k),
+            (None, None, None) => Err(UserError(
+                "eval: give --scene FILE, --scenes DIR or --fold K".into(),
+            )),
         }
     }
 }
@@ -351,25 +366,79 @@ pub fn read_dataset(path: &Path) -> Result<Dataset, UserError> {
     Dataset::read(&file).map_err(|e| UserError(format!("{}: {e}", file.display())))
 }
 
-/// `latentplan eval --scene FILE`.
-pub fn run_scene(
-    scene: &Path,
-    weights_path: Option<&Path>,
-    as_json: bool,
-) -> Result<(), UserError> {
-    let scene = load_scene(scene)?;
-    let g = weights::load(weights_path)?;
+/// One scene's figures under a (possibly adapted) map.
+fn score_scene(
+    g: &Generator,
+    scene: &latentplan_core::Scene,
+    cli: &EvalCli,
+) -> Result<MapMetrics, UserError> {
     let mask = scene.mask();
-    let m = metrics::evaluate(&g.scene(&mask), &mask);
-    if as_json {
+    let query = scene.start.zip(scene.goal);
+    let (map, _) = crate::adapt::scene_map(g, &mask, query, cli.refine.steps())?;
+    Ok(SceneTruth::new(&mask, query).evaluate(&map))
+}
+
+/// `latentplan eval --scene FILE`.
+pub fn run_scene(path: &Path, cli: &EvalCli) -> Result<(), UserError> {
+    let scene = load_scene(path)?;
+    let g = weights::load(cli.weights.as_deref())?;
+    let m = score_scene(&g, &scene, cli).map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
+    if cli.json {
         crate::emit(&(serde_json::to_string(&m).expect("metrics should serialise") + "\n"))?;
     } else {
+        let p = &m.paper;
         crate::emit(&format!(
-            "iou {:.4}\nprecision {:.4}\nsample_precision {:.4}\ntp {}\nfp {}\nfn {}\n",
-            m.iou, m.precision, m.sample_precision, m.tp, m.fp, m.fn_
+            "iou {:.4}\nprecision {:.4}\nsample_precision {:.4}\ntp {}\nfp {}\nfn {}\ncoverage {:.4}\nedge_precision {:.4}\n",
+            p.iou, p.precision, p.sample_precision, p.tp, p.fp, p.fn_, m.coverage, m.edge_precision
         ))?;
     }
     Ok(())
+}
+
+/// `latentplan eval --scenes DIR`: every `*.json` file of the folder, by name.
+fn run_scenes(dir: &Path, cli: &EvalCli) -> Result<(), UserError> {
+    let err = |e: std::io::Error| UserError(format!("{}: {e}", dir.display()));
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(err)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(UserError(format!("{}: no scene files (*.json)", dir.display())));
+    }
+    let g = weights::load(cli.weights.as_deref())?;
+    let mut rows = Vec::with_capacity(files.len());
+    for f in &files {
+        let scene = load_scene(f)?;
+        let m = score_scene(&g, &scene, cli)
+            .map_err(|e| UserError(format!("{}: {}", f.display(), e.0)))?;
+        let name = f.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        rows.push((name, m));
+    }
+    if cli.json {
+        let list: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(name, m)| {
+                let mut v = serde_json::to_value(m).expect("metrics should serialise");
+                v["scene"] = json!(name);
+                v
+            })
+            .collect();
+        crate::emit(&(serde_json::to_string_pretty(&list).expect("rows should serialise") + "\n"))
+    } else {
+        let mut s = format!(
+            "{:<32} {:>6} {:>9} {:>7} {:>8} {:>6}\n",
+            "scene", "iou", "precision", "samples", "coverage", "edges"
+        );
+        for (name, m) in &rows {
+            s.push_str(&format!(
+                "{name:<32} {:>6.4} {:>9.4} {:>7.4} {:>8.4} {:>6.4}\n",
+                m.paper.iou, m.paper.precision, m.paper.sample_precision, m.coverage, m.edge_precision
+            ));
+        }
+        crate::emit(&s)
+    }
 }
 
 /// `latentplan eval --fold K`.

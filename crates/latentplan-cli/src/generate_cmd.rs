@@ -20,12 +20,20 @@ pub struct GenerateCli {
     /// Generator weights (burnpack) instead of the shipped ones.
     #[arg(long)]
     pub weights: Option<std::path::PathBuf>,
+    /// Adapting the map to the scene first.
+    #[command(flatten)]
+    pub refine: crate::adapt::RefineArgs,
 }
 
 impl GenerateCli {
     /// Runs the command.
     pub fn run(&self) -> Result<(), UserError> {
-        run(&self.scene, self.grid, self.weights.as_deref())
+        run(
+            &self.scene,
+            self.grid,
+            self.weights.as_deref(),
+            self.refine.steps(),
+        )
     }
 }
 
@@ -48,10 +56,12 @@ pub fn run(
     scene: &Path,
     grid: (usize, usize),
     weights_path: Option<&Path>,
+    refine_steps: Option<usize>,
 ) -> Result<(), UserError> {
     let scene = load_scene(scene)?;
     let g = weights::load(weights_path)?;
-    let map = g.scene(&scene.mask());
+    let query = scene.start.zip(scene.goal);
+    let (map, _) = crate::adapt::scene_map(&g, &scene.mask(), query, refine_steps)?;
     let z = latent::cell_centres(grid.0, grid.1);
     let thetas = map.map(&z);
     let mut out = String::with_capacity(z.len() * 48 + 32);

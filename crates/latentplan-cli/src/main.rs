@@ -9,7 +9,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use latentplan_core::{CSpace, JointGrid, Scene};
 
+mod adapt;
 mod alloc;
+mod bench_adapt;
 mod bench_cmd;
 mod cv_cmd;
 mod dataset_cmd;
@@ -45,7 +47,8 @@ enum Command {
         #[arg(long, default_value_t = 1.0)]
         step: f64,
     },
-    /// Build the paper's data set (1,000 random environments + the empty one) into a folder.
+    /// Build the paper's data set (1,000 random environments + the empty one) into a folder,
+    /// or (`--family wild`) scene files of the kinds people draw and the paper's lacks.
     Dataset {
         /// Seed of the random environments; the same seed gives the same bytes.
         #[arg(long)]
@@ -53,6 +56,12 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
+        /// Which scenes: the paper's data set, or the wild family (`NN-kind.scene.json` files).
+        #[arg(long, value_enum, default_value_t = dataset_cmd::Family::Paper)]
+        family: dataset_cmd::Family,
+        /// Scenes of the wild family.
+        #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        count: u32,
     },
     /// Train the cGAN on one fold: checkpoints, log.csv, generator.bpk and model.json in --out.
     Train(train_cmd::TrainCli),
@@ -107,7 +116,15 @@ fn run(cli: Cli) -> Result<(), UserError> {
             let scene = load_scene(&scene)?;
             emit(&CSpace::compute(&scene.mask(), grid).to_csv())?;
         }
-        Command::Dataset { seed, out } => dataset_cmd::run(seed, &out)?,
+        Command::Dataset {
+            seed,
+            out,
+            family,
+            count,
+        } => match family {
+            dataset_cmd::Family::Paper => dataset_cmd::run(seed, &out)?,
+            dataset_cmd::Family::Wild => dataset_cmd::run_wild(seed, count as usize, &out)?,
+        },
         Command::Plan(a) => a.run()?,
         Command::Bench(a) => a.run()?,
         Command::Train(a) => {

@@ -47,6 +47,9 @@ pub struct PlanCli {
     /// Generator weights (a `.bpk`; default: the shipped ones).
     #[arg(long)]
     pub weights: Option<PathBuf>,
+    /// Adapting the map to the scene (its piece holding start and goal) first.
+    #[command(flatten)]
+    pub refine: crate::adapt::RefineArgs,
 }
 
 impl PlanCli {
@@ -80,9 +83,25 @@ impl PlanCli {
                 path.display()
             ))
         })?;
-        let source = map_source(self.weights.as_deref())?;
         let mask = scene.mask();
-        let map = source.for_scene(&mask);
+        let (map, generator): (Box<dyn LatentMap>, String) = match self.refine.steps() {
+            Some(steps) => {
+                let g = crate::weights::load(self.weights.as_deref())?;
+                let (map, adapted) =
+                    crate::adapt::scene_map(&g, &mask, Some((start, goal)), Some(steps))
+                        .map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
+                let name = crate::weights::name(self.weights.as_deref());
+                let name = match adapted {
+                    Some(a) => format!("{name}, adapted to the scene ({} steps, {:.2} s)", a.steps, a.seconds),
+                    None => name,
+                };
+                (Box::new(map), name)
+            }
+            None => {
+                let source = map_source(self.weights.as_deref())?;
+                (source.for_scene(&mask), source.name)
+            }
+        };
         let ctx = PlanContext::new(&mask, map.as_ref());
         let planner = make_planner(name, self.seed)?;
         let repair = if self.no_repair {
@@ -95,7 +114,7 @@ impl PlanCli {
         if self.json {
             crate::emit(&format!("{}\n", plan_json(&plan)))?;
         } else {
-            crate::emit(&plan_text(&plan, &source.name))?;
+            crate::emit(&plan_text(&plan, &generator))?;
         }
         Ok(())
     }
@@ -161,10 +180,7 @@ impl MapSource {
 /// `--weights PATH`, conditioned on each scene.
 pub fn map_source(weights: Option<&std::path::Path>) -> Result<MapSource, UserError> {
     let g = crate::weights::load(weights)?;
-    let name = match weights {
-        None => "the shipped generator (trained/generator.bpk)".to_owned(),
-        Some(p) => format!("the generator of {}", p.display()),
-    };
+    let name = crate::weights::name(weights);
     Ok(MapSource {
         name,
         make: Box::new(move |m| Box::new(g.scene(m))),

@@ -46,3 +46,11 @@ pub fn load(weights: Option<&Path>) -> Result<Generator, UserError> {
         }
     }
 }
+
+/// What the generator of `--weights` is, for output.
+pub fn name(weights: Option<&Path>) -> String {
+    match weights {
+        None => "the shipped generator (trained/generator.bpk)".to_owned(),
+        Some(p) => format!("the generator of {}", p.display()),
+    }
+}

@@ -338,6 +338,44 @@ impl CSpace {
         }
     }
 
+    /// The target piece of a map on this scene (`CONVENTIONS.md`, "Metrics for a map on one
+    /// scene"): the free piece ([`CSpace::free_components`]) holding both `query` endpoints
+    /// (each at its nearest grid point) when they lie in one, else the largest piece; `None`
+    /// without free space.
+    ///
+    /// # Example
+    /// ```
+    /// use latentplan_core::{cspace::{CSpace, JointGrid}, mask::Mask, Joints};
+    /// let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
+    /// for j in 0..146 {
+    ///     c.collides[10 * 146 + j] = true; // a wall at θ1 = -80° cuts off θ1 < -80°
+    /// }
+    /// let largest = c.target_piece(None).expect("free space");
+    /// assert_eq!((largest.points.len(), largest.holds_query), (170 * 146, false));
+    /// let q = (Joints::new(-88.0, 20.0), Joints::new(-85.0, 140.0));
+    /// let small = c.target_piece(Some(q)).expect("free space");
+    /// assert_eq!((small.points.len(), small.holds_query), (10 * 146, true));
+    /// ```
+    pub fn target_piece(&self, query: Option<(Joints, Joints)>) -> Option<TargetPiece> {
+        let mut components = self.free_components();
+        if let Some((a, b)) = query {
+            let (ka, kb) = (self.grid.nearest_index(a), self.grid.nearest_index(b));
+            let holding = components
+                .iter()
+                .position(|c| c.binary_search(&ka).is_ok() && c.binary_search(&kb).is_ok());
+            if let Some(p) = holding {
+                return Some(TargetPiece {
+                    points: components.swap_remove(p),
+                    holds_query: true,
+                });
+            }
+        }
+        (!components.is_empty()).then(|| TargetPiece {
+            points: components.swap_remove(0),
+            holds_query: false,
+        })
+    }
+
     /// The labels as CSV: header `theta1,theta2,collides`, one row per grid point.
     pub fn to_csv(&self) -> String {
         let mut s = String::with_capacity(self.grid.len() * 12 + 32);
@@ -352,6 +390,31 @@ impl CSpace {
             ));
         }
         s
+    }
+}
+
+/// One free piece of a C-space, the target of a map ([`CSpace::target_piece`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TargetPiece {
+    /// Grid indices of the piece, ascending.
+    pub points: Vec<usize>,
+    /// Whether it is the piece holding the query's start and goal (else the largest).
+    pub holds_query: bool,
+}
+
+impl TargetPiece {
+    /// Whether grid index `k` belongs to the piece.
+    pub fn contains(&self, k: usize) -> bool {
+        self.points.binary_search(&k).is_ok()
+    }
+
+    /// The C-space on `grid` with only this piece left free.
+    pub fn as_cspace(&self, grid: JointGrid) -> CSpace {
+        let mut collides = vec![true; grid.len()];
+        for &k in &self.points {
+            collides[k] = false;
+        }
+        CSpace { grid, collides }
     }
 }
 

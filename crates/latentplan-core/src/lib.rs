@@ -9,15 +9,19 @@
 pub mod collision;
 pub mod cspace;
 pub mod dataset;
+pub mod field;
 pub mod kinematics;
 pub mod latent;
 pub mod mask;
 pub mod metrics;
 pub mod model;
 pub mod planner;
+#[cfg(feature = "refine")]
+pub mod refine;
 pub mod scene;
 #[cfg(feature = "train")]
 pub mod train;
+pub mod wild;
 
 pub use collision::CollisionChecker;
 pub use cspace::{CSpace, JointGrid};

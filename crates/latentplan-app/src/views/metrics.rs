@@ -4,16 +4,54 @@
 use egui::Ui;
 
 use crate::doc::Doc;
+use crate::pipeline::Adaptation;
 
 /// The metrics panel.
 #[derive(Debug, Default)]
 pub struct MetricsView;
 
 impl MetricsView {
+    /// The *Adapt to this scene* toggle and how far adaptation got.
+    pub fn adapt_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        let hint = "Fine-tune a copy of the generator on this scene's exact C-space (a few steps a \
+                    frame once an edit ends): it moves generated poses and the joint segments \
+                    between neighbouring latents out of the obstacles, spreads the map over the \
+                    free piece holding start and goal, and keeps it smooth. Off: the shipped \
+                    generator as trained, which is what the paper evaluates.";
+        ui.checkbox(&mut doc.adapt, "Adapt to this scene")
+            .on_hover_text(hint);
+        match doc.pipe.adaptation {
+            Adaptation::Running { steps, of } => {
+                ui.add(
+                    egui::ProgressBar::new(steps as f32 / of.max(1) as f32)
+                        .text(format!("adapting: step {steps} of {of}")),
+                );
+            }
+            Adaptation::Done { steps, ms } => {
+                ui.weak(format!("adapted in {steps} steps ({:.1} s)", ms / 1e3));
+            }
+            Adaptation::Waiting => {
+                ui.weak("adapts once the edit ends");
+            }
+            Adaptation::Failed(why) => {
+                ui.colored_label(ui.visuals().warn_fg_color, format!("cannot adapt: {why}"));
+            }
+            Adaptation::Off => {}
+        }
+    }
+
     /// Shows the panel.
     pub fn ui(&mut self, ui: &mut Ui, doc: &Doc, frame_ms: f64) {
         let pipe = &doc.pipe;
-        ui.weak(format!("Mapping: {}", pipe.source_name()));
+        let adapted = if pipe.adapted_shown() {
+            match pipe.adaptation {
+                Adaptation::Done { .. } => ", adapted to this scene",
+                _ => ", adapting to this scene",
+            }
+        } else {
+            ""
+        };
+        ui.weak(format!("Mapping: {}{adapted}", pipe.source_name()));
         egui::Grid::new("metrics-grid").num_columns(2).striped(true).show(ui, |ui| {
             match &pipe.metrics {
                 Some(m) => {
@@ -31,6 +69,7 @@ impl MetricsView {
             row(ui, "C-space", format!("{:.1} ms", t.cspace), "Exact collision labels of the 26,426 points of the 1° grid, and their connected pieces.");
             row(ui, "Inference", format!("{:.1} ms ({} latents)", t.inference, t.inference_count), "Generator on the latent grid (16,384 latents when refined).");
             row(ui, "Planning", format!("{:.1} ms", t.plan), "Planner run on the latent grid.");
+            row(ui, "Adaptation", format!("{:.1} ms ({} steps)", t.adapt, t.adapt_steps), "Refinement steps of the generator on this scene in the last frame that ran any.");
             row(ui, "Validation", format!("{:.1} ms", t.validate), "Continuous exact check of the joint path.");
             row(ui, "Metrics", format!("{:.1} ms", t.metrics), "Inference of 26,426 samples and scoring.");
             row(ui, "Obstacle update", format!("{:.1} ms", t.mask_update), "Everything after an obstacle edit, in the frame it happened: C-space, mapping, inversion, plan, validation.");

@@ -20,7 +20,7 @@
 //! latents then costs only the plain MLP (a matmul, a bias add and a leaky ReLU per layer).
 
 use burn::config::Config;
-use burn::module::Module;
+use burn::module::{Module, Param};
 use burn::nn::Linear;
 use burn::tensor::activation::{leaky_relu, sigmoid};
 use burn::tensor::{Device, Int, Tensor, TensorData};
@@ -234,16 +234,26 @@ fn squash(z: Tensor<2>, delta: Tensor<2>) -> Tensor<2> {
 
 /// The generator for one fixed scene: its condition computed once and folded into per-layer
 /// weights and biases, so mapping a batch of latents costs only the latent MLP.
+///
+/// Its network ([`SceneNet`]) is a burn module, so that it can be fine-tuned on its scene
+/// (`crate::refine`). Beside G's (gated) output layer it has an ungated offset head `u`,
+/// zero when folded from G: `Δ = relu(a) · v + u`. Where G's gate is closed, G is the identity
+/// and passes no gradient; the offset head lets refinement move those latents too.
 #[derive(Debug, Clone)]
 pub struct SceneGenerator {
-    layers: Vec<(Tensor<2>, Tensor<2>)>,
-    out_w: Tensor<2>,
-    out_b: Tensor<2>,
-    grid: Option<Tensor<2>>,
+    net: SceneNet,
+}
+
+/// The network of a [`SceneGenerator`], a burn module (fine-tuned by `crate::refine`).
+#[derive(Module, Debug)]
+pub struct SceneNet {
+    layers: Vec<Linear>,
+    out: Linear,
+    residual: Linear,
+    grid: Option<Param<Tensor<2>>>,
     bands: usize,
     slope: f64,
     gate: bool,
-    device: Device,
 }
 
 impl SceneGenerator {
@@ -270,41 +280,65 @@ impl SceneGenerator {
                     Some(b) => b.val().unsqueeze_dim::<2>(0).mul(scale).add(shift),
                     None => shift,
                 };
-                (weight, bias)
+                Linear {
+                    weight: Param::from_tensor(weight),
+                    bias: Some(Param::from_tensor(bias.reshape([w]))),
+                }
             })
             .collect();
-        let out_w = g.out.weight.val();
-        let out_b = match &g.out.bias {
-            Some(b) => b.val().unsqueeze_dim(0),
-            None => Tensor::zeros([1, out_w.dims()[1]], &device),
-        };
-        SceneGenerator {
+        let net = SceneNet {
             layers,
-            out_w,
-            out_b,
-            grid: cond.grid,
+            out: g.out.clone(),
+            residual: Linear {
+                weight: layers::zeros([w, 2], &device),
+                bias: Some(layers::zeros([2], &device)),
+            },
+            grid: cond.grid.map(Param::from_tensor),
             bands: g.bands,
             slope: g.slope,
             gate: g.gate,
-            device,
+        };
+        SceneGenerator { net }
+    }
+
+    /// The network, for fine-tuning.
+    pub fn net(&self) -> &SceneNet {
+        &self.net
+    }
+
+    /// A scene generator from a (fine-tuned) network, run in inference mode.
+    pub fn from_net(net: &SceneNet) -> SceneGenerator {
+        SceneGenerator { net: net.valid() }
+    }
+
+    /// The same hidden features with the output silenced: exactly the identity map
+    /// `θ = denormalize(z)`, a start for refinement where G's own map is collapsed.
+    pub fn identity_like(&self) -> SceneGenerator {
+        let silence = |l: &Linear, keep_first: bool| {
+            let [d_in, d_out] = l.weight.dims();
+            let device = l.weight.device();
+            let mut bias = vec![0.0f32; d_out];
+            if keep_first {
+                bias[0] = 1.0; // an open gate over v = 0
+            }
+            Linear {
+                weight: layers::zeros([d_in, d_out], &device),
+                bias: Some(Param::from_data(TensorData::new(bias, [d_out]), &device)),
+            }
+        };
+        let net = &self.net;
+        SceneGenerator {
+            net: SceneNet {
+                out: silence(&net.out, net.gate),
+                residual: silence(&net.residual, false),
+                ..net.clone()
+            },
         }
     }
 
     /// `[n, 2]` latents → `[n, 2]` normalised configurations.
     pub fn forward(&self, z: Tensor<2>) -> Tensor<2> {
-        let [n, _] = z.dims();
-        let slot = Tensor::<1, Int>::zeros([n], &self.device);
-        let mut h = layers::point_inputs(z.clone(), self.bands, self.grid.clone(), slot);
-        for (w, b) in &self.layers {
-            h = leaky_relu(h.matmul(w.clone()).add(b.clone()), self.slope);
-        }
-        squash(
-            z,
-            offset(
-                h.matmul(self.out_w.clone()).add(self.out_b.clone()),
-                self.gate,
-            ),
-        )
+        self.net.forward(z)
     }
 
     /// Maps latents to normalised configurations in one batch.
@@ -312,8 +346,9 @@ impl SceneGenerator {
         if z.is_empty() {
             return Vec::new();
         }
+        let device = self.net.out.weight.device();
         let flat: Vec<f32> = z.iter().flat_map(|p| [p.x as f32, p.y as f32]).collect();
-        let input = Tensor::<2>::from_data(TensorData::new(flat, [z.len(), 2]), &self.device);
+        let input = Tensor::<2>::from_data(TensorData::new(flat, [z.len(), 2]), &device);
         let out = self.forward(input).into_data();
         let values = out
             .as_slice::<f32>()
@@ -325,12 +360,40 @@ impl SceneGenerator {
     }
 }
 
+impl SceneNet {
+    /// `[n, 2]` latents → `[n, 2]` normalised configurations.
+    pub fn forward(&self, z: Tensor<2>) -> Tensor<2> {
+        let [n, _] = z.dims();
+        let device = z.device();
+        let slot = Tensor::<1, Int>::zeros([n], &device);
+        let grid = self.grid.as_ref().map(Param::val);
+        let mut h = layers::point_inputs(z.clone(), self.bands, grid, slot);
+        for layer in &self.layers {
+            h = leaky_relu(layer.forward(h), self.slope);
+        }
+        let delta = offset(self.out.forward(h.clone()), self.gate).add(self.residual.forward(h));
+        squash(z, delta)
+    }
+}
+
 impl LatentMap for SceneGenerator {
     fn map(&self, z: &[DVec2]) -> Vec<Joints> {
         self.map_normalized(z)
             .into_iter()
             .map(kinematics::denormalize)
             .collect()
+    }
+}
+
+#[cfg(test)]
+impl SceneGenerator {
+    /// Adds a constant to the offset head's bias, for tests (`[-8, -8]` collapses the map onto
+    /// the lower corner of joint space).
+    pub(crate) fn with_constant_offset(mut self, offset: [f32; 2]) -> SceneGenerator {
+        let device = self.net.residual.weight.device();
+        self.net.residual.bias =
+            Some(Param::from_data(TensorData::new(offset.to_vec(), [2]), &device));
+        self
     }
 }
 

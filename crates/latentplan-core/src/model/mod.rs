@@ -16,7 +16,7 @@ mod shipped;
 pub mod spectral;
 
 pub use discriminator::{Discriminator, DiscriminatorConfig};
-pub use generator::{Generator, GeneratorCondition, GeneratorConfig, SceneGenerator};
+pub use generator::{Generator, GeneratorCondition, GeneratorConfig, SceneGenerator, SceneNet};
 pub use shipped::{SHIPPED_WEIGHTS, shipped};
 
 /// Why a generator could not be loaded.

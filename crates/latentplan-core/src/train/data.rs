@@ -26,6 +26,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid};
 use crate::dataset::Environment;
+use crate::field::JointField;
 use crate::kinematics::{self, Joints};
 use crate::mask::Mask;
 
@@ -44,7 +45,7 @@ pub struct SceneSampler {
     /// The 1° C-space whose free points are G's target (`None`: the exact free space).
     target: Option<CSpace>,
     /// The penetration field of the clearance loss on the 1° grid (`None`: not used).
-    penetration: Option<Vec<f32>>,
+    penetration: Option<JointField>,
     free: Vec<Joints>,
     colliding: Vec<Joints>,
 }
@@ -114,39 +115,17 @@ impl SceneSampler {
                 if *col { c + d } else { (c - d).max(0.0) }
             })
             .collect();
-        self.penetration = Some(field);
+        self.penetration = Some(JointField::new(field));
         self
     }
 
     /// The penetration at `q` (normalised joints) and its gradient with respect to `q`
     /// (bilinear between the 1° grid points), or zeros without a clearance field.
     pub fn penetration(&self, q: DVec2) -> (f64, DVec2) {
-        let Some(field) = &self.penetration else {
-            return (0.0, DVec2::ZERO);
-        };
-        let grid = JointGrid::EVALUATION;
-        let deg = kinematics::denormalize(q);
-        let u = (deg.x - grid.theta1(0)).clamp(0.0, (grid.n1 - 1) as f64);
-        let v = (deg.y - grid.theta2(0)).clamp(0.0, (grid.n2 - 1) as f64);
-        let (i, j) = (
-            (u.floor() as usize).min(grid.n1 - 2),
-            (v.floor() as usize).min(grid.n2 - 2),
-        );
-        let (fx, fy) = (u - i as f64, v - j as f64);
-        let p = |a: usize, b: usize| f64::from(field[(i + a) * grid.n2 + j + b]);
-        let (p00, p10, p01, p11) = (p(0, 0), p(1, 0), p(0, 1), p(1, 1));
-        let value = p00 * (1.0 - fx) * (1.0 - fy)
-            + p10 * fx * (1.0 - fy)
-            + p01 * (1.0 - fx) * fy
-            + p11 * fx * fy;
-        let du = (1.0 - fy) * (p10 - p00) + fy * (p11 - p01);
-        let dv = (1.0 - fx) * (p01 - p00) + fx * (p11 - p10);
-        // Degrees per unit of the normalised joints.
-        let scale = DVec2::new(
-            kinematics::THETA1_MAX - kinematics::THETA1_MIN,
-            kinematics::THETA2_MAX - kinematics::THETA2_MIN,
-        );
-        (value, DVec2::new(du, dv) * scale)
+        match &self.penetration {
+            Some(field) => field.sample(q),
+            None => (0.0, DVec2::ZERO),
+        }
     }
 
     /// Whether `q` (degrees) lies off the target: within the safety margin of a collision or

@@ -8,6 +8,10 @@
 
 use serde::{Deserialize, Serialize};
 
+pub mod map;
+
+pub use map::{MapMetrics, PlanningPairs, PlanningValue, SceneTruth};
+
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid};
 use crate::kinematics::Joints;

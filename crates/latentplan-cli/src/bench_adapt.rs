@@ -1,0 +1,386 @@
+//! `latentplan bench adapt`: the shipped generator against the generator adapted to each scene
+//! (`latentplan_core::refine`), on the wild scene family and on fold 0's test scenes.
+//!
+//! Per scene and map: the paper's precision and IoU, coverage of the target piece, edge
+//! precision, and latent A* without repair over seeded start/goal pairs of the target piece
+//! (share valid, median joint length over grid A*'s); and the adaptation's time, measured on
+//! one thread.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use latentplan_core::dataset::Dataset;
+use latentplan_core::metrics::{MapMetrics, PlanningPairs, PlanningValue, SceneTruth};
+use latentplan_core::model::Generator;
+use latentplan_core::planner::PlanContext;
+use latentplan_core::refine::{self, RefineConfig, Refiner, Target};
+use latentplan_core::scene::Scene;
+use latentplan_core::wild;
+
+use crate::{UserError, plot};
+
+/// The options of `bench adapt`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct AdaptArgs {
+    /// Wild scenes (`latentplan_core::wild`, seed `--seed`).
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(0..=1000))]
+    pub wild: u32,
+    /// Fold 0's test scenes (the first N of 200; the data set of seed 2020, built in memory).
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(0..=200))]
+    pub fold0: u32,
+    /// Refinement steps per scene.
+    #[arg(long, default_value_t = refine::DEFAULT_STEPS as u32, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub steps: u32,
+    /// Start/goal pairs per scene for the planning figures.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub pairs: u32,
+    /// Seed of the wild scenes and the pairs.
+    #[arg(long, default_value_t = 2020)]
+    pub seed: u64,
+    /// Folder for adapt.csv and the plots.
+    #[arg(long, default_value = ".")]
+    pub out: PathBuf,
+    /// Refinement settings (JSON, `latentplan_core::refine::RefineConfig`; missing keys keep
+    /// their defaults) instead of the defaults.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+}
+
+/// One map's figures on one scene.
+#[derive(Debug, Clone, Copy)]
+pub struct MapRow {
+    pub metrics: MapMetrics,
+    pub planning: PlanningValue,
+}
+
+/// One scene's result.
+#[derive(Debug, Clone)]
+pub struct AdaptRow {
+    pub set: &'static str,
+    pub name: String,
+    pub pieces: usize,
+    pub shipped: MapRow,
+    pub adapted: MapRow,
+    pub steps: usize,
+    pub seconds: f64,
+    pub started_from: refine::Start,
+}
+
+fn map_row(truth: &SceneTruth, ctx: &PlanContext<'_>, pairs: &PlanningPairs) -> MapRow {
+    MapRow {
+        metrics: truth.evaluate(ctx.map()),
+        planning: pairs.score(ctx),
+    }
+}
+
+/// Scores `scene` under the shipped `g` and under `g` adapted for `steps`.
+pub fn compare(
+    g: &Generator,
+    set: &'static str,
+    name: String,
+    scene: &Scene,
+    steps: usize,
+    pairs: usize,
+    seed: u64,
+    config: &RefineConfig,
+) -> Option<AdaptRow> {
+    let mask = scene.mask();
+    let truth = SceneTruth::new(&mask, None);
+    let piece = truth.piece.as_ref()?;
+    let shipped = g.scene(&mask);
+    let ctx = PlanContext::new(&mask, &shipped);
+    let pairs = PlanningPairs::draw(&ctx, piece, pairs, seed);
+    let before = map_row(&truth, &ctx, &pairs);
+
+    let t0 = Instant::now();
+    let target = Target::new(&truth.cspace, None).ok()?;
+    let mut r = Refiner::new(&shipped, target, config.clone());
+    r.run(steps, None);
+    let adapted = r.map();
+    let seconds = t0.elapsed().as_secs_f64();
+    let ctx = PlanContext::new(&mask, &adapted);
+    let after = map_row(&truth, &ctx, &pairs);
+    Some(AdaptRow {
+        set,
+        name,
+        pieces: truth.cspace.free_components().len(),
+        shipped: before,
+        adapted: after,
+        steps: r.steps(),
+        seconds,
+        started_from: r.started_from(),
+    })
+}
+
+impl AdaptArgs {
+    /// Runs the benchmark on one thread and writes `adapt.csv`, `adapt-wild.png`,
+    /// `adapt-fold0.png`.
+    pub fn run(&self, g: &Generator, generator: &str) -> Result<(), UserError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .map_err(|e| UserError(format!("thread pool: {e}")))?;
+        let config = match &self.config {
+            None => RefineConfig::default(),
+            Some(p) => {
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| UserError(format!("{}: {e}", p.display())))?;
+                serde_json::from_str(&text).map_err(|e| UserError(format!("{}: {e}", p.display())))?
+            }
+        };
+        let rows = pool.install(|| self.rows(g, &config));
+        crate::emit(&table(&rows, generator, self))?;
+        write(&rows, &self.out)
+    }
+
+    fn rows(&self, g: &Generator, config: &RefineConfig) -> Vec<AdaptRow> {
+        let mut scenes: Vec<(&'static str, String, Scene)> = wild::scenes(self.seed, self.wild as usize)
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| ("wild", wild::file_name(i).replace(".scene.json", ""), s))
+            .collect();
+        if self.fold0 > 0 {
+            let data = Dataset::generate(2020, |_, _| {});
+            let fold = Dataset::fold(0).expect("fold 0 exists");
+            for &e in fold.test.iter().take(self.fold0 as usize) {
+                scenes.push(("fold0", format!("env{e}"), data.environments[e].scene()));
+            }
+        }
+        let bar = crate::bench_cmd::progress(scenes.len(), "adapt");
+        let rows = scenes
+            .iter()
+            .filter_map(|(set, name, s)| {
+                bar.inc(1);
+                compare(
+                    g,
+                    set,
+                    name.clone(),
+                    s,
+                    self.steps as usize,
+                    self.pairs as usize,
+                    self.seed,
+                    config,
+                )
+            })
+            .collect();
+        bar.finish_and_clear();
+        rows
+    }
+}
+
+fn mean(rows: &[&AdaptRow], f: impl Fn(&AdaptRow) -> f64) -> f64 {
+    let v: Vec<f64> = rows.iter().map(|r| f(r)).filter(|x| x.is_finite()).collect();
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+fn min(rows: &[&AdaptRow], f: impl Fn(&AdaptRow) -> f64) -> f64 {
+    rows.iter()
+        .map(|r| f(r))
+        .filter(|x| x.is_finite())
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The figures compared, `(name, of a map row)`.
+const FIGURES: [(&str, fn(&MapRow) -> f64); 6] = [
+    ("precision", |m| m.metrics.paper.precision),
+    ("edge precision", |m| m.metrics.edge_precision),
+    ("coverage", |m| m.metrics.coverage),
+    ("IoU", |m| m.metrics.paper.iou),
+    ("A* valid, no repair", |m| m.planning.valid_without_repair),
+    ("A* length / grid A*", |m| m.planning.median_length_ratio),
+];
+
+/// The summary per set (mean and minimum, or maximum for the length ratio) and the rows.
+pub fn table(rows: &[AdaptRow], generator: &str, args: &AdaptArgs) -> String {
+    let mut s = format!(
+        "bench adapt: {generator}, adapted for {} steps per scene on one thread; {} pairs per scene, seed {}\n",
+        args.steps, args.pairs, args.seed
+    );
+    for set in ["wild", "fold0"] {
+        let picked: Vec<&AdaptRow> = rows.iter().filter(|r| r.set == set).collect();
+        if picked.is_empty() {
+            continue;
+        }
+        let _ = writeln!(s, "\n{set}: {} scenes", picked.len());
+        let _ = writeln!(
+            s,
+            "  {:<22} {:>15} {:>15}",
+            "figure (mean / worst)", "shipped", "adapted"
+        );
+        for (name, f) in FIGURES {
+            let worst = |g: &dyn Fn(&AdaptRow) -> f64| {
+                if name.starts_with("A* length") {
+                    -min(&picked, |r| -g(r))
+                } else {
+                    min(&picked, g)
+                }
+            };
+            let a = |r: &AdaptRow| f(&r.shipped);
+            let b = |r: &AdaptRow| f(&r.adapted);
+            let _ = writeln!(
+                s,
+                "  {name:<22} {:>7.3} / {:<5.3} {:>7.3} / {:<5.3}",
+                mean(&picked, a),
+                worst(&a),
+                mean(&picked, b),
+                worst(&b)
+            );
+        }
+        let mut times: Vec<f64> = picked.iter().map(|r| r.seconds).collect();
+        times.sort_by(f64::total_cmp);
+        let identity = picked
+            .iter()
+            .filter(|r| r.started_from == refine::Start::Identity)
+            .count();
+        let _ = writeln!(
+            s,
+            "  adaptation time        median {:.2} s, max {:.2} s; started from the identity on {identity} of {}",
+            times[times.len() / 2],
+            times.last().copied().unwrap_or(0.0),
+            picked.len()
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n{:<6} {:<16} {:>3}  {:>5} {:>5} {:>5} {:>5} {:>5}  →  {:>5} {:>5} {:>5} {:>5} {:>5}  {:>5}",
+        "set", "scene", "pcs", "prec", "edge", "cov", "valid", "len", "prec", "edge", "cov", "valid", "len", "s"
+    );
+    for r in rows {
+        let m = |x: &MapRow| {
+            format!(
+                "{:>5.3} {:>5.3} {:>5.3} {:>5.2} {:>5.2}",
+                x.metrics.paper.precision,
+                x.metrics.edge_precision,
+                x.metrics.coverage,
+                x.planning.valid_without_repair,
+                x.planning.median_length_ratio
+            )
+        };
+        let _ = writeln!(
+            s,
+            "{:<6} {:<16} {:>3}  {}  →  {}  {:>5.2} {}",
+            r.set,
+            r.name,
+            r.pieces,
+            m(&r.shipped),
+            m(&r.adapted),
+            r.seconds,
+            if r.started_from == refine::Start::Identity { "id" } else { "G" }
+        );
+    }
+    s
+}
+
+fn csv(rows: &[AdaptRow]) -> String {
+    let mut s = String::from(
+        "set,scene,pieces,target_share,map,iou,precision,sample_precision,coverage,edge_precision,pairs,astar_valid_no_repair,astar_length_ratio,steps,seconds,started_from\n",
+    );
+    for r in rows {
+        for (map, m, steps, secs) in [
+            ("shipped", &r.shipped, 0, 0.0),
+            ("adapted", &r.adapted, r.steps, r.seconds),
+        ] {
+            let x = &m.metrics;
+            let _ = writeln!(
+                s,
+                "{},{},{},{:.5},{map},{:.5},{:.5},{:.5},{:.5},{:.5},{},{:.4},{:.4},{steps},{secs:.3},{}",
+                r.set,
+                r.name,
+                r.pieces,
+                x.target_share,
+                x.paper.iou,
+                x.paper.precision,
+                x.paper.sample_precision,
+                x.coverage,
+                x.edge_precision,
+                m.planning.pairs,
+                m.planning.valid_without_repair,
+                m.planning.median_length_ratio,
+                if map == "adapted" {
+                    match r.started_from {
+                        refine::Start::Identity => "identity",
+                        _ => "shipped",
+                    }
+                } else {
+                    ""
+                }
+            );
+        }
+    }
+    s
+}
+
+fn write(rows: &[AdaptRow], out: &Path) -> Result<(), UserError> {
+    std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
+    let path = out.join("adapt.csv");
+    std::fs::write(&path, csv(rows)).map_err(|e| UserError(format!("{}: {e}", path.display())))?;
+    for set in ["wild", "fold0"] {
+        let picked: Vec<&AdaptRow> = rows.iter().filter(|r| r.set == set).collect();
+        if picked.is_empty() {
+            continue;
+        }
+        let mut series = Vec::new();
+        for (name, f) in FIGURES.iter().take(3).chain(FIGURES.iter().skip(4).take(1)) {
+            for (which, pick) in [
+                ("shipped", (|r: &AdaptRow| r.shipped) as fn(&AdaptRow) -> MapRow),
+                ("adapted", |r: &AdaptRow| r.adapted),
+            ] {
+                let mut v: Vec<f64> = picked.iter().map(|r| f(&pick(r))).collect();
+                v.sort_by(f64::total_cmp);
+                series.push((
+                    format!("{name}, {which}"),
+                    v.iter()
+                        .enumerate()
+                        .map(|(i, y)| (i as f64 / (v.len().max(2) - 1) as f64, *y))
+                        .collect(),
+                ));
+            }
+        }
+        let png = out.join(format!("adapt-{set}.png"));
+        plot::line_chart(
+            &png,
+            &format!("Shipped vs adapted map on the {set} scenes (each figure sorted)"),
+            "share of scenes",
+            "figure",
+            &series,
+            false,
+        )
+        .map_err(|e| UserError(format!("{}: {e}", png.display())))?;
+    }
+    eprintln!("wrote {} and the plots", path.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use latentplan_core::model::GeneratorConfig;
+
+    #[test]
+    fn a_tiny_comparison_scores_both_maps() {
+        let g = GeneratorConfig::new()
+            .with_width(8)
+            .with_depth(1)
+            .with_cond_dim(8)
+            .with_channels([2, 2, 2])
+            .init(0, &latentplan_core::model::device());
+        let scene = wild::scene(1, 0);
+        let row = compare(&g, "wild", "x".into(), &scene, 3, 4, 1, &RefineConfig::default())
+            .expect("free space");
+        assert_eq!(row.steps, 3);
+        assert_eq!(row.shipped.planning.pairs, row.adapted.planning.pairs);
+        let args = AdaptArgs {
+            wild: 1,
+            fold0: 0,
+            steps: 3,
+            pairs: 4,
+            seed: 1,
+            out: PathBuf::from("."),
+            config: None,
+        };
+        let text = table(std::slice::from_ref(&row), "test", &args);
+        assert!(text.contains("wild: 1 scenes"), "{text}");
+        assert_eq!(csv(&[row]).lines().count(), 3);
+    }
+}
