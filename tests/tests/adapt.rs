@@ -55,7 +55,11 @@ fn the_map_adapts_to_a_wild_scene_and_the_toggle_shows_the_shipped_one() {
     let changed = adapted_latent
         .pixels()
         .zip(shipped_latent.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > CHANNEL_DIFFERENCE))
+        .filter(|(a, b)| {
+            a.0.iter()
+                .zip(b.0)
+                .any(|(x, y)| x.abs_diff(y) > CHANNEL_DIFFERENCE)
+        })
         .count();
     assert!(
         changed as f64 > 0.2 * adapted_latent.pixels().len() as f64,

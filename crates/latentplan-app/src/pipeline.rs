@@ -12,12 +12,12 @@
 
 use glam::DVec2;
 use latentplan_core::collision::CollisionChecker;
+use latentplan_core::cspace::TargetPiece;
 use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_core::kinematics::Joints;
 use latentplan_core::latent::{self, IdentityMap, LatentMap};
 use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
-use latentplan_core::cspace::TargetPiece;
 use latentplan_core::model::{Generator, SceneGenerator};
 use latentplan_core::planner::{LatentGrid, PlanError, Violation};
 use latentplan_core::refine::{self, RefineConfig, Refiner, Target};
@@ -86,6 +86,8 @@ struct Adapting {
     refiner: Refiner,
     /// The target piece it was made for.
     piece: TargetPiece,
+    /// The start's and goal's nearest 1° grid points it was last checked for.
+    query: (usize, usize),
 }
 
 /// What the pipeline is asked to compute.
@@ -408,24 +410,32 @@ impl Pipeline {
         if interacting {
             return false;
         }
-        // The target piece follows start and goal; a new piece starts over from the shipped G.
-        let piece = self.cspace.target_piece(Some((inputs.start, inputs.goal)));
-        let Some(piece) = piece else {
-            self.adaptation = Adaptation::Failed("no collision-free configuration");
-            return false;
-        };
-        if self.adapting.as_ref().is_none_or(|a| a.piece != piece) {
-            let target = match Target::new(&self.cspace, Some((inputs.start, inputs.goal))) {
-                Ok(t) => t,
-                Err(_) => {
+        // The target piece follows start and goal (at their nearest 1° grid points); a new
+        // piece starts over from the shipped G.
+        let grid = self.cspace.grid;
+        let query = (
+            grid.nearest_index(inputs.start),
+            grid.nearest_index(inputs.goal),
+        );
+        if self.adapting.as_ref().is_none_or(|a| a.query != query) {
+            let Some(piece) = self.cspace.target_piece(Some((inputs.start, inputs.goal))) else {
+                self.adaptation = Adaptation::Failed("no collision-free configuration");
+                return false;
+            };
+            if let Some(a) = self.adapting.as_mut().filter(|a| a.piece == piece) {
+                a.query = query;
+            } else {
+                let Ok(target) = Target::new(&self.cspace, Some((inputs.start, inputs.goal)))
+                else {
                     self.adaptation = Adaptation::Failed("no collision-free configuration");
                     return false;
-                }
-            };
-            self.adapting = Some(Adapting {
-                refiner: Refiner::new(shipped, target, RefineConfig::default()),
-                piece,
-            });
+                };
+                self.adapting = Some(Adapting {
+                    refiner: Refiner::new(shipped, target, RefineConfig::default()),
+                    piece,
+                    query,
+                });
+            }
         }
         let Some(a) = self.adapting.as_mut() else {
             return false;

@@ -59,8 +59,8 @@ pub fn scene_map(
     }
     let t0 = std::time::Instant::now();
     let truth = CSpace::compute(mask, JointGrid::EVALUATION);
-    let target = Target::new(&truth, query)
-        .map_err(|e| UserError(format!("cannot adapt the map: {e}")))?;
+    let target =
+        Target::new(&truth, query).map_err(|e| UserError(format!("cannot adapt the map: {e}")))?;
     let mut r = Refiner::new(&map, target, RefineConfig::default());
     r.run(steps, None);
     Ok((

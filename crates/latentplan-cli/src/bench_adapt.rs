@@ -126,7 +126,8 @@ impl AdaptArgs {
             Some(p) => {
                 let text = std::fs::read_to_string(p)
                     .map_err(|e| UserError(format!("{}: {e}", p.display())))?;
-                serde_json::from_str(&text).map_err(|e| UserError(format!("{}: {e}", p.display())))?
+                serde_json::from_str(&text)
+                    .map_err(|e| UserError(format!("{}: {e}", p.display())))?
             }
         };
         let rows = pool.install(|| self.rows(g, &config));
@@ -135,11 +136,12 @@ impl AdaptArgs {
     }
 
     fn rows(&self, g: &Generator, config: &RefineConfig) -> Vec<AdaptRow> {
-        let mut scenes: Vec<(&'static str, String, Scene)> = wild::scenes(self.seed, self.wild as usize)
-            .into_iter()
-            .enumerate()
-            .map(|(i, s)| ("wild", wild::file_name(i).replace(".scene.json", ""), s))
-            .collect();
+        let mut scenes: Vec<(&'static str, String, Scene)> =
+            wild::scenes(self.seed, self.wild as usize)
+                .into_iter()
+                .enumerate()
+                .map(|(i, s)| ("wild", wild::file_name(i).replace(".scene.json", ""), s))
+                .collect();
         if self.fold0 > 0 {
             let data = Dataset::generate(2020, |_, _| {});
             let fold = Dataset::fold(0).expect("fold 0 exists");
@@ -170,7 +172,11 @@ impl AdaptArgs {
 }
 
 fn mean(rows: &[&AdaptRow], f: impl Fn(&AdaptRow) -> f64) -> f64 {
-    let v: Vec<f64> = rows.iter().map(|r| f(r)).filter(|x| x.is_finite()).collect();
+    let v: Vec<f64> = rows
+        .iter()
+        .map(|r| f(r))
+        .filter(|x| x.is_finite())
+        .collect();
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
@@ -244,7 +250,20 @@ pub fn table(rows: &[AdaptRow], generator: &str, args: &AdaptArgs) -> String {
     let _ = writeln!(
         s,
         "\n{:<6} {:<16} {:>3}  {:>5} {:>5} {:>5} {:>5} {:>5}  →  {:>5} {:>5} {:>5} {:>5} {:>5}  {:>5}",
-        "set", "scene", "pcs", "prec", "edge", "cov", "valid", "len", "prec", "edge", "cov", "valid", "len", "s"
+        "set",
+        "scene",
+        "pcs",
+        "prec",
+        "edge",
+        "cov",
+        "valid",
+        "len",
+        "prec",
+        "edge",
+        "cov",
+        "valid",
+        "len",
+        "s"
     );
     for r in rows {
         let m = |x: &MapRow| {
@@ -266,7 +285,11 @@ pub fn table(rows: &[AdaptRow], generator: &str, args: &AdaptArgs) -> String {
             m(&r.shipped),
             m(&r.adapted),
             r.seconds,
-            if r.started_from == refine::Start::Identity { "id" } else { "G" }
+            if r.started_from == refine::Start::Identity {
+                "id"
+            } else {
+                "G"
+            }
         );
     }
     s
@@ -323,7 +346,10 @@ fn write(rows: &[AdaptRow], out: &Path) -> Result<(), UserError> {
         let mut series = Vec::new();
         for (name, f) in FIGURES.iter().take(3).chain(FIGURES.iter().skip(4).take(1)) {
             for (which, pick) in [
-                ("shipped", (|r: &AdaptRow| r.shipped) as fn(&AdaptRow) -> MapRow),
+                (
+                    "shipped",
+                    (|r: &AdaptRow| r.shipped) as fn(&AdaptRow) -> MapRow,
+                ),
                 ("adapted", |r: &AdaptRow| r.adapted),
             ] {
                 let mut v: Vec<f64> = picked.iter().map(|r| f(&pick(r))).collect();
@@ -366,8 +392,17 @@ mod tests {
             .with_channels([2, 2, 2])
             .init(0, &latentplan_core::model::device());
         let scene = wild::scene(1, 0);
-        let row = compare(&g, "wild", "x".into(), &scene, 3, 4, 1, &RefineConfig::default())
-            .expect("free space");
+        let row = compare(
+            &g,
+            "wild",
+            "x".into(),
+            &scene,
+            3,
+            4,
+            1,
+            &RefineConfig::default(),
+        )
+        .expect("free space");
         assert_eq!(row.steps, 3);
         assert_eq!(row.shipped.planning.pairs, row.adapted.planning.pairs);
         let args = AdaptArgs {

@@ -19,12 +19,18 @@ pub enum Family {
 /// Writes the first `count` wild scenes of `seed` into `out`, one file each.
 pub fn run_wild(seed: u64, count: usize, out: &Path) -> Result<(), UserError> {
     std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
-    for (i, scene) in latentplan_core::wild::scenes(seed, count).iter().enumerate() {
+    for (i, scene) in latentplan_core::wild::scenes(seed, count)
+        .iter()
+        .enumerate()
+    {
         let path = out.join(latentplan_core::wild::file_name(i));
         std::fs::write(&path, scene.to_json() + "\n")
             .map_err(|e| UserError(format!("{}: {e}", path.display())))?;
     }
-    eprintln!("wrote {count} wild scenes (seed {seed}) to {}", out.display());
+    eprintln!(
+        "wrote {count} wild scenes (seed {seed}) to {}",
+        out.display()
+    );
     Ok(())
 }
 

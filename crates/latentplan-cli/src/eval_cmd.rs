@@ -382,7 +382,8 @@ fn score_scene(
 pub fn run_scene(path: &Path, cli: &EvalCli) -> Result<(), UserError> {
     let scene = load_scene(path)?;
     let g = weights::load(cli.weights.as_deref())?;
-    let m = score_scene(&g, &scene, cli).map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
+    let m = score_scene(&g, &scene, cli)
+        .map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
     if cli.json {
         crate::emit(&(serde_json::to_string(&m).expect("metrics should serialise") + "\n"))?;
     } else {
@@ -405,7 +406,10 @@ fn run_scenes(dir: &Path, cli: &EvalCli) -> Result<(), UserError> {
         .collect();
     files.sort();
     if files.is_empty() {
-        return Err(UserError(format!("{}: no scene files (*.json)", dir.display())));
+        return Err(UserError(format!(
+            "{}: no scene files (*.json)",
+            dir.display()
+        )));
     }
     let g = weights::load(cli.weights.as_deref())?;
     let mut rows = Vec::with_capacity(files.len());
@@ -413,7 +417,9 @@ fn run_scenes(dir: &Path, cli: &EvalCli) -> Result<(), UserError> {
         let scene = load_scene(f)?;
         let m = score_scene(&g, &scene, cli)
             .map_err(|e| UserError(format!("{}: {}", f.display(), e.0)))?;
-        let name = f.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let name = f
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         rows.push((name, m));
     }
     if cli.json {
@@ -434,7 +440,11 @@ fn run_scenes(dir: &Path, cli: &EvalCli) -> Result<(), UserError> {
         for (name, m) in &rows {
             s.push_str(&format!(
                 "{name:<32} {:>6.4} {:>9.4} {:>7.4} {:>8.4} {:>6.4}\n",
-                m.paper.iou, m.paper.precision, m.paper.sample_precision, m.coverage, m.edge_precision
+                m.paper.iou,
+                m.paper.precision,
+                m.paper.sample_precision,
+                m.coverage,
+                m.edge_precision
             ));
         }
         crate::emit(&s)

@@ -92,7 +92,10 @@ impl PlanCli {
                         .map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
                 let name = crate::weights::name(self.weights.as_deref());
                 let name = match adapted {
-                    Some(a) => format!("{name}, adapted to the scene ({} steps, {:.2} s)", a.steps, a.seconds),
+                    Some(a) => format!(
+                        "{name}, adapted to the scene ({} steps, {:.2} s)",
+                        a.steps, a.seconds
+                    ),
                     None => name,
                 };
                 (Box::new(map), name)

@@ -139,9 +139,7 @@ impl Target {
     /// # Errors
     /// [`RefineError::NoFreeSpace`] when `truth` has no free point.
     pub fn new(truth: &CSpace, query: Option<(Joints, Joints)>) -> Result<Target, RefineError> {
-        let piece = truth
-            .target_piece(query)
-            .ok_or(RefineError::NoFreeSpace)?;
+        let piece = truth.target_piece(query).ok_or(RefineError::NoFreeSpace)?;
         let field = JointField::signed_distance(&piece.as_cspace(truth.grid), FIELD_CAP_DEG);
         Ok(Target { piece, field })
     }
@@ -261,8 +259,8 @@ fn objective(
         for (rank, &i) in order.iter().enumerate() {
             let r = a[i] - b[rank];
             cover += r * r;
-            grad[i] += c.lambda_cover * 2.0 * r * d * DEG_PER_UNIT
-                / (n * draw.directions.len()) as f64;
+            grad[i] +=
+                c.lambda_cover * 2.0 * r * d * DEG_PER_UNIT / (n * draw.directions.len()) as f64;
         }
     }
     cover /= (n * draw.directions.len().max(1)) as f64;

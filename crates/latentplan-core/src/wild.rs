@@ -75,7 +75,8 @@ pub const MIN_FREE_SHARE: f64 = 0.05;
 /// assert!(!a.mask().is_empty());
 /// ```
 pub fn scene(seed: u64, index: usize) -> Scene {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut rng =
+        ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     loop {
         let s = draw(WildKind::of(index), &mut rng);
         let cs = CSpace::compute_with(&CollisionChecker::new(&s.mask()), JointGrid::EVALUATION);
@@ -152,7 +153,11 @@ fn draw(kind: WildKind, rng: &mut ChaCha8Rng) -> Scene {
                 let horizontal = rng.random_bool(0.5);
                 let (r0, c0) = (rng.random_range(0..ROWS), rng.random_range(0..COLS));
                 for t in 0..len {
-                    let (r, c) = if horizontal { (r0, c0 + t) } else { (r0 + t, c0) };
+                    let (r, c) = if horizontal {
+                        (r0, c0 + t)
+                    } else {
+                        (r0 + t, c0)
+                    };
                     if r < ROWS && c < COLS {
                         cells.push((r, c));
                     }
@@ -231,7 +236,11 @@ mod tests {
             let cs = CSpace::compute(&m, JointGrid::EVALUATION);
             assert!(cs.free_count() as f64 >= MIN_FREE_SHARE * cs.collides.len() as f64);
             // Scene JSON round trip: the files under examples/wild are these scenes.
-            assert_eq!(&Scene::from_json(&s.to_json()).expect("valid"), s, "scene {i}");
+            assert_eq!(
+                &Scene::from_json(&s.to_json()).expect("valid"),
+                s,
+                "scene {i}"
+            );
             let many = s.obstacles.len() > crate::dataset::MAX_OBSTACLES || !s.cells.is_empty();
             if many || !crate::dataset::respects_keep_out(&m) {
                 outside_training += 1;

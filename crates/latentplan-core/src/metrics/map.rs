@@ -18,7 +18,8 @@ use crate::planner::{self, Cost, GridAStar, LatentAStar, PlanContext, Repair};
 pub const EDGE_GRID: usize = 128;
 
 /// Undirected 8-neighbour edges of the [`EDGE_GRID`]: 2·128·127 + 2·127·127 = 64,770.
-pub const EDGE_COUNT: usize = 2 * EDGE_GRID * (EDGE_GRID - 1) + 2 * (EDGE_GRID - 1) * (EDGE_GRID - 1);
+pub const EDGE_COUNT: usize =
+    2 * EDGE_GRID * (EDGE_GRID - 1) + 2 * (EDGE_GRID - 1) * (EDGE_GRID - 1);
 
 /// The share of `generated` grid points (the 181 × 146 samples, as for [`score`]) that hit the
 /// target piece: `|Gen ∩ piece| / |piece|`.
@@ -47,7 +48,11 @@ pub fn coverage(piece: &TargetPiece, generated: &[Joints]) -> f64 {
 /// When `thetas` does not hold 128 × 128 configurations (a bug in the caller).
 pub fn edge_precision_of(thetas: &[Joints], checker: &CollisionChecker) -> f64 {
     let n = EDGE_GRID;
-    assert_eq!(thetas.len(), n * n, "edge precision needs the 128 × 128 grid");
+    assert_eq!(
+        thetas.len(),
+        n * n,
+        "edge precision needs the 128 × 128 grid"
+    );
     let free_pose: Vec<bool> = thetas
         .iter()
         .map(|q| q.is_finite() && !checker.collides(*q))
@@ -254,7 +259,10 @@ mod tests {
     fn the_identity_on_the_empty_scene_covers_everything_with_free_edges() {
         let truth = SceneTruth::new(&Mask::EMPTY, None);
         let m = truth.evaluate(&IdentityMap);
-        assert_eq!((m.coverage, m.edge_precision, m.target_share), (1.0, 1.0, 1.0));
+        assert_eq!(
+            (m.coverage, m.edge_precision, m.target_share),
+            (1.0, 1.0, 1.0)
+        );
     }
 
     #[test]

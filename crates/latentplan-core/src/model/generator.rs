@@ -391,8 +391,10 @@ impl SceneGenerator {
     /// the lower corner of joint space).
     pub(crate) fn with_constant_offset(mut self, offset: [f32; 2]) -> SceneGenerator {
         let device = self.net.residual.weight.device();
-        self.net.residual.bias =
-            Some(Param::from_data(TensorData::new(offset.to_vec(), [2]), &device));
+        self.net.residual.bias = Some(Param::from_data(
+            TensorData::new(offset.to_vec(), [2]),
+            &device,
+        ));
         self
     }
 }

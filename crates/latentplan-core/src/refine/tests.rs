@@ -51,7 +51,10 @@ fn the_objective_gradient_matches_finite_differences() {
         .map(|k| DVec2::new(0.3 + 0.02 * k as f64, 0.2 + 0.011 * k as f64))
         .collect();
     let (stats, grad) = objective(&c, &target, &draw, &out);
-    assert!(stats.pose > 0.0 && stats.edge > 0.0 && stats.stretch > 0.0, "{stats:?}");
+    assert!(
+        stats.pose > 0.0 && stats.edge > 0.0 && stats.stretch > 0.0,
+        "{stats:?}"
+    );
     let eps = 1e-6;
     for k in [0, 5, 16, 21, 31] {
         for axis in [DVec2::X, DVec2::Y] {
