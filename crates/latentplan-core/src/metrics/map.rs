@@ -113,7 +113,7 @@ impl PlanningPairs {
             .points
             .iter()
             .copied()
-            .filter(|&k| (k / grid.n2) % 5 == 0 && (k % grid.n2) % 5 == 0)
+            .filter(|&k| (k / grid.n2).is_multiple_of(5) && (k % grid.n2).is_multiple_of(5))
             .collect();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut pairs = Vec::with_capacity(count);
