@@ -75,6 +75,7 @@ fn map_row(truth: &SceneTruth, ctx: &PlanContext<'_>, pairs: &PlanningPairs) -> 
 }
 
 /// Scores `scene` under the shipped `g` and under `g` adapted for `steps`.
+#[allow(clippy::too_many_arguments)]
 pub fn compare(
     g: &Generator,
     set: &'static str,
@@ -188,7 +189,10 @@ fn min(rows: &[&AdaptRow], f: impl Fn(&AdaptRow) -> f64) -> f64 {
 }
 
 /// The figures compared, `(name, of a map row)`.
-const FIGURES: [(&str, fn(&MapRow) -> f64); 6] = [
+/// A figure of a map row.
+type Figure = fn(&MapRow) -> f64;
+
+const FIGURES: [(&str, Figure); 6] = [
     ("precision", |m| m.metrics.paper.precision),
     ("edge precision", |m| m.metrics.edge_precision),
     ("coverage", |m| m.metrics.coverage),
