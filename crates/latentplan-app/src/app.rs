@@ -549,20 +549,29 @@ impl LatentPlanApp {
                 self.doc.interacting
             ));
         }
-        if !self.doc.interacting && !self.drag_updates.is_empty() {
-            let mut v = std::mem::take(&mut self.drag_updates);
-            v.sort_by(f64::total_cmp);
-            log::info!(
-                "LP_DRAG updates={} median={:.2}ms max={:.2}ms",
-                v.len(),
-                v[v.len() / 2],
-                v[v.len() - 1]
-            );
+        if !self.doc.interacting {
+            log_times("LP_DRAG updates", &mut self.drag_updates);
         }
         if self.doc.pipe.pending() {
             ctx.request_repaint();
         }
     }
+}
+
+/// Logs `"{what}=N median=…ms max=…ms"` for the times collected in `times` and empties it;
+/// nothing when it is empty.
+fn log_times(what: &str, times: &mut Vec<f64>) {
+    if times.is_empty() {
+        return;
+    }
+    let mut v = std::mem::take(times);
+    v.sort_by(f64::total_cmp);
+    log::info!(
+        "{what}={} median={:.2}ms max={:.2}ms",
+        v.len(),
+        v[v.len() / 2],
+        v[v.len() - 1]
+    );
 }
 
 impl eframe::App for LatentPlanApp {
@@ -663,28 +672,22 @@ impl LatentPlanApp {
             self.ready = true;
             log::info!("LP_READY at={:.1}ms frame={:.1}ms", now_ms(), self.frame_ms);
         }
-        let adapted = matches!(self.doc.pipe.adaptation, Adaptation::Done { .. });
-        if adapted && !self.adapted_logged {
-            if let Adaptation::Done { steps, ms } = self.doc.pipe.adaptation {
-                log::info!(
-                    "LP_ADAPTED at={:.1}ms steps={steps} refine={ms:.1}ms frame={:.1}ms",
-                    now_ms(),
-                    self.frame_ms
-                );
-            }
+        let done = match self.doc.pipe.adaptation {
+            Adaptation::Done { steps, ms } => Some((steps, ms)),
+            _ => None,
+        };
+        if let (Some((steps, ms)), false) = (done, self.adapted_logged) {
+            log::info!(
+                "LP_ADAPTED at={:.1}ms steps={steps} refine={ms:.1}ms frame={:.1}ms",
+                now_ms(),
+                self.frame_ms
+            );
         }
-        self.adapted_logged = adapted;
+        self.adapted_logged = done.is_some();
         if matches!(self.doc.pipe.adaptation, Adaptation::Running { .. }) {
             self.adapt_frames.push(self.frame_ms);
-        } else if !self.adapt_frames.is_empty() {
-            let mut v = std::mem::take(&mut self.adapt_frames);
-            v.sort_by(f64::total_cmp);
-            log::info!(
-                "LP_ADAPT_FRAMES frames={} median={:.2}ms max={:.2}ms",
-                v.len(),
-                v[v.len() / 2],
-                v[v.len() - 1]
-            );
+        } else {
+            log_times("LP_ADAPT_FRAMES frames", &mut self.adapt_frames);
         }
         if let Some(line) = self.timing_log.take() {
             log::info!("{line} frame={:.2}ms", self.frame_ms);

@@ -12,7 +12,6 @@
 
 use glam::DVec2;
 use latentplan_core::collision::CollisionChecker;
-use latentplan_core::cspace::TargetPiece;
 use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_core::kinematics::Joints;
 use latentplan_core::latent::{self, IdentityMap, LatentMap};
@@ -81,13 +80,34 @@ pub enum Adaptation {
     Failed(&'static str),
 }
 
-/// The scene's refinement and what it targets.
+impl Adaptation {
+    /// How far `refiner` got of `budget` steps.
+    fn of(refiner: &Refiner, budget: usize) -> Adaptation {
+        let steps = refiner.steps();
+        if steps >= budget {
+            Adaptation::Done {
+                steps,
+                ms: refiner.elapsed().as_secs_f64() * 1e3,
+            }
+        } else {
+            Adaptation::Running { steps, of: budget }
+        }
+    }
+}
+
+/// The scene's refinement, and the start's and goal's nearest 1° grid points its target piece
+/// was last checked for.
 struct Adapting {
     refiner: Refiner,
-    /// The target piece it was made for.
-    piece: TargetPiece,
-    /// The start's and goal's nearest 1° grid points it was last checked for.
     query: (usize, usize),
+}
+
+/// The map to show for the shipped generator folded on a scene, or the identity without one.
+fn shipped_map(shipped: Option<&SceneGenerator>) -> Box<dyn LatentMap> {
+    match shipped {
+        Some(g) => Box::new(g.clone()),
+        None => Box::new(IdentityMap),
+    }
 }
 
 /// What the pipeline is asked to compute.
@@ -203,10 +223,7 @@ impl Pipeline {
         let checker = CollisionChecker::new(&Mask::EMPTY);
         let shipped = source.scene_map(&Mask::EMPTY);
         Pipeline {
-            map: match &shipped {
-                Some(g) => Box::new(g.clone()),
-                None => Box::new(IdentityMap),
-            },
+            map: shipped_map(shipped.as_ref()),
             shipped,
             adapting: None,
             adapted_shown: false,
@@ -356,10 +373,7 @@ impl Pipeline {
         self.free_pieces = self.cspace.free_components().iter().map(Vec::len).collect();
         self.timings.cspace = now_ms() - t;
         self.shipped = self.source.scene_map(&mask);
-        self.map = match &self.shipped {
-            Some(g) => Box::new(g.clone()),
-            None => Box::new(IdentityMap),
-        };
+        self.map = shipped_map(self.shipped.as_ref());
         self.adapting = None;
         self.adapted_shown = false;
         self.adaptation = if self.shipped.is_some() {
@@ -400,9 +414,8 @@ impl Pipeline {
         if !inputs.adapt {
             self.adaptation = Adaptation::Off;
             if self.adapted_shown {
-                let g = shipped.clone();
-                self.show_map(Box::new(g));
-                self.adapted_shown = false;
+                let map = shipped_map(Some(shipped));
+                self.show_map(map, false);
                 return true;
             }
             return false;
@@ -422,71 +435,48 @@ impl Pipeline {
                 self.adaptation = Adaptation::Failed("no collision-free configuration");
                 return false;
             };
-            if let Some(a) = self.adapting.as_mut().filter(|a| a.piece == piece) {
-                a.query = query;
-            } else {
-                let Ok(target) = Target::new(&self.cspace, Some((inputs.start, inputs.goal)))
-                else {
-                    self.adaptation = Adaptation::Failed("no collision-free configuration");
-                    return false;
-                };
-                self.adapting = Some(Adapting {
-                    refiner: Refiner::new(shipped, target, RefineConfig::default()),
-                    piece,
-                    query,
-                });
+            match self.adapting.as_mut() {
+                Some(a) if a.refiner.target().piece == piece => a.query = query,
+                _ => {
+                    let target = Target::from_piece(piece);
+                    self.adapting = Some(Adapting {
+                        refiner: Refiner::new(shipped, target, RefineConfig::default()),
+                        query,
+                    });
+                }
             }
         }
         let Some(a) = self.adapting.as_mut() else {
             return false;
         };
         let done = a.refiner.steps();
-        if done >= self.adapt_budget {
-            self.adaptation = Adaptation::Done {
-                steps: done,
-                ms: a.refiner.elapsed().as_secs_f64() * 1e3,
-            };
-            if !self.adapted_shown {
-                let g = a.refiner.map();
-                self.show_map(Box::new(g));
-                self.adapted_shown = true;
-                return true;
+        if done < self.adapt_budget {
+            // Half of what is left of the frame, the other half for mapping and planning; at
+            // least one step a frame, so that adaptation always progresses.
+            let t = now_ms();
+            let budget = std::time::Duration::from_secs_f64((0.5 * left_ms).max(0.0) / 1e3);
+            let mut steps = a.refiner.run(self.adapt_budget - done, Some(budget));
+            if steps == 0 {
+                a.refiner.step();
+                steps = 1;
             }
+            self.timings.adapt_steps = steps;
+            self.timings.adapt = now_ms() - t;
+        } else if self.adapted_shown {
+            self.adaptation = Adaptation::of(&a.refiner, self.adapt_budget);
             return false;
         }
-        // Half of what is left of the frame, the other half for mapping and planning; at least
-        // one step a frame, so that adaptation always progresses.
-        let t = now_ms();
-        let budget = std::time::Duration::from_secs_f64((0.5 * left_ms).max(0.0) / 1e3);
-        let mut steps = a.refiner.run(self.adapt_budget - done, Some(budget));
-        if steps == 0 {
-            a.refiner.step();
-            steps = 1;
-        }
-        self.timings.adapt_steps = steps;
-        self.timings.adapt = now_ms() - t;
-        let steps = a.refiner.steps();
-        self.adaptation = if steps >= self.adapt_budget {
-            Adaptation::Done {
-                steps,
-                ms: a.refiner.elapsed().as_secs_f64() * 1e3,
-            }
-        } else {
-            Adaptation::Running {
-                steps,
-                of: self.adapt_budget,
-            }
-        };
-        let g = a.refiner.map();
-        self.show_map(Box::new(g));
-        self.adapted_shown = true;
+        self.adaptation = Adaptation::of(&a.refiner, self.adapt_budget);
+        let map = Box::new(a.refiner.map());
+        self.show_map(map, true);
         true
     }
 
-    /// Makes `map` the scene's map: the grid is mapped again, the path replanned, the metrics
-    /// recomputed on later frames.
-    fn show_map(&mut self, map: Box<dyn LatentMap>) {
+    /// Makes `map` the scene's map (`adapted`: the adapted one): the grid is mapped again, the
+    /// path replanned, the metrics recomputed on later frames.
+    fn show_map(&mut self, map: Box<dyn LatentMap>, adapted: bool) {
         self.map = map;
+        self.adapted_shown = adapted;
         self.samples = None;
         self.metrics = None;
         self.map_grid(FULL);

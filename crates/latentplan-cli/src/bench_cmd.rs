@@ -16,6 +16,7 @@ use latentplan_core::cspace::CSpace;
 use latentplan_core::dataset::{self, Dataset};
 use latentplan_core::kinematics::{self, Joints};
 use latentplan_core::mask::{self, Aabb, Mask};
+use latentplan_core::metrics::median;
 use latentplan_core::planner::{self, LatentGrid, PlanContext, Planner, Repair};
 use latentplan_core::scene::{Scene, Shape};
 use rand::{Rng, SeedableRng};
@@ -135,20 +136,6 @@ pub(crate) fn progress(len: usize, what: &str) -> ProgressBar {
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// Connected components of the free points of a C-space grid, 4-connected through grid moves

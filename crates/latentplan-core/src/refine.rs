@@ -140,8 +140,15 @@ impl Target {
     /// [`RefineError::NoFreeSpace`] when `truth` has no free point.
     pub fn new(truth: &CSpace, query: Option<(Joints, Joints)>) -> Result<Target, RefineError> {
         let piece = truth.target_piece(query).ok_or(RefineError::NoFreeSpace)?;
-        let field = JointField::signed_distance(&piece.as_cspace(truth.grid), FIELD_CAP_DEG);
-        Ok(Target { piece, field })
+        Ok(Target::from_piece(piece))
+    }
+
+    /// The target of an already chosen piece of the 1° evaluation grid
+    /// ([`CSpace::target_piece`]).
+    pub fn from_piece(piece: TargetPiece) -> Target {
+        let field =
+            JointField::signed_distance(&piece.as_cspace(JointGrid::EVALUATION), FIELD_CAP_DEG);
+        Target { piece, field }
     }
 
     /// A uniform sample of the piece (normalised joints): a grid point of it, jittered within

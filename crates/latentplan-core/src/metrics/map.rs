@@ -6,7 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Metrics, score};
+use super::{Metrics, median, score};
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid, TargetPiece};
 use crate::kinematics::Joints;
@@ -162,19 +162,6 @@ impl PlanningPairs {
             },
             median_length_ratio: median(ratios),
         }
-    }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
     }
 }
 

@@ -164,6 +164,29 @@ pub fn evaluate_in_detail(map: &dyn LatentMap, mask: &Mask) -> Detail {
     }
 }
 
+/// The median of the finite values of `v` (the mean of the middle two for an even count); NaN
+/// when there are none.
+///
+/// # Example
+/// ```
+/// use latentplan_core::metrics::median;
+/// assert_eq!(median(vec![3.0, f64::NAN, 1.0, 2.0, 10.0]), 2.5);
+/// assert!(median(vec![]).is_nan());
+/// ```
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// Mean, standard deviation (population), minimum and maximum of a set of values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
