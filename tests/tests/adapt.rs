@@ -32,7 +32,10 @@ fn the_map_adapts_to_a_wild_scene_and_the_toggle_shows_the_shipped_one() {
     let mut h = open_state(state, WINDOW);
     let pipe = &h.state().doc.pipe;
     match pipe.adaptation {
-        Adaptation::Done { steps, .. } => assert_eq!(steps, refine::DEFAULT_STEPS),
+        Adaptation::Done { steps, choice, .. } => {
+            assert_eq!(steps, refine::DEFAULT_STEPS);
+            assert!(choice.keeps_adapted(), "{choice:?}");
+        }
         other => panic!("adaptation did not finish: {other:?}"),
     }
     assert!(pipe.adapted_shown());

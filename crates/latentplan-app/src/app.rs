@@ -673,13 +673,14 @@ impl LatentPlanApp {
             log::info!("LP_READY at={:.1}ms frame={:.1}ms", now_ms(), self.frame_ms);
         }
         let done = match self.doc.pipe.adaptation {
-            Adaptation::Done { steps, ms } => Some((steps, ms)),
+            Adaptation::Done { steps, ms, choice } => Some((steps, ms, choice.keeps_adapted())),
             _ => None,
         };
-        if let (Some((steps, ms)), false) = (done, self.adapted_logged) {
+        if let (Some((steps, ms, kept)), false) = (done, self.adapted_logged) {
             log::info!(
-                "LP_ADAPTED at={:.1}ms steps={steps} refine={ms:.1}ms frame={:.1}ms",
+                "LP_ADAPTED at={:.1}ms steps={steps} refine={ms:.1}ms choose={:.1}ms kept_adapted={kept} frame={:.1}ms",
                 now_ms(),
+                self.doc.pipe.timings.choose,
                 self.frame_ms
             );
         }

@@ -19,7 +19,7 @@ use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
 use latentplan_core::model::{Generator, SceneGenerator};
 use latentplan_core::planner::{LatentGrid, PlanError, Violation};
-use latentplan_core::refine::{self, RefineConfig, Refiner, Target};
+use latentplan_core::refine::{self, Choice, RefineConfig, Refiner, Target};
 
 use crate::plan::{self, Criterion, MappedGrid, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
@@ -69,37 +69,27 @@ pub enum Adaptation {
         /// The budget.
         of: usize,
     },
-    /// Finished after `steps`, in `ms` of refinement time.
+    /// Finished after `steps`, in `ms` of refinement time; `choice` says which map is shown.
     Done {
         /// Steps done.
         steps: usize,
         /// Refinement time (ms).
         ms: f64,
+        /// The shipped and the adapted map by the exact check; the shipped one is kept where
+        /// it already holds ([`Choice::keeps_adapted`]).
+        choice: Choice,
     },
     /// The scene cannot be adapted to (no free space).
     Failed(&'static str),
 }
 
-impl Adaptation {
-    /// How far `refiner` got of `budget` steps.
-    fn of(refiner: &Refiner, budget: usize) -> Adaptation {
-        let steps = refiner.steps();
-        if steps >= budget {
-            Adaptation::Done {
-                steps,
-                ms: refiner.elapsed().as_secs_f64() * 1e3,
-            }
-        } else {
-            Adaptation::Running { steps, of: budget }
-        }
-    }
-}
-
-/// The scene's refinement, and the start's and goal's nearest 1° grid points its target piece
-/// was last checked for.
+/// The scene's refinement, the start's and goal's nearest 1° grid points its target piece was
+/// last checked for, and once it is done, which map it chose and whether that was shown.
 struct Adapting {
     refiner: Refiner,
     query: (usize, usize),
+    choice: Option<Choice>,
+    final_shown: bool,
 }
 
 /// The map to show for the shipped generator folded on a scene, or the identity without one.
@@ -165,6 +155,8 @@ pub struct Timings {
     pub adapt_steps: usize,
     /// Their time (ms).
     pub adapt: f64,
+    /// Scoring the shipped and the adapted map at the end of adaptation (ms).
+    pub choose: f64,
 }
 
 /// The derived state of one scene.
@@ -439,9 +431,15 @@ impl Pipeline {
                 Some(a) if a.refiner.target().piece == piece => a.query = query,
                 _ => {
                     let target = Target::from_piece(piece);
+                    let config = RefineConfig {
+                        steps: self.adapt_budget,
+                        ..RefineConfig::default()
+                    };
                     self.adapting = Some(Adapting {
-                        refiner: Refiner::new(shipped, target, RefineConfig::default()),
+                        refiner: Refiner::new(shipped, target, config),
                         query,
+                        choice: None,
+                        final_shown: false,
                     });
                 }
             }
@@ -462,13 +460,45 @@ impl Pipeline {
             }
             self.timings.adapt_steps = steps;
             self.timings.adapt = now_ms() - t;
-        } else if self.adapted_shown {
-            self.adaptation = Adaptation::of(&a.refiner, self.adapt_budget);
+        }
+        let steps = a.refiner.steps();
+        if steps < self.adapt_budget {
+            self.adaptation = Adaptation::Running {
+                steps,
+                of: self.adapt_budget,
+            };
+            let map = Box::new(a.refiner.map());
+            self.show_map(map, true);
+            return true;
+        }
+        // Done: keep the better of the two maps by the exact check, once.
+        let choice = match a.choice {
+            Some(c) => c,
+            None => {
+                let t = now_ms();
+                let c =
+                    Choice::between(shipped, &a.refiner.map(), &self.checker, a.refiner.target());
+                self.timings.choose = now_ms() - t;
+                a.choice = Some(c);
+                c
+            }
+        };
+        self.adaptation = Adaptation::Done {
+            steps,
+            ms: a.refiner.elapsed().as_secs_f64() * 1e3,
+            choice,
+        };
+        let adapted = choice.keeps_adapted();
+        if a.final_shown && self.adapted_shown == adapted {
             return false;
         }
-        self.adaptation = Adaptation::of(&a.refiner, self.adapt_budget);
-        let map = Box::new(a.refiner.map());
-        self.show_map(map, true);
+        a.final_shown = true;
+        let map: Box<dyn LatentMap> = if adapted {
+            Box::new(a.refiner.map())
+        } else {
+            shipped_map(Some(shipped))
+        };
+        self.show_map(map, adapted);
         true
     }
 

@@ -2,10 +2,11 @@
 //! (`latentplan_core::refine`), shared by `eval --scene`, `generate` and `plan`.
 
 use latentplan_core::Joints;
+use latentplan_core::collision::CollisionChecker;
 use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_core::mask::Mask;
 use latentplan_core::model::{Generator, SceneGenerator};
-use latentplan_core::refine::{self, RefineConfig, Refiner, Target};
+use latentplan_core::refine::{self, Choice, RefineConfig, Refiner, Target};
 
 use crate::UserError;
 
@@ -39,10 +40,13 @@ pub struct Adapted {
     pub seconds: f64,
     /// Where it started.
     pub started_from: refine::Start,
+    /// Whether the adapted map was kept (else the shipped one: `refine::Choice`).
+    pub kept_adapted: bool,
 }
 
 /// `g` conditioned on `mask`, adapted for `steps` when asked (the target piece chosen for
-/// `query`). A budget of 0 says so on stderr and keeps the generator's own map.
+/// `query`), and then the better of the two by the exact check (`refine::Choice`). A budget
+/// of 0 says so on stderr and keeps the generator's own map.
 pub fn scene_map(
     g: &Generator,
     mask: &Mask,
@@ -58,17 +62,23 @@ pub fn scene_map(
         return Ok((map, None));
     }
     let t0 = std::time::Instant::now();
-    let truth = CSpace::compute(mask, JointGrid::EVALUATION);
+    let checker = CollisionChecker::new(mask);
+    let truth = CSpace::compute_with(&checker, JointGrid::EVALUATION);
     let target =
         Target::new(&truth, query).map_err(|e| UserError(format!("cannot adapt the map: {e}")))?;
-    let mut r = Refiner::new(&map, target, RefineConfig::default());
+    let config = RefineConfig {
+        steps,
+        ..RefineConfig::default()
+    };
+    let mut r = Refiner::new(&map, target, config);
     r.run(steps, None);
-    Ok((
-        r.map(),
-        Some(Adapted {
-            steps: r.steps(),
-            seconds: t0.elapsed().as_secs_f64(),
-            started_from: r.started_from(),
-        }),
-    ))
+    let adapted = r.map();
+    let kept_adapted = Choice::between(&map, &adapted, &checker, r.target()).keeps_adapted();
+    let info = Adapted {
+        steps: r.steps(),
+        seconds: t0.elapsed().as_secs_f64(),
+        started_from: r.started_from(),
+        kept_adapted,
+    };
+    Ok((if kept_adapted { adapted } else { map }, Some(info)))
 }

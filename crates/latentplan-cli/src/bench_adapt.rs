@@ -14,7 +14,7 @@ use latentplan_core::dataset::Dataset;
 use latentplan_core::metrics::{MapMetrics, PlanningPairs, PlanningValue, SceneTruth};
 use latentplan_core::model::Generator;
 use latentplan_core::planner::PlanContext;
-use latentplan_core::refine::{self, RefineConfig, Refiner, Target};
+use latentplan_core::refine::{self, Choice, RefineConfig, Refiner, Target};
 use latentplan_core::scene::Scene;
 use latentplan_core::wild;
 
@@ -62,6 +62,10 @@ pub struct AdaptRow {
     pub pieces: usize,
     pub shipped: MapRow,
     pub adapted: MapRow,
+    /// What adaptation hands over: the adapted map, or the shipped one where it is kept
+    /// (`refine::Choice`).
+    pub chosen: MapRow,
+    pub kept_adapted: bool,
     pub steps: usize,
     pub seconds: f64,
     pub started_from: refine::Start,
@@ -96,9 +100,15 @@ pub fn compare(
 
     let t0 = Instant::now();
     let target = Target::new(&truth.cspace, None).ok()?;
-    let mut r = Refiner::new(&shipped, target, config.clone());
+    let config = RefineConfig {
+        steps,
+        ..config.clone()
+    };
+    let mut r = Refiner::new(&shipped, target, config);
     r.run(steps, None);
     let adapted = r.map();
+    let kept_adapted =
+        Choice::between(&shipped, &adapted, &truth.checker, r.target()).keeps_adapted();
     let seconds = t0.elapsed().as_secs_f64();
     let ctx = PlanContext::new(&mask, &adapted);
     let after = map_row(&truth, &ctx, &pairs);
@@ -108,6 +118,8 @@ pub fn compare(
         pieces: truth.cspace.free_components().len(),
         shipped: before,
         adapted: after,
+        chosen: if kept_adapted { after } else { before },
+        kept_adapted,
         steps: r.steps(),
         seconds,
         started_from: r.started_from(),
@@ -215,8 +227,8 @@ pub fn table(rows: &[AdaptRow], generator: &str, args: &AdaptArgs) -> String {
         let _ = writeln!(s, "\n{set}: {} scenes", picked.len());
         let _ = writeln!(
             s,
-            "  {:<22} {:>15} {:>15}",
-            "figure (mean / worst)", "shipped", "adapted"
+            "  {:<22} {:>15} {:>15} {:>15}",
+            "figure (mean / worst)", "shipped", "adapted", "chosen"
         );
         for (name, f) in FIGURES {
             let worst = |g: &dyn Fn(&AdaptRow) -> f64| {
@@ -228,13 +240,16 @@ pub fn table(rows: &[AdaptRow], generator: &str, args: &AdaptArgs) -> String {
             };
             let a = |r: &AdaptRow| f(&r.shipped);
             let b = |r: &AdaptRow| f(&r.adapted);
+            let c = |r: &AdaptRow| f(&r.chosen);
             let _ = writeln!(
                 s,
-                "  {name:<22} {:>7.3} / {:<5.3} {:>7.3} / {:<5.3}",
+                "  {name:<22} {:>7.3} / {:<5.3} {:>7.3} / {:<5.3} {:>7.3} / {:<5.3}",
                 mean(&picked, a),
                 worst(&a),
                 mean(&picked, b),
-                worst(&b)
+                worst(&b),
+                mean(&picked, c),
+                worst(&c)
             );
         }
         let mut times: Vec<f64> = picked.iter().map(|r| r.seconds).collect();
@@ -243,12 +258,13 @@ pub fn table(rows: &[AdaptRow], generator: &str, args: &AdaptArgs) -> String {
             .iter()
             .filter(|r| r.started_from == refine::Start::Identity)
             .count();
+        let kept = picked.iter().filter(|r| r.kept_adapted).count();
         let _ = writeln!(
             s,
-            "  adaptation time        median {:.2} s, max {:.2} s; started from the identity on {identity} of {}",
+            "  adaptation time        median {:.2} s, max {:.2} s (with the choice); started from the identity on {identity} of {n}; adapted map kept on {kept} of {n}",
             times[times.len() / 2],
             times.last().copied().unwrap_or(0.0),
-            picked.len()
+            n = picked.len()
         );
     }
     let _ = writeln!(
@@ -301,17 +317,18 @@ pub fn table(rows: &[AdaptRow], generator: &str, args: &AdaptArgs) -> String {
 
 fn csv(rows: &[AdaptRow]) -> String {
     let mut s = String::from(
-        "set,scene,pieces,target_share,map,iou,precision,sample_precision,coverage,edge_precision,pairs,astar_valid_no_repair,astar_length_ratio,steps,seconds,started_from\n",
+        "set,scene,pieces,target_share,map,iou,precision,sample_precision,coverage,edge_precision,pairs,astar_valid_no_repair,astar_length_ratio,steps,seconds,started_from,kept_adapted\n",
     );
     for r in rows {
         for (map, m, steps, secs) in [
             ("shipped", &r.shipped, 0, 0.0),
             ("adapted", &r.adapted, r.steps, r.seconds),
+            ("chosen", &r.chosen, r.steps, r.seconds),
         ] {
             let x = &m.metrics;
             let _ = writeln!(
                 s,
-                "{},{},{},{:.5},{map},{:.5},{:.5},{:.5},{:.5},{:.5},{},{:.4},{:.4},{steps},{secs:.3},{}",
+                "{},{},{},{:.5},{map},{:.5},{:.5},{:.5},{:.5},{:.5},{},{:.4},{:.4},{steps},{secs:.3},{},{}",
                 r.set,
                 r.name,
                 r.pieces,
@@ -324,13 +341,18 @@ fn csv(rows: &[AdaptRow]) -> String {
                 m.planning.pairs,
                 m.planning.valid_without_repair,
                 m.planning.median_length_ratio,
-                if map == "adapted" {
+                if map == "shipped" {
+                    ""
+                } else {
                     match r.started_from {
                         refine::Start::Identity => "identity",
                         _ => "shipped",
                     }
+                },
+                if map == "shipped" {
+                    String::new()
                 } else {
-                    ""
+                    r.kept_adapted.to_string()
                 }
             );
         }
@@ -420,6 +442,6 @@ mod tests {
         };
         let text = table(std::slice::from_ref(&row), "test", &args);
         assert!(text.contains("wild: 1 scenes"), "{text}");
-        assert_eq!(csv(&[row]).lines().count(), 3);
+        assert_eq!(csv(&[row]).lines().count(), 4);
     }
 }

@@ -46,9 +46,12 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use web_time::Instant;
 
+use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid, TargetPiece};
 use crate::field::{DEG_PER_UNIT, JointField};
 use crate::kinematics::{self, Joints};
+use crate::latent::{self, LatentMap};
+use crate::metrics;
 use crate::model::{self, SceneGenerator, SceneNet};
 
 /// Refinement steps of the default budget (the app's, and the CLI's `--refine`).
@@ -78,6 +81,11 @@ pub struct RefineConfig {
     pub batch: usize,
     /// Adam learning rate.
     pub lr: f64,
+    /// The planned budget in steps: the learning rate falls linearly over its second half to
+    /// `lr_floor` times `lr` and stays there, so that the map settles instead of jittering.
+    pub steps: usize,
+    /// The learning rate's share left at the end of the budget.
+    pub lr_floor: f64,
     /// Margin of the pose and edge penalties (degrees inside the target).
     pub margin_deg: f64,
     /// Random directions of the sliced Wasserstein distance.
@@ -103,6 +111,8 @@ impl Default for RefineConfig {
         RefineConfig {
             batch: 1024,
             lr: 1e-2,
+            steps: DEFAULT_STEPS,
+            lr_floor: 0.1,
             margin_deg: 1.0,
             projections: 32,
             lambda_cover: 1.0,
@@ -112,6 +122,29 @@ impl Default for RefineConfig {
             max_stretch: 3.0,
             start: Start::Auto,
             seed: 0,
+        }
+    }
+}
+
+impl RefineConfig {
+    /// The learning rate's factor at step `step` (see [`RefineConfig::steps`]).
+    ///
+    /// # Example
+    /// ```
+    /// use latentplan_core::refine::RefineConfig;
+    /// let c = RefineConfig { steps: 100, lr_floor: 0.1, ..RefineConfig::default() };
+    /// assert_eq!(c.lr_factor(0), 1.0);
+    /// assert_eq!(c.lr_factor(50), 1.0);
+    /// assert!((c.lr_factor(75) - 0.55).abs() < 1e-12);
+    /// assert!((c.lr_factor(100) - 0.1).abs() < 1e-12);
+    /// assert_eq!(c.lr_factor(100), c.lr_factor(1000));
+    /// ```
+    pub fn lr_factor(&self, step: usize) -> f64 {
+        let t = step as f64 / self.steps.max(1) as f64;
+        if t <= 0.5 {
+            1.0
+        } else {
+            1.0 - (1.0 - self.lr_floor) * ((t - 0.5) / 0.5).min(1.0)
         }
     }
 }
@@ -430,7 +463,9 @@ impl Refiner {
         let grad = Tensor::<2>::from_data(TensorData::new(flat, [grad.len(), 2]), &self.device);
         let surrogate = out.mul(grad).sum();
         let grads = GradientsParams::from_grads(surrogate.backward(), &self.net);
-        self.net = self.optim.step(c.lr, self.net.clone(), grads);
+        self.net = self
+            .optim
+            .step(c.lr * c.lr_factor(self.steps), self.net.clone(), grads);
         self.steps += 1;
         stats.step = self.steps;
         self.last = Some(stats);
@@ -453,6 +488,64 @@ impl Refiner {
     /// The refined map so far, for inference.
     pub fn map(&self) -> SceneGenerator {
         SceneGenerator::from_net(&self.net)
+    }
+}
+
+/// A map's exact figures on its target ([`Choice::between`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MapScore {
+    /// Edge precision on the 128 × 128 latent grid.
+    pub edge_precision: f64,
+    /// Coverage of the target piece.
+    pub coverage: f64,
+}
+
+impl MapScore {
+    /// The figures of `map` on the scene of `checker`, against `target`'s piece.
+    pub fn of(map: &dyn LatentMap, checker: &CollisionChecker, target: &Target) -> MapScore {
+        let grid = JointGrid::EVALUATION;
+        let samples = map.map(&latent::cell_centres(grid.n1, grid.n2));
+        MapScore {
+            edge_precision: metrics::map::edge_precision(map, checker),
+            coverage: metrics::map::coverage(&target.piece, &samples),
+        }
+    }
+}
+
+/// The shipped map's coverage from which it is good enough to keep when its edges are more
+/// often free than the adapted map's (the coverage goal of issue 15's "must").
+pub const KEEP_SHIPPED_COVERAGE: f64 = 0.7;
+
+/// Which map to use after adaptation, by the exact check: the shipped map is kept when it
+/// already covers [`KEEP_SHIPPED_COVERAGE`] of the target piece and more of its latent edges
+/// are free than the adapted map's. Adaptation pulls the map over the whole piece, up to its
+/// boundary; where the shipped map already holds (the paper's scenes), that costs validity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Choice {
+    /// The shipped map's figures.
+    pub shipped: MapScore,
+    /// The adapted map's figures.
+    pub adapted: MapScore,
+}
+
+impl Choice {
+    /// Scores both maps of the scene of `checker` against `target`.
+    pub fn between(
+        shipped: &dyn LatentMap,
+        adapted: &dyn LatentMap,
+        checker: &CollisionChecker,
+        target: &Target,
+    ) -> Choice {
+        Choice {
+            shipped: MapScore::of(shipped, checker, target),
+            adapted: MapScore::of(adapted, checker, target),
+        }
+    }
+
+    /// Whether the adapted map is the one to use.
+    pub fn keeps_adapted(&self) -> bool {
+        !(self.shipped.coverage >= KEEP_SHIPPED_COVERAGE
+            && self.shipped.edge_precision > self.adapted.edge_precision)
     }
 }
 

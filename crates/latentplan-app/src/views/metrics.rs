@@ -27,8 +27,19 @@ impl MetricsView {
                         .text(format!("adapting: step {steps} of {of}")),
                 );
             }
-            Adaptation::Done { steps, ms } => {
-                ui.weak(format!("adapted in {steps} steps ({:.1} s)", ms / 1e3));
+            Adaptation::Done { steps, ms, choice } => {
+                let (s, a) = (choice.shipped, choice.adapted);
+                let scores = format!(
+                    "Free latent edges {:.3} shipped, {:.3} adapted; coverage of the target piece {:.3} shipped, {:.3} adapted.",
+                    s.edge_precision, a.edge_precision, s.coverage, a.coverage
+                );
+                if choice.keeps_adapted() {
+                    ui.weak(format!("adapted in {steps} steps ({:.1} s)", ms / 1e3))
+                        .on_hover_text(scores);
+                } else {
+                    ui.weak("kept the shipped map: it already covers the free piece and more of its latent edges are free")
+                        .on_hover_text(format!("Adapted for {steps} steps ({:.1} s). {scores}", ms / 1e3));
+                }
             }
             Adaptation::Waiting => {
                 ui.weak("adapts once the edit ends");
@@ -43,13 +54,11 @@ impl MetricsView {
     /// Shows the panel.
     pub fn ui(&mut self, ui: &mut Ui, doc: &Doc, frame_ms: f64) {
         let pipe = &doc.pipe;
-        let adapted = if pipe.adapted_shown() {
-            match pipe.adaptation {
-                Adaptation::Done { .. } => ", adapted to this scene",
-                _ => ", adapting to this scene",
-            }
-        } else {
-            ""
+        let adapted = match (pipe.adapted_shown(), pipe.adaptation) {
+            (true, Adaptation::Done { .. }) => ", adapted to this scene",
+            (true, _) => ", adapting to this scene",
+            (false, Adaptation::Done { .. }) => ", kept after adapting",
+            (false, _) => "",
         };
         ui.weak(format!("Mapping: {}{adapted}", pipe.source_name()));
         egui::Grid::new("metrics-grid").num_columns(2).striped(true).show(ui, |ui| {

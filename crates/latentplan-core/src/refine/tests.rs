@@ -142,3 +142,36 @@ fn a_scene_without_free_space_is_an_error() {
         Err(RefineError::NoFreeSpace)
     );
 }
+
+#[test]
+fn the_choice_keeps_a_shipped_map_that_already_holds_and_not_a_collapsed_one() {
+    let mask = obstacle_scene();
+    let truth = SceneTruth::new(&mask, None);
+    let target = Target::new(&truth.cspace, None).expect("free space");
+    let identity = small_generator(&mask).identity_like();
+    let collapsed = small_generator(&mask).with_constant_offset([-8.0, -8.0]);
+    // The identity leaks into the obstacle; the collapsed map's edges are all free but it
+    // covers a single point.
+    let c = Choice::between(&collapsed, &identity, &truth.checker, &target);
+    assert!(c.shipped.coverage < KEEP_SHIPPED_COVERAGE);
+    assert!(c.shipped.edge_precision > c.adapted.edge_precision, "{c:?}");
+    assert!(c.keeps_adapted());
+    let refined = {
+        let mut r = Refiner::new(
+            &identity,
+            target.clone(),
+            RefineConfig {
+                start: Start::Identity,
+                ..quick()
+            },
+        );
+        r.run(60, None);
+        r.map()
+    };
+    let c = Choice::between(&refined, &identity, &truth.checker, &target);
+    assert!(c.shipped.coverage >= KEEP_SHIPPED_COVERAGE, "{c:?}");
+    assert!(
+        !c.keeps_adapted(),
+        "the refined map holds, the identity leaks: {c:?}"
+    );
+}
