@@ -332,7 +332,7 @@ impl Pipeline {
         if self.grid_n() == FULL
             && (self.samples.is_some() || self.adapting.is_some() || !inputs.adapt)
         {
-            worked |= self.adapt(inputs, interacting, budget_ms - (now_ms() - t0));
+            worked |= self.adapt(inputs, interacting, budget_ms);
         }
         // Refinement, each stage only if its predicted cost fits what is left of the budget.
         loop {
@@ -396,10 +396,10 @@ impl Pipeline {
         self.map_rev += 1;
     }
 
-    /// Shows the shipped or the adapted map as `inputs.adapt` asks, and spends up to
-    /// `left_ms` on adaptation steps once nothing is being dragged. Returns whether the map
-    /// changed.
-    fn adapt(&mut self, inputs: &Inputs, interacting: bool, left_ms: f64) -> bool {
+    /// Shows the shipped or the adapted map as `inputs.adapt` asks, and spends about
+    /// `budget_ms` on adaptation steps once nothing is being dragged (mapping and planning the
+    /// result come on top). Returns whether the map changed.
+    fn adapt(&mut self, inputs: &Inputs, interacting: bool, budget_ms: f64) -> bool {
         let Some(shipped) = &self.shipped else {
             return false;
         };
@@ -449,10 +449,9 @@ impl Pipeline {
         };
         let done = a.refiner.steps();
         if done < self.adapt_budget {
-            // Half of what is left of the frame, the other half for mapping and planning; at
-            // least one step a frame, so that adaptation always progresses.
+            // At least one step a frame, so that adaptation always progresses.
             let t = now_ms();
-            let budget = std::time::Duration::from_secs_f64((0.5 * left_ms).max(0.0) / 1e3);
+            let budget = std::time::Duration::from_secs_f64(budget_ms.max(0.0) / 1e3);
             let mut steps = a.refiner.run(self.adapt_budget - done, Some(budget));
             if steps == 0 {
                 a.refiner.step();
