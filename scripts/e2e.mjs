@@ -1,7 +1,9 @@
 // End-to-end test of the built app in headless Chromium (run by scripts/e2e.sh, part of
 // ./check.sh). Fails (exit 1) on: no first frame, a console error or page error, a panic, an
 // obstacle drawn or a start dragged that does not change the URL fragment, a reload that does
-// not restore the scene. Prints time-to-first-frame and the drag's update times.
+// not restore the scene, a malformed link or dropped file without its message (or that loses
+// the link, or changes the scene), a valid dropped file that is not imported. Prints
+// time-to-first-frame and the drag's update times.
 //
 //   node scripts/e2e.mjs http://127.0.0.1:PORT/ OUT_DIR
 //
@@ -109,11 +111,57 @@ const h3 = await hash();
 if (h3 !== h2) fail(`reload changed the fragment: ${h2} → ${h3}`);
 await page.screenshot({ path: join(out, "reloaded.png") });
 
-// 5. A malformed fragment: a message and the default scene, no error.
+// 5. A malformed fragment: the message, the default scene (as the first load showed it), and
+// the link left in the address bar so that the visitor keeps what they were sent.
+const readyAt = (from) => since(from, "LP_READY")[0] ?? "";
+const defaults = { obstacles: field(readyAt(0), "obstacles"), cells: field(readyAt(0), "cells") };
+if (!Number.isFinite(defaults.obstacles)) fail(`LP_READY gave no scene size: ${readyAt(0)}`);
 await page.goto("about:blank");
 const n2 = lines.length;
-await page.goto(url + "#v=1&o=cNaN,0,1&zz", { waitUntil: "load" });
+const bad = "#v=1&o=cNaN,0,1&zz";
+await page.goto(url + bad, { waitUntil: "load" });
 if (!(await waitFor("LP_READY", n2, 90_000))) fail("not ready on a malformed fragment");
+const r2 = readyAt(n2);
+if (field(r2, "obstacles") !== defaults.obstacles || field(r2, "cells") !== defaults.cells)
+  fail(`a malformed link did not give the default scene: ${r2} (default ${JSON.stringify(defaults)})`);
+const said = since(n2, "share link:");
+if (!said.some((t) => t.includes("not a finite number") && t.includes("showing the default scene")))
+  fail(`no message for the malformed link (got ${JSON.stringify(said)})`);
+await page.waitForTimeout(500);
+if ((await hash()) !== bad) fail(`the malformed link was overwritten: ${await hash()}`);
+await page.screenshot({ path: join(out, "malformed-link.png") });
+
+// 6. Files dropped on the page: a malformed one is refused with a message and changes nothing;
+// a valid one replaces the scene.
+async function dropFile(name, text) {
+  await page.evaluate(([name, text]) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([text], name, { type: "application/json" }));
+    const canvas = document.querySelector("canvas");
+    for (const type of ["dragenter", "dragover", "drop"])
+      canvas.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, [name, text]);
+}
+const n3 = lines.length;
+await dropFile("broken.scene.json", '{"version": 1, "obstacles": [{"circle": {"radius": 0.2}}]}');
+if (!(await waitFor("could not import broken.scene.json", n3, 10_000)))
+  fail("dropping a malformed scene file gave no message");
+else if (!since(n3, "could not import").some((t) => t.includes("obstacles[0]") && t.includes("unchanged")))
+  fail(`the message for a malformed file does not say what is wrong: ${since(n3, "could not import")}`);
+await page.waitForTimeout(300);
+if ((await hash()) !== bad) fail(`a refused file changed the scene: ${await hash()}`);
+const n4 = lines.length;
+await dropFile(
+  "three.scene.json",
+  JSON.stringify({
+    version: 1,
+    obstacles: [0.9, 1.3, 1.7].map((x) => ({ circle: { center: [x, 1.2], radius: 0.12 } })),
+  }),
+);
+if (!(await waitFor("imported three.scene.json", n4, 10_000))) fail("dropping a valid scene file did not import it");
+await page.waitForTimeout(800);
+if (obstacles(await hash()) !== 3) fail(`the dropped scene is not in the link: ${await hash()}`);
+await page.screenshot({ path: join(out, "dropped.png") });
 
 await browser.close();
 figures.edit = { maskUpdateMs: stats(timing), frameMs: stats(frameMs) };

@@ -118,6 +118,7 @@ pub struct LatentPlanApp {
 impl LatentPlanApp {
     /// Called once before the first frame.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        crate::fonts::install(&cc.egui_ctx);
         let state: AppState = cc
             .storage
             .and_then(|s| eframe::get_value(s, APP_KEY))
@@ -144,18 +145,25 @@ impl LatentPlanApp {
                 ),
             }
         }
+        let mut kept_link = false;
         match share::decode(fragment) {
             Ok(Some(shared)) => doc.load_shared(shared),
             Ok(None) => {}
             Err(e) => {
                 doc.set_scene(crate::doc::default_scene());
-                doc.notify(
+                doc.notify_with_copy(
                     Level::Error,
-                    format!("{e} — showing the default scene instead"),
+                    format!(
+                        "{e} — showing the default scene instead. The link stays in the address \
+                         bar until you edit the scene."
+                    ),
+                    Some(link(fragment)),
                 );
+                kept_link = true;
             }
         }
         doc.adapt = state.adapt;
+        let doc_revision = doc.revision;
         let mut workspace = WorkspaceView::default();
         workspace.tool = state.tool;
         let mut joint = JointView::new();
@@ -175,7 +183,8 @@ impl LatentPlanApp {
             export: ExportView::default(),
             frame_ms: 0.0,
             fragment_written: fragment.trim_start_matches('#').to_owned(),
-            fragment_rev: u64::MAX,
+            // A link that could not be read stays in the address bar until the first edit.
+            fragment_rev: if kept_link { doc_revision } else { u64::MAX },
             views_rect: Rect::NOTHING,
             screenshot: Arc::default(),
             frames: 0,
@@ -332,6 +341,14 @@ impl LatentPlanApp {
                     dismiss = Some(i);
                 }
                 ui.label(RichText::new(format!("{icon} {}", m.text)).color(color));
+                if let Some(text) = &m.copy
+                    && ui
+                        .small_button("Copy the link")
+                        .on_hover_text(text.as_str())
+                        .clicked()
+                {
+                    ui.ctx().copy_text(text.clone());
+                }
             });
         }
         if let Some(i) = dismiss {
@@ -492,9 +509,11 @@ impl LatentPlanApp {
                 self.fragment_rev = self.doc.revision;
             }
             Ok(None) => {}
-            Err(e) => self
-                .doc
-                .notify(Level::Error, format!("{e} — the scene is unchanged")),
+            Err(e) => self.doc.notify_with_copy(
+                Level::Error,
+                format!("{e} — the scene is unchanged"),
+                Some(link(&fragment)),
+            ),
         }
     }
 
@@ -560,6 +579,15 @@ impl LatentPlanApp {
 
 /// Logs `"{what}=N median=…ms max=…ms"` for the times collected in `times` and empties it;
 /// nothing when it is empty.
+/// The full link of a fragment, as the visitor was sent it.
+fn link(fragment: &str) -> String {
+    format!(
+        "{}#{}",
+        platform::base_url(),
+        fragment.trim_start_matches('#')
+    )
+}
+
 fn log_times(what: &str, times: &mut Vec<f64>) {
     if times.is_empty() {
         return;
@@ -670,7 +698,13 @@ impl LatentPlanApp {
         }
         if !self.ready && self.doc.pipe.shipped_ready() {
             self.ready = true;
-            log::info!("LP_READY at={:.1}ms frame={:.1}ms", now_ms(), self.frame_ms);
+            log::info!(
+                "LP_READY at={:.1}ms frame={:.1}ms obstacles={} cells={}",
+                now_ms(),
+                self.frame_ms,
+                self.doc.scene.obstacles.len(),
+                self.doc.scene.cells.len()
+            );
         }
         let done = match self.doc.pipe.adaptation {
             Adaptation::Done { steps, ms, choice } => Some((steps, ms, choice.keeps_adapted())),
@@ -794,4 +828,41 @@ fn encode_png(image: &egui::ColorImage) -> Result<Vec<u8>, png::EncodingError> {
         writer.write_image_data(&rgba)?;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_malformed_link_shows_the_default_and_keeps_the_link() {
+        let sent = "v=1&o=cNaN,0,1&zz";
+        let app = LatentPlanApp::with_state(AppState::default(), sent);
+        assert_eq!(app.doc.full_scene(), crate::doc::default_scene());
+        let m = app.doc.messages.last().expect("a message");
+        assert_eq!(m.level, Level::Error);
+        assert!(
+            m.text.contains("share link") && m.text.contains("default scene"),
+            "{}",
+            m.text
+        );
+        assert_eq!(m.copy.as_deref(), Some(format!("#{sent}").as_str()));
+        // Nothing is written over the address bar until the scene is edited.
+        assert_eq!(app.fragment_written, sent);
+        assert_eq!(app.fragment_rev, app.doc.revision);
+    }
+
+    #[test]
+    fn a_good_link_loads_and_posts_nothing() {
+        let mut doc_scene = crate::doc::default_scene();
+        doc_scene.obstacles.truncate(1);
+        let shared = share::Shared {
+            scene: doc_scene.clone(),
+            planner: Default::default(),
+            criterion: Default::default(),
+        };
+        let app = LatentPlanApp::with_state(AppState::default(), &share::encode(&shared));
+        assert_eq!(app.doc.scene.obstacles, doc_scene.obstacles);
+        assert!(app.doc.messages.is_empty());
+    }
 }

@@ -55,6 +55,9 @@ pub struct Message {
     pub text: String,
     /// When it was posted (`egui` time, seconds), for fading out info messages.
     pub time: f64,
+    /// Text the message offers to copy (a share link that could not be read, say), so that
+    /// nothing the visitor was sent is lost.
+    pub copy: Option<String>,
 }
 
 /// Which end of the path.
@@ -283,6 +286,16 @@ impl Doc {
 
     /// Posts a message.
     pub fn notify(&mut self, level: Level, text: impl Into<String>) {
+        self.notify_with_copy(level, text, None);
+    }
+
+    /// Posts a message with text to offer for copying.
+    pub fn notify_with_copy(
+        &mut self,
+        level: Level,
+        text: impl Into<String>,
+        copy: Option<String>,
+    ) {
         let text = text.into();
         match level {
             Level::Info => log::info!("{text}"),
@@ -293,6 +306,7 @@ impl Doc {
             level,
             text,
             time: self.time,
+            copy,
         });
     }
 

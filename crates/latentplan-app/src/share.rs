@@ -321,6 +321,56 @@ mod tests {
         }
     }
 
+    mod arbitrary_fragments {
+        use super::super::{decode, encode};
+        use proptest::prelude::*;
+
+        /// Fragments built from the link's own alphabet (keys, separators, shape letters,
+        /// numbers, escapes), so that most get past the first split and reach the number and
+        /// scene checks.
+        fn fragment() -> impl Strategy<Value = String> {
+            let piece = prop_oneof![
+                Just("v=1".to_owned()),
+                Just("&".to_owned()),
+                Just("=".to_owned()),
+                Just(";".to_owned()),
+                Just(",".to_owned()),
+                Just(".".to_owned()),
+                Just("%".to_owned()),
+                Just("o=c".to_owned()),
+                Just("o=r".to_owned()),
+                Just("k=".to_owned()),
+                Just("s=".to_owned()),
+                Just("g=".to_owned()),
+                Just("p=".to_owned()),
+                Just("c=".to_owned()),
+                any::<f32>().prop_map(|x| x.to_string()),
+                (0u32..40).prop_map(|n| n.to_string()),
+                "[a-z%0-9]{1,3}",
+            ];
+            prop::collection::vec(piece, 0..24).prop_map(|p| p.concat())
+        }
+
+        proptest! {
+            #[test]
+            fn decoding_never_panics_and_errors_say_why(text in fragment()) {
+                match decode(&text) {
+                    Ok(Some(shared)) => {
+                        // What decodes, re-encodes to a link that decodes to the same.
+                        prop_assert_eq!(decode(&encode(&shared)).ok().flatten(), Some(shared));
+                    }
+                    Ok(None) => {}
+                    Err(e) => prop_assert!(!e.to_string().is_empty()),
+                }
+            }
+
+            #[test]
+            fn arbitrary_text_never_panics(text in "\\PC{0,80}") {
+                let _ = decode(&text);
+            }
+        }
+    }
+
     #[test]
     fn scene_errors_name_the_item() {
         let e = decode("v=1&o=c1,1,0.2;r1,1,0,0").expect_err("min above max");

@@ -41,14 +41,15 @@ pub enum Bench {
     /// Time of collision checks, the generator and end-to-end planning against obstacle count.
     Scalability {
         /// Obstacle counts.
-        #[arg(long, value_delimiter = ',', default_value = "1,2,5,10,20,50,100,200")]
+        #[arg(long, value_delimiter = ',', default_value = "1,2,5,10,20,50,100,200",
+              value_parser = obstacle_count)]
         counts: Vec<usize>,
         /// Random scenes per count (the medians are reported).
-        #[arg(long, default_value_t = 5)]
-        scenes: usize,
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(1..=1000))]
+        scenes: u16,
         /// Timed repetitions per scene (the fastest counts, to keep other load out).
-        #[arg(long, default_value_t = 3)]
-        repeats: usize,
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u16).range(1..=100))]
+        repeats: u16,
         /// Seed of the scenes and the start/goal pairs.
         #[arg(long, default_value_t = 2020)]
         seed: u64,
@@ -59,8 +60,8 @@ pub enum Bench {
     /// Valid-path shares with and without repair, path lengths and times, per planner.
     Success {
         /// Start/goal pairs, spread evenly over fold 0's 200 test environments.
-        #[arg(long, default_value_t = 1000)]
-        pairs: usize,
+        #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+        pairs: u32,
         /// Test environments of fold 0 to use (the first N).
         #[arg(long, default_value_t = 200)]
         envs: usize,
@@ -89,7 +90,7 @@ impl BenchCli {
                 out,
             } => {
                 let source = source()?;
-                let rows = scalability(&source, counts, (*scenes).max(1), (*repeats).max(1), *seed);
+                let rows = scalability(&source, counts, (*scenes).into(), (*repeats).into(), *seed);
                 crate::emit(&scalability_table(&rows, &source.name))?;
                 write_scalability(&rows, out)
             }
@@ -102,7 +103,7 @@ impl BenchCli {
                 let source = source()?;
                 let result = success(
                     &source,
-                    *pairs,
+                    *pairs as usize,
                     (*envs).clamp(1, dataset::TEST_PER_FOLD),
                     *seed,
                 )?;
@@ -132,6 +133,21 @@ pub(crate) fn progress(len: usize, what: &str) -> ProgressBar {
     );
     bar.set_message(what.to_owned());
     bar
+}
+
+/// An obstacle count of `bench scalability`: 0 to the most a scene may hold.
+fn obstacle_count(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not an obstacle count"))?;
+    if n > latentplan_core::scene::MAX_OBSTACLES {
+        return Err(format!(
+            "{n} obstacles is more than a scene may hold ({})",
+            latentplan_core::scene::MAX_OBSTACLES
+        ));
+    }
+    Ok(n)
 }
 
 fn ms(t: Instant) -> f64 {

@@ -37,7 +37,10 @@ impl GenerateCli {
     }
 }
 
-/// Parses `N1xN2`.
+/// The most cells a side of `--grid` may have (2048 × 2048 = 4.2 million latents).
+pub const MAX_GRID_SIDE: usize = 2048;
+
+/// Parses `N1xN2`, each in `1..=MAX_GRID_SIDE`.
 pub fn parse_grid(s: &str) -> Result<(usize, usize), String> {
     let (a, b) = s
         .split_once(['x', 'X', '×'])
@@ -48,6 +51,13 @@ pub fn parse_grid(s: &str) -> Result<(usize, usize), String> {
             .ok()
             .filter(|&n| n > 0)
             .ok_or_else(|| format!("`{t}` is not a positive count"))
+            .and_then(|n| {
+                if n <= MAX_GRID_SIDE {
+                    Ok(n)
+                } else {
+                    Err(format!("{n} cells is more than {MAX_GRID_SIDE} a side"))
+                }
+            })
     };
     Ok((n(a)?, n(b)?))
 }
@@ -83,5 +93,8 @@ mod tests {
         assert_eq!(parse_grid("128X128"), Ok((128, 128)));
         assert!(parse_grid("0x5").is_err());
         assert!(parse_grid("12").is_err());
+        assert_eq!(parse_grid("2048x1"), Ok((2048, 1)));
+        let e = parse_grid("100000x100000").expect_err("too large");
+        assert!(e.contains("more than 2048"), "{e}");
     }
 }

@@ -35,11 +35,17 @@ impl JointGrid {
         n2: 146,
     };
 
-    /// The grid of spacing `step` degrees, or an error for a step outside `(0, 145]`.
+    /// The finest step [`JointGrid::new`] accepts: 1,801 × 1,451 = 2.6 million points, a
+    /// hundred times the evaluation grid (a finer grid only costs memory and time).
+    pub const MIN_STEP: f64 = 0.1;
+
+    /// The grid of spacing `step` degrees, or an error for a step outside
+    /// `[MIN_STEP, 145]`.
     pub fn new(step: f64) -> Result<JointGrid, String> {
-        if !step.is_finite() || step <= 0.0 || step > THETA2_MAX - THETA2_MIN {
+        if !(Self::MIN_STEP..=THETA2_MAX - THETA2_MIN).contains(&step) {
             return Err(format!(
-                "step must be a number in (0, 145] degrees, found {step}"
+                "step must be a number in [{}, 145] degrees, found {step}",
+                Self::MIN_STEP
             ));
         }
         let count = |range: f64| ((range + 1e-9) / step).floor() as usize + 1;
@@ -450,6 +456,11 @@ mod tests {
         assert_eq!(JointGrid::EVALUATION.len(), 26_426);
         assert!(JointGrid::new(0.0).is_err());
         assert!(JointGrid::new(f64::NAN).is_err());
+        assert!(JointGrid::new(1e-9).is_err());
+        assert_eq!(
+            JointGrid::new(JointGrid::MIN_STEP).map(|g| g.len()),
+            Ok(1_801 * 1_451)
+        );
         let g = JointGrid::new(7.0).expect("valid");
         assert!(g.theta1(g.n1 - 1) <= 90.0 && g.theta1(g.n1 - 1) + 7.0 > 90.0);
     }

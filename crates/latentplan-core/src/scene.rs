@@ -20,6 +20,11 @@ use crate::mask::{self, Mask};
 /// The scene format version this crate reads and writes.
 pub const VERSION: u64 = 1;
 
+/// The most obstacle shapes a scene may hold: far more than a drawn scene needs (the wild
+/// family has at most 40), few enough that a scene file or a share link cannot ask for hours
+/// of collision checks.
+pub const MAX_OBSTACLES: usize = 256;
+
 /// An obstacle shape in workspace units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Shape {
@@ -163,6 +168,15 @@ impl Scene {
             let arr = obs
                 .as_array()
                 .ok_or_else(|| invalid("obstacles", "expected an array"))?;
+            if arr.len() > MAX_OBSTACLES {
+                return Err(invalid(
+                    "obstacles",
+                    format!(
+                        "{} shapes, more than the {MAX_OBSTACLES} a scene may hold",
+                        arr.len()
+                    ),
+                ));
+            }
             for (i, o) in arr.iter().enumerate() {
                 scene
                     .obstacles
@@ -173,6 +187,16 @@ impl Scene {
             let arr = cells
                 .as_array()
                 .ok_or_else(|| invalid("cells", "expected an array of [row, col]"))?;
+            if arr.len() > mask::ROWS * mask::COLS {
+                return Err(invalid(
+                    "cells",
+                    format!(
+                        "{} cells, more than the mask's {}",
+                        arr.len(),
+                        mask::ROWS * mask::COLS
+                    ),
+                ));
+            }
             for (i, c) in arr.iter().enumerate() {
                 scene.cells.push(parse_cell(c, &format!("cells[{i}]"))?);
             }
@@ -409,6 +433,83 @@ mod tests {
         assert!(e.starts_with("start") && e.contains("limits"), "{e}");
         let e = err(r#"{"version": 1, "goal": [0]}"#);
         assert!(e.starts_with("goal"), "{e}");
+    }
+
+    #[test]
+    fn scenes_larger_than_the_limits_are_errors() {
+        let circle = r#"{"circle": {"center": [1, 0], "radius": 0.1}}"#;
+        let many = |n: usize| vec![circle; n].join(",");
+        let ok = format!(
+            r#"{{"version": 1, "obstacles": [{}]}}"#,
+            many(MAX_OBSTACLES)
+        );
+        assert_eq!(
+            Scene::from_json(&ok).map(|s| s.obstacles.len()),
+            Ok(MAX_OBSTACLES)
+        );
+        let e = err(&format!(
+            r#"{{"version": 1, "obstacles": [{}]}}"#,
+            many(MAX_OBSTACLES + 1)
+        ));
+        assert!(
+            e.starts_with("obstacles") && e.contains("more than the 256"),
+            "{e}"
+        );
+        let cells = vec!["[0, 0]"; mask::ROWS * mask::COLS + 1].join(",");
+        let e = err(&format!(r#"{{"version": 1, "cells": [{cells}]}}"#));
+        assert!(e.starts_with("cells") && e.contains("769 cells"), "{e}");
+    }
+
+    /// Arbitrary JSON values, nested a few levels, some shaped almost like a scene: parsing
+    /// returns a scene or an error, never panics.
+    mod arbitrary_json {
+        use super::super::Scene;
+        use proptest::prelude::*;
+        use serde_json::Value;
+
+        fn json() -> impl Strategy<Value = Value> {
+            let leaf = prop_oneof![
+                Just(Value::Null),
+                any::<bool>().prop_map(Value::Bool),
+                any::<i64>().prop_map(Value::from),
+                any::<f64>().prop_map(Value::from),
+                "[a-z]{0,6}".prop_map(Value::String),
+            ];
+            leaf.prop_recursive(4, 48, 6, |inner| {
+                let keys = prop_oneof![
+                    Just("version".to_owned()),
+                    Just("obstacles".to_owned()),
+                    Just("cells".to_owned()),
+                    Just("start".to_owned()),
+                    Just("goal".to_owned()),
+                    Just("circle".to_owned()),
+                    Just("rect".to_owned()),
+                    Just("center".to_owned()),
+                    Just("radius".to_owned()),
+                    Just("min".to_owned()),
+                    Just("max".to_owned()),
+                    "[a-z]{1,4}",
+                ];
+                prop_oneof![
+                    prop::collection::vec(inner.clone(), 0..6).prop_map(Value::Array),
+                    prop::collection::btree_map(keys, inner, 0..6)
+                        .prop_map(|m| Value::Object(m.into_iter().collect())),
+                ]
+            })
+        }
+
+        proptest! {
+            #[test]
+            fn never_panics(v in json()) {
+                let _ = Scene::from_value(&v);
+                let _ = Scene::from_json(&v.to_string());
+            }
+
+            #[test]
+            fn never_panics_on_text(text in "\\PC{0,64}") {
+                let _ = Scene::from_json(&text);
+            }
+        }
     }
 
     #[test]

@@ -6,11 +6,11 @@ use glam::DVec2;
 use latentplan_core::dataset::KEEP_OUT_RADIUS;
 use latentplan_core::kinematics::{self, Joints};
 use latentplan_core::mask::{self, CELL, X_MAX, X_MIN, Y_MAX, Y_MIN};
-use latentplan_core::scene::Shape;
+use latentplan_core::scene::{MAX_OBSTACLES, Shape};
 use serde::{Deserialize, Serialize};
 
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle};
-use crate::doc::{Doc, End, Hover, ViewId};
+use crate::doc::{Doc, End, Hover, Level, ViewId};
 
 /// What a press on empty workspace does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -222,6 +222,7 @@ impl WorkspaceView {
                 self.selected = shape_at(&doc.scene.obstacles, p);
                 self.selected.map(|index| Drag::Move { index, last: p })
             }
+            Tool::Circle | Tool::Rect if !room_for_a_shape(doc) => None,
             Tool::Circle => {
                 doc.scene.obstacles.push(Shape::Circle {
                     center: p,
@@ -303,6 +304,7 @@ impl WorkspaceView {
         }
         match self.tool {
             Tool::Select => self.selected = shape_at(&doc.scene.obstacles, p),
+            Tool::Circle | Tool::Rect if !room_for_a_shape(doc) => {}
             Tool::Circle => {
                 doc.checkpoint();
                 doc.scene.obstacles.push(Shape::Circle {
@@ -492,6 +494,18 @@ fn shape_at(shapes: &[Shape], p: DVec2) -> Option<usize> {
         Shape::Circle { center, radius } => (p - center).length() <= radius.max(0.05),
         Shape::Rect { min, max } => p.cmpge(min - 0.02).all() && p.cmple(max + 0.02).all(),
     })
+}
+
+/// Whether the scene can take one more shape; says why not when it is full.
+fn room_for_a_shape(doc: &mut Doc) -> bool {
+    let room = doc.scene.obstacles.len() < MAX_OBSTACLES;
+    if !room {
+        doc.notify(
+            Level::Warning,
+            format!("A scene holds at most {MAX_OBSTACLES} shapes: delete one to add another."),
+        );
+    }
+    room
 }
 
 fn paint_cell(doc: &mut Doc, p: DVec2, value: bool) {
