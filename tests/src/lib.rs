@@ -83,6 +83,8 @@ pub fn open_state(state: AppState, size: [f32; 2]) -> Harness<'static, LatentPla
         .with_size(size)
         .with_pixels_per_point(1.0)
         .with_max_steps(MAX_SETTLE_FRAMES as u64)
+        // The app's fonts, before the first frame, as `LatentPlanApp::new` installs them.
+        .with_context_setup(latentplan_app::fonts::install)
         .wgpu()
         .build_ui_state(
             |ui, app: &mut LatentPlanApp| app.show(ui),

@@ -50,13 +50,17 @@ fn sources(dir: &Path, out: &mut Vec<(String, String)>) {
 #[test]
 fn every_character_in_the_apps_strings_has_a_glyph() {
     let ctx = egui::Context::default();
+    latentplan_app::fonts::install(&ctx);
     let mut frame = ctx.run_ui(Default::default(), |_ui| {});
     frame.textures_delta.clear();
     let mut files = Vec::new();
-    sources(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/latentplan-app/src"),
-        &mut files,
-    );
+    // The core's messages (scene and share-link errors) show in the app too.
+    for dir in [
+        "../crates/latentplan-app/src",
+        "../crates/latentplan-core/src",
+    ] {
+        sources(&Path::new(env!("CARGO_MANIFEST_DIR")).join(dir), &mut files);
+    }
     assert!(files.len() > 5, "the app's sources were not found");
     let mut missing = Vec::new();
     ctx.fonts_mut(|fonts| {

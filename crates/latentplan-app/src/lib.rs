@@ -9,6 +9,7 @@
 
 pub mod app;
 pub mod doc;
+pub mod fonts;
 pub mod pipeline;
 pub mod plan;
 pub mod platform;
@@ -36,5 +37,23 @@ pub fn source_from(
                  everything works, but the mapping ignores the obstacles, so latent paths may collide."
             )),
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn undecodable_weights_give_the_identity_and_say_so() {
+        let (source, message) = source_from(latentplan_core::model::Generator::from_bytes(
+            b"not a burnpack file",
+        ));
+        assert!(matches!(source, pipeline::Source::Identity));
+        let message = message.expect("a message");
+        assert!(
+            message.contains("could not be loaded") && message.contains("identity map"),
+            "{message}"
+        );
     }
 }

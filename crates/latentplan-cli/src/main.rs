@@ -75,6 +75,20 @@ enum Command {
     Plan(plan_cmd::PlanCli),
     /// Benchmarks: `scalability` (the paper's Fig. 10) and `success` (valid-path shares).
     Bench(bench_cmd::BenchCli),
+    /// Store a generator's weights in half precision (f16, half the bytes; batch norm stays
+    /// f32) and print what that changes on a scene: the paper's metrics and the largest joint
+    /// difference over a 128 × 128 latent grid.
+    Half {
+        /// Weights to convert (burnpack, f32 or f16).
+        #[arg(long)]
+        weights: PathBuf,
+        /// Where to write the f16 weights.
+        #[arg(long)]
+        out: PathBuf,
+        /// Scene to compare the two on (JSON).
+        #[arg(long)]
+        scene: PathBuf,
+    },
 }
 
 /// A user-facing failure: printed as one line, exit status 2.
@@ -132,6 +146,11 @@ fn run(cli: Cli) -> Result<(), UserError> {
             a.run()?
         }
         Command::Eval(a) => a.run()?,
+        Command::Half {
+            weights,
+            out,
+            scene,
+        } => weights::half(&weights, &out, &load_scene(&scene)?)?,
         Command::Generate(a) => a.run()?,
         Command::Cv(a) => {
             alloc::keep_freed_memory();

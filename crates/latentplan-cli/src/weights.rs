@@ -6,7 +6,9 @@
 
 use std::path::Path;
 
+use latentplan_core::latent::{self, LatentMap};
 use latentplan_core::model::{self, Generator, GeneratorConfig};
+use latentplan_core::{Scene, metrics};
 
 use crate::UserError;
 
@@ -53,4 +55,44 @@ pub fn name(weights: Option<&Path>) -> String {
         None => "the shipped generator (trained/generator.bpk)".to_owned(),
         Some(p) => format!("the generator of {}", p.display()),
     }
+}
+
+/// `latentplan half`: writes `weights` in f16 to `out` and prints what it changes on `scene`.
+pub fn half(weights: &Path, out: &Path, scene: &Scene) -> Result<(), UserError> {
+    let g = load(Some(weights))?;
+    let config = sibling_config(weights)?.unwrap_or_default();
+    let bytes = g
+        .to_bytes_f16()
+        .map_err(|e| UserError(format!("{}: {e}", weights.display())))?;
+    let h = Generator::from_bytes_with(&config, &bytes)
+        .map_err(|e| UserError(format!("the f16 weights do not decode: {e}")))?;
+    let mask = scene.mask();
+    let (full, halved) = (g.scene(&mask), h.scene(&mask));
+    let z = latent::cell_centres(128, 128);
+    let worst = full
+        .map(&z)
+        .iter()
+        .zip(&halved.map(&z))
+        .map(|(a, b)| (*a - *b).abs().max_element())
+        .fold(0.0, f64::max);
+    let (a, b) = (
+        metrics::evaluate(&full, &mask),
+        metrics::evaluate(&halved, &mask),
+    );
+    let before = std::fs::metadata(weights).map(|m| m.len()).unwrap_or(0);
+    std::fs::write(out, &bytes).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
+    let row = |name: &str, size: u64, m: &metrics::Metrics| {
+        format!(
+            "{name:<6} {size:>9} {:>7.4} {:>9.4} {:>6} {:>6} {:>6}\n",
+            m.iou, m.precision, m.tp, m.fp, m.fn_
+        )
+    };
+    let mut text = String::from("weights     bytes     IoU precision     tp     fp     fn\n");
+    text.push_str(&row("input", before, &a));
+    text.push_str(&row("f16", bytes.len() as u64, &b));
+    text.push_str(&format!(
+        "largest joint difference over 128 x 128 latents: {worst:.4} degrees\nwrote {}\n",
+        out.display()
+    ));
+    crate::emit(&text)
 }

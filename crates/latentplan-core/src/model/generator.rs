@@ -139,6 +139,35 @@ pub struct Generator {
     grid_channels: usize,
 }
 
+/// Casts a module's float parameters to f16, except inside batch norm.
+#[derive(Default)]
+struct HalfWeights {
+    /// How many batch-norm modules enclose the current parameter.
+    in_batch_norm: usize,
+}
+
+impl burn::module::ModuleMapper for HalfWeights {
+    fn enter_module(&mut self, _name: &str, container_type: &str) {
+        if container_type == "Struct:BatchNorm" {
+            self.in_batch_norm += 1;
+        }
+    }
+
+    fn exit_module(&mut self, _name: &str, container_type: &str) {
+        if container_type == "Struct:BatchNorm" {
+            self.in_batch_norm -= 1;
+        }
+    }
+
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        if self.in_batch_norm > 0 {
+            param
+        } else {
+            param.map(|t| t.cast(burn::tensor::FloatDType::F16))
+        }
+    }
+}
+
 /// A batch of conditions as G uses them, one row per scene.
 #[derive(Debug, Clone)]
 pub struct GeneratorCondition {
@@ -163,7 +192,9 @@ impl Generator {
         let record = burn::store::ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(
             bytes.to_vec(),
         ))
-        .map_err(|e| ModelError::Decode(e.to_string()))?;
+        .map_err(|e| ModelError::Decode(e.to_string()))?
+        // Half-precision files (see `to_bytes_f16`) widen to the module's f32 on load.
+        .cast_to_module_dtype();
         config
             .init(0, &super::device())
             .try_load_record(record)
@@ -175,6 +206,19 @@ impl Generator {
     pub fn to_bytes(&self) -> Result<Vec<u8>, ModelError> {
         let bytes = self
             .valid()
+            .into_record()
+            .into_bytes()
+            .map_err(|e| ModelError::Decode(e.to_string()))?;
+        Ok(bytes.to_vec())
+    }
+
+    /// The weights as burnpack bytes with every weight and bias in half precision (f16), half
+    /// the size of [`Generator::to_bytes`]; batch norm's statistics stay f32 (a running
+    /// variance can underflow f16). [`Generator::from_bytes`] reads either.
+    pub fn to_bytes_f16(&self) -> Result<Vec<u8>, ModelError> {
+        let bytes = self
+            .valid()
+            .map(&mut HalfWeights::default())
             .into_record()
             .into_bytes()
             .map_err(|e| ModelError::Decode(e.to_string()))?;
@@ -385,7 +429,7 @@ impl LatentMap for SceneGenerator {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "refine"))]
 impl SceneGenerator {
     /// Adds a constant to the offset head's bias, for tests (`[-8, -8]` collapses the map onto
     /// the lower corner of joint space).
@@ -499,6 +543,40 @@ mod tests {
         let mask = dataset::random_scene(3).mask();
         let z = cell_centres(9, 9);
         assert_eq!(g.scene(&mask).map(&z), back.scene(&mask).map(&z));
+    }
+
+    #[test]
+    fn half_precision_weights_are_half_the_size_and_map_within_a_tenth_of_a_degree() {
+        let g = small()
+            .init(6, &super::super::device())
+            .perturb_output(7, 0.5);
+        let full = g.to_bytes().expect("encode");
+        let half = g.to_bytes_f16().expect("encode f16");
+        assert!(
+            (half.len() as f64) < 0.6 * full.len() as f64,
+            "{} of {} bytes",
+            half.len(),
+            full.len()
+        );
+        let back = Generator::from_bytes_with(&small(), &half).expect("decode f16");
+        let mask = dataset::random_scene(3).mask();
+        let z = cell_centres(16, 16);
+        let (a, b) = (g.scene(&mask).map(&z), back.scene(&mask).map(&z));
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (*p - *q).abs().max_element())
+            .fold(0.0, f64::max);
+        assert!(worst > 0.0, "f16 should round something");
+        assert!(worst < 0.1, "{worst}° apart");
+        // Rounding again changes nothing: the decoded model's f16 file maps the same.
+        let again = back.to_bytes_f16().expect("encode again");
+        assert_eq!(again.len(), half.len());
+        let twice = Generator::from_bytes_with(&small(), &again).expect("decode again");
+        assert!(
+            twice.scene(&mask).map(&z) == b,
+            "f16 rounding should be idempotent"
+        );
     }
 
     #[test]

@@ -67,10 +67,12 @@ mod tests {
         assert!((got.iou - want.iou).abs() < 1e-3 && (got.precision - want.precision).abs() < 1e-3);
     }
 
+    /// The shipped file is the f16 one (`latentplan half`): half the bytes of f32, which the
+    /// page downloads.
     #[test]
     fn the_shipped_file_fits_the_size_budget() {
         assert!(
-            SHIPPED_WEIGHTS.len() <= 2 * 1024 * 1024,
+            SHIPPED_WEIGHTS.len() <= 1024 * 1024,
             "{} bytes",
             SHIPPED_WEIGHTS.len()
         );
