@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Everything CI checks, in the order CI checks it. Run from anywhere: `./check.sh`.
+# Everything CI checks, in the order CI checks it. Run from anywhere: `./check.sh`. On a fresh
+# machine it first installs what it needs (scripts/setup.sh: rustup components and target,
+# Debian's Chromium, Node.js and Mesa's lavapipe).
 set -euo pipefail
 cd "$(dirname "$0")"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/latentplan-target}"
@@ -15,6 +17,9 @@ if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
 fi
 
 step() { printf '\n== %s\n' "$*"; }
+
+step "setup (what a fresh machine lacks: scripts/setup.sh)"
+bash scripts/setup.sh
 
 step "rustfmt"
 cargo fmt --all -- --check

@@ -85,13 +85,45 @@ pub fn open_state(state: AppState, size: [f32; 2]) -> Harness<'static, LatentPla
         .with_max_steps(MAX_SETTLE_FRAMES as u64)
         // The app's fonts, before the first frame, as `LatentPlanApp::new` installs them.
         .with_context_setup(latentplan_app::fonts::install)
-        .wgpu()
+        .wgpu_setup(lavapipe())
         .build_ui_state(
             |ui, app: &mut LatentPlanApp| app.show(ui),
             LatentPlanApp::with_state(state, ""),
         );
     settle(&mut harness);
     harness
+}
+
+/// wgpu on Mesa's lavapipe (Vulkan on the CPU), the renderer the snapshots were taken with.
+/// Where it is missing, building the harness fails and says so, instead of rendering with
+/// another adapter (Mesa's GL llvmpipe differs from the snapshots by a hundred pixels).
+fn lavapipe() -> egui_wgpu::WgpuSetup {
+    use egui_wgpu::wgpu::{Backend, Backends, DeviceType};
+    let mut setup = egui_kittest::wgpu::default_wgpu_setup();
+    if let egui_wgpu::WgpuSetup::CreateNew(new) = &mut setup {
+        new.instance_descriptor.backends = Backends::VULKAN;
+        new.native_adapter_selector = Some(std::sync::Arc::new(|adapters, _surface| {
+            adapters
+                .iter()
+                .find(|a| {
+                    let info = a.get_info();
+                    info.backend == Backend::Vulkan && info.device_type == DeviceType::Cpu
+                })
+                .cloned()
+                .ok_or_else(|| {
+                    let found: Vec<String> = adapters
+                        .iter()
+                        .map(|a| format!("{:?}", a.get_info().name))
+                        .collect();
+                    format!(
+                        "no lavapipe Vulkan adapter (found: [{}]): the snapshots need Mesa's \
+                         lavapipe — apt-get install mesa-vulkan-drivers (./check.sh installs it)",
+                        found.join(", ")
+                    )
+                })
+        }));
+    }
+    setup
 }
 
 /// Steps frames until the pipeline has nothing pending and the arm is not animating.
