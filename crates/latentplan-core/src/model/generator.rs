@@ -345,6 +345,18 @@ impl SceneGenerator {
         SceneGenerator { net }
     }
 
+    /// The `[inputs, outputs]` of each dense layer a batch of latents passes through, in
+    /// order (the hidden layers, then the output and offset heads): the matrix products of a
+    /// map, for comparing it with a plain GEMM of the same shapes (`benches/ratio.rs`).
+    pub fn layer_shapes(&self) -> Vec<[usize; 2]> {
+        let net = &self.net;
+        net.layers
+            .iter()
+            .chain([&net.out, &net.residual])
+            .map(|l| l.weight.dims())
+            .collect()
+    }
+
     /// The network, for fine-tuning.
     pub fn net(&self) -> &SceneNet {
         &self.net

@@ -1,0 +1,112 @@
+//! How close G's map comes to the machine's limit: the 16,384 latents of one scene (the 128 ×
+//! 128 planning grid) against the same shapes' matrix products done by a reference GEMM
+//! (matrixmultiply's `sgemm`, one thread), in one run. Goal ≤ 1.5×, aim ≤ 1.2×.
+//!
+//! `cargo bench -p latentplan-core --bench ratio` prints the medians of 50 timed runs (after
+//! 10 warm-up runs) and the ratio; both run single-threaded (the core's default features have
+//! no rayon, so flex runs on one thread).
+#![allow(missing_docs)]
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use latentplan_core::dataset;
+use latentplan_core::latent::{self, LatentMap};
+use latentplan_core::model::{self, GeneratorConfig, SceneGenerator};
+
+const RUNS: usize = 50;
+const WARM_UP: usize = 10;
+const GOAL: f64 = 1.5;
+
+/// The median time of `f` in milliseconds.
+fn median_ms(mut f: impl FnMut()) -> f64 {
+    for _ in 0..WARM_UP {
+        f();
+    }
+    let mut t: Vec<f64> = (0..RUNS)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[RUNS / 2]
+}
+
+/// `c = a · b` for row-major `a` `[m, k]`, `b` `[k, n]`, `c` `[m, n]`.
+// The reference GEMM's API is raw pointers and strides (BLAS style); the one unsafe call of
+// the workspace, in a benchmark, with its bounds checked first.
+#[allow(unsafe_code)]
+fn sgemm(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
+    // SAFETY: the slices hold the m × k, k × n and m × n row-major matrices the strides
+    // describe (checked above), and `c` does not alias `a` or `b`.
+    unsafe {
+        matrixmultiply::sgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            k as isize,
+            1,
+            b.as_ptr(),
+            n as isize,
+            1,
+            0.0,
+            c.as_mut_ptr(),
+            n as isize,
+            1,
+        );
+    }
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; `cargo test --benches` runs this once with no flag.
+    let quick = !std::env::args().any(|a| a == "--bench");
+    let g = model::shipped().unwrap_or_else(|e| {
+        eprintln!("shipped weights unavailable ({e}); benchmarking a fresh generator");
+        GeneratorConfig::default().init(0, &model::device())
+    });
+    let mask = dataset::random_scene(7).mask();
+    let sg = SceneGenerator::new(&g, &mask);
+    let z = latent::cell_centres(128, 128);
+    let n = z.len();
+    let shapes = sg.layer_shapes();
+    let widest = shapes.iter().flatten().copied().max().unwrap_or(1);
+    let input: Vec<f32> = (0..n * widest).map(|i| (i % 97) as f32 / 97.0).collect();
+    let weights: Vec<Vec<f32>> = shapes
+        .iter()
+        .map(|[k, m]| (0..k * m).map(|i| (i % 13) as f32 / 13.0 - 0.5).collect())
+        .collect();
+    let mut out = vec![0.0f32; n * widest];
+    let mut products = || {
+        for ([k, m], w) in shapes.iter().zip(&weights) {
+            sgemm(n, *k, *m, &input, w, &mut out);
+        }
+        black_box(&out);
+    };
+    if quick {
+        products();
+        black_box(sg.map(&z[..64]));
+        println!("ratio: smoke run (use `cargo bench` for figures)");
+        return;
+    }
+    let gemm_ms = median_ms(&mut products);
+    let map_ms = median_ms(|| {
+        black_box(sg.map(black_box(&z)));
+    });
+    let flops: usize = shapes.iter().map(|[k, m]| 2 * n * k * m).sum();
+    let ratio = map_ms / gemm_ms;
+    println!("G's map of {n} latents through layers {shapes:?} (input x output), one thread:");
+    println!(
+        "  reference GEMM (matrixmultiply sgemm), the same products: {gemm_ms:8.2} ms ({:.1} GFLOP/s)",
+        flops as f64 / gemm_ms / 1e6
+    );
+    println!("  G's map (burn flex, SceneGenerator::map):               {map_ms:8.2} ms");
+    println!(
+        "  ratio {ratio:.2}x (goal <= {GOAL}x): {}",
+        if ratio <= GOAL { "met" } else { "MISSED" }
+    );
+}
