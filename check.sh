@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/latentplan-target}"
 export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
-# Property tests draw from a fixed seed, so a run is reproducible; PROPTEST_RNG_SEED=random (or
+# Property tests draw from a fixed seed, so a run is reproducible; PROPTEST_RNG_SEED=$RANDOM (or
 # another number) explores new cases. Failures found so far replay from *.proptest-regressions.
 export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-2020}"
 # The offscreen harness (tests/) renders with wgpu on lavapipe, whose window-system probing
