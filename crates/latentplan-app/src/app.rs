@@ -13,6 +13,7 @@ use crate::plan::{Criterion, PlannerKind};
 use crate::platform::{self, now_ms};
 use crate::share;
 use crate::views::export::{ExportAction, ExportView};
+use crate::views::gallery::GalleryView;
 use crate::views::joint::JointView;
 use crate::views::latent::LatentView;
 use crate::views::metrics::MetricsView;
@@ -99,6 +100,7 @@ pub struct LatentPlanApp {
     metrics: MetricsView,
     teach: TeachView,
     export: ExportView,
+    gallery: GalleryView,
     frame_ms: f64,
     fragment_written: String,
     fragment_rev: u64,
@@ -181,6 +183,7 @@ impl LatentPlanApp {
             metrics: MetricsView,
             teach: TeachView,
             export: ExportView::default(),
+            gallery: GalleryView::default(),
             frame_ms: 0.0,
             fragment_written: fragment.trim_start_matches('#').to_owned(),
             // A link that could not be read stays in the address bar until the first edit.
@@ -454,6 +457,9 @@ impl LatentPlanApp {
                 self.metrics.adapt_ui(ui, &mut self.doc);
                 self.metrics.ui(ui, &self.doc, self.frame_ms);
             });
+        egui::CollapsingHeader::new(RichText::new("Gallery: where the map fails").strong())
+            .default_open(false)
+            .show(ui, |ui| self.gallery.ui(ui, &mut self.doc));
         egui::CollapsingHeader::new(RichText::new("Share & export").strong())
             .default_open(true)
             .show(ui, |ui| {

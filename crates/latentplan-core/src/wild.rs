@@ -16,7 +16,10 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid};
+use crate::latent::IdentityMap;
 use crate::mask::{self, COLS, ROWS};
+use crate::metrics::map::{PlanningPairs, SceneTruth};
+use crate::planner::PlanContext;
 use crate::scene::{Scene, Shape};
 
 /// The kinds of wild scenes, in the order scene indices cycle through them.
@@ -89,6 +92,28 @@ pub fn scene(seed: u64, index: usize) -> Scene {
 /// The first `count` wild scenes of `seed`.
 pub fn scenes(seed: u64, count: usize) -> Vec<Scene> {
     (0..count).map(|i| scene(seed, i)).collect()
+}
+
+/// `scene` with a start and a goal that need planning: of 12 seeded start/goal pairs that grid
+/// A* connects in its largest free piece ([`PlanningPairs::draw`]), the one with the longest
+/// grid A* path. `None` when the scene has no free space or no connected pair was found.
+///
+/// # Example
+/// ```
+/// use latentplan_core::wild;
+/// let s = wild::with_query(wild::scene(2020, 2), 2020).expect("free space");
+/// let (start, goal) = (s.start.expect("a start"), s.goal.expect("a goal"));
+/// assert_ne!(start, goal);
+/// ```
+pub fn with_query(mut scene: Scene, seed: u64) -> Option<Scene> {
+    let mask = scene.mask();
+    let truth = SceneTruth::new(&mask, None);
+    let ctx = PlanContext::new(&mask, &IdentityMap);
+    let pairs = PlanningPairs::draw(&ctx, truth.piece.as_ref()?, 12, seed);
+    let &(start, goal, _) = pairs.pairs.iter().max_by(|a, b| a.2.total_cmp(&b.2))?;
+    scene.start = Some(start);
+    scene.goal = Some(goal);
+    Some(scene)
 }
 
 /// A file name for wild scene `index`: `NN-kind.scene.json`.
@@ -226,6 +251,27 @@ fn draw(kind: WildKind, rng: &mut ChaCha8Rng) -> Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn queries_are_free_seeded_and_in_one_piece() {
+        for i in [2, 16, 24] {
+            let s = with_query(scene(2020, i), 2020).expect("free space");
+            assert_eq!(
+                Some(&s),
+                with_query(scene(2020, i), 2020).as_ref(),
+                "seeded"
+            );
+            let (a, b) = (s.start.expect("start"), s.goal.expect("goal"));
+            let checker = CollisionChecker::new(&s.mask());
+            assert!(!checker.collides(a) && !checker.collides(b), "scene {i}");
+            let cs = CSpace::compute_with(&checker, JointGrid::EVALUATION);
+            let piece = cs.target_piece(Some((a, b))).expect("free space");
+            assert!(
+                piece.holds_query,
+                "scene {i}: start and goal in different pieces"
+            );
+        }
+    }
 
     #[test]
     fn every_kind_leaves_free_space_and_most_break_the_training_rules() {
