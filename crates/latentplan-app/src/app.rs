@@ -725,7 +725,10 @@ impl LatentPlanApp {
             );
         }
         self.adapted_logged = done.is_some();
-        if matches!(self.doc.pipe.adaptation, Adaptation::Running { .. }) {
+        if matches!(
+            self.doc.pipe.adaptation,
+            Adaptation::Running { .. } | Adaptation::Choosing { .. }
+        ) {
             self.adapt_frames.push(self.frame_ms);
         } else {
             log_times("LP_ADAPT_FRAMES frames", &mut self.adapt_frames);

@@ -19,7 +19,7 @@ use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
 use latentplan_core::model::{Generator, SceneGenerator};
 use latentplan_core::planner::{LatentGrid, PlanError, Violation};
-use latentplan_core::refine::{self, Choice, RefineConfig, Refiner, Target};
+use latentplan_core::refine::{self, Choice, Choosing, RefineConfig, Refiner, Target};
 
 use crate::plan::{self, Criterion, MappedGrid, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
@@ -69,6 +69,12 @@ pub enum Adaptation {
         /// The budget.
         of: usize,
     },
+    /// The steps are done; the shipped and the adapted map are being scored exactly, a part
+    /// each frame ([`Choosing`]).
+    Choosing {
+        /// Steps done.
+        steps: usize,
+    },
     /// Finished after `steps`, in `ms` of refinement time; `choice` says which map is shown.
     Done {
         /// Steps done.
@@ -88,8 +94,38 @@ pub enum Adaptation {
 struct Adapting {
     refiner: Refiner,
     query: (usize, usize),
+    /// Scoring both maps at the end, spread over frames.
+    choosing: Option<Choosing>,
     choice: Option<Choice>,
     final_shown: bool,
+}
+
+impl Adapting {
+    /// The choice between `shipped` and the adapted map by the exact check, scored a part per
+    /// call within `budget_ms` (adding the time to `spent_ms`); `None` until both are scored.
+    fn choose(
+        &mut self,
+        shipped: &SceneGenerator,
+        checker: &CollisionChecker,
+        budget_ms: f64,
+        spent_ms: &mut f64,
+    ) -> Option<Choice> {
+        if self.choice.is_some() {
+            return self.choice;
+        }
+        let t = now_ms();
+        if self.choosing.is_none() {
+            *spent_ms = 0.0;
+        }
+        let refiner = &self.refiner;
+        let choosing = self.choosing.get_or_insert_with(|| {
+            Choosing::new(shipped, &refiner.map(), checker, refiner.target())
+        });
+        let budget = std::time::Duration::from_secs_f64(budget_ms.max(0.0) / 1e3);
+        self.choice = choosing.advance(checker, budget);
+        *spent_ms += now_ms() - t;
+        self.choice
+    }
 }
 
 /// The map to show for the shipped generator folded on a scene, or the identity without one.
@@ -304,7 +340,7 @@ impl Pipeline {
             || self.samples.is_none()
             || matches!(
                 self.adaptation,
-                Adaptation::Running { .. } | Adaptation::Waiting
+                Adaptation::Running { .. } | Adaptation::Choosing { .. } | Adaptation::Waiting
             )
     }
 
@@ -438,6 +474,7 @@ impl Pipeline {
                     self.adapting = Some(Adapting {
                         refiner: Refiner::new(shipped, target, config),
                         query,
+                        choosing: None,
                         choice: None,
                         final_shown: false,
                     });
@@ -470,17 +507,11 @@ impl Pipeline {
             self.show_map(map, true);
             return true;
         }
-        // Done: keep the better of the two maps by the exact check, once.
-        let choice = match a.choice {
-            Some(c) => c,
-            None => {
-                let t = now_ms();
-                let c =
-                    Choice::between(shipped, &a.refiner.map(), &self.checker, a.refiner.target());
-                self.timings.choose = now_ms() - t;
-                a.choice = Some(c);
-                c
-            }
+        // Done: keep the better of the two maps by the exact check, scored a part a frame.
+        let Some(choice) = a.choose(shipped, &self.checker, budget_ms, &mut self.timings.choose)
+        else {
+            self.adaptation = Adaptation::Choosing { steps };
+            return false;
         };
         self.adaptation = Adaptation::Done {
             steps,

@@ -52,6 +52,7 @@ use crate::field::{DEG_PER_UNIT, JointField};
 use crate::kinematics::{self, Joints};
 use crate::latent::{self, LatentMap};
 use crate::metrics;
+use crate::metrics::map::EdgeTally;
 use crate::model::{self, SceneGenerator, SceneNet};
 
 /// Refinement steps of the default budget (the app's, and the CLI's `--refine`).
@@ -546,6 +547,65 @@ impl Choice {
     pub fn keeps_adapted(&self) -> bool {
         !(self.shipped.coverage >= KEEP_SHIPPED_COVERAGE
             && self.shipped.edge_precision > self.adapted.edge_precision)
+    }
+}
+
+/// [`Choice::between`] spread over calls of a time budget each, so that an interactive caller
+/// never stalls a frame on the 2 × 64,770 exact segment checks; the same choice in the end.
+#[derive(Debug, Clone)]
+pub struct Choosing {
+    shipped: (EdgeTally, f64),
+    adapted: (EdgeTally, f64),
+}
+
+impl Choosing {
+    /// Starts scoring both maps (maps their latents, checks no edge yet).
+    pub fn new(
+        shipped: &dyn LatentMap,
+        adapted: &dyn LatentMap,
+        checker: &CollisionChecker,
+        target: &Target,
+    ) -> Choosing {
+        let grid = JointGrid::EVALUATION;
+        let z = latent::cell_centres(grid.n1, grid.n2);
+        let start = |map: &dyn LatentMap| {
+            (
+                EdgeTally::of_map(map, checker),
+                metrics::map::coverage(&target.piece, &map.map(&z)),
+            )
+        };
+        Choosing {
+            shipped: start(shipped),
+            adapted: start(adapted),
+        }
+    }
+
+    /// Checks edges, a latent row at a time, until `budget` is spent (at least one row);
+    /// returns the choice once both maps are scored.
+    pub fn advance(&mut self, checker: &CollisionChecker, budget: Duration) -> Option<Choice> {
+        let t0 = Instant::now();
+        loop {
+            let tally = if self.shipped.0.is_done() {
+                &mut self.adapted.0
+            } else {
+                &mut self.shipped.0
+            };
+            let done = tally.advance(checker, 1) && self.adapted.0.is_done();
+            if done {
+                break;
+            }
+            if t0.elapsed() >= budget {
+                return None;
+            }
+        }
+        let score = |(tally, coverage): &(EdgeTally, f64)| MapScore {
+            edge_precision: tally.precision().unwrap_or(0.0),
+            coverage: *coverage,
+        };
+        Some(Choice {
+            shipped: score(&self.shipped),
+            adapted: score(&self.adapted),
+        })
     }
 }
 

@@ -27,6 +27,16 @@ impl MetricsView {
                         .text(format!("adapting: step {steps} of {of}")),
                 );
             }
+            Adaptation::Choosing { steps } => {
+                ui.add(
+                    egui::ProgressBar::new(1.0)
+                        .text(format!("{steps} steps done: checking both maps exactly")),
+                )
+                .on_hover_text(
+                    "Every latent edge of the shipped and of the adapted map against the exact \
+                     collision check, a part each frame; the better map is kept.",
+                );
+            }
             Adaptation::Done { steps, ms, choice } => {
                 let (s, a) = (choice.shipped, choice.adapted);
                 let scores = format!(

@@ -47,43 +47,104 @@ pub fn coverage(piece: &TargetPiece, generated: &[Joints]) -> f64 {
 /// # Panics
 /// When `thetas` does not hold 128 × 128 configurations (a bug in the caller).
 pub fn edge_precision_of(thetas: &[Joints], checker: &CollisionChecker) -> f64 {
-    let n = EDGE_GRID;
-    assert_eq!(
-        thetas.len(),
-        n * n,
-        "edge precision needs the 128 × 128 grid"
-    );
-    let free_pose: Vec<bool> = thetas
-        .iter()
-        .map(|q| q.is_finite() && !checker.collides(*q))
-        .collect();
-    let mut free = 0usize;
-    let mut total = 0usize;
-    for i in 0..n {
-        for j in 0..n {
-            let a = i * n + j;
-            // Right, down, and the two diagonals, each undirected edge once.
-            let others = [
-                (i + 1 < n).then(|| (i + 1) * n + j),
-                (j + 1 < n).then(|| i * n + j + 1),
-                (i + 1 < n && j + 1 < n).then(|| (i + 1) * n + j + 1),
-                (i + 1 < n && j > 0).then(|| (i + 1) * n + j - 1),
-            ];
-            for b in others.into_iter().flatten() {
-                total += 1;
-                if free_pose[a]
-                    && free_pose[b]
-                    && checker
-                        .first_collision_on_segment(thetas[a], thetas[b])
-                        .is_none()
-                {
-                    free += 1;
+    let mut tally = EdgeTally::new(thetas.to_vec(), checker);
+    tally.advance(checker, EDGE_GRID);
+    tally
+        .precision()
+        .expect("every row of the grid was checked")
+}
+
+/// [`edge_precision_of`], a few latent rows at a time: an interactive caller spreads the
+/// 64,770 exact segment checks over frames ([`EdgeTally::advance`]) and reads the same figure.
+#[derive(Debug, Clone)]
+pub struct EdgeTally {
+    thetas: Vec<Joints>,
+    free_pose: Vec<bool>,
+    /// The next latent row whose outgoing edges are checked.
+    row: usize,
+    free: usize,
+    total: usize,
+}
+
+impl EdgeTally {
+    /// A tally of the 128 × 128 configurations `thetas` on the scene of `checker`, no edge
+    /// checked yet.
+    ///
+    /// # Panics
+    /// When `thetas` does not hold 128 × 128 configurations (a bug in the caller).
+    pub fn new(thetas: Vec<Joints>, checker: &CollisionChecker) -> EdgeTally {
+        let n = EDGE_GRID;
+        assert_eq!(
+            thetas.len(),
+            n * n,
+            "edge precision needs the 128 × 128 grid"
+        );
+        let free_pose = thetas
+            .iter()
+            .map(|q| q.is_finite() && !checker.collides(*q))
+            .collect();
+        EdgeTally {
+            thetas,
+            free_pose,
+            row: 0,
+            free: 0,
+            total: 0,
+        }
+    }
+
+    /// The tally of `map` on the scene of `checker`.
+    pub fn of_map(map: &dyn LatentMap, checker: &CollisionChecker) -> EdgeTally {
+        EdgeTally::new(map.map(&edge_latents()), checker)
+    }
+
+    /// Checks the edges leaving the next `rows` latent rows (right, down and the two
+    /// diagonals, so each undirected edge once). Returns whether every row is done.
+    pub fn advance(&mut self, checker: &CollisionChecker, rows: usize) -> bool {
+        let n = EDGE_GRID;
+        let end = (self.row + rows).min(n);
+        for i in self.row..end {
+            for j in 0..n {
+                let a = i * n + j;
+                let others = [
+                    (i + 1 < n).then(|| (i + 1) * n + j),
+                    (j + 1 < n).then(|| i * n + j + 1),
+                    (i + 1 < n && j + 1 < n).then(|| (i + 1) * n + j + 1),
+                    (i + 1 < n && j > 0).then(|| (i + 1) * n + j - 1),
+                ];
+                for b in others.into_iter().flatten() {
+                    self.total += 1;
+                    if self.free_pose[a]
+                        && self.free_pose[b]
+                        && checker
+                            .first_collision_on_segment(self.thetas[a], self.thetas[b])
+                            .is_none()
+                    {
+                        self.free += 1;
+                    }
                 }
             }
         }
+        self.row = end;
+        self.is_done()
     }
-    debug_assert_eq!(total, EDGE_COUNT);
-    free as f64 / total as f64
+
+    /// Whether every row's edges are checked.
+    pub fn is_done(&self) -> bool {
+        self.row >= EDGE_GRID
+    }
+
+    /// The share of free edges, once every row is done.
+    pub fn precision(&self) -> Option<f64> {
+        self.is_done().then(|| {
+            debug_assert_eq!(self.total, EDGE_COUNT);
+            self.free as f64 / self.total as f64
+        })
+    }
+
+    /// The configurations tallied.
+    pub fn thetas(&self) -> &[Joints] {
+        &self.thetas
+    }
 }
 
 /// Edge precision of `map` on the scene `checker` was made for ([`edge_precision_of`]).
@@ -241,6 +302,25 @@ mod tests {
     use super::*;
     use crate::Scene;
     use crate::latent::IdentityMap;
+
+    #[test]
+    fn a_tally_in_chunks_gives_the_figure_of_one_pass() {
+        let scene = Scene::from_json(
+            r#"{"version": 1, "obstacles": [{"circle": {"center": [1.2, 0.5], "radius": 0.35}}]}"#,
+        )
+        .expect("valid scene");
+        let checker = CollisionChecker::new(&scene.mask());
+        let whole = edge_precision(&IdentityMap, &checker);
+        assert!(whole > 0.0 && whole < 1.0, "{whole}");
+        let mut tally = EdgeTally::of_map(&IdentityMap, &checker);
+        let mut calls = 0;
+        while !tally.advance(&checker, 7) {
+            assert_eq!(tally.precision(), None, "no figure before the last row");
+            calls += 1;
+        }
+        assert_eq!(calls, EDGE_GRID.div_ceil(7) - 1);
+        assert_eq!(tally.precision(), Some(whole));
+    }
 
     #[test]
     fn the_identity_on_the_empty_scene_covers_everything_with_free_edges() {

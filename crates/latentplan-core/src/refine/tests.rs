@@ -175,3 +175,24 @@ fn the_choice_keeps_a_shipped_map_that_already_holds_and_not_a_collapsed_one() {
         "the refined map holds, the identity leaks: {c:?}"
     );
 }
+
+#[test]
+fn choosing_in_small_budgets_makes_the_choice_of_one_pass() {
+    let mask = obstacle_scene();
+    let truth = SceneTruth::new(&mask, None);
+    let target = Target::new(&truth.cspace, None).expect("free space");
+    let identity = small_generator(&mask).identity_like();
+    let collapsed = small_generator(&mask).with_constant_offset([-8.0, -8.0]);
+    let whole = Choice::between(&collapsed, &identity, &truth.checker, &target);
+    let mut choosing = Choosing::new(&collapsed, &identity, &truth.checker, &target);
+    let mut calls = 1;
+    let chunked = loop {
+        if let Some(c) = choosing.advance(&truth.checker, std::time::Duration::ZERO) {
+            break c;
+        }
+        calls += 1;
+    };
+    // A zero budget checks one latent row a call: 128 rows of each map.
+    assert_eq!(calls, 2 * crate::metrics::map::EDGE_GRID);
+    assert_eq!(chunked, whole);
+}
