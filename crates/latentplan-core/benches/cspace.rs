@@ -21,6 +21,7 @@ fn bench(c: &mut Criterion) {
     let scene = forty_obstacles();
     let m = scene.mask();
     eprintln!("40-obstacle scene: {} occupied cells", m.count());
+    println!("budget: cspace_1deg_40_obstacles <= 5 ms (scripts/bench.sh checks it)");
     c.bench_function("cspace_1deg_40_obstacles", |b| {
         b.iter(|| CSpace::compute(black_box(&m), JointGrid::EVALUATION))
     });

@@ -18,6 +18,9 @@ fn bench(c: &mut Criterion) {
     });
     let mask = dataset::random_scene(7).mask();
     let z = latent::cell_centres(128, 128);
+    println!(
+        "budget: generator_scene_and_map_16384 <= 25 ms, aim 10 ms (scripts/bench.sh checks it)"
+    );
     c.bench_function("generator_condition_fold", |b| {
         b.iter(|| SceneGenerator::new(black_box(&g), black_box(&mask)))
     });

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Runs the core's benchmarks and checks them against their budgets; exits 1 when one is
+# missed (not part of CI: timings need a quiet machine). Prints each figure beside its budget.
+#
+#   bash scripts/bench.sh
+#
+# Budgets (medians, one core): the 1° C-space of 40 obstacles <= 5 ms; the generator's fold and
+# map of the 16,384 planning latents <= 25 ms; G's map within 1.5x of the same products by a
+# reference GEMM (benches/ratio.rs).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/latentplan-target}"
+
+cargo bench -p latentplan-core --bench cspace -- --exact cspace_1deg_40_obstacles
+cargo bench -p latentplan-core --bench generator -- --exact generator_scene_and_map_16384
+ratio_out="$(cargo bench -p latentplan-core --bench ratio)"
+printf '%s\n' "$ratio_out"
+
+python3 - "$CARGO_TARGET_DIR/criterion" "$ratio_out" <<'PY'
+import json, os, re, sys
+root, ratio_out = sys.argv[1], sys.argv[2]
+budgets = [("cspace_1deg_40_obstacles", 5.0), ("generator_scene_and_map_16384", 25.0)]
+missed = 0
+print(f"\n{'benchmark':40} {'median':>10} {'budget':>10}")
+for name, budget_ms in budgets:
+    path = os.path.join(root, name, "new", "estimates.json")
+    with open(path) as f:
+        median_ms = json.load(f)["median"]["point_estimate"] / 1e6
+    ok = median_ms <= budget_ms
+    missed += not ok
+    print(f"{name:40} {median_ms:8.2f} ms {budget_ms:7.1f} ms  {'ok' if ok else 'MISSED'}")
+m = re.search(r"ratio ([0-9.]+)x \(goal <= ([0-9.]+)x\)", ratio_out)
+if not m:
+    sys.exit("bench ratio printed no ratio")
+ratio, goal = float(m.group(1)), float(m.group(2))
+missed += ratio > goal
+print(f"{'generator / reference GEMM':40} {ratio:9.2f}x {goal:9.1f}x  {'ok' if ratio <= goal else 'MISSED'}")
+sys.exit(1 if missed else 0)
+PY
