@@ -67,6 +67,8 @@ pub struct AppState {
     pub seed: u64,
     /// Adapt the map to the scene in front of the user.
     pub adapt: bool,
+    /// Replan in the latent square where the latent path collides.
+    pub replan: bool,
 }
 
 impl Default for AppState {
@@ -84,6 +86,7 @@ impl Default for AppState {
             theme: Theme::System,
             seed: 1,
             adapt: true,
+            replan: false,
         }
     }
 }
@@ -165,6 +168,7 @@ impl LatentPlanApp {
             }
         }
         doc.adapt = state.adapt;
+        doc.replan = state.replan;
         let doc_revision = doc.revision;
         let mut workspace = WorkspaceView::default();
         workspace.tool = state.tool;
@@ -210,6 +214,7 @@ impl LatentPlanApp {
         self.state.show_failures = self.latent.show_failures;
         self.state.show_grid = self.latent.show_grid;
         self.state.adapt = self.doc.adapt;
+        self.state.replan = self.doc.replan;
     }
 
     fn apply_theme(&self, ctx: &egui::Context) {

@@ -136,6 +136,8 @@ pub struct Doc {
     pub interacting: bool,
     /// Adapt the map to the scene (the *Adapt to this scene* toggle).
     pub adapt: bool,
+    /// Where the latent path collides, replan in the latent square around it.
+    pub replan: bool,
     /// Messages to show.
     pub messages: Vec<Message>,
     /// Bumped on every edit of what a share link carries.
@@ -161,6 +163,7 @@ impl Doc {
             anim: Animation::default(),
             interacting: false,
             adapt: true,
+            replan: false,
             messages: Vec::new(),
             revision: 0,
             undo: Vec::new(),
@@ -281,6 +284,7 @@ impl Doc {
             planner: self.planner,
             criterion: self.criterion,
             adapt: self.adapt,
+            replan: self.replan,
         }
     }
 

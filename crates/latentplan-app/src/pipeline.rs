@@ -151,6 +151,8 @@ pub struct Inputs {
     pub criterion: Criterion,
     /// Adapt the map to the scene.
     pub adapt: bool,
+    /// Where the latent path collides, replan in the latent square around what collided.
+    pub replan: bool,
 }
 
 /// Where a path first collides (or otherwise fails the exact check).
@@ -563,8 +565,7 @@ impl Pipeline {
         let t = now_ms();
         let mask = self.mask.unwrap_or(Mask::EMPTY);
         let path = plan::plan(
-            inputs.planner,
-            inputs.criterion,
+            (inputs.planner, inputs.criterion, inputs.replan),
             &mask,
             &*self.map,
             grid,
@@ -624,6 +625,7 @@ mod tests {
             planner: PlannerKind::Straight,
             criterion: Criterion::Joint,
             adapt: true,
+            replan: false,
         };
         assert!(p.update(&inputs, false, 1e9));
         assert!(!p.pending());
@@ -658,6 +660,7 @@ mod tests {
             planner: PlannerKind::LatentAstar,
             criterion: Criterion::Joint,
             adapt: true,
+            replan: false,
         };
         p.update(&inputs, false, 1e9);
         assert!(

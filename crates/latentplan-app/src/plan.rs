@@ -234,16 +234,22 @@ pub struct PlannedPath {
     pub search_ms: f64,
     /// Milliseconds spent on the exact validation.
     pub validate_ms: f64,
+    /// Rounds of replanning in the latent square that made the path valid (0: the planner's
+    /// own first path).
+    pub replans: usize,
 }
 
-/// Plans on `grid` with the core planner `kind`/`criterion`, and validates exactly.
+/// Plans on `grid` with the core planner `kind`/`criterion`, and validates exactly (`replan`:
+/// see below).
 ///
 /// Runs the steps of `planner::plan` one by one (endpoint check, search, validation), timing
-/// each, and without its repair: the app shows the planner's own path, so that where the
-/// learned map leaks is visible (invalid, first collision marked).
+/// each, and without its joint-space fallback: the app shows the planner's own path, so that
+/// where the learned map leaks is visible (invalid, first collision marked). With `replan`, an
+/// invalid latent path is searched again in the latent square without the latents and edges
+/// the exact check found colliding (the core's repair step (a), up to 32 rounds, never in
+/// joint space).
 pub fn plan(
-    kind: PlannerKind,
-    criterion: Criterion,
+    (kind, criterion, replan): (PlannerKind, Criterion, bool),
     mask: &Mask,
     map: &dyn LatentMap,
     grid: &MappedGrid,
@@ -263,7 +269,21 @@ pub fn plan(
     let t0 = crate::platform::now_ms();
     let candidate = planner.search(&ctx, &request)?;
     let t1 = crate::platform::now_ms();
-    let plan = planner::validate(name, &ctx, &request, candidate);
+    let mut plan = planner::validate(name, &ctx, &request, candidate);
+    let mut replans = 0;
+    if replan && !plan.is_valid() && plan.latent_path().is_some() {
+        let latent_only = planner::Repair {
+            replan: true,
+            max_rounds: 32,
+            fallback: None,
+        };
+        if let Ok(p) = planner::plan(&*planner, &ctx, start, goal, &latent_only)
+            && p.is_valid()
+        {
+            replans = p.repair_rounds();
+            plan = p;
+        }
+    }
     let t2 = crate::platform::now_ms();
     let joints = plan.joint_path().to_vec();
     let (latent, latent_is_plan) = match plan.latent_path() {
@@ -281,6 +301,7 @@ pub fn plan(
         inversion_residual_deg: plan.inversion_residual_deg(),
         search_ms: t1 - t0,
         validate_ms: t2 - t1,
+        replans,
     })
 }
 
@@ -353,8 +374,15 @@ mod tests {
         let g = mapped(&Mask::EMPTY, 32);
         for k in PlannerKind::ALL {
             let (a, b) = (Joints::new(-40.0, 30.0), Joints::new(50.0, 120.0));
-            let p =
-                plan(k, Criterion::Joint, &Mask::EMPTY, &IdentityMap, &g, a, b).expect("plannable");
+            let p = plan(
+                (k, Criterion::Joint, false),
+                &Mask::EMPTY,
+                &IdentityMap,
+                &g,
+                a,
+                b,
+            )
+            .expect("plannable");
             assert_eq!(p.joints.first(), Some(&a), "{k:?}");
             assert_eq!(p.joints.last(), Some(&b), "{k:?}");
             assert_eq!(p.latent.len(), p.joints.len());
@@ -373,8 +401,7 @@ mod tests {
         let g = mapped(&mask, 32);
         let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
         let p = plan(
-            PlannerKind::Straight,
-            Criterion::Joint,
+            (PlannerKind::Straight, Criterion::Joint, false),
             &mask,
             &IdentityMap,
             &g,
@@ -388,5 +415,42 @@ mod tests {
         let (seg, t) = locate(&p.joints, q);
         let on = p.joints[seg].lerp(p.joints[seg + 1], t);
         assert!((on - q).length() < 1e-6);
+    }
+
+    /// Where latent A*'s path crosses the obstacle between two free latents of a coarse grid,
+    /// replanning in the latent square finds a valid path; without it the path stays invalid.
+    #[test]
+    fn replanning_in_the_latent_square_repairs_a_leaking_path() {
+        let scene = Scene::from_json(
+            r#"{"version": 1, "obstacles": [{"rect": {"min": [1.3, -0.4], "max": [1.45, 0.4]}}]}"#,
+        )
+        .expect("valid scene");
+        let mask = scene.mask();
+        let g = mapped(&mask, 12);
+        let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
+        let run = |replan| {
+            plan(
+                (PlannerKind::LatentAstar, Criterion::Joint, replan),
+                &mask,
+                &IdentityMap,
+                &g,
+                a,
+                b,
+            )
+            .expect("free ends")
+        };
+        let plain = run(false);
+        assert!(
+            plain.violation.is_some(),
+            "the coarse grid's path should leak"
+        );
+        assert_eq!(plain.replans, 0);
+        let fixed = run(true);
+        assert_eq!(fixed.violation, None);
+        assert!(fixed.replans >= 1);
+        assert!(
+            fixed.latent_is_plan,
+            "the repaired path is still a latent path"
+        );
     }
 }

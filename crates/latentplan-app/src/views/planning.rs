@@ -100,6 +100,15 @@ impl PlanningView {
                     ui.end_row();
                 }
             });
+        if doc.planner == PlannerKind::LatentAstar {
+            ui.checkbox(&mut doc.replan, "Replan around collisions")
+                .on_hover_text(
+                    "Where the latent path crosses an obstacle, search the latent square again \
+                     without the latents and grid edges the exact check found colliding (up to \
+                     32 rounds). Still a latent path: it never falls back to joint space. Off: \
+                     the planner's own first path, leaks and all.",
+                );
+        }
         ui.add_space(4.0);
         self.status_ui(ui, doc, &pal);
         ui.add_space(4.0);
@@ -122,6 +131,17 @@ impl PlanningView {
             Ok(path) => path,
         };
         match (path.violation, doc.pipe.collision) {
+            (None, _) if path.replans > 0 => {
+                ui.label(
+                    RichText::new(format!(
+                        "✔ Valid after {} replan{} in the latent square",
+                        path.replans,
+                        if path.replans == 1 { "" } else { "s" }
+                    ))
+                    .color(pal.start),
+                )
+                .on_hover_text("The first latent path crossed an obstacle between neighbouring latents; the latents and edges the exact check found colliding were removed and the latent square searched again.");
+            }
             (None, _) => {
                 ui.label(RichText::new("✔ Valid: the exact check finds no collision along the path").color(pal.start))
                     .on_hover_text("Every segment of the joint path is checked continuously against the occupied cells, not only its vertices.");
