@@ -364,6 +364,16 @@ impl Pipeline {
             let n = if fits(FULL) { FULL } else { COARSE };
             self.map_grid(n);
         }
+        // Replanning around collisions costs up to 32 searches: only for a settled map and scene.
+        let settled = !interacting
+            && !matches!(
+                self.adaptation,
+                Adaptation::Running { .. } | Adaptation::Choosing { .. }
+            );
+        let inputs = &Inputs {
+            replan: inputs.replan && settled,
+            ..*inputs
+        };
         worked |= self.update_path(inputs);
         // Adaptation starts once the shipped map is shown with its metrics, so that a viewer
         // sees where it starts from.
