@@ -426,6 +426,15 @@ impl LatentPlanApp {
             "Joint space (θ1 × θ2)",
             "Every arm pose is a point here. Gray: poses that collide (exact, 1° grid). Colours: the poses the generator makes, coloured by their latent as in the latent square (the paper's Fig. 4); dimmed where they collide. Drag the start or goal.",
             |ui| {
+                ui.checkbox(&mut joint.show_manifold, "grid bent")
+                    .on_hover_text(format!(
+                        "The latent square's {n} × {n} grid drawn through the map: where its lines \
+                         crowd, the map squeezes latents together; shaded cells are stretched \
+                         (a short latent step, a long joint move); cells outlined red fold over \
+                         (their image turned the other way round), faint red ones land in \
+                         collision.",
+                        n = crate::views::manifold::CELLS
+                    ));
                 ui.checkbox(&mut joint.show_generated, "generated")
                     .on_hover_text("Colour the configurations the generator makes by their latent");
             },

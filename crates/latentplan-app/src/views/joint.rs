@@ -8,6 +8,7 @@ use latentplan_core::cspace::JointGrid;
 use latentplan_core::kinematics::{THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN};
 use latentplan_core::latent;
 
+use super::manifold::Manifold;
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
 use crate::doc::{Doc, End, Hover, ViewId};
 
@@ -16,6 +17,9 @@ use crate::doc::{Doc, End, Hover, ViewId};
 pub struct JointView {
     /// Colour the generated configurations (off: C-space only).
     pub show_generated: bool,
+    /// Draw the latent square's grid bent through the map ([`Manifold`]).
+    pub show_manifold: bool,
+    manifold: Manifold,
     /// Where the canvas was last drawn (screen points).
     pub last_rect: Option<egui::Rect>,
     texture: Option<TextureHandle>,
@@ -63,6 +67,11 @@ impl JointView {
         }
         if ui.is_rect_visible(c.response.rect) {
             self.update_texture(ui, doc, &pal);
+            if self.show_manifold {
+                let pipe = &doc.pipe;
+                self.manifold
+                    .update(pipe.map(), &pipe.checker, (pipe.map_rev, pipe.cspace_rev));
+            }
             self.paint(&c, doc, &pal);
         }
     }
@@ -155,6 +164,9 @@ impl JointView {
         let p = &c.painter;
         let rect = c.response.rect;
         super::paint_texture(p, self.texture.as_ref(), rect);
+        if self.show_manifold {
+            self.manifold.paint(c, pal, |q| q);
+        }
         // Ticks.
         for t1 in [-90.0, -45.0, 0.0, 45.0, 90.0] {
             let at = c.pos(DVec2::new(t1, WORLD_Y.0));

@@ -4,6 +4,7 @@ pub mod export;
 pub mod gallery;
 pub mod joint;
 pub mod latent;
+pub mod manifold;
 pub mod metrics;
 pub mod planning;
 pub mod teach;

@@ -1,0 +1,208 @@
+//! The manifold view (after GAN Lab): the latent square's grid lines bent through the map into
+//! joint space, each cell shaded by how much the map stretches it (the area of its image, the
+//! Jacobian's determinant on the cell), and flagged where it folds over (its image turned the
+//! other way round from most cells) or lands in collision.
+
+use egui::{Color32, Pos2, Shape, Stroke};
+use glam::DVec2;
+use latentplan_core::collision::CollisionChecker;
+use latentplan_core::kinematics::Joints;
+use latentplan_core::latent::LatentMap;
+
+use super::{Canvas, Palette};
+
+/// Grid lines per side (cells per side).
+pub const CELLS: usize = 24;
+/// Points per grid line, so that bends show.
+const SAMPLES: usize = 4 * CELLS;
+
+/// A cell of the bent grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// Its corners' images, counter-clockwise in the latent square.
+    pub corners: [Joints; 4],
+    /// Signed area of its image (deg²), positive when the map keeps the orientation most
+    /// cells have.
+    pub area: f64,
+    /// Its image turned over relative to most cells.
+    pub folded: bool,
+    /// Its centre's image collides.
+    pub collides: bool,
+}
+
+/// The bent grid of one map.
+#[derive(Debug, Clone, Default)]
+pub struct Manifold {
+    /// The map revision it was made for.
+    key: Option<(u64, u64)>,
+    /// The images of the grid lines: `CELLS + 1` of constant z1, then `CELLS + 1` of constant z2.
+    pub lines: Vec<Vec<Joints>>,
+    /// The cells, row by row of z2.
+    pub cells: Vec<Cell>,
+    /// Mean absolute cell area (deg²).
+    pub mean_area: f64,
+}
+
+impl Manifold {
+    /// The bent grid of `map` on the scene of `checker`.
+    pub fn of(map: &dyn LatentMap, checker: &CollisionChecker) -> Manifold {
+        let n = CELLS;
+        let at = |i: usize, k: usize| i as f64 / k as f64;
+        let mut z = Vec::with_capacity(2 * (n + 1) * (SAMPLES + 1));
+        for i in 0..=n {
+            z.extend((0..=SAMPLES).map(|s| DVec2::new(at(i, n), at(s, SAMPLES))));
+        }
+        for j in 0..=n {
+            z.extend((0..=SAMPLES).map(|s| DVec2::new(at(s, SAMPLES), at(j, n))));
+        }
+        let nodes: Vec<DVec2> = (0..=n)
+            .flat_map(|j| (0..=n).map(move |i| DVec2::new(at(i, n), at(j, n))))
+            .collect();
+        let centres: Vec<DVec2> = (0..n)
+            .flat_map(|j| {
+                (0..n).map(move |i| {
+                    DVec2::new((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64)
+                })
+            })
+            .collect();
+        let all: Vec<DVec2> = z.iter().chain(&nodes).chain(&centres).copied().collect();
+        let q = map.map(&all);
+        let (lines_q, rest) = q.split_at(z.len());
+        let (node_q, centre_q) = rest.split_at(nodes.len());
+        let lines = lines_q
+            .chunks(SAMPLES + 1)
+            .map(<[Joints]>::to_vec)
+            .collect();
+        let node = |i: usize, j: usize| node_q[j * (n + 1) + i];
+        let mut cells: Vec<Cell> = (0..n)
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .map(|(i, j)| {
+                let corners = [
+                    node(i, j),
+                    node(i + 1, j),
+                    node(i + 1, j + 1),
+                    node(i, j + 1),
+                ];
+                Cell {
+                    corners,
+                    area: signed_area(&corners),
+                    folded: false,
+                    collides: !centre_q[j * n + i].is_finite()
+                        || checker.collides(centre_q[j * n + i]),
+                }
+            })
+            .collect();
+        // Orientation of most of the area: a map may mirror the square as a whole.
+        let sign = cells.iter().map(|c| c.area).sum::<f64>().signum();
+        let sign = if sign == 0.0 { 1.0 } else { sign };
+        for c in &mut cells {
+            c.area *= sign;
+            c.folded = c.area < 0.0;
+        }
+        let mean_area = cells.iter().map(|c| c.area.abs()).sum::<f64>() / cells.len() as f64;
+        Manifold {
+            key: None,
+            lines,
+            cells,
+            mean_area,
+        }
+    }
+
+    /// Recomputes for the current map when it changed (`map_rev`, `cspace_rev`).
+    pub fn update(&mut self, map: &dyn LatentMap, checker: &CollisionChecker, key: (u64, u64)) {
+        if self.key != Some(key) {
+            *self = Manifold::of(map, checker);
+            self.key = Some(key);
+        }
+    }
+
+    /// Draws the grid into a canvas whose world is joint space (`to_world` maps a pose to the
+    /// canvas's world coordinates: the identity for the joint view, the tip for the workspace).
+    pub fn paint(&self, c: &Canvas, pal: &Palette, to_world: impl Fn(Joints) -> DVec2) {
+        let p = &c.painter;
+        let quad = |cell: &Cell| -> Vec<Pos2> {
+            cell.corners.iter().map(|q| c.pos(to_world(*q))).collect()
+        };
+        // Stretched cells, lightly: darker with the log of the stretch.
+        for cell in self.cells.iter().filter(|c| !c.folded) {
+            let ratio = cell.area / self.mean_area.max(1e-9);
+            if ratio > 1.5 {
+                let fill = Color32::from_black_alpha((18.0 * ratio.log2().min(3.0)) as u8);
+                p.add(Shape::convex_polygon(quad(cell), fill, Stroke::NONE));
+            }
+        }
+        let stroke = Stroke::new(1.0, pal.text.gamma_multiply(0.75));
+        for line in &self.lines {
+            let pts: Vec<Pos2> = line.iter().map(|q| c.pos(to_world(*q))).collect();
+            p.add(Shape::line(pts, stroke));
+        }
+        // Outlined, not filled, so that the C-space and the colours stay readable.
+        for cell in &self.cells {
+            let colour = if cell.folded {
+                pal.collision
+            } else if cell.collides {
+                pal.collision.gamma_multiply(0.5)
+            } else {
+                continue;
+            };
+            let mut pts = quad(cell);
+            pts.push(pts[0]);
+            p.add(Shape::line(pts, Stroke::new(1.2, colour)));
+        }
+    }
+
+    /// Cells that fold over.
+    pub fn folded(&self) -> usize {
+        self.cells.iter().filter(|c| c.folded).count()
+    }
+}
+
+/// Shoelace area of a quadrilateral.
+fn signed_area(q: &[Joints; 4]) -> f64 {
+    (0..4)
+        .map(|k| {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use latentplan_core::latent::IdentityMap;
+    use latentplan_core::mask::Mask;
+
+    /// θ = z with the upper half of z2 mirrored back: the grid folds along z2 = 0.5.
+    struct Folding;
+    impl LatentMap for Folding {
+        fn map(&self, z: &[DVec2]) -> Vec<Joints> {
+            let fold = |z: DVec2| DVec2::new(z.x, if z.y > 0.5 { 1.0 - z.y } else { z.y });
+            IdentityMap.map(&z.iter().map(|p| fold(*p)).collect::<Vec<_>>())
+        }
+    }
+
+    #[test]
+    fn the_identity_bends_nothing_and_a_fold_is_flagged() {
+        let checker = CollisionChecker::new(&Mask::EMPTY);
+        let m = Manifold::of(&IdentityMap, &checker);
+        assert_eq!(m.lines.len(), 2 * (CELLS + 1));
+        assert_eq!(m.cells.len(), CELLS * CELLS);
+        assert_eq!(m.folded(), 0);
+        assert!(m.cells.iter().all(|c| !c.collides));
+        // Every cell of the identity has the same area: 180° × 145° over 24².
+        let want = 180.0 * 145.0 / (CELLS * CELLS) as f64;
+        assert!(
+            m.cells.iter().all(|c| (c.area - want).abs() < 1e-6),
+            "{}",
+            m.cells[0].area
+        );
+        let f = Manifold::of(&Folding, &checker);
+        assert_eq!(
+            f.folded(),
+            CELLS * CELLS / 2,
+            "the mirrored half folds over"
+        );
+    }
+}
