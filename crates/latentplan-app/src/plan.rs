@@ -277,11 +277,10 @@ pub fn plan(
             max_rounds: 32,
             fallback: None,
         };
-        if let Ok(p) = planner::plan(&*planner, &ctx, start, goal, &latent_only)
-            && p.is_valid()
-        {
-            replans = p.repair_rounds();
-            plan = p;
+        // Unrepaired, `repair` gives the plan back as it was.
+        plan = planner::repair(&*planner, &ctx, &request, plan, &latent_only);
+        if plan.is_valid() {
+            replans = plan.repair_rounds();
         }
     }
     let t2 = crate::platform::now_ms();

@@ -638,14 +638,16 @@ pub fn plan(
     let candidate = planner.search(ctx, &request)?;
     let mut plan = validate(planner.name(), ctx, &request, candidate);
     if !plan.is_valid() && plan.latent_path.is_some() {
-        plan = repair_plan(planner, ctx, &request, plan, repair);
+        plan = self::repair(planner, ctx, &request, plan, repair);
     }
     plan.time = t0.elapsed();
     Ok(plan)
 }
 
-/// Repair steps (a) and (b); returns `original` (invalid) when neither finds a valid path.
-fn repair_plan(
+/// Repair steps (a) and (b) for `original`, the invalid plan of `planner` for `request` (as
+/// [`plan`] runs them after its own search and validation); returns `original` when neither
+/// finds a valid path.
+pub fn repair(
     planner: &dyn Planner,
     ctx: &PlanContext<'_>,
     request: &Request,
