@@ -501,18 +501,6 @@ pub struct MapScore {
     pub coverage: f64,
 }
 
-impl MapScore {
-    /// The figures of `map` on the scene of `checker`, against `target`'s piece.
-    pub fn of(map: &dyn LatentMap, checker: &CollisionChecker, target: &Target) -> MapScore {
-        let grid = JointGrid::EVALUATION;
-        let samples = map.map(&latent::cell_centres(grid.n1, grid.n2));
-        MapScore {
-            edge_precision: metrics::map::edge_precision(map, checker),
-            coverage: metrics::map::coverage(&target.piece, &samples),
-        }
-    }
-}
-
 /// The shipped map's coverage from which it is good enough to keep when its edges are more
 /// often free than the adapted map's (the coverage goal of issue 15's "must").
 pub const KEEP_SHIPPED_COVERAGE: f64 = 0.7;
@@ -537,10 +525,9 @@ impl Choice {
         checker: &CollisionChecker,
         target: &Target,
     ) -> Choice {
-        Choice {
-            shipped: MapScore::of(shipped, checker, target),
-            adapted: MapScore::of(adapted, checker, target),
-        }
+        Choosing::new(shipped, adapted, checker, target)
+            .advance(checker, Duration::MAX)
+            .expect("an unbounded budget scores both maps")
     }
 
     /// Whether the adapted map is the one to use.
@@ -550,8 +537,9 @@ impl Choice {
     }
 }
 
-/// [`Choice::between`] spread over calls of a time budget each, so that an interactive caller
-/// never stalls a frame on the 2 × 64,770 exact segment checks; the same choice in the end.
+/// The scoring behind [`Choice::between`], spread over calls of a time budget each, so that
+/// an interactive caller never stalls a frame on the 2 × 64,770 exact segment checks; the same
+/// choice in the end.
 #[derive(Debug, Clone)]
 pub struct Choosing {
     shipped: (EdgeTally, f64),

@@ -140,11 +140,6 @@ impl EdgeTally {
             self.free as f64 / self.total as f64
         })
     }
-
-    /// The configurations tallied.
-    pub fn thetas(&self) -> &[Joints] {
-        &self.thetas
-    }
 }
 
 /// Edge precision of `map` on the scene `checker` was made for ([`edge_precision_of`]).
