@@ -39,14 +39,18 @@ pub fn sibling_config(path: &Path) -> Result<Option<GeneratorConfig>, UserError>
 pub fn load(weights: Option<&Path>) -> Result<Generator, UserError> {
     match weights {
         None => model::shipped().map_err(|e| UserError(format!("shipped weights: {e}"))),
-        Some(path) => {
-            let bytes =
-                std::fs::read(path).map_err(|e| UserError(format!("{}: {e}", path.display())))?;
-            let config = sibling_config(path)?.unwrap_or_default();
-            Generator::from_bytes_with(&config, &bytes)
-                .map_err(|e| UserError(format!("{}: {e}", path.display())))
-        }
+        Some(path) => read(path).map(|(g, _, _)| g),
     }
+}
+
+/// The generator in the file `path`, the architecture it was decoded into and the file's
+/// bytes.
+fn read(path: &Path) -> Result<(Generator, GeneratorConfig, Vec<u8>), UserError> {
+    let bytes = std::fs::read(path).map_err(|e| UserError(format!("{}: {e}", path.display())))?;
+    let config = sibling_config(path)?.unwrap_or_default();
+    let g = Generator::from_bytes_with(&config, &bytes)
+        .map_err(|e| UserError(format!("{}: {e}", path.display())))?;
+    Ok((g, config, bytes))
 }
 
 /// What the generator of `--weights` is, for output.
@@ -59,8 +63,7 @@ pub fn name(weights: Option<&Path>) -> String {
 
 /// `latentplan half`: writes `weights` in f16 to `out` and prints what it changes on `scene`.
 pub fn half(weights: &Path, out: &Path, scene: &Scene) -> Result<(), UserError> {
-    let g = load(Some(weights))?;
-    let config = sibling_config(weights)?.unwrap_or_default();
+    let (g, config, input) = read(weights)?;
     let bytes = g
         .to_bytes_f16()
         .map_err(|e| UserError(format!("{}: {e}", weights.display())))?;
@@ -79,7 +82,6 @@ pub fn half(weights: &Path, out: &Path, scene: &Scene) -> Result<(), UserError> 
         metrics::evaluate(&full, &mask),
         metrics::evaluate(&halved, &mask),
     );
-    let before = std::fs::metadata(weights).map(|m| m.len()).unwrap_or(0);
     std::fs::write(out, &bytes).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
     let row = |name: &str, size: u64, m: &metrics::Metrics| {
         format!(
@@ -88,7 +90,7 @@ pub fn half(weights: &Path, out: &Path, scene: &Scene) -> Result<(), UserError> 
         )
     };
     let mut text = String::from("weights     bytes     IoU precision     tp     fp     fn\n");
-    text.push_str(&row("input", before, &a));
+    text.push_str(&row("input", input.len() as u64, &a));
     text.push_str(&row("f16", bytes.len() as u64, &b));
     text.push_str(&format!(
         "largest joint difference over 128 x 128 latents: {worst:.4} degrees\nwrote {}\n",
