@@ -597,8 +597,6 @@ impl LatentPlanApp {
     }
 }
 
-/// Logs `"{what}=N median=…ms max=…ms"` for the times collected in `times` and empties it;
-/// nothing when it is empty.
 /// The full link of a fragment, as the visitor was sent it.
 fn link(fragment: &str) -> String {
     format!(
@@ -608,6 +606,8 @@ fn link(fragment: &str) -> String {
     )
 }
 
+/// Logs `"{what}=N median=…ms max=…ms"` for the times collected in `times` and empties it;
+/// nothing when it is empty.
 fn log_times(what: &str, times: &mut Vec<f64>) {
     if times.is_empty() {
         return;
