@@ -376,7 +376,9 @@ impl LatentPlanApp {
                     column(ui, ASPECTS[0] * h, |ui, w| {
                         self.workspace_box(ui, vec2(w, h))
                     });
-                    column(ui, ASPECTS[1] * h, |ui, w| self.joint_box(ui, vec2(w, h)));
+                    column(ui, ASPECTS[1] * h, |ui, w| {
+                        self.joint_box(ui, vec2(w, h), narrow)
+                    });
                     column(ui, ASPECTS[2] * h, |ui, w| self.latent_box(ui, vec2(w, h)));
                 });
             }
@@ -387,7 +389,7 @@ impl LatentPlanApp {
                         self.workspace_box(ui, vec2(w, a))
                     });
                     column(ui, w_right, |ui, w| {
-                        self.joint_box(ui, vec2(w, w / ASPECTS[1]));
+                        self.joint_box(ui, vec2(w, w / ASPECTS[1]), narrow);
                         ui.add_space(GAP);
                         self.latent_box(ui, vec2(w, w));
                     });
@@ -401,7 +403,7 @@ impl LatentPlanApp {
                 );
                 self.workspace_box(ui, max);
                 ui.add_space(GAP);
-                self.joint_box(ui, max);
+                self.joint_box(ui, max, narrow);
                 ui.add_space(GAP);
                 self.latent_box(ui, max);
             }
@@ -419,22 +421,25 @@ impl LatentPlanApp {
         self.workspace.ui(ui, &mut self.doc, max);
     }
 
-    fn joint_box(&mut self, ui: &mut Ui, max: Vec2) {
+    fn joint_box(&mut self, ui: &mut Ui, max: Vec2, narrow: bool) {
         let joint = &mut self.joint;
         title_row(
             ui,
             "Joint space (θ1 × θ2)",
             "Every arm pose is a point here. Gray: poses that collide (exact, 1° grid). Colours: the poses the generator makes, coloured by their latent as in the latent square (the paper's Fig. 4); dimmed where they collide. Drag the start or goal.",
             |ui| {
-                ui.checkbox(&mut joint.show_manifold, "grid bent")
-                    .on_hover_text(format!(
-                        "The latent square's {n} × {n} grid drawn through the map: where its lines \
-                         crowd, the map squeezes latents together; shaded cells are stretched \
-                         (a short latent step, a long joint move); cells outlined red fold over \
-                         (their image turned the other way round), faint red ones land in \
-                         collision.",
-                        n = crate::views::manifold::CELLS
-                    ));
+                // On a phone the title would lose its words to a third control.
+                if !narrow {
+                    ui.checkbox(&mut joint.show_manifold, "mesh")
+                        .on_hover_text(format!(
+                            "The latent square's {n} × {n} grid drawn through the map: where its lines \
+                             crowd, the map squeezes latents together; shaded cells are stretched \
+                             (a short latent step, a long joint move); cells outlined red fold over \
+                             (their image turned the other way round), faint red ones land in \
+                             collision.",
+                            n = crate::views::manifold::CELLS
+                        ));
+                }
                 ui.checkbox(&mut joint.show_generated, "generated")
                     .on_hover_text("Colour the configurations the generator makes by their latent");
             },
