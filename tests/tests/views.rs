@@ -76,7 +76,7 @@ fn every_view_matches_its_snapshot() {
         let mut h = open(&scene(scene_name), planner);
         let doc = &h.state().doc;
         assert!(
-            doc.pipe.grid.is_some(),
+            doc.pipe.grid().is_some(),
             "{name}: the mapping was not computed"
         );
         assert!(

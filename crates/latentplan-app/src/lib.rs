@@ -17,21 +17,22 @@ pub mod share;
 pub mod views;
 
 pub use app::LatentPlanApp;
+use latentplan_core::model::MapSource;
 
 /// The shipped generator, or — when its weights fail to decode — the identity map and a
 /// message saying so (the app stays usable either way).
-pub fn mapping_source() -> (pipeline::Source, Option<String>) {
+pub fn mapping_source() -> (MapSource, Option<String>) {
     source_from(latentplan_core::model::shipped())
 }
 
 /// The source for a decoded (or failed) generator.
 pub fn source_from(
     generator: Result<latentplan_core::model::Generator, latentplan_core::model::ModelError>,
-) -> (pipeline::Source, Option<String>) {
+) -> (MapSource, Option<String>) {
     match generator {
-        Ok(g) => (pipeline::Source::Model(Box::new(g)), None),
+        Ok(g) => (MapSource::generator(g, "the shipped cGAN generator"), None),
         Err(e) => (
-            pipeline::Source::Identity,
+            MapSource::Identity,
             Some(format!(
                 "The generator's weights could not be loaded ({e}). Showing the identity map θ = z instead: \
                  everything works, but the mapping ignores the obstacles, so latent paths may collide."
@@ -49,7 +50,7 @@ mod tests {
         let (source, message) = source_from(latentplan_core::model::Generator::from_bytes(
             b"not a burnpack file",
         ));
-        assert!(matches!(source, pipeline::Source::Identity));
+        assert!(matches!(source, MapSource::Identity));
         let message = message.expect("a message");
         assert!(
             message.contains("could not be loaded") && message.contains("identity map"),

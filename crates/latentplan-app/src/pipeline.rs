@@ -10,50 +10,26 @@
 //! refinement steps a frame, each frame's result mapped, planned and validated, until the
 //! default budget is spent. A new edit restarts it from the shipped generator.
 
+use std::sync::Arc;
+
 use glam::DVec2;
 use latentplan_core::collision::CollisionChecker;
-use latentplan_core::cspace::{CSpace, JointGrid};
+use latentplan_core::cspace::CSpace;
 use latentplan_core::kinematics::Joints;
 use latentplan_core::latent::{self, IdentityMap, LatentMap};
 use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
-use latentplan_core::model::{Generator, SceneGenerator};
-use latentplan_core::planner::{LatentGrid, PlanError, Violation};
+use latentplan_core::model::{MapSource, SceneGenerator};
+use latentplan_core::planner::{LatentGrid, PlanContext, PlanError, Violation};
 use latentplan_core::refine::{self, Choice, Choosing, RefineConfig, Refiner, Target};
 
-use crate::plan::{self, Criterion, MappedGrid, PlannedPath, PlannerKind};
+use crate::plan::{self, Criterion, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
 
 /// Nodes per side of the paper's A* grid.
 pub const FULL: usize = 128;
 /// Nodes per side while refining.
 pub const COARSE: usize = 64;
-
-/// Where configurations come from.
-pub enum Source {
-    /// The trained generator, conditioned on each scene.
-    Model(Box<Generator>),
-    /// `θ = denormalize(z)`: what the generator would be on an empty scene; the fallback when
-    /// no weights load.
-    Identity,
-}
-
-impl Source {
-    /// A short name for the metrics panel.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Source::Model(_) => "the shipped cGAN generator",
-            Source::Identity => "identity map θ = z (no model loaded)",
-        }
-    }
-
-    fn scene_map(&self, mask: &Mask) -> Option<SceneGenerator> {
-        match self {
-            Source::Model(g) => Some(g.scene(mask)),
-            Source::Identity => None,
-        }
-    }
-}
 
 /// How far the map's adaptation to the scene got.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -129,10 +105,10 @@ impl Adapting {
 }
 
 /// The map to show for the shipped generator folded on a scene, or the identity without one.
-fn shipped_map(shipped: Option<&SceneGenerator>) -> Box<dyn LatentMap> {
+fn shipped_map(shipped: Option<&SceneGenerator>) -> Arc<dyn LatentMap> {
     match shipped {
-        Some(g) => Box::new(g.clone()),
-        None => Box::new(IdentityMap),
+        Some(g) => Arc::new(g.clone()),
+        None => Arc::new(IdentityMap),
     }
 }
 
@@ -199,8 +175,8 @@ pub struct Timings {
 
 /// The derived state of one scene.
 pub struct Pipeline {
-    source: Source,
-    map: Box<dyn LatentMap>,
+    source: MapSource,
+    map: Arc<dyn LatentMap>,
     /// The shipped generator folded on the current scene (none without a model).
     shipped: Option<SceneGenerator>,
     adapting: Option<Adapting>,
@@ -211,15 +187,12 @@ pub struct Pipeline {
     /// How far adaptation got.
     pub adaptation: Adaptation,
     mask: Option<Mask>,
-    /// The exact collision checker of the mask.
-    pub checker: CollisionChecker,
-    /// The exact C-space on the 1° grid.
-    pub cspace: CSpace,
+    /// The scene's planning context: its exact checker and C-space, and the current map's
+    /// latent grid once mapped (the core planners plan on it).
+    ctx: PlanContext<'static>,
     /// Sizes (grid points) of the free space's connected pieces, largest first
     /// ([`CSpace::free_components`]).
     pub free_pieces: Vec<usize>,
-    /// The latent grid and its image, once mapped.
-    pub grid: Option<MappedGrid>,
     /// The 181 × 146 metric samples' configurations, once computed.
     pub samples: Option<Vec<Joints>>,
     /// The paper's metrics, once computed.
@@ -233,6 +206,8 @@ pub struct Pipeline {
     /// The first collision along the joint path, if any.
     pub collision: Option<Collision>,
     plan_key: Option<(Inputs, u64)>,
+    /// Whether `ctx` holds the current map's latent grid.
+    grid_mapped: bool,
     /// Bumped whenever the latent grid's mapping changes.
     pub map_rev: u64,
     /// Bumped whenever the metric samples change.
@@ -249,11 +224,13 @@ pub struct Pipeline {
 
 impl Pipeline {
     /// A pipeline drawing configurations from `source`.
-    pub fn new(source: Source) -> Self {
-        let checker = CollisionChecker::new(&Mask::EMPTY);
-        let shipped = source.scene_map(&Mask::EMPTY);
+    pub fn new(source: MapSource) -> Self {
+        let shipped = source.scene(&Mask::EMPTY);
+        let map = shipped_map(shipped.as_ref());
+        let ctx = PlanContext::new(&Mask::EMPTY, map.clone());
+        let free_pieces = vec![ctx.cspace().grid.len()];
         Pipeline {
-            map: shipped_map(shipped.as_ref()),
+            map,
             shipped,
             adapting: None,
             adapted_shown: false,
@@ -261,13 +238,9 @@ impl Pipeline {
             adaptation: Adaptation::Off,
             source,
             mask: None,
-            cspace: CSpace {
-                grid: JointGrid::EVALUATION,
-                collides: vec![false; JointGrid::EVALUATION.len()],
-            },
-            free_pieces: vec![JointGrid::EVALUATION.len()],
-            checker,
-            grid: None,
+            ctx,
+            free_pieces,
+            grid_mapped: false,
             samples: None,
             metrics: None,
             z_start: DVec2::splat(0.5),
@@ -287,8 +260,30 @@ impl Pipeline {
     }
 
     /// The source's name.
-    pub fn source_name(&self) -> &'static str {
+    pub fn source_name(&self) -> &str {
         self.source.name()
+    }
+
+    /// The exact collision checker of the scene.
+    pub fn checker(&self) -> &CollisionChecker {
+        self.ctx.checker()
+    }
+
+    /// The exact C-space on the 1° grid.
+    pub fn cspace(&self) -> &CSpace {
+        self.ctx.cspace()
+    }
+
+    /// The generator's image of the latent grid, once mapped.
+    pub fn grid(&self) -> Option<&LatentGrid> {
+        self.ctx
+            .latent_grid_if_mapped()
+            .filter(|_| self.grid_mapped)
+    }
+
+    /// Whether each node of [`Pipeline::grid`] collides (exact check), once mapped.
+    pub fn grid_collides(&self) -> Option<&[bool]> {
+        self.grid().map(|_| self.ctx.node_collides())
     }
 
     /// Whether the map shown (and planned on) is the one adapted to this scene.
@@ -308,7 +303,7 @@ impl Pipeline {
 
     /// Latent of a configuration (nearest grid image, no refinement): cheap, for hovering.
     pub fn latent_of_fast(&self, q: Joints) -> DVec2 {
-        match &self.grid {
+        match self.grid() {
             Some(g) => g.nearest_latent(q),
             None => latentplan_core::kinematics::normalize(q),
         }
@@ -316,7 +311,7 @@ impl Pipeline {
 
     /// Nodes per side of the mapped grid (0 before the first mapping).
     pub fn grid_n(&self) -> usize {
-        self.grid.as_ref().map_or(0, MappedGrid::n)
+        self.grid().map_or(0, LatentGrid::n)
     }
 
     /// The configuration of a latent dragged in the latent view: the caller makes it the new
@@ -356,7 +351,7 @@ impl Pipeline {
             self.set_mask(inputs.mask);
             worked = true;
         }
-        if self.grid.is_none() {
+        if !self.grid_mapped {
             let fits = |n: usize| {
                 self.per_latent_ms
                     .is_some_and(|c| c * (n * n) as f64 <= budget_ms)
@@ -408,12 +403,11 @@ impl Pipeline {
 
     fn set_mask(&mut self, mask: Mask) {
         let t = now_ms();
-        self.checker = CollisionChecker::new(&mask);
-        self.cspace = CSpace::compute_with(&self.checker, JointGrid::EVALUATION);
-        self.free_pieces = self.cspace.free_components().iter().map(Vec::len).collect();
-        self.timings.cspace = now_ms() - t;
-        self.shipped = self.source.scene_map(&mask);
+        self.shipped = self.source.scene(&mask);
         self.map = shipped_map(self.shipped.as_ref());
+        self.ctx = PlanContext::new(&mask, self.map.clone());
+        self.free_pieces = self.ctx.cspace().free_components().iter().map(Vec::len).collect();
+        self.timings.cspace = now_ms() - t;
         self.adapting = None;
         self.adapted_shown = false;
         self.adaptation = if self.shipped.is_some() {
@@ -422,7 +416,7 @@ impl Pipeline {
             Adaptation::Off
         };
         self.mask = Some(mask);
-        self.grid = None;
+        self.grid_mapped = false;
         self.samples = None;
         self.metrics = None;
         self.cspace_rev += 1;
@@ -435,12 +429,10 @@ impl Pipeline {
         self.per_latent_ms = Some(dt / grid.len() as f64);
         self.timings.inference = dt;
         self.timings.inference_count = grid.len();
-        let collides = grid
-            .thetas()
-            .iter()
-            .map(|q| !q.is_finite() || self.checker.collides(*q))
-            .collect();
-        self.grid = Some(MappedGrid { grid, collides });
+        self.ctx.set_map(self.map.clone(), Some(grid));
+        // Every node's collision, for the views and for replanning.
+        self.ctx.node_collides();
+        self.grid_mapped = true;
         self.map_rev += 1;
     }
 
@@ -465,13 +457,13 @@ impl Pipeline {
         }
         // The target piece follows start and goal (at their nearest 1° grid points); a new
         // piece starts over from the shipped G.
-        let grid = self.cspace.grid;
+        let grid = self.ctx.cspace().grid;
         let query = (
             grid.nearest_index(inputs.start),
             grid.nearest_index(inputs.goal),
         );
         if self.adapting.as_ref().is_none_or(|a| a.query != query) {
-            let Some(piece) = self.cspace.target_piece(Some((inputs.start, inputs.goal))) else {
+            let Some(piece) = self.ctx.cspace().target_piece(Some((inputs.start, inputs.goal))) else {
                 self.adaptation = Adaptation::Failed("no collision-free configuration");
                 return false;
             };
@@ -515,12 +507,17 @@ impl Pipeline {
                 steps,
                 of: self.adapt_budget,
             };
-            let map = Box::new(a.refiner.map());
+            let map = Arc::new(a.refiner.map());
             self.show_map(map, true);
             return true;
         }
         // Done: keep the better of the two maps by the exact check, scored a part a frame.
-        let Some(choice) = a.choose(shipped, &self.checker, budget_ms, &mut self.timings.choose)
+        let Some(choice) = a.choose(
+            shipped,
+            self.ctx.checker(),
+            budget_ms,
+            &mut self.timings.choose,
+        )
         else {
             self.adaptation = Adaptation::Choosing { steps };
             return false;
@@ -535,8 +532,8 @@ impl Pipeline {
             return false;
         }
         a.final_shown = true;
-        let map: Box<dyn LatentMap> = if adapted {
-            Box::new(a.refiner.map())
+        let map: Arc<dyn LatentMap> = if adapted {
+            Arc::new(a.refiner.map())
         } else {
             shipped_map(Some(shipped))
         };
@@ -546,7 +543,7 @@ impl Pipeline {
 
     /// Makes `map` the scene's map (`adapted`: the adapted one): the grid is mapped again, the
     /// path replanned, the metrics recomputed on later frames.
-    fn show_map(&mut self, map: Box<dyn LatentMap>, adapted: bool) {
+    fn show_map(&mut self, map: Arc<dyn LatentMap>, adapted: bool) {
         self.map = map;
         self.adapted_shown = adapted;
         self.samples = None;
@@ -556,9 +553,13 @@ impl Pipeline {
 
     fn compute_metrics(&mut self) {
         let t = now_ms();
-        let grid = JointGrid::EVALUATION;
+        let grid = latentplan_core::cspace::JointGrid::EVALUATION;
         let samples = self.map.map(&latent::cell_centres(grid.n1, grid.n2));
-        self.metrics = Some(metrics::score(&self.cspace, &self.checker, &samples));
+        self.metrics = Some(metrics::score(
+            self.ctx.cspace(),
+            self.ctx.checker(),
+            &samples,
+        ));
         self.samples = Some(samples);
         self.timings.metrics = now_ms() - t;
         self.samples_rev += 1;
@@ -571,14 +572,14 @@ impl Pipeline {
         if self.plan_key == Some(key) {
             return false;
         }
-        let Some(grid) = &self.grid else { return false };
+        if !self.grid_mapped {
+            return false;
+        }
+        let grid = self.ctx.latent_grid();
         let t = now_ms();
-        let mask = self.mask.unwrap_or(Mask::EMPTY);
         let path = plan::plan(
             (inputs.planner, inputs.criterion, inputs.replan),
-            &mask,
-            &*self.map,
-            grid,
+            &self.ctx,
             inputs.start,
             inputs.goal,
         );
@@ -627,7 +628,7 @@ mod tests {
             r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.0], "radius": 0.2}}]}"#,
         )
         .expect("valid scene");
-        let mut p = Pipeline::new(Source::Identity);
+        let mut p = Pipeline::new(MapSource::Identity);
         let inputs = Inputs {
             mask: scene.mask(),
             start: Joints::new(-60.0, 30.0),
@@ -662,7 +663,7 @@ mod tests {
             r#"{"version": 1, "obstacles": [{"rect": {"min": [0.6, -0.2], "max": [0.9, 0.2]}}]}"#,
         )
         .expect("valid scene");
-        let mut p = Pipeline::new(Source::Identity);
+        let mut p = Pipeline::new(MapSource::Identity);
         let inputs = Inputs {
             mask: scene.mask(),
             start: Joints::new(0.0, 90.0),

@@ -1,17 +1,21 @@
-//! Planner choice, and the adapter that runs `latentplan_core::planner` for the app.
+//! Planner choice in the app's terms (a menu of four planners, the latent A*'s criterion
+//! beside it), and what the app shows of a plan ([`PlannedPath`]).
 //!
-//! The app keeps the generated latent grid of the current scene ([`MappedGrid`]) and hands it to
-//! the core planners through [`GridMap`], so that re-planning after a start or goal drag costs
-//! no generator call on the grid.
+//! Planning itself is the core's [`planner::plan`] on the pipeline's [`PlanContext`], which
+//! holds the scene's checker, C-space and generated latent grid, so re-planning after a start
+//! or goal drag costs no generator call on the grid.
+
+use std::fmt;
+use std::str::FromStr;
 
 use glam::DVec2;
 use latentplan_core::kinematics::Joints;
-use latentplan_core::latent::LatentMap;
-use latentplan_core::mask::Mask;
-use latentplan_core::planner::{self, LatentGrid, PlanContext, PlanError, Request, Violation};
+use latentplan_core::planner::{self, PlanContext, PlanError, PlannerId, Repair, Violation};
 use serde::{Deserialize, Serialize};
 
-/// Which planner runs.
+pub use latentplan_core::planner::Criterion;
+
+/// Which planner runs (the menu; the latent A*'s criterion is chosen beside it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum PlannerKind {
     /// A straight segment between the inverted start and goal in the latent square.
@@ -34,19 +38,29 @@ impl PlannerKind {
         PlannerKind::RrtConnect,
     ];
 
-    /// The id used in share links (the core catalogue's name, without a criterion).
-    pub fn id(self) -> &'static str {
+    /// The core planner this menu entry runs with `criterion`.
+    pub fn planner(self, criterion: Criterion) -> PlannerId {
         match self {
-            PlannerKind::Straight => "straight",
-            PlannerKind::LatentAstar => "astar",
-            PlannerKind::GridAstar => "grid-astar",
-            PlannerKind::RrtConnect => "rrt-connect",
+            PlannerKind::Straight => PlannerId::Straight,
+            PlannerKind::LatentAstar => PlannerId::LatentAStar(criterion),
+            PlannerKind::GridAstar => PlannerId::GridAStar,
+            PlannerKind::RrtConnect => PlannerId::RrtConnect,
         }
     }
 
-    /// Parses [`PlannerKind::id`].
-    pub fn from_id(id: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.id() == id)
+    /// The menu entry of a core planner.
+    pub fn of(id: PlannerId) -> Self {
+        match id {
+            PlannerId::Straight => PlannerKind::Straight,
+            PlannerId::LatentAStar(_) => PlannerKind::LatentAstar,
+            PlannerId::GridAStar => PlannerKind::GridAstar,
+            PlannerId::RrtConnect => PlannerKind::RrtConnect,
+        }
+    }
+
+    /// The id used in share links: the core planner's name, without a criterion.
+    fn id(self) -> PlannerId {
+        self.planner(Criterion::Joint)
     }
 
     /// The menu label.
@@ -79,66 +93,44 @@ impl PlannerKind {
 
     /// Whether the planner searches the latent square (and so uses the generator).
     pub fn is_latent(self) -> bool {
-        matches!(self, PlannerKind::Straight | PlannerKind::LatentAstar)
+        self.id().is_latent()
     }
 
     /// Whether the planner uses a cost criterion.
     pub fn uses_criterion(self) -> bool {
-        matches!(self, PlannerKind::LatentAstar)
-    }
-
-    /// The core catalogue's name of this planner with `criterion`.
-    pub fn catalogue_name(self, criterion: Criterion) -> &'static str {
-        match (self, criterion) {
-            (PlannerKind::LatentAstar, Criterion::Joint) => "astar",
-            (PlannerKind::LatentAstar, Criterion::Tip) => "astar-tip",
-            (PlannerKind::LatentAstar, Criterion::Smooth) => "astar-smooth",
-            (PlannerKind::LatentAstar, Criterion::Clearance) => "astar-clearance",
-            (other, _) => other.id(),
-        }
+        self.id().criterion().is_some()
     }
 }
 
-/// The edge cost of the latent A*.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum Criterion {
-    /// Joint-space distance (the paper's choice: the shortest motion of the joints).
-    #[default]
-    Joint,
-    /// Distance travelled by the tip in the workspace.
-    Tip,
-    /// Joint distance plus a penalty on joint acceleration.
-    Smooth,
-    /// Joint distance weighted against low clearance.
-    Clearance,
+impl fmt::Display for PlannerKind {
+    /// The share-link id (`straight`, `astar`, `grid-astar`, `rrt-connect`).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(&self.id(), f)
+    }
 }
 
-impl Criterion {
-    /// Every criterion, in menu order.
-    pub const ALL: [Criterion; 4] = [
-        Criterion::Joint,
-        Criterion::Tip,
-        Criterion::Smooth,
-        Criterion::Clearance,
-    ];
+impl FromStr for PlannerKind {
+    type Err = String;
 
-    /// The id used in share links.
-    pub fn id(self) -> &'static str {
-        match self {
-            Criterion::Joint => "joint",
-            Criterion::Tip => "tip",
-            Criterion::Smooth => "smooth",
-            Criterion::Clearance => "clearance",
-        }
+    /// Parses the share-link id (a criterion-less core planner name).
+    fn from_str(s: &str) -> Result<Self, String> {
+        let unknown = || format!("unknown planner {s:?}");
+        let id: PlannerId = s.parse().map_err(|_| unknown())?;
+        let kind = PlannerKind::of(id);
+        (kind.id() == id).then_some(kind).ok_or_else(unknown)
     }
+}
 
-    /// Parses [`Criterion::id`].
-    pub fn from_id(id: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.id() == id)
-    }
-
+/// The menu text of a [`Criterion`].
+pub trait CriterionText {
     /// The menu label.
-    pub fn label(self) -> &'static str {
+    fn label(self) -> &'static str;
+    /// A one-line explanation for tooltips.
+    fn describe(self) -> &'static str;
+}
+
+impl CriterionText for Criterion {
+    fn label(self) -> &'static str {
         match self {
             Criterion::Joint => "Shortest joint motion",
             Criterion::Tip => "Shortest tip travel",
@@ -147,8 +139,7 @@ impl Criterion {
         }
     }
 
-    /// A one-line explanation for tooltips.
-    pub fn describe(self) -> &'static str {
+    fn describe(self) -> &'static str {
         match self {
             Criterion::Joint => {
                 "Edge cost = distance between the two configurations in joint space (degrees). The paper's criterion."
@@ -160,58 +151,6 @@ impl Criterion {
             Criterion::Clearance => {
                 "Joint distance, made more expensive near obstacles: the cost grows as the clearance of the generated configuration shrinks."
             }
-        }
-    }
-}
-
-/// The generator's image of the latent grid, and which of its configurations collide.
-#[derive(Debug, Clone)]
-pub struct MappedGrid {
-    /// The core planners' grid (latents `(i, j) / (n − 1)`, z1 outer).
-    pub grid: LatentGrid,
-    /// Whether each node's configuration collides (exact check).
-    pub collides: Vec<bool>,
-}
-
-impl MappedGrid {
-    /// Nodes per side.
-    pub fn n(&self) -> usize {
-        self.grid.n()
-    }
-
-    /// The latent whose configuration is nearest to `q` among the grid nodes (no refinement):
-    /// cheap, for hovering and for showing where a joint-space path lies in the latent square.
-    pub fn nearest_latent(&self, q: Joints) -> DVec2 {
-        match self.grid.nearest(q, |_| true) {
-            Some(k) => self.grid.z(k),
-            None => latentplan_core::kinematics::normalize(q),
-        }
-    }
-}
-
-/// A latent map that answers the grid's own latents from the cache and everything else from
-/// the generator.
-pub struct GridMap<'a> {
-    /// The scene's latent map.
-    pub map: &'a dyn LatentMap,
-    /// Its grid, already mapped.
-    pub grid: &'a LatentGrid,
-}
-
-impl LatentMap for GridMap<'_> {
-    fn map(&self, z: &[DVec2]) -> Vec<Joints> {
-        let g = self.grid;
-        let n = g.n();
-        let is_grid = z.len() == g.len()
-            && n >= 2
-            && z[0] == g.z(0)
-            && z[1] == g.z(1)
-            && z[n] == g.z(n)
-            && z[z.len() - 1] == g.z(g.len() - 1);
-        if is_grid {
-            g.thetas().to_vec()
-        } else {
-            self.map.map(z)
         }
     }
 }
@@ -232,74 +171,60 @@ pub struct PlannedPath {
     pub inversion_residual_deg: Option<[f64; 2]>,
     /// Milliseconds spent searching.
     pub search_ms: f64,
-    /// Milliseconds spent on the exact validation.
+    /// Milliseconds spent on the exact validation (and replanning, when asked).
     pub validate_ms: f64,
     /// Rounds of replanning in the latent square that made the path valid (0: the planner's
     /// own first path).
     pub replans: usize,
 }
 
-/// Plans on `grid` with the core planner `kind`/`criterion`, and validates exactly (`replan`:
+/// Plans with the core planner `kind`/`criterion` on `ctx` and validates exactly (`replan`:
 /// see below).
 ///
-/// Runs the steps of `planner::plan` one by one (endpoint check, search, validation), timing
-/// each, and without its joint-space fallback: the app shows the planner's own path, so that
-/// where the learned map leaks is visible (invalid, first collision marked). With `replan`, an
-/// invalid latent path is searched again in the latent square without the latents and edges
-/// the exact check found colliding (the core's repair step (a), up to 32 rounds, never in
-/// joint space).
+/// The core's [`planner::plan`] without its joint-space fallback: the app shows the planner's
+/// own path, so that where the learned map leaks is visible (invalid, first collision marked).
+/// With `replan`, an invalid latent path is searched again in the latent square without the
+/// latents and edges the exact check found colliding (the core's repair step (a), up to 32
+/// rounds, never in joint space).
 pub fn plan(
     (kind, criterion, replan): (PlannerKind, Criterion, bool),
-    mask: &Mask,
-    map: &dyn LatentMap,
-    grid: &MappedGrid,
+    ctx: &PlanContext<'_>,
     start: Joints,
     goal: Joints,
 ) -> Result<PlannedPath, PlanError> {
-    let cached = GridMap {
-        map,
-        grid: &grid.grid,
-    };
-    let ctx = PlanContext::new(mask, &cached).with_grid_size(grid.n());
-    planner::check_endpoints(ctx.checker(), start, goal)?;
-    let name = kind.catalogue_name(criterion);
-    let planner = planner::by_name(name)
-        .ok_or_else(|| PlanError::NoPath(format!("{name}: not in the catalogue")))?;
-    let request = Request::new(start, goal);
-    let t0 = crate::platform::now_ms();
-    let candidate = planner.search(&ctx, &request)?;
-    let t1 = crate::platform::now_ms();
-    let mut plan = planner::validate(name, &ctx, &request, candidate);
-    let mut replans = 0;
-    if replan && !plan.is_valid() && plan.latent_path().is_some() {
-        let latent_only = planner::Repair {
+    let planner = kind.planner(criterion).build(0);
+    let repair = if replan {
+        Repair {
             replan: true,
             max_rounds: 32,
             fallback: None,
-        };
-        // Unrepaired, `repair` gives the plan back as it was.
-        plan = planner::repair(&*planner, &ctx, &request, plan, &latent_only);
-        if plan.is_valid() {
-            replans = plan.repair_rounds();
         }
-    }
-    let t2 = crate::platform::now_ms();
+    } else {
+        Repair::none()
+    };
+    let plan = planner::plan(&*planner, ctx, start, goal, &repair)?;
+    let replans = if plan.is_valid() {
+        plan.repair_rounds()
+    } else {
+        0
+    };
     let joints = plan.joint_path().to_vec();
     let (latent, latent_is_plan) = match plan.latent_path() {
         Some(z) if z.len() == joints.len() => (z.to_vec(), true),
-        _ => (
-            joints.iter().map(|q| grid.nearest_latent(*q)).collect(),
-            false,
-        ),
+        _ => {
+            let grid = ctx.latent_grid();
+            (joints.iter().map(|q| grid.nearest_latent(*q)).collect(), false)
+        }
     };
+    let t = plan.timings();
     Ok(PlannedPath {
         latent,
         latent_is_plan,
         joints,
         violation: plan.violation(),
         inversion_residual_deg: plan.inversion_residual_deg(),
-        search_ms: t1 - t0,
-        validate_ms: t2 - t1,
+        search_ms: t.search.as_secs_f64() * 1e3,
+        validate_ms: (t.validate + t.repair).as_secs_f64() * 1e3,
         replans,
     })
 }
@@ -326,46 +251,51 @@ pub fn locate(path: &[Joints], q: Joints) -> (usize, f64) {
 mod tests {
     use super::*;
     use latentplan_core::Scene;
-    use latentplan_core::collision::CollisionChecker;
-    use latentplan_core::latent::IdentityMap;
+    use latentplan_core::latent::{IdentityMap, LatentMap};
+    use latentplan_core::mask::Mask;
+    use latentplan_core::planner::LatentGrid;
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
 
-    fn mapped(mask: &Mask, n: usize) -> MappedGrid {
-        let grid = LatentGrid::generate(&IdentityMap, n);
-        let checker = CollisionChecker::new(mask);
-        let collides = grid.thetas().iter().map(|q| checker.collides(*q)).collect();
-        MappedGrid { grid, collides }
+    fn mapped(mask: &Mask, n: usize) -> PlanContext<'static> {
+        PlanContext::new(mask, &IdentityMap).with_grid_size(n)
     }
 
     #[test]
     fn ids_round_trip() {
         for k in PlannerKind::ALL {
-            assert_eq!(PlannerKind::from_id(k.id()), Some(k));
+            assert_eq!(k.to_string().parse::<PlannerKind>(), Ok(k));
             for c in Criterion::ALL {
-                assert!(
-                    planner::by_name(k.catalogue_name(c)).is_some(),
-                    "{k:?} {c:?}"
-                );
+                assert_eq!(PlannerKind::of(k.planner(c)), k, "{k:?} {c:?}");
             }
         }
+        assert_eq!(PlannerKind::LatentAstar.to_string(), "astar");
+        assert!("astar-tip".parse::<PlannerKind>().is_err());
         for c in Criterion::ALL {
-            assert_eq!(Criterion::from_id(c.id()), Some(c));
+            assert_eq!(c.to_string().parse::<Criterion>(), Ok(c));
         }
     }
 
     #[test]
-    fn grid_map_answers_the_grid_from_the_cache() {
-        struct Panics;
-        impl LatentMap for Panics {
-            fn map(&self, _z: &[DVec2]) -> Vec<Joints> {
-                panic!("the grid should come from the cache")
+    fn a_grid_handed_to_the_context_is_not_mapped_again() {
+        struct Counting(AtomicUsize);
+        impl LatentMap for Counting {
+            fn map(&self, z: &[DVec2]) -> Vec<Joints> {
+                self.0.fetch_add(z.len(), Ordering::Relaxed);
+                IdentityMap.map(z)
             }
         }
-        let g = mapped(&Mask::EMPTY, 16);
-        let cached = GridMap {
-            map: &Panics,
-            grid: &g.grid,
-        };
-        assert_eq!(cached.map(&LatentGrid::latents(16)), g.grid.thetas());
+        let map = Arc::new(Counting(AtomicUsize::new(0)));
+        let grid = LatentGrid::generate(&IdentityMap, 32);
+        let mut ctx = PlanContext::new(&Mask::EMPTY, &IdentityMap);
+        ctx.set_map(map.clone() as Arc<dyn LatentMap>, Some(grid));
+        let (a, b) = (Joints::new(-40.0, 30.0), Joints::new(50.0, 120.0));
+        let p = plan((PlannerKind::LatentAstar, Criterion::Joint, false), &ctx, a, b)
+            .expect("plannable");
+        assert!(p.violation.is_none());
+        // Only the start's and goal's inversions call the map, never the 32 × 32 grid.
+        let mapped = map.0.load(Ordering::Relaxed);
+        assert!(mapped < 32 * 32, "{mapped} latents mapped");
     }
 
     #[test]
@@ -375,8 +305,6 @@ mod tests {
             let (a, b) = (Joints::new(-40.0, 30.0), Joints::new(50.0, 120.0));
             let p = plan(
                 (k, Criterion::Joint, false),
-                &Mask::EMPTY,
-                &IdentityMap,
                 &g,
                 a,
                 b,
@@ -401,8 +329,6 @@ mod tests {
         let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
         let p = plan(
             (PlannerKind::Straight, Criterion::Joint, false),
-            &mask,
-            &IdentityMap,
             &g,
             a,
             b,
@@ -430,8 +356,6 @@ mod tests {
         let run = |replan| {
             plan(
                 (PlannerKind::LatentAstar, Criterion::Joint, replan),
-                &mask,
-                &IdentityMap,
                 &g,
                 a,
                 b,

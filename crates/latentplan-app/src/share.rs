@@ -77,8 +77,8 @@ pub fn encode(shared: &Shared) -> String {
     if let Some(q) = shared.scene.goal {
         parts.push(format!("g={},{}", q.x, q.y));
     }
-    parts.push(format!("p={}", shared.planner.id()));
-    parts.push(format!("c={}", shared.criterion.id()));
+    parts.push(format!("p={}", shared.planner));
+    parts.push(format!("c={}", shared.criterion));
     parts.join("&")
 }
 
@@ -133,12 +133,12 @@ pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
                 scene.insert(name.into(), Value::Array(v));
             }
             "p" => {
-                planner = PlannerKind::from_id(value)
-                    .ok_or_else(|| syntax(format!("unknown planner {value:?}")))?
+                planner = value.parse::<PlannerKind>().map_err(syntax)?
             }
             "c" => {
-                criterion = Criterion::from_id(value)
-                    .ok_or_else(|| syntax(format!("unknown criterion {value:?}")))?
+                criterion = value
+                    .parse::<Criterion>()
+                    .map_err(|_| syntax(format!("unknown criterion {value:?}")))?
             }
             other => return Err(syntax(format!("unknown key {other:?}"))),
         }

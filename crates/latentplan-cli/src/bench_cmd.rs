@@ -17,12 +17,13 @@ use latentplan_core::dataset::{self, Dataset};
 use latentplan_core::kinematics::{self, Joints};
 use latentplan_core::mask::{self, Aabb, Mask};
 use latentplan_core::metrics::median;
-use latentplan_core::planner::{self, LatentGrid, PlanContext, Planner, Repair};
+use latentplan_core::model::MapSource;
+use latentplan_core::planner::{self, LatentGrid, PlanContext, Planner, PlannerId, Repair, Repaired};
 use latentplan_core::scene::{Scene, Shape};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::plan_cmd::{MapSource, make_planner, map_source};
+use crate::plan_cmd::map_source;
 use crate::{UserError, plot};
 
 /// `latentplan bench` on the command line.
@@ -91,7 +92,7 @@ impl BenchCli {
             } => {
                 let source = source()?;
                 let rows = scalability(&source, counts, (*scenes).into(), (*repeats).into(), *seed);
-                crate::emit(&scalability_table(&rows, &source.name))?;
+                crate::emit(&scalability_table(&rows, source.name()))?;
                 write_scalability(&rows, out)
             }
             Bench::Success {
@@ -107,7 +108,7 @@ impl BenchCli {
                     (*envs).clamp(1, dataset::TEST_PER_FOLD),
                     *seed,
                 )?;
-                crate::emit(&success_table(&result, &source.name))?;
+                crate::emit(&success_table(&result, source.name()))?;
                 let path = out.join("success.csv");
                 std::fs::create_dir_all(out)
                     .map_err(|e| UserError(format!("{}: {e}", out.display())))?;
@@ -377,9 +378,9 @@ pub fn scalability(
         .map(kinematics::denormalize)
         .collect();
     let latents = LatentGrid::latents(LatentGrid::PAPER_SIZE);
-    let astar = make_planner("astar", 0).expect("astar should be in the catalogue");
-    let grid = make_planner("grid-astar", 0).expect("grid-astar should be in the catalogue");
-    let rrt = make_planner("rrt-connect", seed).expect("rrt-connect should be in the catalogue");
+    let astar = PlannerId::LatentAStar(planner::Criterion::Joint).build(0);
+    let grid = PlannerId::GridAStar.build(0);
+    let rrt = PlannerId::RrtConnect.build(seed);
     let mut rows = Vec::new();
     for &n in counts {
         let mut rng =
@@ -583,7 +584,7 @@ fn write_scalability(rows: &[ScalabilityRow], out: &Path) -> Result<(), UserErro
 #[derive(Debug, Clone, PartialEq)]
 pub struct SuccessRow {
     /// Planner name.
-    pub planner: String,
+    pub planner: PlannerId,
     /// Queries answered (errors such as a baseline's "no path" count as failures).
     pub queries: usize,
     /// Valid without repair.
@@ -634,14 +635,10 @@ pub fn success(
     let data = Dataset::generate(2020, |_, _| {});
     let fold = Dataset::fold(0).expect("fold 0 should exist");
     let envs = &fold.test[..envs.min(fold.test.len())];
-    let names: Vec<&str> = planner::names().collect();
-    let planners: Vec<Box<dyn Planner>> = names
-        .iter()
-        .map(|n| make_planner(n, seed).expect("catalogue"))
-        .collect();
+    let planners: Vec<Box<dyn Planner>> = PlannerId::ALL.iter().map(|id| id.build(seed)).collect();
     let repair = Repair::default();
     // Per planner, per pair: (valid raw, valid repaired, fallback, joint length, tip length, ms).
-    type Outcome = (bool, bool, Option<String>, f64, f64, f64);
+    type Outcome = (bool, bool, Option<Repaired>, f64, f64, f64);
     let mut outcomes: Vec<Vec<Outcome>> = vec![Vec::new(); planners.len()];
     let (mut gen_ms, mut cs_ms) = (Vec::new(), Vec::new());
     let bar = progress(pairs, "success");
@@ -673,7 +670,7 @@ pub fn success(
                     Ok(plan) => (
                         plan.valid_without_repair(),
                         plan.is_valid(),
-                        plan.fallback_used().map(str::to_owned),
+                        plan.fallback_used().cloned(),
                         plan.length_joint_deg(),
                         plan.length_tip(),
                         ms(t),
@@ -689,10 +686,10 @@ pub fn success(
     let common: Vec<usize> = (0..drawn)
         .filter(|&i| outcomes.iter().all(|o| o[i].1))
         .collect();
-    let rows = names
+    let rows = PlannerId::ALL
         .iter()
         .zip(&outcomes)
-        .map(|(name, o)| {
+        .map(|(id, o)| {
             let mean = |f: &dyn Fn(&Outcome) -> f64| {
                 if common.is_empty() {
                     f64::NAN
@@ -701,18 +698,18 @@ pub fn success(
                 }
             };
             SuccessRow {
-                planner: (*name).to_owned(),
+                planner: *id,
                 queries: o.len(),
                 valid_raw: o.iter().filter(|x| x.0).count(),
                 valid_raw_hard: o.iter().zip(&direct).filter(|(x, d)| x.0 && !**d).count(),
                 valid_repaired: o.iter().filter(|x| x.1).count(),
                 by_replan: o
                     .iter()
-                    .filter(|x| x.1 && x.2.as_deref().is_some_and(|f| f.ends_with("-replan")))
+                    .filter(|x| x.1 && matches!(x.2, Some(Repaired::Replan { .. })))
                     .count(),
                 by_fallback: o
                     .iter()
-                    .filter(|x| x.1 && x.2.as_deref().is_some_and(|f| !f.ends_with("-replan")))
+                    .filter(|x| x.1 && matches!(x.2, Some(Repaired::Fallback(_))))
                     .count(),
                 mean_joint_deg: mean(&|x| x.3),
                 mean_tip: mean(&|x| x.4),
@@ -825,7 +822,7 @@ mod tests {
 
     #[test]
     fn scalability_smoke() {
-        let rows = scalability(&MapSource::identity(), &[1, 20], 1, 1, 1);
+        let rows = scalability(&MapSource::Identity, &[1, 20], 1, 1, 1);
         assert_eq!(rows.len(), 2);
         assert!(rows[1].covered > rows[0].covered);
         assert!(
@@ -838,13 +835,13 @@ mod tests {
 
     #[test]
     fn success_smoke() {
-        let r = success(&MapSource::identity(), 3, 2, 1).expect("the smoke run should work");
+        let r = success(&MapSource::Identity, 3, 2, 1).expect("the smoke run should work");
         assert_eq!(r.pairs, 3);
-        assert_eq!(r.rows.len(), planner::CATALOGUE.len());
+        assert_eq!(r.rows.len(), PlannerId::ALL.len());
         let grid = r
             .rows
             .iter()
-            .find(|row| row.planner == "grid-astar")
+            .find(|row| row.planner == PlannerId::GridAStar)
             .expect("grid-astar runs");
         assert_eq!(
             grid.valid_repaired, 3,
@@ -859,7 +856,7 @@ mod tests {
         }
         assert_eq!(
             success_csv(&r).lines().count(),
-            1 + planner::CATALOGUE.len()
+            1 + PlannerId::ALL.len()
         );
     }
 

@@ -8,8 +8,8 @@ use std::path::PathBuf;
 
 use latentplan_core::Joints;
 use latentplan_core::latent::LatentMap;
-use latentplan_core::mask::Mask;
-use latentplan_core::planner::{self, GridAStar, Plan, PlanContext, Planner, Repair, RrtConnect};
+use latentplan_core::model::MapSource;
+use latentplan_core::planner::{self, Plan, PlanContext, PlannerId, Repair};
 use serde_json::{Value, json};
 
 use crate::{UserError, load_scene};
@@ -30,17 +30,17 @@ pub struct PlanCli {
     #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
     pub goal: Option<Joints>,
     /// Planner name (`--list` names them).
-    #[arg(long, required_unless_present = "list", value_parser = parse_planner)]
-    pub planner: Option<String>,
+    #[arg(long, required_unless_present = "list")]
+    pub planner: Option<PlannerId>,
     /// Print the result as one JSON object.
     #[arg(long)]
     pub json: bool,
     /// Return an invalid latent path as it is, without repair.
     #[arg(long)]
     pub no_repair: bool,
-    /// Joint-space planner of repair step (b): `grid-astar`, `rrt-connect` or `none`.
-    #[arg(long, default_value = "grid-astar", value_parser = ["grid-astar", "rrt-connect", "none"])]
-    pub fallback: String,
+    /// Joint-space planner of repair step (b).
+    #[arg(long, value_enum, default_value_t = Fallback::GridAstar)]
+    pub fallback: Fallback,
     /// Seed of RRT-Connect (as the planner or the fallback).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -56,9 +56,9 @@ impl PlanCli {
     /// Runs the command.
     pub fn run(&self) -> Result<(), UserError> {
         if self.list {
-            let list: String = planner::CATALOGUE
+            let list: String = PlannerId::ALL
                 .iter()
-                .map(|(name, what)| format!("{name:<16} {what}\n"))
+                .map(|id| format!("{:<16} {}\n", id.name(), id.describe()))
                 .collect();
             return crate::emit(&list);
         }
@@ -66,9 +66,8 @@ impl PlanCli {
             .scene
             .as_deref()
             .ok_or_else(|| UserError("--scene is required".into()))?;
-        let name = self
+        let id = self
             .planner
-            .as_deref()
             .ok_or_else(|| UserError("--planner is required".into()))?;
         let scene = load_scene(path)?;
         let start = self.start.or(scene.start).ok_or_else(|| {
@@ -102,11 +101,11 @@ impl PlanCli {
             }
             None => {
                 let source = map_source(self.weights.as_deref())?;
-                (source.for_scene(&mask), source.name)
+                (source.for_scene(&mask), source.name().to_owned())
             }
         };
         let ctx = PlanContext::new(&mask, map.as_ref());
-        let planner = make_planner(name, self.seed)?;
+        let planner = id.build(self.seed);
         let repair = if self.no_repair {
             Repair::none()
         } else {
@@ -123,71 +122,34 @@ impl PlanCli {
     }
 
     fn repair(&self) -> Repair {
-        let fallback: Option<Box<dyn Planner>> = match self.fallback.as_str() {
-            "rrt-connect" => Some(Box::new(RrtConnect {
-                seed: self.seed,
-                ..RrtConnect::default()
-            })),
-            "none" => None,
-            _ => Some(Box::new(GridAStar::default())),
+        let fallback = match self.fallback {
+            Fallback::GridAstar => Some(PlannerId::GridAStar),
+            Fallback::RrtConnect => Some(PlannerId::RrtConnect),
+            Fallback::None => None,
         };
         Repair {
-            fallback,
+            fallback: fallback.map(|id| id.build(self.seed)),
             ..Repair::default()
         }
     }
 }
 
-/// A planner of the catalogue, RRT-Connect with `seed`.
-pub fn make_planner(name: &str, seed: u64) -> Result<Box<dyn Planner>, UserError> {
-    if name == "rrt-connect" {
-        return Ok(Box::new(RrtConnect {
-            seed,
-            ..RrtConnect::default()
-        }));
-    }
-    planner::by_name(name).ok_or_else(|| {
-        UserError(format!(
-            "unknown planner `{name}` (latentplan plan --list names them)"
-        ))
-    })
-}
-
-/// Conditions a generator on one scene.
-type MakeMap = dyn Fn(&Mask) -> Box<dyn LatentMap>;
-
-/// Where the latent planners' map comes from. Switch generators here, in one place.
-pub struct MapSource {
-    /// What the map is, for output.
-    pub name: String,
-    make: Box<MakeMap>,
-}
-
-impl MapSource {
-    /// The map conditioned on one scene.
-    pub fn for_scene(&self, mask: &Mask) -> Box<dyn LatentMap> {
-        (self.make)(mask)
-    }
-
-    /// The identity map `θ = denormalize(z)`, which ignores obstacles (for fast tests).
-    #[cfg(test)]
-    pub fn identity() -> Self {
-        MapSource {
-            name: "identity map (no trained generator)".into(),
-            make: Box::new(|_| Box::new(latentplan_core::latent::IdentityMap)),
-        }
-    }
+/// The joint-space planner of repair step (b).
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fallback {
+    /// A* on the 1° joint grid.
+    GridAstar,
+    /// RRT-Connect (seeded with `--seed`).
+    RrtConnect,
+    /// No step (b).
+    None,
 }
 
 /// The map the `plan` and `bench` commands use: the shipped generator, or the one of
 /// `--weights PATH`, conditioned on each scene.
 pub fn map_source(weights: Option<&std::path::Path>) -> Result<MapSource, UserError> {
     let g = crate::weights::load(weights)?;
-    let name = crate::weights::name(weights);
-    Ok(MapSource {
-        name,
-        make: Box::new(move |m| Box::new(g.scene(m))),
-    })
+    Ok(MapSource::generator(g, crate::weights::name(weights)))
 }
 
 /// Parses `T1,T2` in degrees (`-30,40`, `-30, 40`).
@@ -200,17 +162,6 @@ pub fn parse_joints(s: &str) -> Result<Joints, String> {
         return Err(err());
     }
     Ok(Joints::new(a, b))
-}
-
-fn parse_planner(s: &str) -> Result<String, String> {
-    if planner::names().any(|n| n == s) {
-        Ok(s.to_owned())
-    } else {
-        Err(format!(
-            "unknown planner `{s}`; one of: {}",
-            planner::names().collect::<Vec<_>>().join(", ")
-        ))
-    }
 }
 
 fn pair(q: Joints) -> Value {
@@ -228,7 +179,7 @@ pub fn plan_json(plan: &Plan) -> Value {
         "length_tip": plan.length_tip(),
         "time_ms": plan.time().as_secs_f64() * 1e3,
         "first_collision": plan.first_collision().map(|q| json!({"theta": pair(q)})),
-        "fallback_used": plan.fallback_used(),
+        "fallback_used": plan.fallback_used().map(ToString::to_string),
     })
 }
 
@@ -245,7 +196,8 @@ fn plan_text(plan: &Plan, generator: &str) -> String {
     let _ = writeln!(
         s,
         "produced by  {}",
-        plan.fallback_used().unwrap_or(plan.planner())
+        plan.fallback_used()
+            .map_or_else(|| plan.planner().to_owned(), ToString::to_string)
     );
     let _ = writeln!(
         s,
@@ -341,10 +293,10 @@ mod tests {
 
     #[test]
     fn json_has_exactly_the_contract_keys() {
-        let mask = Mask::EMPTY;
+        let mask = latentplan_core::mask::Mask::EMPTY;
         let ctx = PlanContext::new(&mask, &latentplan_core::latent::IdentityMap);
-        for name in planner::names() {
-            let p = make_planner(name, 0).expect("catalogue");
+        for id in PlannerId::ALL {
+            let p = id.build(0);
             let plan = planner::plan(
                 p.as_ref(),
                 &ctx,
@@ -375,13 +327,9 @@ mod tests {
                     "valid"
                 ]
             );
-            assert_eq!(v["planner"], name);
+            assert_eq!(v["planner"], id.name());
             assert_eq!(v["joint_path"][0], json!([-30.0, 40.0]));
-            assert_eq!(
-                v["latent_path"].is_array(),
-                !name.starts_with("grid") && !name.starts_with("rrt"),
-                "{name}"
-            );
+            assert_eq!(v["latent_path"].is_array(), id.is_latent(), "{id}");
         }
     }
 }

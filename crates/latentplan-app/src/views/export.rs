@@ -169,8 +169,8 @@ pub fn path_json(doc: &Doc) -> String {
         Err(_) => (Vec::new(), Vec::new()),
     };
     let v = serde_json::json!({
-        "planner": doc.planner.id(),
-        "criterion": doc.criterion.id(),
+        "planner": doc.planner.to_string(),
+        "criterion": doc.criterion.to_string(),
         "mapping": doc.pipe.source_name(),
         "start": [doc.start.x, doc.start.y],
         "goal": [doc.goal.x, doc.goal.y],

@@ -137,7 +137,7 @@ mod tests {
     #[test]
     fn every_entry_loads_with_a_start_and_goal_and_is_recognised_as_shown() {
         let mut doc = Doc::new(crate::pipeline::Pipeline::new(
-            crate::pipeline::Source::Identity,
+            latentplan_core::model::MapSource::Identity,
         ));
         doc.adapt = false;
         let mut gallery = GalleryView::default();

@@ -70,7 +70,7 @@ impl JointView {
             if self.show_manifold {
                 let pipe = &doc.pipe;
                 self.manifold
-                    .update(pipe.map(), &pipe.checker, (pipe.map_rev, pipe.cspace_rev));
+                    .update(pipe.map(), pipe.checker(), (pipe.map_rev, pipe.cspace_rev));
             }
             self.paint(&c, doc, &pal);
         }
@@ -122,7 +122,7 @@ impl JointView {
         let at = |i: usize, j: usize| (h - 1 - j) * w + i;
         for i in 0..w {
             for j in 0..h {
-                if doc.pipe.cspace.at(i, j) {
+                if doc.pipe.cspace().at(i, j) {
                     pixels[at(i, j)] = pal.obstacle;
                 }
             }
@@ -130,7 +130,7 @@ impl JointView {
         if self.show_generated {
             // A generated point that collides is drawn dimmed over the gray, so the C-space
             // obstacles stay visible and the model's false positives show.
-            let cspace = &doc.pipe.cspace;
+            let cspace = doc.pipe.cspace();
             let put = |pixels: &mut Vec<Color32>, z: DVec2, q: DVec2| {
                 let k = grid.nearest_index(q);
                 let c = latent_color(z);
@@ -145,9 +145,9 @@ impl JointView {
                 for (z, q) in zs.iter().zip(samples) {
                     put(&mut pixels, *z, *q);
                 }
-            } else if let Some(g) = &doc.pipe.grid {
-                for (k, q) in g.grid.thetas().iter().enumerate() {
-                    put(&mut pixels, g.grid.z(k), *q);
+            } else if let Some(g) = doc.pipe.grid() {
+                for (k, q) in g.thetas().iter().enumerate() {
+                    put(&mut pixels, g.z(k), *q);
                 }
             }
         }

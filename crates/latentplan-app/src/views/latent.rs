@@ -111,9 +111,8 @@ impl LatentView {
                 let mut col = latent_color(DVec2::new(i as f64 * s, j as f64 * s));
                 let collides = doc
                     .pipe
-                    .grid
-                    .as_ref()
-                    .is_some_and(|g| g.collides.get(k).copied().unwrap_or(false));
+                    .grid_collides()
+                    .is_some_and(|c| c.get(k).copied().unwrap_or(false));
                 if self.show_failures && collides {
                     col = super::mix(col, Color32::BLACK, 0.7);
                 }

@@ -4,7 +4,7 @@ use egui::{RichText, Ui};
 
 use super::Palette;
 use crate::doc::{Doc, End, path_fraction};
-use crate::plan::{Criterion, PlannerKind};
+use crate::plan::{Criterion, CriterionText, PlannerKind};
 use latentplan_core::planner::Violation;
 
 /// The planning panel.
@@ -116,7 +116,7 @@ impl PlanningView {
     }
 
     fn status_ui(&self, ui: &mut Ui, doc: &Doc, pal: &Palette) {
-        if doc.pipe.grid.is_none() {
+        if doc.pipe.grid().is_none() {
             ui.weak("Computing the mapping…");
             return;
         }

@@ -13,11 +13,13 @@ pub mod discriminator;
 pub mod generator;
 pub mod layers;
 mod shipped;
+pub mod source;
 pub mod spectral;
 
 pub use discriminator::{Discriminator, DiscriminatorConfig};
 pub use generator::{Generator, GeneratorCondition, GeneratorConfig, SceneGenerator, SceneNet};
 pub use shipped::{SHIPPED_WEIGHTS, shipped};
+pub use source::MapSource;
 
 /// Why a generator could not be loaded.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -2,7 +2,10 @@ use glam::DVec2;
 use proptest::prelude::*;
 
 use super::*;
-use crate::collision::CONTACT_TOLERANCE;
+use crate::collision::{CONTACT_TOLERANCE, CollisionChecker};
+use crate::kinematics::{self, Joints};
+use crate::cspace::JointGrid;
+use crate::latent::LatentMap;
 use crate::dataset::random_scene;
 use crate::latent::IdentityMap;
 use crate::scene::Scene;
@@ -59,9 +62,7 @@ fn densely_free(checker: &CollisionChecker, path: &[Joints]) -> bool {
 }
 
 fn all_planners() -> Vec<Box<dyn Planner>> {
-    names()
-        .map(|n| by_name(n).expect("catalogue names should resolve"))
-        .collect()
+    PlannerId::ALL.into_iter().map(|id| id.build(0)).collect()
 }
 
 /// The property every plan must satisfy: valid only when the path is free.
@@ -130,17 +131,11 @@ fn endpoint_errors_are_typed() {
 fn leaky_paths_are_caught_and_repaired() {
     let ctx = PlanContext::new(&disk_scene().mask(), &IdentityMap);
     let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
-    for name in [
-        "straight",
-        "astar",
-        "astar-tip",
-        "astar-smooth",
-        "astar-clearance",
-    ] {
-        let p = by_name(name).expect("in the catalogue");
+    for name in PlannerId::ALL.into_iter().filter(|id| id.is_latent()) {
+        let p = name.build(0);
         let raw = plan(p.as_ref(), &ctx, a, b, &Repair::none()).expect("free endpoints");
         check_claim(&ctx, &raw, a, b);
-        if name == "astar-clearance" {
+        if name == PlannerId::LatentAStar(Criterion::Clearance) {
             // Colliding nodes have zero clearance, so this criterion steers around them by itself.
             assert!(raw.is_valid());
             continue;
@@ -158,7 +153,7 @@ fn leaky_paths_are_caught_and_repaired() {
         assert!(fixed.is_valid(), "{name}: repair should find a path");
         let used = fixed.fallback_used().expect("repair was needed");
         assert!(
-            used.ends_with("-replan"),
+            matches!(used, Repaired::Replan { .. }),
             "{name}: replanning should suffice here, got {used}"
         );
         assert!(fixed.latent_path().is_some());
@@ -169,7 +164,10 @@ fn leaky_paths_are_caught_and_repaired() {
             ..Repair::default()
         };
         let fixed = plan(p.as_ref(), &ctx, a, b, &only_b).expect("free endpoints");
-        assert_eq!(fixed.fallback_used(), Some("grid-astar"));
+        assert_eq!(
+            fixed.fallback_used(),
+            Some(&Repaired::Fallback("grid-astar".into()))
+        );
         assert!(fixed.is_valid() && fixed.latent_path().is_none());
         check_claim(&ctx, &fixed, a, b);
     }
@@ -187,7 +185,11 @@ fn straight_replans_with_the_papers_astar() {
     )
     .expect("free endpoints");
     assert_eq!(p.planner(), "straight");
-    assert_eq!(p.fallback_used(), Some("astar-replan"));
+    assert_eq!(
+        p.fallback_used(),
+        Some(&Repaired::Replan { by: "astar".into() })
+    );
+    assert_eq!(p.fallback_used().map(ToString::to_string).as_deref(), Some("astar-replan"));
 }
 
 #[test]
@@ -251,9 +253,9 @@ fn criteria_win_on_their_own_measure() {
     let ctx = PlanContext::new(&Scene::empty().mask(), &Leaky);
     // Folding the elbow at θ1 = 0 sweeps the tip along an arc; the tip-shortest path does not.
     let (a, b) = (Joints::new(0.0, 5.0), Joints::new(0.0, 150.0));
-    let run = |name: &str| {
+    let run = |c: Criterion| {
         plan(
-            by_name(name).expect("catalogue").as_ref(),
+            PlannerId::LatentAStar(c).build(0).as_ref(),
             &ctx,
             a,
             b,
@@ -261,7 +263,11 @@ fn criteria_win_on_their_own_measure() {
         )
         .expect("free")
     };
-    let (joint, tip, smooth) = (run("astar"), run("astar-tip"), run("astar-smooth"));
+    let (joint, tip, smooth) = (
+        run(Criterion::Joint),
+        run(Criterion::Tip),
+        run(Criterion::Smooth),
+    );
     assert!(joint.is_valid() && tip.is_valid() && smooth.is_valid());
     assert!(joint.length_joint_deg() <= tip.length_joint_deg() + 1e-6);
     assert!(
