@@ -4,8 +4,8 @@
 //! defaults the freed top of the heap goes back to the kernel (and blocks above the dynamic
 //! mmap threshold are mapped and unmapped), so the next step faults every page in again: on the
 //! project's 2-core machine a training run spent about half its CPU time in the kernel, at
-//! ~110,000 page faults a second. Keeping the memory removes the faults (see the README's
-//! training section for the measured speed-up). The cost: the process keeps its peak heap
+//! ~110,000 page faults a second. Keeping the memory removes the faults (see
+//! trained/EXPERIMENTS.md, "Training speed", for the measured speed-up). The cost: the process keeps its peak heap
 //! instead of shrinking, and these settings override any `MALLOC_*_` variables.
 
 /// Keeps freed heap memory in the process instead of handing it back to the kernel at once:

@@ -1,6 +1,6 @@
 //! `latentplan`: the command line of latentplan.
 //!
-//! Output formats are a contract other tools parse (see the README): keep them exact.
+//! Output formats are a contract other tools parse (see docs/cli.md): keep them exact.
 //! Every user error prints one line naming the file and the problem and exits with status 2.
 
 use std::path::{Path, PathBuf};

@@ -2,7 +2,7 @@
 //!
 //! `--json` prints one object with exactly the keys `planner`, `valid`, `joint_path`,
 //! `latent_path`, `length_joint_deg`, `length_tip`, `time_ms`, `first_collision`,
-//! `fallback_used` (see the README).
+//! `fallback_used` (see docs/cli.md, "Output of `plan --json`").
 
 use std::path::PathBuf;
 

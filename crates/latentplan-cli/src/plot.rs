@@ -1,4 +1,4 @@
-//! PNG charts for the README and reports (training curves, histograms, benchmark plots).
+//! PNG charts for the docs and reports (training curves, histograms, benchmark plots).
 //!
 //! Text is drawn with the embedded DejaVu Sans, so charts render the same on any machine
 //! without system fonts.
