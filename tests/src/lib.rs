@@ -185,7 +185,7 @@ pub fn crop(image: &RgbaImage, rect: Rect) -> RgbaImage {
 /// Each view cropped from the frame, as `(label, pixels)`.
 pub fn views(harness: &mut Harness<'_, LatentPlanApp>) -> Vec<(&'static str, RgbaImage)> {
     let image = frame(harness);
-    dump(&image, &format!("frame_{}", harness.state().doc.revision));
+    dump(&image, &format!("frame_{}", harness.state().doc.revision()));
     [WORKSPACE, JOINT, LATENT]
         .into_iter()
         .map(|label| (label, crop(&image, view_rect(harness, label))))

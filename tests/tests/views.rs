@@ -271,7 +271,7 @@ fn assert_view_changed(
 fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
     let mut h = open(&scene("one-obstacle"), PlannerKind::LatentAstar);
     let before = views(&mut h);
-    let obstacles = h.state().doc.scene.obstacles.len();
+    let obstacles = h.state().doc.scene().obstacles.len();
 
     // Draw a circle with the Circle tool, found by its label.
     h.get_by_label("○ Circle").click();
@@ -280,7 +280,7 @@ fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
     drag(&mut h, ws.pos(-0.5, -1.5), ws.pos(-0.3, -1.5), 6);
     let doc = &h.state().doc;
     assert_eq!(
-        doc.scene.obstacles.len(),
+        doc.scene().obstacles.len(),
         obstacles + 1,
         "the drag drew no obstacle"
     );
@@ -290,7 +290,7 @@ fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
     }
 
     // Drag the start handle in the joint view.
-    let start = h.state().doc.start;
+    let start = h.state().doc.end(latentplan_app::doc::End::Start);
     let joint = ViewMap::of(&h, JOINT);
     drag(
         &mut h,
@@ -298,7 +298,7 @@ fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
         joint.pos(start.x + 20.0, start.y - 25.0),
         6,
     );
-    let moved = h.state().doc.start;
+    let moved = h.state().doc.end(latentplan_app::doc::End::Start);
     assert!(
         (moved - start).length() > 20.0,
         "the start moved from {start} to {moved} only"
@@ -314,7 +314,7 @@ fn drawing_dragging_and_planning_change_the_state_and_the_pixels() {
     h.get_by_label(PlannerKind::GridAstar.label()).click();
     settle(&mut h);
     let doc = &h.state().doc;
-    assert_eq!(doc.planner, PlannerKind::GridAstar);
+    assert_eq!(doc.planner(), PlannerKind::GridAstar);
     let path_after = doc.pipe.path.clone().expect("a path").joints;
     assert_ne!(
         path_before, path_after,

@@ -10,6 +10,13 @@ use crate::pipeline::{Inputs, Pipeline};
 use crate::plan::{Criterion, PlannerKind};
 use crate::share::Shared;
 
+mod edit;
+mod message;
+mod playback;
+
+pub use message::{Level, Message};
+pub use playback::{Animation, path_fraction, path_point};
+
 /// Default start: arm folded down to the right.
 pub const DEFAULT_START: Joints = DVec2::new(-60.0, 60.0);
 /// Default goal: arm reaching up.
@@ -33,31 +40,6 @@ pub fn default_scene() -> Scene {
         start: Some(DEFAULT_START),
         goal: Some(DEFAULT_GOAL),
     }
-}
-
-/// How serious a message is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Level {
-    /// Something done (an export).
-    Info,
-    /// Something replaced by a default.
-    Warning,
-    /// Something failed.
-    Error,
-}
-
-/// A message in the bottom strip.
-#[derive(Debug, Clone)]
-pub struct Message {
-    /// Its level.
-    pub level: Level,
-    /// The text.
-    pub text: String,
-    /// When it was posted (`egui` time, seconds), for fading out info messages.
-    pub time: f64,
-    /// Text the message offers to copy (a share link that could not be read, say), so that
-    /// nothing the visitor was sent is lost.
-    pub copy: Option<String>,
 }
 
 /// Which end of the path.
@@ -91,39 +73,20 @@ pub enum ViewId {
     Latent,
 }
 
-/// Playback of the arm along the path.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Animation {
-    /// Position along the path, `[0, 1]` of its joint-space length.
-    pub t: f64,
-    /// Whether it advances.
-    pub playing: bool,
-    /// Speed factor (1 = the whole path in 4 s).
-    pub speed: f64,
-}
-
-impl Default for Animation {
-    fn default() -> Self {
-        Animation {
-            t: 0.0,
-            playing: false,
-            speed: 1.0,
-        }
-    }
-}
-
-/// The document.
+/// The document: what a share link carries (the scene, start and goal, the planner), edited
+/// only through its commands, which record undo steps and mark the edit themselves; and the
+/// state the views share (the derived [`Pipeline`], hover, playback, messages).
+///
+/// A command outside a gesture is one undo step. Between [`Doc::begin_gesture`] and
+/// [`Doc::end_gesture`] (a drag), every command together is one undo step, recorded at the
+/// first change, so a drag that changes nothing leaves no step.
 pub struct Doc {
     /// Obstacles and painted cells (start and goal live in the fields below).
-    pub scene: Scene,
-    /// Start configuration.
-    pub start: Joints,
-    /// Goal configuration.
-    pub goal: Joints,
-    /// The planner.
-    pub planner: PlannerKind,
-    /// Its criterion.
-    pub criterion: Criterion,
+    scene: Scene,
+    start: Joints,
+    goal: Joints,
+    planner: PlannerKind,
+    criterion: Criterion,
     /// Derived state.
     pub pipe: Pipeline,
     /// Hover of the previous frame, which every view draws.
@@ -141,9 +104,11 @@ pub struct Doc {
     /// Messages to show.
     pub messages: Vec<Message>,
     /// Bumped on every edit of what a share link carries.
-    pub revision: u64,
+    revision: u64,
     undo: Vec<(Scene, Joints, Joints)>,
     redo: Vec<(Scene, Joints, Joints)>,
+    /// In a gesture: whether its undo step has been recorded.
+    gesture: Option<bool>,
     /// Current `egui` time, for message stamps.
     pub time: f64,
 }
@@ -168,14 +133,36 @@ impl Doc {
             revision: 0,
             undo: Vec::new(),
             redo: Vec::new(),
+            gesture: None,
             time: 0.0,
         };
-        doc.set_scene(default_scene());
+        doc.open(default_scene());
         doc
     }
 
-    /// Replaces the scene; its start and goal, where given, replace the current ones.
-    pub fn set_scene(&mut self, mut scene: Scene) {
+    /// The obstacles and painted cells (start and goal: [`Doc::end`]).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The planner.
+    pub fn planner(&self) -> PlannerKind {
+        self.planner
+    }
+
+    /// The latent A*'s criterion.
+    pub fn criterion(&self) -> Criterion {
+        self.criterion
+    }
+
+    /// Bumped on every edit of what a share link carries.
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// Opens `scene` without an undo step (what the page starts with); its start and goal,
+    /// where given, replace the current ones.
+    pub fn open(&mut self, mut scene: Scene) {
         if let Some(q) = scene.start.take() {
             self.start = kinematics::clamp_to_limits(q);
         }
@@ -205,74 +192,24 @@ impl Doc {
         }
     }
 
-    /// Loads what a share link carried.
-    pub fn load_shared(&mut self, shared: Shared) {
+    /// Replaces the scene as one undoable edit (a gallery entry, an imported file, a random
+    /// scene).
+    pub fn load(&mut self, scene: Scene) {
+        self.checkpoint();
+        self.open(scene);
+    }
+
+    /// Opens what a share link carried, without an undo step.
+    pub fn open_shared(&mut self, shared: Shared) {
         self.planner = shared.planner;
         self.criterion = shared.criterion;
-        self.set_scene(shared.scene);
+        self.open(shared.scene);
     }
 
-    /// Sets the start or the goal.
-    pub fn set_end(&mut self, end: End, q: Joints) {
-        let q = kinematics::clamp_to_limits(q);
-        match end {
-            End::Start => self.start = q,
-            End::Goal => self.goal = q,
-        }
-        self.touch();
-    }
-
-    /// The configuration at one end.
-    pub fn end(&self, end: End) -> Joints {
-        match end {
-            End::Start => self.start,
-            End::Goal => self.goal,
-        }
-    }
-
-    /// Marks an edit.
-    pub fn touch(&mut self) {
-        self.revision += 1;
-    }
-
-    /// Records the current state for undo; call before an edit.
-    pub fn checkpoint(&mut self) {
-        self.undo.push((self.scene.clone(), self.start, self.goal));
-        if self.undo.len() > 200 {
-            self.undo.remove(0);
-        }
-        self.redo.clear();
-    }
-
-    /// Undoes the last edit.
-    pub fn undo(&mut self) {
-        if let Some((scene, s, g)) = self.undo.pop() {
-            self.redo.push((
-                std::mem::replace(&mut self.scene, scene),
-                self.start,
-                self.goal,
-            ));
-            (self.start, self.goal) = (s, g);
-            self.touch();
-        }
-    }
-
-    /// Redoes the last undone edit.
-    pub fn redo(&mut self) {
-        if let Some((scene, s, g)) = self.redo.pop() {
-            self.undo.push((
-                std::mem::replace(&mut self.scene, scene),
-                self.start,
-                self.goal,
-            ));
-            (self.start, self.goal) = (s, g);
-            self.touch();
-        }
-    }
-
-    /// Whether undo / redo have anything.
-    pub fn can_undo(&self) -> (bool, bool) {
-        (!self.undo.is_empty(), !self.redo.is_empty())
+    /// Loads what a share link carried as one undoable edit.
+    pub fn load_shared(&mut self, shared: Shared) {
+        self.checkpoint();
+        self.open_shared(shared);
     }
 
     /// The pipeline's inputs.
@@ -288,71 +225,111 @@ impl Doc {
         }
     }
 
-    /// Posts a message.
-    pub fn notify(&mut self, level: Level, text: impl Into<String>) {
-        self.notify_with_copy(level, text, None);
-    }
-
-    /// Posts a message with text to offer for copying.
-    pub fn notify_with_copy(
-        &mut self,
-        level: Level,
-        text: impl Into<String>,
-        copy: Option<String>,
-    ) {
-        let text = text.into();
-        match level {
-            Level::Info => log::info!("{text}"),
-            Level::Warning => log::warn!("{text}"),
-            Level::Error => log::error!("{text}"),
-        }
-        self.messages.push(Message {
-            level,
-            text,
-            time: self.time,
-            copy,
-        });
-    }
-
     /// Offers a hover for the next frame.
     pub fn set_hover(&mut self, hover: Hover) {
         self.hover_next = Some(hover);
     }
-
-    /// The animated configuration and latent at `anim.t`, if a path exists.
-    pub fn animated(&self) -> Option<(Joints, DVec2)> {
-        let path = self.pipe.path.as_ref().ok()?;
-        path_point(&path.joints, &path.latent, self.anim.t)
-    }
 }
 
-/// The point at fraction `t` of a joint path's length, with the matching latent.
-pub fn path_point(joints: &[Joints], latent: &[DVec2], t: f64) -> Option<(Joints, DVec2)> {
-    let (first, zfirst) = (*joints.first()?, *latent.first()?);
-    let total: f64 = joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-    if total <= 0.0 || joints.len() != latent.len() {
-        return Some((first, zfirst));
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use latentplan_core::model::MapSource;
+    use latentplan_core::scene::MAX_OBSTACLES;
+
+    fn doc() -> Doc {
+        Doc::new(Pipeline::new(MapSource::Identity))
     }
-    let mut left = t.clamp(0.0, 1.0) * total;
-    for (k, w) in joints.windows(2).enumerate() {
-        let len = (w[1] - w[0]).length();
-        if left <= len && len > 0.0 {
-            let f = left / len;
-            return Some((w[0].lerp(w[1], f), latent[k].lerp(latent[k + 1], f)));
+
+    fn disk(x: f64) -> Shape {
+        Shape::Circle {
+            center: DVec2::new(x, 0.5),
+            radius: 0.2,
         }
-        left -= len;
     }
-    Some((*joints.last()?, *latent.last()?))
-}
 
-/// Fraction of the path length at which `segment` + `fraction` lies (for the collision marker on
-/// the scrub bar).
-pub fn path_fraction(joints: &[Joints], segment: usize, fraction: f64) -> f64 {
-    let lens: Vec<f64> = joints.windows(2).map(|w| (w[1] - w[0]).length()).collect();
-    let total: f64 = lens.iter().sum();
-    if total <= 0.0 {
-        return 0.0;
+    #[test]
+    fn each_command_is_one_undo_step_and_marks_the_edit() {
+        let mut d = doc();
+        assert_eq!(d.can_undo(), (false, false), "opening is not an edit");
+        let n = d.scene().obstacles.len();
+        let rev = d.revision();
+        let i = d.add_shape(disk(1.0)).expect("room");
+        assert_eq!(i, n);
+        assert!(d.revision() > rev);
+        assert!(d.set_cell((3, 4), true));
+        assert!(
+            !d.set_cell((3, 4), true),
+            "painting a painted cell changes nothing"
+        );
+        d.set_end(End::Goal, Joints::new(10.0, 20.0));
+        d.undo();
+        assert_eq!(d.end(End::Goal), DEFAULT_GOAL);
+        d.undo();
+        assert!(d.scene().cells.is_empty());
+        d.undo();
+        assert_eq!(d.scene().obstacles.len(), n);
+        assert_eq!(d.can_undo(), (false, true));
+        d.redo();
+        assert_eq!(d.scene().obstacles.len(), n + 1);
     }
-    let before: f64 = lens.iter().take(segment).sum();
-    (before + lens.get(segment).copied().unwrap_or(0.0) * fraction) / total
+
+    #[test]
+    fn a_gesture_is_one_undo_step_and_a_gesture_without_change_none() {
+        let mut d = doc();
+        d.begin_gesture();
+        d.end_gesture();
+        assert_eq!(d.can_undo(), (false, false));
+        d.begin_gesture();
+        let i = d.add_shape(disk(1.0)).expect("room");
+        for k in 1..10 {
+            assert!(d.replace_shape(i, disk(1.0 + 0.01 * f64::from(k))));
+        }
+        d.set_end(End::Start, Joints::new(0.0, 90.0));
+        d.end_gesture();
+        d.undo();
+        assert_eq!(d.scene(), &default_scene_without_ends());
+        assert_eq!(d.end(End::Start), DEFAULT_START);
+        assert_eq!(d.can_undo(), (false, true));
+    }
+
+    fn default_scene_without_ends() -> Scene {
+        Scene {
+            start: None,
+            goal: None,
+            ..default_scene()
+        }
+    }
+
+    #[test]
+    fn a_full_scene_refuses_a_shape_and_says_why() {
+        let mut d = doc();
+        d.open(Scene {
+            obstacles: (0..MAX_OBSTACLES).map(|k| disk(k as f64 * 1e-3)).collect(),
+            ..Scene::default()
+        });
+        assert_eq!(d.add_shape(disk(1.0)), None);
+        assert_eq!(d.scene().obstacles.len(), MAX_OBSTACLES);
+        let m = d.messages.last().expect("a message");
+        assert_eq!(m.level, Level::Warning);
+        assert!(m.text.contains("at most 256 shapes"), "{}", m.text);
+        assert_eq!(d.can_undo(), (false, false));
+    }
+
+    #[test]
+    fn clear_and_load_are_undoable_and_planner_choices_are_not() {
+        let mut d = doc();
+        d.clear();
+        assert!(d.scene().obstacles.is_empty());
+        d.set_planner(PlannerKind::GridAstar);
+        d.set_criterion(Criterion::Tip);
+        d.undo();
+        assert_eq!(d.scene(), &default_scene_without_ends());
+        assert_eq!(d.planner(), PlannerKind::GridAstar);
+        assert_eq!(d.criterion(), Criterion::Tip);
+        d.load(Scene::default());
+        assert!(d.scene().obstacles.is_empty());
+        d.undo();
+        assert_eq!(d.scene(), &default_scene_without_ends());
+    }
 }

@@ -213,7 +213,10 @@ pub fn plan(
         Some(z) if z.len() == joints.len() => (z.to_vec(), true),
         _ => {
             let grid = ctx.latent_grid();
-            (joints.iter().map(|q| grid.nearest_latent(*q)).collect(), false)
+            (
+                joints.iter().map(|q| grid.nearest_latent(*q)).collect(),
+                false,
+            )
         }
     };
     let t = plan.timings();
@@ -290,8 +293,13 @@ mod tests {
         let mut ctx = PlanContext::new(&Mask::EMPTY, &IdentityMap);
         ctx.set_map(map.clone() as Arc<dyn LatentMap>, Some(grid));
         let (a, b) = (Joints::new(-40.0, 30.0), Joints::new(50.0, 120.0));
-        let p = plan((PlannerKind::LatentAstar, Criterion::Joint, false), &ctx, a, b)
-            .expect("plannable");
+        let p = plan(
+            (PlannerKind::LatentAstar, Criterion::Joint, false),
+            &ctx,
+            a,
+            b,
+        )
+        .expect("plannable");
         assert!(p.violation.is_none());
         // Only the start's and goal's inversions call the map, never the 32 × 32 grid.
         let mapped = map.0.load(Ordering::Relaxed);
@@ -303,13 +311,7 @@ mod tests {
         let g = mapped(&Mask::EMPTY, 32);
         for k in PlannerKind::ALL {
             let (a, b) = (Joints::new(-40.0, 30.0), Joints::new(50.0, 120.0));
-            let p = plan(
-                (k, Criterion::Joint, false),
-                &g,
-                a,
-                b,
-            )
-            .expect("plannable");
+            let p = plan((k, Criterion::Joint, false), &g, a, b).expect("plannable");
             assert_eq!(p.joints.first(), Some(&a), "{k:?}");
             assert_eq!(p.joints.last(), Some(&b), "{k:?}");
             assert_eq!(p.latent.len(), p.joints.len());
@@ -327,13 +329,8 @@ mod tests {
         let mask = scene.mask();
         let g = mapped(&mask, 32);
         let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
-        let p = plan(
-            (PlannerKind::Straight, Criterion::Joint, false),
-            &g,
-            a,
-            b,
-        )
-        .expect("free ends");
+        let p =
+            plan((PlannerKind::Straight, Criterion::Joint, false), &g, a, b).expect("free ends");
         let Some(Violation::Collision(q)) = p.violation else {
             panic!("the identity map ignores obstacles")
         };

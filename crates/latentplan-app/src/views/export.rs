@@ -5,7 +5,7 @@ use egui::Ui;
 use latentplan_core::Scene;
 use latentplan_core::kinematics;
 
-use crate::doc::{Doc, Level};
+use crate::doc::{Doc, End, Level};
 use crate::platform;
 use crate::share;
 
@@ -124,8 +124,7 @@ impl ExportView {
         for (name, text) in files {
             match text.and_then(|t| Scene::from_json(&t).map_err(|e| e.to_string())) {
                 Ok(scene) => {
-                    doc.checkpoint();
-                    doc.set_scene(scene);
+                    doc.load(scene);
                     doc.notify(Level::Info, format!("imported {name}"));
                 }
                 Err(e) => doc.notify(
@@ -169,11 +168,11 @@ pub fn path_json(doc: &Doc) -> String {
         Err(_) => (Vec::new(), Vec::new()),
     };
     let v = serde_json::json!({
-        "planner": doc.planner.to_string(),
-        "criterion": doc.criterion.to_string(),
+        "planner": doc.planner().to_string(),
+        "criterion": doc.criterion().to_string(),
         "mapping": doc.pipe.source_name(),
-        "start": [doc.start.x, doc.start.y],
-        "goal": [doc.goal.x, doc.goal.y],
+        "start": [doc.end(End::Start).x, doc.end(End::Start).y],
+        "goal": [doc.end(End::Goal).x, doc.end(End::Goal).y],
         "valid": doc.pipe.path.is_ok() && doc.pipe.collision.is_none(),
         "first_collision": doc.pipe.collision.map(|c| [c.theta.x, c.theta.y]),
         "latent": latent,

@@ -110,8 +110,7 @@ impl GalleryView {
     fn load(&mut self, index: usize, doc: &mut Doc) {
         match wild::with_query(wild::scene(SEED, index), SEED) {
             Some(scene) => {
-                doc.checkpoint();
-                doc.set_scene(scene);
+                doc.load(scene);
                 doc.adapt = true;
                 self.loaded = Some((index, doc.full_scene()));
                 doc.notify(

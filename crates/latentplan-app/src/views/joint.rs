@@ -92,7 +92,7 @@ impl JointView {
                     .map(|(e, _)| e)
             });
             if self.drag.is_some() {
-                doc.checkpoint();
+                doc.begin_gesture();
             }
         }
         if let (Some(end), Some(pos)) = (self.drag, r.interact_pointer_pos())
@@ -100,8 +100,8 @@ impl JointView {
         {
             doc.set_end(end, c.world(pos));
         }
-        if r.drag_stopped() {
-            self.drag = None;
+        if r.drag_stopped() && self.drag.take().is_some() {
+            doc.end_gesture();
         }
     }
 

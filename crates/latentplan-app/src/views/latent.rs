@@ -82,7 +82,7 @@ impl LatentView {
                     .map(|(e, _)| e)
             });
             if self.drag.is_some() {
-                doc.checkpoint();
+                doc.begin_gesture();
             }
         }
         if let (Some(end), Some(pos)) = (self.drag, r.interact_pointer_pos())
@@ -91,8 +91,8 @@ impl LatentView {
             let q = doc.pipe.pin_latent(end == End::Goal, c.world(pos));
             doc.set_end(end, q);
         }
-        if r.drag_stopped() {
-            self.drag = None;
+        if r.drag_stopped() && self.drag.take().is_some() {
+            doc.end_gesture();
         }
     }
 
@@ -133,7 +133,7 @@ impl LatentView {
         let rect = c.response.rect;
         super::paint_texture(p, self.texture.as_ref(), rect);
         let n = doc.pipe.grid_n();
-        if self.show_grid && doc.planner == PlannerKind::LatentAstar && n > 0 {
+        if self.show_grid && doc.planner() == PlannerKind::LatentAstar && n > 0 {
             // Every node where nodes are at least 6 points apart, else every k-th line.
             let spacing = rect.width() / n as f32;
             let every = (1..=n)

@@ -19,7 +19,7 @@ impl PlanningView {
             .num_columns(2)
             .show(ui, |ui| {
                 let label = ui.label("Planner");
-                let mut planner = doc.planner;
+                let mut planner = doc.planner();
                 egui::ComboBox::from_id_salt("planner")
                     .selected_text(planner.label())
                     .show_ui(ui, |ui| {
@@ -31,14 +31,11 @@ impl PlanningView {
                     .response
                     .labelled_by(label.id)
                     .on_hover_text(planner.describe());
-                if planner != doc.planner {
-                    doc.planner = planner;
-                    doc.touch();
-                }
+                doc.set_planner(planner);
                 ui.end_row();
                 let label = ui.label("Criterion");
-                let mut criterion = doc.criterion;
-                ui.add_enabled_ui(doc.planner.uses_criterion(), |ui| {
+                let mut criterion = doc.criterion();
+                ui.add_enabled_ui(doc.planner().uses_criterion(), |ui| {
                     egui::ComboBox::from_id_salt("criterion")
                         .selected_text(criterion.label())
                         .show_ui(ui, |ui| {
@@ -51,10 +48,7 @@ impl PlanningView {
                         .labelled_by(label.id)
                         .on_hover_text(criterion.describe());
                 });
-                if criterion != doc.criterion {
-                    doc.criterion = criterion;
-                    doc.touch();
-                }
+                doc.set_criterion(criterion);
                 ui.end_row();
                 for end in [End::Start, End::Goal] {
                     ui.label(
@@ -88,19 +82,26 @@ impl PlanningView {
                                     || b.drag_started()
                                     || a.gained_focus()
                                     || b.gained_focus(),
+                                a.drag_stopped()
+                                    || b.drag_stopped()
+                                    || a.lost_focus()
+                                    || b.lost_focus(),
                             )
                         })
                         .inner;
                     if changed.1 {
-                        doc.checkpoint();
+                        doc.begin_gesture();
                     }
                     if changed.0 {
                         doc.set_end(end, q);
                     }
+                    if changed.2 {
+                        doc.end_gesture();
+                    }
                     ui.end_row();
                 }
             });
-        if doc.planner == PlannerKind::LatentAstar {
+        if doc.planner() == PlannerKind::LatentAstar {
             ui.checkbox(&mut doc.replan, "Replan around collisions")
                 .on_hover_text(
                     "Where the latent path crosses an obstacle, search the latent square again \
@@ -178,7 +179,7 @@ impl PlanningView {
             }
         }
         let len: f64 = path.joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-        let grid = if doc.planner.is_latent() {
+        let grid = if doc.planner().is_latent() {
             format!(", latent grid {n}×{n}", n = doc.pipe.timings.plan_grid)
         } else {
             String::new()

@@ -1,0 +1,52 @@
+//! The share link in the URL fragment: following it when the visitor edits the address, and
+//! writing it after each edit.
+
+use crate::doc::Level;
+use crate::platform::{self};
+use crate::share;
+
+use super::LatentPlanApp;
+
+impl LatentPlanApp {
+    /// Loads a share link typed into the address bar after start-up.
+    pub(super) fn follow_fragment(&mut self) {
+        let fragment = platform::fragment();
+        if fragment == self.fragment_written {
+            return;
+        }
+        self.fragment_written = fragment.clone();
+        match share::decode(&fragment) {
+            Ok(Some(shared)) => {
+                self.doc.load_shared(shared);
+                self.fragment_rev = self.doc.revision();
+            }
+            Ok(None) => {}
+            Err(e) => self.doc.notify_with_copy(
+                Level::Error,
+                format!("{e} — the scene is unchanged"),
+                Some(link(&fragment)),
+            ),
+        }
+    }
+
+    pub(super) fn write_fragment(&mut self) {
+        if self.doc.revision() == self.fragment_rev || self.doc.interacting {
+            return;
+        }
+        self.fragment_rev = self.doc.revision();
+        let fragment = share::encode(&self.doc.shared());
+        if fragment != self.fragment_written {
+            platform::set_fragment(&fragment);
+            self.fragment_written = fragment;
+        }
+    }
+}
+
+/// The full link of a fragment, as the visitor was sent it.
+pub(super) fn link(fragment: &str) -> String {
+    format!(
+        "{}#{}",
+        platform::base_url(),
+        fragment.trim_start_matches('#')
+    )
+}

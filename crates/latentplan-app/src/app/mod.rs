@@ -1,0 +1,306 @@
+//! The app: persisted settings, the layout of the views and panels, shortcuts, the share link
+//! in the URL fragment, and the per-frame pipeline update.
+
+mod fragment;
+mod layout;
+mod screenshot;
+mod state;
+mod telemetry;
+mod toolbar;
+
+use std::sync::{Arc, Mutex};
+
+use egui::{Rect, Ui};
+use latentplan_core::Scene;
+
+use crate::doc::{Doc, Level};
+use crate::pipeline::Pipeline;
+use crate::platform::{self, now_ms};
+use crate::share;
+use crate::views::export::{ExportAction, ExportView};
+use crate::views::gallery::GalleryView;
+use crate::views::joint::JointView;
+use crate::views::latent::LatentView;
+use crate::views::metrics::MetricsView;
+use crate::views::planning::PlanningView;
+use crate::views::teach::TeachView;
+use crate::views::workspace::WorkspaceView;
+
+use fragment::link;
+pub use state::{AppState, Theme};
+
+/// The key under which [`AppState`] is stored.
+pub const APP_KEY: &str = "latentplan";
+
+/// Width below which views stack and the side panel moves under them.
+const NARROW: f32 = 760.0;
+
+/// The latentplan app.
+pub struct LatentPlanApp {
+    state: AppState,
+    /// The document (public for tests that drive the app).
+    pub doc: Doc,
+    workspace: WorkspaceView,
+    joint: JointView,
+    latent: LatentView,
+    planning: PlanningView,
+    metrics: MetricsView,
+    teach: TeachView,
+    export: ExportView,
+    gallery: GalleryView,
+    frame_ms: f64,
+    fragment_written: String,
+    fragment_rev: u64,
+    views_rect: Rect,
+    screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    frames: u64,
+    drag_updates: Vec<f64>,
+    timing_log: Option<String>,
+    ready: bool,
+    /// Whether the current adaptation's end was logged.
+    adapted_logged: bool,
+    /// The app's frame times while adaptation runs (logged when it ends).
+    adapt_frames: Vec<f64>,
+    layout_log: String,
+}
+
+impl LatentPlanApp {
+    /// Called once before the first frame.
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        crate::fonts::install(&cc.egui_ctx);
+        let state: AppState = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, APP_KEY))
+            .unwrap_or_default();
+        Self::with_state(state, &platform::fragment())
+    }
+
+    /// The app from stored settings and a URL fragment (the fragment wins).
+    pub fn with_state(state: AppState, fragment: &str) -> Self {
+        let (source, source_error) = crate::mapping_source();
+        let mut doc = Doc::new(Pipeline::new(source));
+        if let Some(e) = source_error {
+            doc.notify(Level::Error, e);
+        }
+        doc.set_planner(state.planner);
+        doc.set_criterion(state.criterion);
+        doc.anim.speed = state.speed;
+        if !state.scene_json.is_empty() {
+            match Scene::from_json(&state.scene_json) {
+                Ok(scene) => doc.open(scene),
+                Err(e) => doc.notify(
+                    Level::Warning,
+                    format!("the saved scene could not be read ({e}); showing the default"),
+                ),
+            }
+        }
+        let mut kept_link = false;
+        match share::decode(fragment) {
+            Ok(Some(shared)) => doc.open_shared(shared),
+            Ok(None) => {}
+            Err(e) => {
+                doc.open(crate::doc::default_scene());
+                doc.notify_with_copy(
+                    Level::Error,
+                    format!(
+                        "{e} — showing the default scene instead. The link stays in the address \
+                         bar until you edit the scene."
+                    ),
+                    Some(link(fragment)),
+                );
+                kept_link = true;
+            }
+        }
+        doc.adapt = state.adapt;
+        doc.replan = state.replan;
+        let doc_revision = doc.revision();
+        let mut workspace = WorkspaceView::default();
+        workspace.tool = state.tool;
+        let mut joint = JointView::new();
+        joint.show_generated = state.show_generated;
+        let mut latent = LatentView::new();
+        latent.show_failures = state.show_failures;
+        latent.show_grid = state.show_grid;
+        LatentPlanApp {
+            state,
+            doc,
+            workspace,
+            joint,
+            latent,
+            planning: PlanningView,
+            metrics: MetricsView,
+            teach: TeachView,
+            export: ExportView::default(),
+            gallery: GalleryView::default(),
+            frame_ms: 0.0,
+            fragment_written: fragment.trim_start_matches('#').to_owned(),
+            // A link that could not be read stays in the address bar until the first edit.
+            fragment_rev: if kept_link { doc_revision } else { u64::MAX },
+            views_rect: Rect::NOTHING,
+            screenshot: Arc::default(),
+            frames: 0,
+            drag_updates: Vec::new(),
+            timing_log: None,
+            ready: false,
+            adapted_logged: false,
+            adapt_frames: Vec::new(),
+            layout_log: String::new(),
+        }
+    }
+
+    fn sync_state(&mut self) {
+        self.state.scene_json = self.doc.full_scene().to_json();
+        self.state.planner = self.doc.planner();
+        self.state.criterion = self.doc.criterion();
+        self.state.tool = self.workspace.tool;
+        self.state.speed = self.doc.anim.speed;
+        self.state.show_generated = self.joint.show_generated;
+        self.state.show_failures = self.latent.show_failures;
+        self.state.show_grid = self.latent.show_grid;
+        self.state.adapt = self.doc.adapt;
+        self.state.replan = self.doc.replan;
+    }
+
+    fn apply_theme(&self, ctx: &egui::Context) {
+        ctx.set_theme(match self.state.theme {
+            Theme::System => egui::ThemePreference::System,
+            Theme::Light => egui::ThemePreference::Light,
+            Theme::Dark => egui::ThemePreference::Dark,
+        });
+    }
+
+    fn animate(&mut self, ctx: &egui::Context) {
+        if !self.doc.anim.playing {
+            return;
+        }
+        let dt = f64::from(ctx.input(|i| i.stable_dt)).min(0.1);
+        self.doc.anim.t += dt * self.doc.anim.speed / 4.0;
+        if self.doc.anim.t >= 1.0 {
+            self.doc.anim.t = 1.0;
+            self.doc.anim.playing = false;
+        }
+        ctx.request_repaint();
+    }
+}
+
+impl eframe::App for LatentPlanApp {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        self.sync_state();
+        eframe::set_value(storage, APP_KEY, &self.state);
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+}
+
+impl LatentPlanApp {
+    /// One frame of the whole app in `ui` (the eframe host calls this; so does the offscreen
+    /// harness in `tests/`, which needs no window).
+    pub fn show(&mut self, ui: &mut Ui) {
+        let t0 = now_ms();
+        let ctx = ui.ctx().clone();
+        if self.frames == 0 {
+            self.apply_theme(&ctx);
+        }
+        self.doc.time = ctx.input(|i| i.time);
+        self.doc.hover = self.doc.hover_next.take();
+        self.shortcuts(&ctx);
+        self.export.take_files(&ctx, &mut self.doc);
+        if cfg!(target_arch = "wasm32") && !self.doc.interacting {
+            self.follow_fragment();
+        }
+        if self.frames == 0 {
+            // Paint the first frame before the first (slowest) pipeline run, so the page shows
+            // the app at once; the views fill in on the next frames.
+            ctx.request_repaint();
+        } else {
+            self.update_pipeline(&ctx);
+        }
+        self.animate(&ctx);
+        self.save_screenshot(&ctx);
+
+        let narrow = ctx.content_rect().width() < NARROW;
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        if !self.doc.messages.is_empty() {
+            egui::Panel::bottom("messages").show(ui, |ui| self.messages(ui));
+        }
+        let mut action = None;
+        if !narrow {
+            egui::Panel::right("controls")
+                .resizable(true)
+                .default_size(330.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| action = self.controls(ui));
+                });
+        }
+        egui::CentralPanel::default().show(ui, |ui| {
+            egui::ScrollArea::vertical()
+                .auto_shrink([false, false])
+                .show(ui, |ui| {
+                    self.views(ui, narrow);
+                    if narrow {
+                        ui.add_space(8.0);
+                        action = self.controls(ui);
+                    }
+                });
+        });
+        if action == Some(ExportAction::Png) {
+            self.take_screenshot(&ctx);
+        }
+
+        let dragging = self.workspace.dragging() || self.joint.dragging() || self.latent.dragging();
+        self.doc.interacting = dragging;
+        if self.doc.hover_next.is_some() || self.doc.hover.is_some() {
+            ctx.request_repaint();
+        }
+        if self.doc.revision() != self.fragment_rev {
+            ctx.request_repaint();
+        }
+        self.write_fragment();
+        self.frames += 1;
+        self.frame_ms = now_ms() - t0;
+        self.log_frame();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_malformed_link_shows_the_default_and_keeps_the_link() {
+        let sent = "v=1&o=cNaN,0,1&zz";
+        let app = LatentPlanApp::with_state(AppState::default(), sent);
+        assert_eq!(app.doc.full_scene(), crate::doc::default_scene());
+        let m = app.doc.messages.last().expect("a message");
+        assert_eq!(m.level, Level::Error);
+        assert!(
+            m.text.contains("share link") && m.text.contains("default scene"),
+            "{}",
+            m.text
+        );
+        assert_eq!(m.copy.as_deref(), Some(format!("#{sent}").as_str()));
+        // Nothing is written over the address bar until the scene is edited.
+        assert_eq!(app.fragment_written, sent);
+        assert_eq!(app.fragment_rev, app.doc.revision());
+    }
+
+    #[test]
+    fn a_good_link_loads_and_posts_nothing() {
+        let mut doc_scene = crate::doc::default_scene();
+        doc_scene.obstacles.truncate(1);
+        let shared = share::Shared {
+            scene: doc_scene.clone(),
+            planner: Default::default(),
+            criterion: Default::default(),
+        };
+        let app = LatentPlanApp::with_state(AppState::default(), &share::encode(&shared));
+        assert_eq!(app.doc.scene().obstacles, doc_scene.obstacles);
+        assert!(app.doc.messages.is_empty());
+    }
+}

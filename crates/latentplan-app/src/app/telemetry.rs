@@ -1,0 +1,124 @@
+//! The per-frame pipeline update within a frame budget, and the timing lines the browser
+//! checks read from the console.
+
+use egui::Rect;
+
+use crate::pipeline::Adaptation;
+use crate::platform::now_ms;
+
+use super::LatentPlanApp;
+
+impl LatentPlanApp {
+    /// Runs the pipeline for this frame and logs the timing of obstacle edits.
+    pub(super) fn update_pipeline(&mut self, ctx: &egui::Context) {
+        let budget = if cfg!(target_arch = "wasm32") {
+            40.0
+        } else {
+            12.0
+        };
+        let inputs = self.doc.inputs();
+        let before = self.doc.pipe.cspace_rev;
+        let worked = self.doc.pipe.update(&inputs, self.doc.interacting, budget);
+        if worked && self.doc.pipe.cspace_rev != before {
+            let t = self.doc.pipe.timings;
+            if self.doc.interacting {
+                self.drag_updates.push(t.mask_update);
+            }
+            self.timing_log = Some(format!(
+                "LP_TIMING mask_update={:.2}ms cspace={:.2}ms inference={:.2}ms/{} plan={:.2}ms validate={:.2}ms dragging={}",
+                t.mask_update,
+                t.cspace,
+                t.inference,
+                t.inference_count,
+                t.plan,
+                t.validate,
+                self.doc.interacting
+            ));
+        }
+        if !self.doc.interacting {
+            log_times("LP_DRAG updates", &mut self.drag_updates);
+        }
+        if self.doc.pipe.pending() {
+            ctx.request_repaint();
+        }
+    }
+
+    /// Console lines a browser test reads: first frame, readiness, obstacle-edit timings and
+    /// where the views are (CSS pixels), so a script can drag things.
+    pub(super) fn log_frame(&mut self) {
+        if self.frames == 1 {
+            log::info!(
+                "LP_FIRST_FRAME at={:.1}ms frame={:.1}ms",
+                now_ms(),
+                self.frame_ms
+            );
+        }
+        if !self.ready && self.doc.pipe.shipped_ready() {
+            self.ready = true;
+            log::info!(
+                "LP_READY at={:.1}ms frame={:.1}ms obstacles={} cells={}",
+                now_ms(),
+                self.frame_ms,
+                self.doc.scene().obstacles.len(),
+                self.doc.scene().cells.len()
+            );
+        }
+        let done = match self.doc.pipe.adaptation {
+            Adaptation::Done { steps, ms, choice } => Some((steps, ms, choice.keeps_adapted())),
+            _ => None,
+        };
+        if let (Some((steps, ms, kept)), false) = (done, self.adapted_logged) {
+            log::info!(
+                "LP_ADAPTED at={:.1}ms steps={steps} refine={ms:.1}ms choose={:.1}ms kept_adapted={kept} frame={:.1}ms",
+                now_ms(),
+                self.doc.pipe.timings.choose,
+                self.frame_ms
+            );
+        }
+        self.adapted_logged = done.is_some();
+        if matches!(
+            self.doc.pipe.adaptation,
+            Adaptation::Running { .. } | Adaptation::Choosing { .. }
+        ) {
+            self.adapt_frames.push(self.frame_ms);
+        } else {
+            log_times("LP_ADAPT_FRAMES frames", &mut self.adapt_frames);
+        }
+        if let Some(line) = self.timing_log.take() {
+            log::info!("{line} frame={:.2}ms", self.frame_ms);
+        }
+        let r = |r: Option<Rect>| {
+            let r = r.unwrap_or(Rect::NOTHING);
+            format!(
+                "{:.1},{:.1},{:.1},{:.1}",
+                r.min.x, r.min.y, r.max.x, r.max.y
+            )
+        };
+        let layout = format!(
+            "LP_LAYOUT workspace={} joint={} latent={}",
+            r(self.workspace.last_rect),
+            r(self.joint.last_rect),
+            r(self.latent.last_rect)
+        );
+        if layout != self.layout_log {
+            log::info!("{layout}");
+            self.layout_log = layout;
+        }
+    }
+}
+
+/// Logs `"{what}=N median=…ms max=…ms"` for the times collected in `times` and empties it;
+/// nothing when it is empty.
+pub(super) fn log_times(what: &str, times: &mut Vec<f64>) {
+    if times.is_empty() {
+        return;
+    }
+    let mut v = std::mem::take(times);
+    v.sort_by(f64::total_cmp);
+    log::info!(
+        "{what}={} median={:.2}ms max={:.2}ms",
+        v.len(),
+        v[v.len() / 2],
+        v[v.len() - 1]
+    );
+}

@@ -1,0 +1,148 @@
+//! The toolbar, the keyboard shortcuts and the message strip.
+
+use egui::{Key, Modifiers, RichText, Ui};
+use latentplan_core::dataset;
+
+use crate::doc::Level;
+use crate::plan::PlannerKind;
+use crate::views::planning::toggle_play;
+use crate::views::workspace::Tool;
+
+use super::{LatentPlanApp, Theme};
+
+impl LatentPlanApp {
+    pub(super) fn random_scene(&mut self) {
+        let scene = dataset::random_scene(self.state.seed);
+        self.state.seed = self.state.seed.wrapping_add(1);
+        self.workspace.selected = None;
+        self.doc.load(scene);
+    }
+
+    pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let pressed = |k: Key| ctx.input_mut(|i| i.consume_key(Modifiers::NONE, k));
+        for tool in Tool::ALL {
+            if pressed(tool.key()) {
+                self.workspace.tool = tool;
+            }
+        }
+        if pressed(Key::Delete) || pressed(Key::Backspace) {
+            self.workspace.delete_selected(&mut self.doc);
+        }
+        if pressed(Key::N) {
+            self.random_scene();
+        }
+        if pressed(Key::Space) {
+            toggle_play(&mut self.doc);
+        }
+        if pressed(Key::Home) {
+            self.doc.anim.t = 0.0;
+        }
+        if pressed(Key::ArrowLeft) {
+            self.doc.anim.t = (self.doc.anim.t - 0.02).max(0.0);
+        }
+        if pressed(Key::ArrowRight) {
+            self.doc.anim.t = (self.doc.anim.t + 0.02).min(1.0);
+        }
+        for (k, p) in [
+            (Key::Num1, PlannerKind::Straight),
+            (Key::Num2, PlannerKind::LatentAstar),
+            (Key::Num3, PlannerKind::GridAstar),
+            (Key::Num4, PlannerKind::RrtConnect),
+        ] {
+            if pressed(k) {
+                self.doc.set_planner(p);
+            }
+        }
+        if pressed(Key::L) {
+            self.state.theme = if ctx.theme() == egui::Theme::Dark {
+                Theme::Light
+            } else {
+                Theme::Dark
+            };
+            self.apply_theme(ctx);
+        }
+        if pressed(Key::F1) || pressed(Key::Questionmark) {
+            self.state.teach_open = !self.state.teach_open;
+        }
+        if ctx.input_mut(|i| i.consume_key(Modifiers::COMMAND, Key::Z)) {
+            self.doc.undo();
+        }
+        if ctx.input_mut(|i| {
+            i.consume_key(Modifiers::COMMAND, Key::Y)
+                || i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
+        }) {
+            self.doc.redo();
+        }
+    }
+
+    pub(super) fn toolbar(&mut self, ui: &mut Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.heading("latentplan").on_hover_text("Collision-free path planning in the latent space of a cGAN (Ando et al., CoRL 2020)");
+            ui.separator();
+            for tool in Tool::ALL {
+                ui.selectable_value(&mut self.workspace.tool, tool, tool.label()).on_hover_text(tool.hint());
+            }
+            let can_delete = self.workspace.selected.is_some();
+            if ui.add_enabled(can_delete, egui::Button::new("Delete")).on_hover_text("Remove the selected shape (Delete)").clicked() {
+                self.workspace.delete_selected(&mut self.doc);
+            }
+            ui.separator();
+            if ui.button("Random scene").on_hover_text("1–4 circles and rectangles drawn from the paper's distribution, outside the red keep-out zone (N)").clicked() {
+                self.random_scene();
+            }
+            if ui.button("Clear").on_hover_text("Remove every obstacle and painted cell").clicked() {
+                self.doc.clear();
+                self.workspace.selected = None;
+            }
+            let (can_undo, can_redo) = self.doc.can_undo();
+            if ui.add_enabled(can_undo, egui::Button::new("⟲")).on_hover_text("Undo (Ctrl+Z)").clicked() {
+                self.doc.undo();
+            }
+            if ui.add_enabled(can_redo, egui::Button::new("⟳")).on_hover_text("Redo (Ctrl+Y)").clicked() {
+                self.doc.redo();
+            }
+            ui.separator();
+            let dark = ui.visuals().dark_mode;
+            if ui.button(if dark { "Light" } else { "Dark" }).on_hover_text("Switch theme (L)").clicked() {
+                self.state.theme = if dark { Theme::Light } else { Theme::Dark };
+                self.apply_theme(ui.ctx());
+            }
+            ui.toggle_value(&mut self.state.teach_open, "? How it works").on_hover_text("The method in plain words, and the keyboard shortcuts (F1)");
+        });
+    }
+
+    pub(super) fn messages(&mut self, ui: &mut Ui) {
+        let now = self.doc.time;
+        self.doc
+            .messages
+            .retain(|m| m.level != Level::Info || now - m.time < 6.0);
+        let mut dismiss = None;
+        for (i, m) in self.doc.messages.iter().enumerate() {
+            let (icon, color) = match m.level {
+                Level::Info => ("ℹ", ui.visuals().text_color()),
+                Level::Warning => ("⚠", ui.visuals().warn_fg_color),
+                Level::Error => ("✖", ui.visuals().error_fg_color),
+            };
+            ui.horizontal_wrapped(|ui| {
+                if ui.small_button("🗙").on_hover_text("Dismiss").clicked() {
+                    dismiss = Some(i);
+                }
+                ui.label(RichText::new(format!("{icon} {}", m.text)).color(color));
+                if let Some(text) = &m.copy
+                    && ui
+                        .small_button("Copy the link")
+                        .on_hover_text(text.as_str())
+                        .clicked()
+                {
+                    ui.ctx().copy_text(text.clone());
+                }
+            });
+        }
+        if let Some(i) = dismiss {
+            self.doc.messages.remove(i);
+        }
+    }
+}
