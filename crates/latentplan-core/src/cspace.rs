@@ -7,7 +7,9 @@ use crate::kinematics::{
 };
 use crate::mask::Mask;
 use glam::DVec2;
-use pathfinding::directed::bfs::bfs_reach;
+
+mod components;
+pub use components::{TargetPiece, largest_share};
 
 /// A regular grid over the joint limits: θ1 from -90 upwards and θ2 from 5 upwards in steps of
 /// `step` degrees, up to and including the upper limits where the step divides the range.
@@ -248,140 +250,6 @@ impl CSpace {
         }
     }
 
-    /// The free grid points grouped into 4-connected components (a step along one joint at a
-    /// time, so a component's points are joined through free points only), largest first;
-    /// each component lists its grid indices ascending.
-    pub fn free_components(&self) -> Vec<Vec<usize>> {
-        let (n1, n2) = (self.grid.n1, self.grid.n2);
-        let free = |k: usize| !self.collides[k];
-        let mut seen = vec![false; self.collides.len()];
-        let mut components = Vec::new();
-        for start in 0..self.collides.len() {
-            if seen[start] || !free(start) {
-                continue;
-            }
-            let mut component: Vec<usize> = bfs_reach(start, |&k| {
-                let (i, j) = (k / n2, k % n2);
-                let mut next = Vec::with_capacity(4);
-                if i > 0 {
-                    next.push(k - n2);
-                }
-                if i + 1 < n1 {
-                    next.push(k + n2);
-                }
-                if j > 0 {
-                    next.push(k - 1);
-                }
-                if j + 1 < n2 {
-                    next.push(k + 1);
-                }
-                next.into_iter().filter(|&m| free(m))
-            })
-            .collect();
-            component.sort_unstable();
-            for &k in &component {
-                seen[k] = true;
-            }
-            components.push(component);
-        }
-        // Stable: equal sizes keep the order of their first grid point.
-        components.sort_by_key(|c| std::cmp::Reverse(c.len()));
-        components
-    }
-
-    /// The C-space with only its largest free component left free (see
-    /// [`CSpace::free_components`]): every other free point is marked. A continuous map of the
-    /// connected latent square onto free space that is split into several components must
-    /// cross obstacles between them; onto one component it need not.
-    ///
-    /// # Example
-    /// ```
-    /// use latentplan_core::{cspace::{CSpace, JointGrid}, mask::Mask};
-    /// let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
-    /// for j in 0..146 {
-    ///     c.collides[10 * 146 + j] = true; // a wall at θ1 = -80° cuts off θ1 < -80°
-    /// }
-    /// let one = c.largest_component();
-    /// assert_eq!(one.free_count(), 170 * 146);
-    /// assert!(one.at(5, 0) && !one.at(11, 0));
-    /// ```
-    pub fn largest_component(&self) -> CSpace {
-        self.main_components(1.0)
-    }
-
-    /// The C-space with its largest free component left free, and every other component with
-    /// more than `ratio` times the largest's points (see [`CSpace::free_components`]); every
-    /// other free point is marked. `ratio` 1 keeps the largest alone, like
-    /// [`CSpace::largest_component`] (of equal largest components, the first).
-    ///
-    /// Where two components are close in size, which one is the largest can flip with a small
-    /// change of the scene; keeping both there makes the kept set change only by adding or
-    /// removing a component of at most `ratio` times the largest's points.
-    ///
-    /// # Example
-    /// ```
-    /// use latentplan_core::{cspace::{CSpace, JointGrid}, mask::Mask};
-    /// let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
-    /// for j in 0..146 {
-    ///     c.collides[80 * 146 + j] = true; // a wall at θ1 = -10°: 80 and 100 columns
-    /// }
-    /// assert_eq!(c.main_components(0.5).free_count(), 180 * 146);
-    /// assert_eq!(c.main_components(0.9).free_count(), 100 * 146);
-    /// ```
-    pub fn main_components(&self, ratio: f64) -> CSpace {
-        let mut collides = vec![true; self.collides.len()];
-        let components = self.free_components();
-        if let Some(largest) = components.first() {
-            let floor = ratio * largest.len() as f64;
-            let others = components[1..].iter().filter(|c| c.len() as f64 > floor);
-            for &k in std::iter::once(largest).chain(others).flatten() {
-                collides[k] = false;
-            }
-        }
-        CSpace {
-            grid: self.grid,
-            collides,
-        }
-    }
-
-    /// The target piece of a map on this scene (`CONVENTIONS.md`, "Metrics for a map on one
-    /// scene"): the free piece ([`CSpace::free_components`]) holding both `query` endpoints
-    /// (each at its nearest grid point) when they lie in one, else the largest piece; `None`
-    /// without free space.
-    ///
-    /// # Example
-    /// ```
-    /// use latentplan_core::{cspace::{CSpace, JointGrid}, mask::Mask, Joints};
-    /// let mut c = CSpace::compute(&Mask::EMPTY, JointGrid::EVALUATION);
-    /// for j in 0..146 {
-    ///     c.collides[10 * 146 + j] = true; // a wall at θ1 = -80° cuts off θ1 < -80°
-    /// }
-    /// let largest = c.target_piece(None).expect("free space");
-    /// assert_eq!((largest.points.len(), largest.holds_query), (170 * 146, false));
-    /// let q = (Joints::new(-88.0, 20.0), Joints::new(-85.0, 140.0));
-    /// let small = c.target_piece(Some(q)).expect("free space");
-    /// assert_eq!((small.points.len(), small.holds_query), (10 * 146, true));
-    /// ```
-    pub fn target_piece(&self, query: Option<(Joints, Joints)>) -> Option<TargetPiece> {
-        let mut components = self.free_components();
-        if let Some((a, b)) = query {
-            let (ka, kb) = (self.grid.nearest_index(a), self.grid.nearest_index(b));
-            let holding = components
-                .iter()
-                .position(|c| c.binary_search(&ka).is_ok() && c.binary_search(&kb).is_ok());
-            if let Some(p) = holding {
-                return Some(TargetPiece {
-                    points: components.swap_remove(p),
-                    holds_query: true,
-                });
-            }
-        }
-        (!components.is_empty()).then(|| TargetPiece {
-            points: components.swap_remove(0),
-            holds_query: false,
-        })
-    }
-
     /// The labels as CSV: header `theta1,theta2,collides`, one row per grid point.
     pub fn to_csv(&self) -> String {
         let mut s = String::with_capacity(self.grid.len() * 12 + 32);
@@ -396,41 +264,6 @@ impl CSpace {
             ));
         }
         s
-    }
-}
-
-/// One free piece of a C-space, the target of a map ([`CSpace::target_piece`]).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct TargetPiece {
-    /// Grid indices of the piece, ascending.
-    pub points: Vec<usize>,
-    /// Whether it is the piece holding the query's start and goal (else the largest).
-    pub holds_query: bool,
-}
-
-impl TargetPiece {
-    /// Whether grid index `k` belongs to the piece.
-    pub fn contains(&self, k: usize) -> bool {
-        self.points.binary_search(&k).is_ok()
-    }
-
-    /// The C-space on `grid` with only this piece left free.
-    pub fn as_cspace(&self, grid: JointGrid) -> CSpace {
-        let mut collides = vec![true; grid.len()];
-        for &k in &self.points {
-            collides[k] = false;
-        }
-        CSpace { grid, collides }
-    }
-}
-
-/// The share of the largest piece among pieces of `sizes` (largest first, as
-/// [`CSpace::free_components`] gives them); 1 for no pieces at all.
-pub fn largest_share(sizes: &[usize]) -> f64 {
-    let total: usize = sizes.iter().sum();
-    match sizes.first() {
-        Some(&largest) if total > 0 => largest as f64 / total as f64,
-        _ => 1.0,
     }
 }
 
@@ -567,6 +400,25 @@ mod tests {
         assert_eq!(first.free_count(), 90 * 146);
         assert!(!first.at(0, 7) && first.at(91, 7));
         assert_eq!(t.main_components(0.99).free_count(), 180 * 146);
+    }
+
+    #[test]
+    fn components_split_a_wall() {
+        // A full-height wall at x ∈ [1.0, 1.125] in the upper half cuts the sweep of link 2.
+        let mut m = Mask::EMPTY;
+        for row in 0..crate::mask::ROWS {
+            m.set(row, 16, true);
+        }
+        let cs = CSpace::compute(&m, JointGrid::new(5.0).expect("valid"));
+        let labels = cs.path_components(&CollisionChecker::new(&m));
+        assert!(labels.iter().filter(|l| **l != usize::MAX).count() > 0);
+        for (k, l) in labels.iter().enumerate() {
+            assert_eq!(
+                *l == usize::MAX,
+                cs.collides[k],
+                "every free point has a label"
+            );
+        }
     }
 
     #[test]

@@ -91,7 +91,10 @@ mod tests {
         let z = [DVec2::new(0.3, 0.6)];
         let id = MapSource::Identity;
         assert!(id.model().is_none());
-        assert_eq!(id.for_scene(&disk).map(&z), id.for_scene(&Mask::EMPTY).map(&z));
+        assert_eq!(
+            id.for_scene(&disk).map(&z),
+            id.for_scene(&Mask::EMPTY).map(&z)
+        );
         let shipped = MapSource::shipped().expect("the shipped weights decode");
         assert_eq!(shipped.name(), MapSource::SHIPPED_NAME);
         assert_ne!(

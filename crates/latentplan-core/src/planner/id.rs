@@ -250,7 +250,9 @@ mod tests {
 
     #[test]
     fn an_unknown_name_lists_the_known_ones() {
-        let e = "rrt".parse::<PlannerId>().expect_err("not in the catalogue");
+        let e = "rrt"
+            .parse::<PlannerId>()
+            .expect_err("not in the catalogue");
         assert_eq!(
             e.to_string(),
             "unknown planner `rrt`; one of: straight, astar, astar-tip, astar-smooth, \

@@ -4,15 +4,15 @@
 //! # How a plan is made
 //! [`plan`] checks the endpoints (limits, collision: a typed [`PlanError`]), asks the planner
 //! for a candidate path ([`Planner::search`]), and then checks the whole joint path exactly
-//! with [`CollisionChecker::first_collision_on_path`] (every straight joint segment,
+//! with [`CollisionChecker::first_collision_on_path`](crate::collision::CollisionChecker::first_collision_on_path) (every straight joint segment,
 //! continuously). Only that check sets a [`Plan`]'s validity, so no planner can claim a path
 //! valid that collides.
 //!
 //! # Latent planners
 //! The generator `G(z, c)` is applied once per scene to a 128 × 128 grid over `[0, 1]²`
-//! ([`LatentGrid`], one batched [`LatentMap::map`] call). Latent A* searches that grid with any
+//! ([`LatentGrid`], one batched [`LatentMap::map`](crate::latent::LatentMap::map) call). Latent A* searches that grid with any
 //! edge cost and no collision checks; start and goal are inverted into the latent square
-//! ([`invert`]). The joint path is the requested start, the generated configurations along the
+//! ([`invert`](fn@invert)). The joint path is the requested start, the generated configurations along the
 //! latent path, and the requested goal, joined by straight joint segments.
 //!
 //! # Repair
@@ -61,7 +61,7 @@ pub use request::{Candidate, NodeId, Removed, Request};
 pub use rrt_connect::RrtConnect;
 pub use straight::Straight;
 pub use validate::{
-    PlanTimings, Plan, Repaired, Violation, check_endpoints, joint_length, tip_length, validate,
+    Plan, PlanTimings, Repaired, Violation, check_endpoints, joint_length, tip_length, validate,
 };
 
 /// A planner: turns a [`Request`] on a scene into a candidate path.

@@ -58,9 +58,9 @@ impl Repair {
 /// an invalid latent path as `repair` says.
 ///
 /// # Errors
-/// [`PlanError::StartOutOfLimits`], [`PlanError::GoalOutOfLimits`],
-/// [`PlanError::StartInCollision`], [`PlanError::GoalInCollision`], or the planner's own error
-/// (a joint-space planner's [`PlanError::NoPath`]).
+/// [`PlanError::StartOutOfLimits`](super::PlanError::StartOutOfLimits), [`PlanError::GoalOutOfLimits`](super::PlanError::GoalOutOfLimits),
+/// [`PlanError::StartInCollision`](super::PlanError::StartInCollision), [`PlanError::GoalInCollision`](super::PlanError::GoalInCollision), or the planner's own error
+/// (a joint-space planner's [`PlanError::NoPath`](super::PlanError::NoPath)).
 pub fn plan(
     planner: &dyn Planner,
     ctx: &PlanContext<'_>,

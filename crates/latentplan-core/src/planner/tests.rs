@@ -3,11 +3,11 @@ use proptest::prelude::*;
 
 use super::*;
 use crate::collision::{CONTACT_TOLERANCE, CollisionChecker};
-use crate::kinematics::{self, Joints};
 use crate::cspace::JointGrid;
-use crate::latent::LatentMap;
 use crate::dataset::random_scene;
+use crate::kinematics::{self, Joints};
 use crate::latent::IdentityMap;
+use crate::latent::LatentMap;
 use crate::scene::Scene;
 
 /// A deliberately leaky generator: a smooth warp of the identity that knows nothing of the
@@ -189,7 +189,10 @@ fn straight_replans_with_the_papers_astar() {
         p.fallback_used(),
         Some(&Repaired::Replan { by: "astar".into() })
     );
-    assert_eq!(p.fallback_used().map(ToString::to_string).as_deref(), Some("astar-replan"));
+    assert_eq!(
+        p.fallback_used().map(ToString::to_string).as_deref(),
+        Some("astar-replan")
+    );
 }
 
 #[test]

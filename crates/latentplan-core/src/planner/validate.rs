@@ -96,7 +96,7 @@ impl Plan {
         self.repair_rounds
     }
 
-    /// Wall time of [`plan`], including the scene's grids when this call computed them.
+    /// Wall time of [`plan`](super::plan()), including the scene's grids when this call computed them.
     pub fn time(&self) -> Duration {
         self.time
     }
@@ -222,4 +222,3 @@ pub fn validate(
         timings: PlanTimings::default(),
     }
 }
-

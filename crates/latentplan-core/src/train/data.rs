@@ -232,3 +232,144 @@ pub fn draw_batch(
     }
     b
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::envs;
+    use super::*;
+    use crate::dataset::random_obstacles;
+    use rand::SeedableRng;
+
+    /// With `largest_component`, free draws come only from the largest free component, and
+    /// the free points of the other components are drawn as colliding.
+    #[test]
+    fn the_largest_component_target_leaves_the_other_components_out() {
+        use crate::collision::CollisionChecker;
+        use crate::cspace::{CSpace, JointGrid};
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        // The first random environment whose free space splits into two sizeable components.
+        let (env, exact) = std::iter::repeat_with(|| Environment::new(random_obstacles(&mut rng)))
+            .take(500)
+            .map(|e| {
+                let c = CSpace::compute(&e.mask, JointGrid::EVALUATION);
+                (e, c)
+            })
+            .find(|(_, c)| c.free_components().get(1).is_some_and(|s| s.len() >= 1_000))
+            .expect("some random environment should split its free space");
+        let largest = exact.largest_component();
+        assert!(largest.free_count() < exact.free_count());
+        let checker = CollisionChecker::new(&env.mask);
+        let s = SceneSampler::with_target(&env, 0.0, Some(1.0));
+        let on_target = |q: DVec2| !largest.collides[largest.grid.nearest_index(q)];
+        let mut free_but_off_target = 0;
+        for _ in 0..2_000 {
+            let q = crate::kinematics::denormalize(s.sample(false, 2.5, &mut rng).expect("free"));
+            assert!(
+                !checker.collides(q) && on_target(q),
+                "{q} is off the target"
+            );
+            let c = crate::kinematics::denormalize(s.sample(true, 2.5, &mut rng).expect("some"));
+            assert!(checker.collides(c) || !on_target(c), "{c} is on the target");
+            if !checker.collides(c) {
+                free_but_off_target += 1;
+            }
+        }
+        assert!(
+            free_but_off_target > 0,
+            "no draw came from the other components"
+        );
+        // Without the option the same scene's free draws reach the other components too.
+        let all = SceneSampler::with_target(&env, 0.0, None);
+        let reached = (0..2_000)
+            .map(|_| {
+                crate::kinematics::denormalize(all.sample(false, 2.5, &mut rng).expect("free"))
+            })
+            .any(|q| !on_target(q));
+        assert!(reached);
+    }
+
+    /// With a safety margin, every free draw keeps that margin from the exact C-space (up to
+    /// the 1° grid's rounding) and every draw labelled colliding is within it.
+    #[test]
+    fn a_margin_keeps_free_draws_away_from_collisions() {
+        use crate::collision::CollisionChecker;
+        use crate::cspace::{CSpace, JointGrid};
+        let e = envs(4);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for env in &e[1..] {
+            let exact = CSpace::compute(&env.mask, JointGrid::EVALUATION);
+            let blocked: Vec<DVec2> = (0..exact.grid.len())
+                .filter(|&k| exact.collides[k])
+                .map(|k| exact.grid.point(k))
+                .collect();
+            let checker = CollisionChecker::new(&env.mask);
+            let s = SceneSampler::with_margin(env, 3.0);
+            let clearance = |q: DVec2| {
+                blocked
+                    .iter()
+                    .map(|b| (*b - q).length())
+                    .fold(f64::INFINITY, f64::min)
+            };
+            for _ in 0..200 {
+                let q =
+                    crate::kinematics::denormalize(s.sample(false, 2.5, &mut rng).expect("free"));
+                assert!(!checker.collides(q), "a free draw collides at {q}");
+                assert!(
+                    clearance(q) > 3.0 - 0.75,
+                    "{q} is only {:.2}° from a collision",
+                    clearance(q)
+                );
+                if let Some(c) = s.sample(true, 2.5, &mut rng) {
+                    let c = crate::kinematics::denormalize(c);
+                    assert!(
+                        checker.collides(c) || clearance(c) <= 3.0 + 0.75,
+                        "{c} is far from any collision"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The penetration field is zero with the clearance around it, positive inside C-space
+    /// obstacles, and its gradient points into them (the loss descends out of them).
+    #[test]
+    fn the_penetration_field_grows_into_obstacles() {
+        let e = envs(3);
+        let checker = crate::collision::CollisionChecker::new(&e[1].mask);
+        let s = SceneSampler::new(&e[1]).with_clearance(1.0);
+        let grid = crate::cspace::JointGrid::EVALUATION;
+        let mut inside = 0;
+        for k in (0..grid.len()).step_by(7) {
+            let q = grid.point(k);
+            let (v, g) = s.penetration(crate::kinematics::normalize(q));
+            if checker.collides(q) {
+                assert!(v >= 1.0, "penetration {v} inside an obstacle at {q}");
+                inside += 1;
+                // One small step against the gradient lowers the penetration.
+                let next = crate::kinematics::normalize(q) - g.normalize_or_zero() * 1e-3;
+                if g.length() > 0.0 {
+                    assert!(s.penetration(next).0 <= v + 1e-9, "descent at {q}");
+                }
+            }
+        }
+        assert!(inside > 0, "the scene should have C-space obstacles");
+        // With a target, what is off it counts as obstacle: a 2° margin is penetrated by
+        // 1° + the distance to the target's free points.
+        let t = SceneSampler::with_target(&e[1], 2.0, None).with_clearance(1.0);
+        let exact = crate::cspace::CSpace::compute(&e[1].mask, grid);
+        let (i, j) = (1..grid.n1 - 1)
+            .flat_map(|i| (1..grid.n2 - 1).map(move |j| (i, j)))
+            .find(|&(i, j)| !exact.at(i, j) && exact.at(i + 1, j))
+            .expect("a free point next to an obstacle");
+        let near = crate::kinematics::normalize(grid.point(i * grid.n2 + j));
+        // Without a target it is 1° from the obstacle: clear of the 1° clearance.
+        assert_eq!(s.penetration(near).0, 0.0);
+        assert!(t.penetration(near).0 >= 2.0, "{}", t.penetration(near).0);
+        assert_eq!(
+            SceneSampler::new(&e[0])
+                .with_clearance(1.0)
+                .penetration(DVec2::splat(0.5)),
+            (0.0, DVec2::ZERO)
+        );
+    }
+}

@@ -1,0 +1,240 @@
+//! [`SceneGenerator`]: the generator with one scene's condition folded into its layers, a
+//! [`LatentMap`]; its network [`SceneNet`] is a burn module that refinement fine-tunes.
+
+use burn::module::{Module, Param};
+use burn::nn::Linear;
+use burn::tensor::activation::leaky_relu;
+use burn::tensor::{Device, Int, Tensor, TensorData};
+use glam::DVec2;
+
+use super::{Generator, offset, squash};
+use crate::kinematics::{self, Joints};
+use crate::latent::LatentMap;
+use crate::mask::Mask;
+use crate::model::{condition, layers};
+
+/// The generator for one fixed scene: its condition computed once and folded into per-layer
+/// weights and biases, so mapping a batch of latents costs only the latent MLP.
+///
+/// Its network ([`SceneNet`]) is a burn module, so that it can be fine-tuned on its scene
+/// (`crate::refine`). Beside G's (gated) output layer it has an ungated offset head `u`,
+/// zero when folded from G: `Δ = relu(a) · v + u`. Where G's gate is closed, G is the identity
+/// and passes no gradient; the offset head lets refinement move those latents too.
+#[derive(Debug, Clone)]
+pub struct SceneGenerator {
+    net: SceneNet,
+}
+
+/// The network of a [`SceneGenerator`], a burn module (fine-tuned by `crate::refine`).
+#[derive(Module, Debug)]
+pub struct SceneNet {
+    layers: Vec<Linear>,
+    out: Linear,
+    residual: Linear,
+    grid: Option<Param<Tensor<2>>>,
+    bands: usize,
+    slope: f64,
+    gate: bool,
+}
+
+impl SceneGenerator {
+    /// Folds `mask`'s condition into `g` (run in inference mode).
+    pub fn new(g: &Generator, mask: &Mask) -> SceneGenerator {
+        let g = if g.devices().iter().any(Device::is_autodiff) {
+            g.valid()
+        } else {
+            g.clone()
+        };
+        let device = g
+            .devices()
+            .first()
+            .cloned()
+            .unwrap_or_else(crate::model::device);
+        let cond = g.condition(condition::mask_batch(&[mask], &device));
+        let film = cond.film; // [1, P]
+        let w = g.width;
+        let layers = g
+            .layers
+            .iter()
+            .enumerate()
+            .map(|(l, layer)| {
+                let scale = film.clone().narrow(1, 2 * l * w, w).add_scalar(1.0); // [1, w]
+                let shift = film.clone().narrow(1, 2 * l * w + w, w);
+                let weight = layer.weight.val().mul(scale.clone()); // [d_in, w]
+                let bias = match &layer.bias {
+                    Some(b) => b.val().unsqueeze_dim::<2>(0).mul(scale).add(shift),
+                    None => shift,
+                };
+                Linear {
+                    weight: Param::from_tensor(weight),
+                    bias: Some(Param::from_tensor(bias.reshape([w]))),
+                }
+            })
+            .collect();
+        let net = SceneNet {
+            layers,
+            out: g.out.clone(),
+            residual: Linear {
+                weight: layers::zeros([w, 2], &device),
+                bias: Some(layers::zeros([2], &device)),
+            },
+            grid: cond.grid.map(Param::from_tensor),
+            bands: g.bands,
+            slope: g.slope,
+            gate: g.gate,
+        };
+        SceneGenerator { net }
+    }
+
+    /// The `[inputs, outputs]` of each dense layer a batch of latents passes through, in
+    /// order (the hidden layers, then the output and offset heads): the matrix products of a
+    /// map, for comparing it with a plain GEMM of the same shapes (`benches/ratio.rs`).
+    pub fn layer_shapes(&self) -> Vec<[usize; 2]> {
+        let net = &self.net;
+        net.layers
+            .iter()
+            .chain([&net.out, &net.residual])
+            .map(|l| l.weight.dims())
+            .collect()
+    }
+
+    /// The network, for fine-tuning.
+    pub fn net(&self) -> &SceneNet {
+        &self.net
+    }
+
+    /// A scene generator from a (fine-tuned) network, run in inference mode.
+    pub fn from_net(net: &SceneNet) -> SceneGenerator {
+        SceneGenerator { net: net.valid() }
+    }
+
+    /// The same hidden features with the output silenced: exactly the identity map
+    /// `θ = denormalize(z)`, a start for refinement where G's own map is collapsed.
+    pub fn identity_like(&self) -> SceneGenerator {
+        let silence = |l: &Linear, keep_first: bool| {
+            let [d_in, d_out] = l.weight.dims();
+            let device = l.weight.device();
+            let mut bias = vec![0.0f32; d_out];
+            if keep_first {
+                bias[0] = 1.0; // an open gate over v = 0
+            }
+            Linear {
+                weight: layers::zeros([d_in, d_out], &device),
+                bias: Some(Param::from_data(TensorData::new(bias, [d_out]), &device)),
+            }
+        };
+        let net = &self.net;
+        SceneGenerator {
+            net: SceneNet {
+                out: silence(&net.out, net.gate),
+                residual: silence(&net.residual, false),
+                ..net.clone()
+            },
+        }
+    }
+
+    /// `[n, 2]` latents → `[n, 2]` normalised configurations.
+    pub fn forward(&self, z: Tensor<2>) -> Tensor<2> {
+        self.net.forward(z)
+    }
+
+    /// Maps latents to normalised configurations in one batch.
+    pub fn map_normalized(&self, z: &[DVec2]) -> Vec<DVec2> {
+        if z.is_empty() {
+            return Vec::new();
+        }
+        let device = self.net.out.weight.device();
+        let flat: Vec<f32> = z.iter().flat_map(|p| [p.x as f32, p.y as f32]).collect();
+        let input = Tensor::<2>::from_data(TensorData::new(flat, [z.len(), 2]), &device);
+        let out = self.forward(input).into_data();
+        let values = out
+            .as_slice::<f32>()
+            .expect("the generator should output f32");
+        values
+            .chunks_exact(2)
+            .map(|v| DVec2::new(f64::from(v[0]), f64::from(v[1])))
+            .collect()
+    }
+}
+
+impl SceneNet {
+    /// `[n, 2]` latents → `[n, 2]` normalised configurations.
+    pub fn forward(&self, z: Tensor<2>) -> Tensor<2> {
+        let [n, _] = z.dims();
+        let device = z.device();
+        let slot = Tensor::<1, Int>::zeros([n], &device);
+        let grid = self.grid.as_ref().map(Param::val);
+        let mut h = layers::point_inputs(z.clone(), self.bands, grid, slot);
+        for layer in &self.layers {
+            h = leaky_relu(layer.forward(h), self.slope);
+        }
+        let delta = offset(self.out.forward(h.clone()), self.gate).add(self.residual.forward(h));
+        squash(z, delta)
+    }
+}
+
+impl LatentMap for SceneGenerator {
+    fn map(&self, z: &[DVec2]) -> Vec<Joints> {
+        self.map_normalized(z)
+            .into_iter()
+            .map(kinematics::denormalize)
+            .collect()
+    }
+}
+
+#[cfg(all(test, feature = "refine"))]
+impl SceneGenerator {
+    /// Adds a constant to the offset head's bias, for tests (`[-8, -8]` collapses the map onto
+    /// the lower corner of joint space).
+    pub(crate) fn with_constant_offset(mut self, offset: [f32; 2]) -> SceneGenerator {
+        let device = self.net.residual.weight.device();
+        self.net.residual.bias = Some(Param::from_data(
+            TensorData::new(offset.to_vec(), [2]),
+            &device,
+        ));
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::small;
+    use super::*;
+    use crate::dataset;
+    use crate::latent::cell_centres;
+
+    #[test]
+    fn the_folded_scene_generator_equals_the_forward_pass() {
+        let device = crate::model::device();
+        let g = small().init(4, &device).perturb_output(5, 0.5);
+        let mask = dataset::random_scene(2).mask();
+        let z = cell_centres(20, 15);
+        let folded = g.scene(&mask).map_normalized(&z);
+        let input = Tensor::<2>::from_data(
+            TensorData::new(
+                z.iter()
+                    .flat_map(|p| [p.x as f32, p.y as f32])
+                    .collect::<Vec<_>>(),
+                [z.len(), 2],
+            ),
+            &device,
+        );
+        let cond = g.condition(condition::mask_batch(&[&mask], &device));
+        let plain = g
+            .forward(input, &cond, Tensor::<1, Int>::zeros([z.len()], &device))
+            .into_data();
+        let plain = plain.as_slice::<f32>().expect("f32 output");
+        let mut moved = 0.0f64;
+        for (k, p) in folded.iter().enumerate() {
+            assert!(
+                (p.x - f64::from(plain[2 * k])).abs() < 1e-5
+                    && (p.y - f64::from(plain[2 * k + 1])).abs() < 1e-5
+            );
+            moved += (*p - z[k]).length();
+        }
+        assert!(
+            moved / z.len() as f64 > 1e-3,
+            "the perturbed generator should not be the identity"
+        );
+    }
+}

@@ -1,0 +1,243 @@
+//! The objective of one refinement step (see the [module docs](super)): the draws of a step
+//! ([`Draw`]), and the cover, pose, edge and stretch terms with their gradient with respect to
+//! the generated configurations ([`objective`]), computed in plain Rust.
+
+use burn::tensor::{Device, Tensor, TensorData};
+use glam::DVec2;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::{RefineConfig, Target};
+use crate::field::DEG_PER_UNIT;
+
+/// One step's objective, each term as weighted into the total.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct RefineStats {
+    /// Steps done after this one.
+    pub step: usize,
+    /// The weighted sum.
+    pub total: f64,
+    /// Sliced Wasserstein distance to the target (degrees², unweighted).
+    pub cover: f64,
+    /// Mean squared pose penetration (degrees², unweighted).
+    pub pose: f64,
+    /// Mean squared edge penetration (degrees², unweighted).
+    pub edge: f64,
+    /// Mean squared excess stretch (unweighted).
+    pub stretch: f64,
+}
+
+/// One step's draws: latents, their neighbours, target samples, projection directions.
+pub(super) struct Draw {
+    pub(super) z: Vec<DVec2>,
+    pub(super) z_next: Vec<DVec2>,
+    pub(super) target: Vec<DVec2>,
+    pub(super) directions: Vec<DVec2>,
+}
+
+impl Draw {
+    /// Draws `batch` latents with a neighbour each, `batch` samples of `target` and
+    /// `projections` directions.
+    pub(super) fn new(
+        batch: usize,
+        projections: usize,
+        target: &Target,
+        rng: &mut ChaCha8Rng,
+    ) -> Draw {
+        let m = (batch as f64).sqrt().ceil() as usize;
+        let h = 1.0 / crate::planner::LatentGrid::PAPER_SIZE as f64;
+        let mut z = Vec::with_capacity(batch);
+        let mut z_next = Vec::with_capacity(batch);
+        for s in 0..batch {
+            let (i, j) = ((s / m) % m, s % m);
+            let p = DVec2::new(
+                (i as f64 + rng.random::<f64>()) / m as f64,
+                (j as f64 + rng.random::<f64>()) / m as f64,
+            );
+            let d = NEIGHBOURS[rng.random_range(0..NEIGHBOURS.len())] * h;
+            let mut q = p + d;
+            if !(0.0..=1.0).contains(&q.x) || !(0.0..=1.0).contains(&q.y) {
+                q = p - d;
+            }
+            z.push(p);
+            z_next.push(q);
+        }
+        let target = (0..batch).map(|_| target.sample(rng)).collect();
+        let directions = (0..projections)
+            .map(|_| DVec2::from_angle(rng.random_range(0.0..std::f64::consts::TAU)))
+            .collect();
+        Draw {
+            z,
+            z_next,
+            target,
+            directions,
+        }
+    }
+
+    /// The latents then their neighbours, `[2 · batch, 2]`.
+    pub(super) fn input(&self, device: &Device) -> Tensor<2> {
+        let flat: Vec<f32> = self
+            .z
+            .iter()
+            .chain(&self.z_next)
+            .flat_map(|p| [p.x as f32, p.y as f32])
+            .collect();
+        Tensor::from_data(TensorData::new(flat, [2 * self.z.len(), 2]), device)
+    }
+}
+
+/// The 8-neighbour steps of the latent grid.
+const NEIGHBOURS: [DVec2; 8] = [
+    DVec2::new(1.0, 0.0),
+    DVec2::new(-1.0, 0.0),
+    DVec2::new(0.0, 1.0),
+    DVec2::new(0.0, -1.0),
+    DVec2::new(1.0, 1.0),
+    DVec2::new(-1.0, -1.0),
+    DVec2::new(1.0, -1.0),
+    DVec2::new(-1.0, 1.0),
+];
+
+/// The objective at generated configurations `out` (normalised; `G(z)` then `G(z')`), and its
+/// gradient with respect to each of them.
+pub(super) fn objective(
+    c: &RefineConfig,
+    target: &Target,
+    draw: &Draw,
+    out: &[DVec2],
+) -> (RefineStats, Vec<DVec2>) {
+    let n = draw.z.len();
+    let (p, p_next) = out.split_at(n);
+    let mut grad = vec![DVec2::ZERO; 2 * n];
+    let deg = |q: DVec2| q * DEG_PER_UNIT;
+
+    // Cover: sliced Wasserstein between G(z) and the target samples, in degrees.
+    let mut cover = 0.0;
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut b: Vec<f64> = Vec::with_capacity(n);
+    for &d in &draw.directions {
+        let a: Vec<f64> = p.iter().map(|q| deg(*q).dot(d)).collect();
+        b.clear();
+        b.extend(draw.target.iter().map(|q| deg(*q).dot(d)));
+        b.sort_by(f64::total_cmp);
+        order.sort_by(|&x, &y| a[x].total_cmp(&a[y]));
+        for (rank, &i) in order.iter().enumerate() {
+            let r = a[i] - b[rank];
+            cover += r * r;
+            grad[i] +=
+                c.lambda_cover * 2.0 * r * d * DEG_PER_UNIT / (n * draw.directions.len()) as f64;
+        }
+    }
+    cover /= (n * draw.directions.len().max(1)) as f64;
+
+    // Pose and edge: penetration past the margin, read from the signed distance.
+    let m = c.margin_deg;
+    let penetration = |q: DVec2| {
+        let (s, g) = target.field.sample(q);
+        let pen = (m - s).max(0.0);
+        (pen * pen, -2.0 * pen * g)
+    };
+    let mut pose = 0.0;
+    for (k, q) in out.iter().enumerate() {
+        let (v, g) = penetration(*q);
+        pose += v;
+        grad[k] += c.lambda_pose * g / (2 * n) as f64;
+    }
+    pose /= (2 * n) as f64;
+    let mut edge = 0.0;
+    let mut stretch = 0.0;
+    let h_deg = |i: usize| deg(draw.z_next[i] - draw.z[i]).length();
+    for i in 0..n {
+        for t in [0.25, 0.5, 0.75] {
+            let (v, g) = penetration(p[i].lerp(p_next[i], t));
+            edge += v;
+            grad[i] += c.lambda_edge * (1.0 - t) * g / (3 * n) as f64;
+            grad[n + i] += c.lambda_edge * t * g / (3 * n) as f64;
+        }
+        let e = deg(p_next[i] - p[i]);
+        let len = e.length();
+        let r = len / h_deg(i);
+        if r > c.max_stretch && len > 0.0 {
+            let x = r - c.max_stretch;
+            stretch += x * x;
+            // d(x²)/d p_next = 2x · e / (len · h), back to normalised units.
+            let g = 2.0 * x * e / (len * h_deg(i)) * DEG_PER_UNIT * c.lambda_stretch / n as f64;
+            grad[n + i] += g;
+            grad[i] -= g;
+        }
+    }
+    edge /= (3 * n) as f64;
+    stretch /= n as f64;
+    let stats = RefineStats {
+        step: 0,
+        total: c.lambda_cover * cover
+            + c.lambda_pose * pose
+            + c.lambda_edge * edge
+            + c.lambda_stretch * stretch,
+        cover,
+        pose,
+        edge,
+        stretch,
+    };
+    (stats, grad)
+}
+
+/// The rows of an `[n, 2]` tensor as points.
+pub(super) fn to_points(t: Tensor<2>) -> Vec<DVec2> {
+    let values = t.into_data().try_to_vec::<f32>().unwrap_or_default();
+    values
+        .chunks_exact(2)
+        .map(|v| DVec2::new(f64::from(v[0]), f64::from(v[1])))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::obstacle_scene;
+    use super::*;
+    use crate::metrics::SceneTruth;
+    use rand::SeedableRng;
+
+    #[test]
+    fn the_objective_gradient_matches_finite_differences() {
+        let mask = obstacle_scene();
+        let truth = SceneTruth::new(&mask, None);
+        let target = Target::new(&truth.cspace, None).expect("free space");
+        let c = RefineConfig {
+            batch: 16,
+            projections: 4,
+            lambda_stretch: 1.0,
+            max_stretch: 0.5,
+            ..RefineConfig::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let draw = Draw::new(c.batch, c.projections, &target, &mut rng);
+        // Points around the obstacle's C-space image, spread so that every term is active.
+        let out: Vec<DVec2> = (0..2 * c.batch)
+            .map(|k| DVec2::new(0.3 + 0.02 * k as f64, 0.2 + 0.011 * k as f64))
+            .collect();
+        let (stats, grad) = objective(&c, &target, &draw, &out);
+        assert!(
+            stats.pose > 0.0 && stats.edge > 0.0 && stats.stretch > 0.0,
+            "{stats:?}"
+        );
+        let eps = 1e-6;
+        for k in [0, 5, 16, 21, 31] {
+            for axis in [DVec2::X, DVec2::Y] {
+                let mut plus = out.clone();
+                plus[k] += axis * eps;
+                let mut minus = out.clone();
+                minus[k] -= axis * eps;
+                let numeric = (objective(&c, &target, &draw, &plus).0.total
+                    - objective(&c, &target, &draw, &minus).0.total)
+                    / (2.0 * eps);
+                let analytic = grad[k].dot(axis);
+                assert!(
+                    (numeric - analytic).abs() <= 1e-3 * numeric.abs().max(1.0),
+                    "point {k}: numeric {numeric}, analytic {analytic}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,204 @@
+//! The refinement loop ([`Refiner`]): a trainable copy of the scene's network, Adam, and the
+//! objective's gradient pushed back through burn's autodiff, in steps of any chunk size.
+
+use std::time::Duration;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use web_time::Instant;
+
+use super::objective::{Draw, objective, to_points};
+use super::{RefineConfig, RefineStats, Start, Target};
+use crate::model::{self, SceneGenerator, SceneNet};
+
+/// Fine-tunes one scene's generator; see the module docs.
+pub struct Refiner {
+    net: SceneNet,
+    optim: ModuleOptimizer,
+    config: RefineConfig,
+    target: Target,
+    rng: ChaCha8Rng,
+    device: Device,
+    steps: usize,
+    started_from: Start,
+    last: Option<RefineStats>,
+    elapsed: Duration,
+}
+
+impl std::fmt::Debug for Refiner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Refiner")
+            .field("steps", &self.steps)
+            .field("started_from", &self.started_from)
+            .field("last", &self.last)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Refiner {
+    /// Prepares the refinement of `map` (a generator folded on the scene whose 1° C-space is
+    /// `truth`) toward `target`.
+    pub fn new(map: &SceneGenerator, target: Target, config: RefineConfig) -> Refiner {
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let (start, started_from) = match config.start {
+            Start::Shipped => (map.clone(), Start::Shipped),
+            Start::Identity => (map.identity_like(), Start::Identity),
+            Start::Auto => {
+                let draw = Draw::new(config.batch, config.projections, &target, &mut rng);
+                let identity = map.identity_like();
+                let score = |g: &SceneGenerator| {
+                    let out = to_points(g.forward(draw.input(&model::device())));
+                    objective(&config, &target, &draw, &out).0.total
+                };
+                if score(&identity) < score(map) {
+                    (identity, Start::Identity)
+                } else {
+                    (map.clone(), Start::Shipped)
+                }
+            }
+        };
+        let device = model::device().autodiff();
+        Refiner {
+            net: start.net().clone().fork(&device).train(),
+            optim: AdamConfig::new().with_epsilon(1e-8).init(),
+            target,
+            rng,
+            device,
+            steps: 0,
+            started_from,
+            last: None,
+            elapsed: Duration::ZERO,
+            config,
+        }
+    }
+
+    /// Steps done so far.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Where the refinement started ([`Start::Shipped`] or [`Start::Identity`]).
+    pub fn started_from(&self) -> Start {
+        self.started_from
+    }
+
+    /// The last step's objective.
+    pub fn last(&self) -> Option<RefineStats> {
+        self.last
+    }
+
+    /// The target it refines toward.
+    pub fn target(&self) -> &Target {
+        &self.target
+    }
+
+    /// Time spent in steps so far.
+    pub fn elapsed(&self) -> Duration {
+        self.elapsed
+    }
+
+    /// One optimiser step.
+    pub fn step(&mut self) -> RefineStats {
+        let t0 = Instant::now();
+        let c = &self.config;
+        let draw = Draw::new(c.batch, c.projections, &self.target, &mut self.rng);
+        let out = self.net.forward(draw.input(&self.device)); // [2n, 2]
+        let values = to_points(out.clone().detach());
+        let (mut stats, grad) = objective(c, &self.target, &draw, &values);
+        let flat: Vec<f32> = grad.iter().flat_map(|g| [g.x as f32, g.y as f32]).collect();
+        let grad = Tensor::<2>::from_data(TensorData::new(flat, [grad.len(), 2]), &self.device);
+        let surrogate = out.mul(grad).sum();
+        let grads = GradientsParams::from_grads(surrogate.backward(), &self.net);
+        self.net = self
+            .optim
+            .step(c.lr * c.lr_factor(self.steps), self.net.clone(), grads);
+        self.steps += 1;
+        stats.step = self.steps;
+        self.last = Some(stats);
+        self.elapsed += t0.elapsed();
+        stats
+    }
+
+    /// Up to `steps` more steps, stopping early once `budget` has passed (`None`: no time
+    /// limit); returns how many were done.
+    pub fn run(&mut self, steps: usize, budget: Option<Duration>) -> usize {
+        let t0 = Instant::now();
+        let mut done = 0;
+        while done < steps && budget.is_none_or(|b| t0.elapsed() < b) {
+            self.step();
+            done += 1;
+        }
+        done
+    }
+
+    /// The refined map so far, for inference.
+    pub fn map(&self) -> SceneGenerator {
+        SceneGenerator::from_net(&self.net)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{obstacle_scene, quick, small_generator};
+    use super::*;
+    use crate::kinematics;
+    use crate::latent::LatentMap;
+    use crate::metrics::SceneTruth;
+    use glam::DVec2;
+
+    #[test]
+    fn the_identity_start_is_the_identity_and_shipped_is_unchanged() {
+        let mask = obstacle_scene();
+        let g = small_generator(&mask).identity_like();
+        let z = crate::latent::cell_centres(9, 7);
+        for (q, z) in g.map(&z).iter().zip(&z) {
+            assert!((*q - kinematics::denormalize(*z)).length() < 1e-3, "{q}");
+        }
+    }
+
+    #[test]
+    fn refinement_lifts_precision_edges_and_is_deterministic_in_chunks() {
+        let mask = obstacle_scene();
+        let truth = SceneTruth::new(&mask, None);
+        let start = small_generator(&mask).identity_like();
+        let before = truth.evaluate(&start);
+        let config = RefineConfig {
+            start: Start::Identity,
+            ..quick()
+        };
+        let target = || Target::new(&truth.cspace, None).expect("free space");
+        let mut r = Refiner::new(&start, target(), config.clone());
+        assert_eq!(r.run(60, None), 60);
+        let after = truth.evaluate(&r.map());
+        // The identity leaks into the obstacle's image; refinement moves the map off it.
+        assert!(
+            after.paper.precision > before.paper.precision + 0.03,
+            "{before:?} → {after:?}"
+        );
+        assert!(after.edge_precision > before.edge_precision + 0.03);
+        assert!(after.coverage > 0.5, "{after:?}");
+
+        let mut chunked = Refiner::new(&start, target(), config);
+        chunked.run(25, None);
+        chunked.run(35, Some(Duration::from_secs(3600)));
+        assert_eq!(chunked.steps(), 60);
+        let z = crate::latent::cell_centres(13, 11);
+        assert_eq!(r.map().map(&z), chunked.map().map(&z));
+    }
+
+    #[test]
+    fn auto_start_picks_the_identity_over_a_collapsed_map() {
+        let mask = obstacle_scene();
+        let truth = SceneTruth::new(&mask, None);
+        // A map that sends everything to one corner: a collapsed start.
+        let collapsed = small_generator(&mask).with_constant_offset([-8.0, -8.0]);
+        let q = collapsed.map_one(DVec2::splat(0.5));
+        assert!(q.x < -89.0 && q.y < 6.0, "collapsed onto a corner: {q}");
+        let target = Target::new(&truth.cspace, None).expect("free space");
+        let r = Refiner::new(&collapsed, target, quick());
+        assert_eq!(r.started_from(), Start::Identity);
+    }
+}

@@ -1,0 +1,36 @@
+//! Helpers of the refinement tests: a small generator, a scene with one obstacle and a quick
+//! configuration.
+
+use super::RefineConfig;
+use crate::Scene;
+use crate::mask::Mask;
+use crate::model::{self, GeneratorConfig, SceneGenerator};
+
+/// A small fresh generator folded on `mask`.
+pub(super) fn small_generator(mask: &Mask) -> SceneGenerator {
+    GeneratorConfig::new()
+        .with_width(16)
+        .with_depth(2)
+        .with_cond_dim(16)
+        .with_channels([4, 4, 4])
+        .init(1, &model::device())
+        .scene(mask)
+}
+
+/// A scene with one circle beside the arm.
+pub(super) fn obstacle_scene() -> Mask {
+    Scene::from_json(
+        r#"{"version": 1, "obstacles": [{"circle": {"center": [1.3, 0.3], "radius": 0.35}}]}"#,
+    )
+    .expect("valid scene")
+    .mask()
+}
+
+/// A configuration that refines quickly.
+pub(super) fn quick() -> RefineConfig {
+    RefineConfig {
+        batch: 256,
+        lr: 5e-3,
+        ..RefineConfig::default()
+    }
+}
