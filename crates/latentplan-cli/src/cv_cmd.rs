@@ -13,7 +13,7 @@ use latentplan_core::model::Generator;
 use latentplan_core::train::TrainConfig;
 
 use crate::train_cmd::{self, RunOptions, TrainCli};
-use crate::{UserError, eval_cmd};
+use crate::{UserError, eval};
 
 /// `latentplan cv` on the command line.
 #[derive(clap::Args, Debug, Clone)]
@@ -81,7 +81,7 @@ fn fold_args(base: &TrainCli, out: &Path, k: usize) -> TrainCli {
 /// resumes the failed folds and only scores the others). Each fold's result is the same
 /// whatever `jobs` is.
 pub fn run(out: &Path, data_path: &Path, base: &TrainCli, jobs: usize) -> Result<(), UserError> {
-    let data = eval_cmd::read_dataset(data_path)?;
+    let data = eval::read_dataset(data_path)?;
     let todo: Vec<usize> = (0..FOLDS).filter(|&k| !is_trained(out, k)).collect();
     for k in (0..FOLDS).filter(|k| !todo.contains(k)) {
         eprintln!(
@@ -114,9 +114,9 @@ pub fn run(out: &Path, data_path: &Path, base: &TrainCli, jobs: usize) -> Result
         let bytes = std::fs::read(&w).map_err(|e| UserError(format!("{}: {e}", w.display())))?;
         let g = Generator::from_bytes_with(&config.generator, &bytes)
             .map_err(|e| UserError(format!("{}: {e}", w.display())))?;
-        let e = eval_cmd::evaluate_fold(&g, &data, k)?;
-        eval_cmd::write_histograms(&e, &dir)?;
-        eval_cmd::write_csv(&e, &dir.join(eval_cmd::csv_name(k)))?;
+        let e = eval::evaluate_fold(&g, &data, k)?;
+        eval::write_histograms(&e, &dir)?;
+        eval::write_csv(&e, &dir.join(eval::csv_name(k)))?;
         if let Err(UserError(why)) = train_cmd::plot_log(&dir) {
             eprintln!("fold {k}: no training curves: {why}");
         }
@@ -195,7 +195,7 @@ fn write(p: &PathBuf, s: &str) -> Result<(), UserError> {
 /// The paper's Table 1: per fold and over the five folds, mean / std / min / max of IoU and
 /// precision on the training and test environments (statistics over all environments of all
 /// folds pooled, and the mean of the per-fold means).
-pub fn table(evals: &[eval_cmd::FoldEval]) -> (String, serde_json::Value) {
+pub fn table(evals: &[eval::FoldEval]) -> (String, serde_json::Value) {
     let mut md = String::from(
         "| fold | set | IoU mean | std | min | max | precision mean | std | min | max |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
@@ -218,7 +218,7 @@ pub fn table(evals: &[eval_cmd::FoldEval]) -> (String, serde_json::Value) {
     }
     row(&mut md, "all (pooled)", "train", &all_train);
     row(&mut md, "all (pooled)", "test", &all_test);
-    let mean_of_means = |f: fn(&eval_cmd::FoldEval) -> &Vec<Metrics>, g: fn(&Metrics) -> f64| {
+    let mean_of_means = |f: fn(&eval::FoldEval) -> &Vec<Metrics>, g: fn(&Metrics) -> f64| {
         let v: Vec<f64> = evals
             .iter()
             .map(|e| Summary::of(&f(e).iter().map(g).collect::<Vec<_>>()).mean)
@@ -226,7 +226,7 @@ pub fn table(evals: &[eval_cmd::FoldEval]) -> (String, serde_json::Value) {
         Summary::of(&v)
     };
     let json = serde_json::json!({
-        "folds": evals.iter().map(eval_cmd::FoldEval::to_json).collect::<Vec<_>>(),
+        "folds": evals.iter().map(eval::FoldEval::to_json).collect::<Vec<_>>(),
         "mean_over_folds": {
             "train_iou": mean_of_means(|e| &e.train, |m| m.iou),
             "test_iou": mean_of_means(|e| &e.test, |m| m.iou),

@@ -1,12 +1,12 @@
 //! `latentplan generate`: the generator's output on a latent grid, as CSV
 //! `z1,z2,theta1,theta2` (latents at cell centres, z1 outer; angles in degrees, unrounded).
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use latentplan_core::latent::{self, LatentMap};
+use serde::Serialize;
 
-use crate::{UserError, load_scene, weights};
+use crate::{UserError, csv_out, load_scene, weights};
 
 /// `latentplan generate` on the command line.
 #[derive(clap::Args, Debug, Clone)]
@@ -74,13 +74,26 @@ pub fn run(
     let (map, _) = crate::adapt::scene_map(&g, &scene.mask(), query, refine_steps)?;
     let z = latent::cell_centres(grid.0, grid.1);
     let thetas = map.map(&z);
-    let mut out = String::with_capacity(z.len() * 48 + 32);
-    out.push_str("z1,z2,theta1,theta2\n");
-    for (z, q) in z.iter().zip(&thetas) {
-        writeln!(out, "{},{},{},{}", z.x, z.y, q.x, q.y)
-            .expect("writing to a String should not fail");
-    }
-    crate::emit(&out)
+    let rows = z.iter().zip(&thetas).map(|(z, q)| Line {
+        z1: z.x,
+        z2: z.y,
+        theta1: q.x,
+        theta2: q.y,
+    });
+    crate::emit(&csv_out::text_or_header(rows))
+}
+
+/// A line of the listing: a latent and its configuration, as `{}` writes them (unrounded).
+#[derive(Default, Serialize)]
+struct Line {
+    #[serde(serialize_with = "csv_out::display")]
+    z1: f64,
+    #[serde(serialize_with = "csv_out::display")]
+    z2: f64,
+    #[serde(serialize_with = "csv_out::display")]
+    theta1: f64,
+    #[serde(serialize_with = "csv_out::display")]
+    theta2: f64,
 }
 
 #[cfg(test)]

@@ -11,11 +11,11 @@ use latentplan_core::{CSpace, JointGrid, Scene};
 
 mod adapt;
 mod alloc;
-mod bench_adapt;
-mod bench_cmd;
+mod bench;
+mod csv_out;
 mod cv_cmd;
 mod dataset_cmd;
-mod eval_cmd;
+mod eval;
 mod generate_cmd;
 mod plan_cmd;
 pub mod plot;
@@ -66,7 +66,7 @@ enum Command {
     /// Train the cGAN on one fold: checkpoints, log.csv, generator.bpk and model.json in --out.
     Train(train_cmd::TrainCli),
     /// Score a generator on a scene or a fold with the paper's metrics.
-    Eval(eval_cmd::EvalCli),
+    Eval(eval::EvalCli),
     /// Print the generator's map on a latent grid as CSV `z1,z2,theta1,theta2`.
     Generate(generate_cmd::GenerateCli),
     /// Train and score all five folds (long) and write the cross-validation table.
@@ -74,7 +74,7 @@ enum Command {
     /// Plan a path on a scene with one planner; `--list` names the planners.
     Plan(plan_cmd::PlanCli),
     /// Benchmarks: `scalability` (the paper's Fig. 10) and `success` (valid-path shares).
-    Bench(bench_cmd::BenchCli),
+    Bench(bench::BenchCli),
     /// Store a generator's weights in half precision (f16, half the bytes; batch norm stays
     /// f32) and print what that changes on a scene: the paper's metrics and the largest joint
     /// difference over a 128 × 128 latent grid.

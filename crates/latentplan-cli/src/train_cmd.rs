@@ -15,7 +15,7 @@ use latentplan_core::model::Generator;
 use latentplan_core::train::{self, LOG_FILE, RunEvent, TrainConfig};
 use serde_json::json;
 
-use crate::eval_cmd::{self, FoldEval};
+use crate::eval::{self, FoldEval};
 use crate::{UserError, plot};
 
 /// The scene whose metrics `model.json` records for the shipped-weights test.
@@ -265,7 +265,7 @@ pub fn train(a: &TrainCli, data: &Dataset) -> Result<(TrainConfig, f64), UserErr
     train_with(a, data, progress_bar)
 }
 
-/// [`train`], with the progress bar made by `make_bar(steps)` (`cv` puts several on one
+/// [`train`](fn@train), with the progress bar made by `make_bar(steps)` (`cv` puts several on one
 /// terminal), in a pool of `a.options.threads` threads of its own.
 pub fn train_with(
     a: &TrainCli,
@@ -325,7 +325,7 @@ fn train_in_pool(
 }
 
 pub fn run(a: &TrainCli) -> Result<(), UserError> {
-    let data = eval_cmd::read_dataset(&a.options.data)?;
+    let data = eval::read_dataset(&a.options.data)?;
     let t = Instant::now();
     let (config, wall_s) = train(a, &data)?;
     let pngs = plot_log(&a.out).unwrap_or_else(|UserError(e)| {
@@ -340,11 +340,11 @@ pub fn run(a: &TrainCli) -> Result<(), UserError> {
     let eval = if a.skip_eval {
         None
     } else {
-        Some(eval_cmd::evaluate_fold(&g, &data, config.fold)?)
+        Some(eval::evaluate_fold(&g, &data, config.fold)?)
     };
     if let Some(e) = &eval {
-        eval_cmd::write_histograms(e, &a.out)?;
-        eval_cmd::write_csv(e, &a.out.join(eval_cmd::csv_name(e.fold)))?;
+        eval::write_histograms(e, &a.out)?;
+        eval::write_csv(e, &a.out.join(eval::csv_name(e.fold)))?;
         eprint!("{}", e.to_text());
     }
     let p = write_model_json(

@@ -1,6 +1,6 @@
-//! `latentplan eval`: the paper's metrics (CONVENTIONS.md) of a generator on one scene, or on a
-//! fold's training and test environments (mean / std / min / max like the paper's Table 1, and
-//! IoU histograms like its Fig. 7).
+//! A fold's scores (`latentplan eval --fold`, `train`, `cv`): per environment, the paper's
+//! metrics and the share of its free space in the largest piece; the Table 1 statistics as
+//! text and JSON, the per-environment CSV and the IoU histograms.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -8,65 +8,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use latentplan_core::dataset::Dataset;
-use latentplan_core::metrics::{self, FpDepths, MapMetrics, Metrics, SceneTruth, Summary};
+use latentplan_core::metrics::{self, FpDepths, Metrics, Summary};
 use latentplan_core::model::Generator;
+use serde::Serialize;
 use serde_json::json;
 
-use crate::{UserError, load_scene, plot, weights};
-
-/// `latentplan eval` on the command line: exactly one of `--scene` and `--fold`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct EvalCli {
-    /// Score one scene file: iou, precision, sample_precision, tp, fp, fn, and the map's
-    /// coverage of the target piece and edge precision (CONVENTIONS.md).
-    #[arg(long, conflicts_with_all = ["fold", "scenes"], required_unless_present_any = ["fold", "scenes"])]
-    pub scene: Option<PathBuf>,
-    /// Score every scene file (`*.json`) in a folder: one row per scene.
-    #[arg(long, conflicts_with = "fold")]
-    pub scenes: Option<PathBuf>,
-    /// Score a fold's 801 training and 200 test environments (Table 1 statistics).
-    #[arg(long)]
-    pub fold: Option<usize>,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
-    /// Generator weights (burnpack) instead of the shipped ones.
-    #[arg(long)]
-    pub weights: Option<PathBuf>,
-    /// The data set, for --fold.
-    #[arg(long, default_value = "data")]
-    pub data: PathBuf,
-    /// Folder for the IoU histogram PNGs, for --fold.
-    #[arg(long, default_value = ".")]
-    pub plots: PathBuf,
-    /// Also write each environment's figures to this CSV file, for --fold: which set it is in,
-    /// its index in the data set, the share of its free space in the largest piece, its free
-    /// and generated point counts, IoU, precision and sample precision.
-    #[arg(long, requires = "fold")]
-    pub csv: Option<PathBuf>,
-    /// Adapting the map to each scene first (`--scene`, `--scenes`).
-    #[command(flatten)]
-    pub refine: crate::adapt::RefineArgs,
-}
-
-impl EvalCli {
-    /// Runs the command.
-    pub fn run(&self) -> Result<(), UserError> {
-        if self.fold.is_some() && self.refine.steps().is_some() {
-            return Err(UserError(
-                "--refine applies to --scene and --scenes, not to --fold".into(),
-            ));
-        }
-        match (&self.scene, &self.scenes, self.fold) {
-            (Some(scene), _, _) => run_scene(scene, self),
-            (None, Some(dir), _) => run_scenes(dir, self),
-            (None, None, Some(k)) => run_fold(self, k),
-            (None, None, None) => Err(UserError(
-                "eval: give --scene FILE, --scenes DIR or --fold K".into(),
-            )),
-        }
-    }
-}
+use super::create_file;
+use crate::csv_out::{self, fixed};
+use crate::{UserError, plot};
 
 /// A fold's per-environment metrics.
 #[derive(Debug, Clone)]
@@ -155,30 +104,30 @@ impl FoldEval {
 
     /// One CSV row per environment, training environments first.
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(
-            "set,environment,largest_share,one_piece,free,generated,iou,precision,sample_precision,tp,fp,fn\n",
-        );
-        for (set, envs, m, l) in [
+        let sets = [
             ("train", &self.train_envs, &self.train, &self.train_largest),
             ("test", &self.test_envs, &self.test, &self.test_largest),
-        ] {
+        ];
+        csv_out::text_or_header(sets.into_iter().flat_map(|(set, envs, m, l)| {
             debug_assert!(envs.len() == m.len() && m.len() == l.len());
-            for ((e, x), share) in envs.iter().zip(m).zip(l) {
-                s.push_str(&format!(
-                    "{set},{e},{share:.6},{},{},{},{:.5},{:.5},{:.5},{},{},{}\n",
-                    *share >= metrics::ONE_PIECE_SHARE,
-                    x.tp + x.fn_,
-                    x.tp + x.fp,
-                    x.iou,
-                    x.precision,
-                    x.sample_precision,
-                    x.tp,
-                    x.fp,
-                    x.fn_
-                ));
-            }
-        }
-        s
+            envs.iter()
+                .zip(m)
+                .zip(l)
+                .map(move |((&environment, x), &share)| EnvLine {
+                    set,
+                    environment,
+                    largest_share: share,
+                    one_piece: share >= metrics::ONE_PIECE_SHARE,
+                    free: x.tp + x.fn_,
+                    generated: x.tp + x.fp,
+                    iou: x.iou,
+                    precision: x.precision,
+                    sample_precision: x.sample_precision,
+                    tp: x.tp,
+                    fp: x.fp,
+                    fn_: x.fn_,
+                })
+        }))
     }
 
     /// The Table 1 statistics as text.
@@ -228,6 +177,28 @@ impl FoldEval {
         }
         s
     }
+}
+
+/// A line of the per-environment CSV ([`FoldEval::to_csv`]).
+#[derive(Default, Serialize)]
+struct EnvLine {
+    set: &'static str,
+    environment: usize,
+    #[serde(serialize_with = "fixed::<6, _>")]
+    largest_share: f64,
+    one_piece: bool,
+    free: usize,
+    generated: usize,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    iou: f64,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    precision: f64,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    sample_precision: f64,
+    tp: usize,
+    fp: usize,
+    #[serde(rename = "fn")]
+    fn_: usize,
 }
 
 /// Scores `g` on the environments `envs` of `data`, on all cores: per environment its metrics and
@@ -334,15 +305,6 @@ pub fn write_histograms(e: &FoldEval, dir: &Path) -> Result<Vec<PathBuf>, UserEr
     Ok(paths)
 }
 
-/// Creates (or empties) the file `path` and its folder.
-fn create_file(path: &Path) -> Result<std::fs::File, UserError> {
-    let err = |e: std::io::Error| UserError(format!("{}: {e}", path.display()));
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(err)?;
-    }
-    std::fs::File::create(path).map_err(err)
-}
-
 /// Writes each environment's figures ([`FoldEval::to_csv`]) to `path`, creating its folder.
 pub fn write_csv(e: &FoldEval, path: &Path) -> Result<(), UserError> {
     use std::io::Write;
@@ -354,129 +316,6 @@ pub fn write_csv(e: &FoldEval, path: &Path) -> Result<(), UserError> {
 /// The per-environment CSV's name in a training run's folder.
 pub fn csv_name(fold: usize) -> String {
     format!("environments_fold{fold}.csv")
-}
-
-/// Reads a data set given as a file or as the folder `latentplan dataset` wrote.
-pub fn read_dataset(path: &Path) -> Result<Dataset, UserError> {
-    let file = if path.is_dir() {
-        path.join("dataset.lpds")
-    } else {
-        path.to_path_buf()
-    };
-    Dataset::read(&file).map_err(|e| UserError(format!("{}: {e}", file.display())))
-}
-
-/// One scene's figures under a (possibly adapted) map.
-fn score_scene(
-    g: &Generator,
-    scene: &latentplan_core::Scene,
-    cli: &EvalCli,
-) -> Result<MapMetrics, UserError> {
-    let mask = scene.mask();
-    let query = scene.start.zip(scene.goal);
-    let (map, _) = crate::adapt::scene_map(g, &mask, query, cli.refine.steps())?;
-    Ok(SceneTruth::new(&mask, query).evaluate(&map))
-}
-
-/// `latentplan eval --scene FILE`.
-pub fn run_scene(path: &Path, cli: &EvalCli) -> Result<(), UserError> {
-    let scene = load_scene(path)?;
-    let g = weights::load(cli.weights.as_deref())?;
-    let m = score_scene(&g, &scene, cli)
-        .map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
-    if cli.json {
-        crate::emit(&(serde_json::to_string(&m).expect("metrics should serialise") + "\n"))?;
-    } else {
-        let p = &m.paper;
-        crate::emit(&format!(
-            "iou {:.4}\nprecision {:.4}\nsample_precision {:.4}\ntp {}\nfp {}\nfn {}\ncoverage {:.4}\nedge_precision {:.4}\n",
-            p.iou, p.precision, p.sample_precision, p.tp, p.fp, p.fn_, m.coverage, m.edge_precision
-        ))?;
-    }
-    Ok(())
-}
-
-/// `latentplan eval --scenes DIR`: every `*.json` file of the folder, by name.
-fn run_scenes(dir: &Path, cli: &EvalCli) -> Result<(), UserError> {
-    let err = |e: std::io::Error| UserError(format!("{}: {e}", dir.display()));
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(err)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        return Err(UserError(format!(
-            "{}: no scene files (*.json)",
-            dir.display()
-        )));
-    }
-    let g = weights::load(cli.weights.as_deref())?;
-    let mut rows = Vec::with_capacity(files.len());
-    for f in &files {
-        let scene = load_scene(f)?;
-        let m = score_scene(&g, &scene, cli)
-            .map_err(|e| UserError(format!("{}: {}", f.display(), e.0)))?;
-        let name = f
-            .file_name()
-            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-        rows.push((name, m));
-    }
-    if cli.json {
-        let list: Vec<serde_json::Value> = rows
-            .iter()
-            .map(|(name, m)| {
-                let mut v = serde_json::to_value(m).expect("metrics should serialise");
-                v["scene"] = json!(name);
-                v
-            })
-            .collect();
-        crate::emit(&(serde_json::to_string_pretty(&list).expect("rows should serialise") + "\n"))
-    } else {
-        let mut s = format!(
-            "{:<32} {:>6} {:>9} {:>7} {:>8} {:>6}\n",
-            "scene", "iou", "precision", "samples", "coverage", "edges"
-        );
-        for (name, m) in &rows {
-            s.push_str(&format!(
-                "{name:<32} {:>6.4} {:>9.4} {:>7.4} {:>8.4} {:>6.4}\n",
-                m.paper.iou,
-                m.paper.precision,
-                m.paper.sample_precision,
-                m.coverage,
-                m.edge_precision
-            ));
-        }
-        crate::emit(&s)
-    }
-}
-
-/// `latentplan eval --fold K`.
-fn run_fold(cli: &EvalCli, k: usize) -> Result<(), UserError> {
-    let g = weights::load(cli.weights.as_deref())?;
-    let data = read_dataset(&cli.data)?;
-    // Scoring a fold takes minutes: find out first whether the CSV can be written at all.
-    if let Some(csv) = &cli.csv {
-        drop(create_file(csv)?);
-    }
-    let e = evaluate_fold(&g, &data, k)?;
-    let pngs = write_histograms(&e, &cli.plots)?;
-    if let Some(csv) = &cli.csv {
-        write_csv(&e, csv)?;
-        eprintln!("wrote {}", csv.display());
-    }
-    if cli.json {
-        crate::emit(
-            &(serde_json::to_string_pretty(&e.to_json()).expect("the table should serialise")
-                + "\n"),
-        )?;
-    } else {
-        crate::emit(&e.to_text())?;
-    }
-    for p in pngs {
-        eprintln!("wrote {}", p.display());
-    }
-    Ok(())
 }
 
 #[cfg(test)]

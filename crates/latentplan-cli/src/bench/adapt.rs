@@ -18,6 +18,9 @@ use latentplan_core::refine::{self, Choice, RefineConfig, Refiner, Target};
 use latentplan_core::scene::Scene;
 use latentplan_core::wild;
 
+use serde::Serialize;
+
+use crate::csv_out::{self, fixed};
 use crate::{UserError, plot};
 
 /// The options of `bench adapt`.
@@ -162,7 +165,7 @@ impl AdaptArgs {
                 scenes.push(("fold0", format!("env{e}"), data.environments[e].scene()));
             }
         }
-        let bar = crate::bench_cmd::progress(scenes.len(), "adapt");
+        let bar = super::progress(scenes.len(), "adapt");
         let rows = scenes
             .iter()
             .filter_map(|(set, name, s)| {
@@ -315,49 +318,74 @@ pub fn table(rows: &[AdaptRow], generator: &str, args: &AdaptArgs) -> String {
     s
 }
 
+/// A line of adapt.csv: one map's figures on one scene.
+#[derive(Default, Serialize)]
+struct CsvLine<'a> {
+    set: &'a str,
+    scene: &'a str,
+    pieces: usize,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    target_share: f64,
+    map: &'a str,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    iou: f64,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    precision: f64,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    sample_precision: f64,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    coverage: f64,
+    #[serde(serialize_with = "fixed::<5, _>")]
+    edge_precision: f64,
+    pairs: usize,
+    #[serde(serialize_with = "fixed::<4, _>")]
+    astar_valid_no_repair: f64,
+    #[serde(serialize_with = "fixed::<4, _>")]
+    astar_length_ratio: f64,
+    steps: usize,
+    #[serde(serialize_with = "fixed::<3, _>")]
+    seconds: f64,
+    /// What adaptation started from; empty for the shipped map.
+    started_from: Option<&'a str>,
+    /// Whether the adapted map was kept; empty for the shipped map.
+    kept_adapted: Option<bool>,
+}
+
+/// adapt.csv: per scene, a line for the shipped, the adapted and the chosen map.
 fn csv(rows: &[AdaptRow]) -> String {
-    let mut s = String::from(
-        "set,scene,pieces,target_share,map,iou,precision,sample_precision,coverage,edge_precision,pairs,astar_valid_no_repair,astar_length_ratio,steps,seconds,started_from,kept_adapted\n",
-    );
-    for r in rows {
-        for (map, m, steps, secs) in [
+    csv_out::text_or_header(rows.iter().flat_map(|r| {
+        [
             ("shipped", &r.shipped, 0, 0.0),
             ("adapted", &r.adapted, r.steps, r.seconds),
             ("chosen", &r.chosen, r.steps, r.seconds),
-        ] {
+        ]
+        .map(|(map, m, steps, seconds)| {
             let x = &m.metrics;
-            let _ = writeln!(
-                s,
-                "{},{},{},{:.5},{map},{:.5},{:.5},{:.5},{:.5},{:.5},{},{:.4},{:.4},{steps},{secs:.3},{},{}",
-                r.set,
-                r.name,
-                r.pieces,
-                x.target_share,
-                x.paper.iou,
-                x.paper.precision,
-                x.paper.sample_precision,
-                x.coverage,
-                x.edge_precision,
-                m.planning.pairs,
-                m.planning.valid_without_repair,
-                m.planning.median_length_ratio,
-                if map == "shipped" {
-                    ""
-                } else {
-                    match r.started_from {
-                        refine::Start::Identity => "identity",
-                        _ => "shipped",
-                    }
-                },
-                if map == "shipped" {
-                    String::new()
-                } else {
-                    r.kept_adapted.to_string()
-                }
-            );
-        }
-    }
-    s
+            let shipped = map == "shipped";
+            CsvLine {
+                set: r.set,
+                scene: &r.name,
+                pieces: r.pieces,
+                target_share: x.target_share,
+                map,
+                iou: x.paper.iou,
+                precision: x.paper.precision,
+                sample_precision: x.paper.sample_precision,
+                coverage: x.coverage,
+                edge_precision: x.edge_precision,
+                pairs: m.planning.pairs,
+                astar_valid_no_repair: m.planning.valid_without_repair,
+                astar_length_ratio: m.planning.median_length_ratio,
+                steps,
+                seconds,
+                started_from: (!shipped).then_some(match r.started_from {
+                    refine::Start::Identity => "identity",
+                    _ => "shipped",
+                }),
+                kept_adapted: (!shipped).then_some(r.kept_adapted),
+            }
+        })
+    }))
 }
 
 fn write(rows: &[AdaptRow], out: &Path) -> Result<(), UserError> {

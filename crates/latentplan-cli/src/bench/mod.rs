@@ -1,0 +1,228 @@
+//! `latentplan bench`: `scalability` (the paper's Fig. 10), `success` (valid-path shares of
+//! every planner on fold 0's test environments) and `adapt` (the shipped map against the map
+//! adapted to each scene), a module each.
+//!
+//! `scalability` and `success` take their latent map from [`crate::plan_cmd::map_source`], the
+//! one place where the generator is chosen, and print which map they used.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use latentplan_core::cspace::CSpace;
+use latentplan_core::dataset;
+use latentplan_core::kinematics::Joints;
+use rand::Rng;
+
+use crate::UserError;
+use crate::plan_cmd::map_source;
+
+pub mod adapt;
+mod naive;
+pub mod scalability;
+pub mod success;
+
+/// `latentplan bench` on the command line.
+#[derive(clap::Args, Debug, Clone)]
+pub struct BenchCli {
+    #[command(subcommand)]
+    pub which: Bench,
+    /// Generator weights for the latent planners (a `.bpk`; default: the shipped ones).
+    #[arg(long, global = true)]
+    pub weights: Option<PathBuf>,
+}
+
+/// The benchmarks.
+#[derive(clap::Subcommand, Debug, Clone)]
+pub enum Bench {
+    /// Time of collision checks, the generator and end-to-end planning against obstacle count.
+    Scalability {
+        /// Obstacle counts.
+        #[arg(long, value_delimiter = ',', default_value = "1,2,5,10,20,50,100,200",
+              value_parser = obstacle_count)]
+        counts: Vec<usize>,
+        /// Random scenes per count (the medians are reported).
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(1..=1000))]
+        scenes: u16,
+        /// Timed repetitions per scene (the fastest counts, to keep other load out).
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u16).range(1..=100))]
+        repeats: u16,
+        /// Seed of the scenes and the start/goal pairs.
+        #[arg(long, default_value_t = 2020)]
+        seed: u64,
+        /// Folder for scalability.csv, scalability.png and scalability-area.png.
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+    },
+    /// Valid-path shares with and without repair, path lengths and times, per planner.
+    Success {
+        /// Start/goal pairs, spread evenly over fold 0's 200 test environments.
+        #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+        pairs: u32,
+        /// Test environments of fold 0 to use (the first N).
+        #[arg(long, default_value_t = 200)]
+        envs: usize,
+        /// Seed of the start/goal pairs.
+        #[arg(long, default_value_t = 2020)]
+        seed: u64,
+        /// Folder for success.csv.
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+    },
+    /// The shipped map against the map adapted to each scene (wild scenes and fold 0's test
+    /// scenes): precision, coverage, edge precision, latent A* without repair, time.
+    Adapt(adapt::AdaptArgs),
+}
+
+impl BenchCli {
+    /// Runs the benchmark.
+    pub fn run(&self) -> Result<(), UserError> {
+        let source = || map_source(self.weights.as_deref());
+        match &self.which {
+            Bench::Scalability {
+                counts,
+                scenes,
+                repeats,
+                seed,
+                out,
+            } => {
+                let source = source()?;
+                let rows = scalability::scalability(
+                    &source,
+                    counts,
+                    (*scenes).into(),
+                    (*repeats).into(),
+                    *seed,
+                );
+                crate::emit(&scalability::scalability_table(&rows, source.name()))?;
+                scalability::write_scalability(&rows, out)
+            }
+            Bench::Success {
+                pairs,
+                envs,
+                seed,
+                out,
+            } => {
+                let source = source()?;
+                let result = success::success(
+                    &source,
+                    *pairs as usize,
+                    (*envs).clamp(1, dataset::TEST_PER_FOLD),
+                    *seed,
+                )?;
+                crate::emit(&success::success_table(&result, source.name()))?;
+                success::write_success(&result, out)
+            }
+            Bench::Adapt(args) => {
+                let g = crate::weights::load(self.weights.as_deref())?;
+                args.run(&g, &crate::weights::name(self.weights.as_deref()))
+            }
+        }
+    }
+}
+
+/// A progress bar over `len` steps of `what`, on stderr.
+pub(crate) fn progress(len: usize, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed})")
+            .expect("the progress template should be valid")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_owned());
+    bar
+}
+
+/// An obstacle count of `bench scalability`: 0 to the most a scene may hold.
+fn obstacle_count(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not an obstacle count"))?;
+    if n > latentplan_core::scene::MAX_OBSTACLES {
+        return Err(format!(
+            "{n} obstacles is more than a scene may hold ({})",
+            latentplan_core::scene::MAX_OBSTACLES
+        ));
+    }
+    Ok(n)
+}
+
+/// Milliseconds since `t`.
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// The fastest of `repeats` runs of `f` (ms) and its last result.
+fn fastest<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..repeats.max(1) {
+        let t = Instant::now();
+        let r = f();
+        best = best.min(ms(t));
+        out = Some(r);
+    }
+    (best, out.expect("at least one run"))
+}
+
+/// A random pair of distinct free 1° grid points in one connected component (`labels` from
+/// [`CSpace::path_components`]), if the scene has one within a few hundred tries.
+pub fn connected_pair(
+    cs: &CSpace,
+    labels: &[usize],
+    rng: &mut impl Rng,
+) -> Option<(Joints, Joints)> {
+    let free: Vec<usize> = (0..labels.len())
+        .filter(|&k| labels[k] != usize::MAX)
+        .collect();
+    if free.len() < 2 {
+        return None;
+    }
+    for _ in 0..500 {
+        let a = free[rng.random_range(0..free.len())];
+        let b = free[rng.random_range(0..free.len())];
+        if a != b && labels[a] == labels[b] {
+            return Some((cs.grid.point(a), cs.grid.point(b)));
+        }
+    }
+    None
+}
+
+/// A table cell: `x` with `digits` decimals, or `–` where it is not a number.
+fn cell(x: f64, digits: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.digits$}")
+    } else {
+        "–".to_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use latentplan_core::JointGrid;
+    use latentplan_core::collision::CollisionChecker;
+    use latentplan_core::mask::{self, Mask};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    #[test]
+    fn connected_pairs_share_a_component() {
+        // A full-height wall at x ∈ [1.0, 1.125] in the upper half cuts the sweep of link 2.
+        let mut m = Mask::EMPTY;
+        for row in 0..mask::ROWS {
+            m.set(row, 16, true);
+        }
+        let cs = CSpace::compute(&m, JointGrid::new(5.0).expect("valid"));
+        let labels = cs.path_components(&CollisionChecker::new(&m));
+        assert!(labels.iter().filter(|l| **l != usize::MAX).count() > 0);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (a, b) = connected_pair(&cs, &labels, &mut rng).expect("free points exist");
+        assert_eq!(
+            labels[cs.grid.nearest_index(a)],
+            labels[cs.grid.nearest_index(b)]
+        );
+    }
+}
