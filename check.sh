@@ -25,6 +25,8 @@ step "rustfmt"
 cargo fmt --all -- --check
 step "clippy (native, all targets, warnings are errors)"
 cargo clippy --workspace --all-targets -- -D warnings
+step "docs (broken intra-doc links are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 step "tests"
 cargo test --workspace
 step "core crate for wasm32"

@@ -32,7 +32,7 @@ pub const JOINT: &str = "Joint space view";
 pub const LATENT: &str = "Latent space view";
 
 /// Frames the app may take to finish its pipeline after a change.
-const MAX_SETTLE_FRAMES: usize = 400;
+pub const MAX_SETTLE_FRAMES: usize = 400;
 
 /// A scene of the harness: `tests/scenes/NAME.json`, else the repository's
 /// `examples/NAME.scene.json` (the conventions' scene format).
@@ -79,19 +79,44 @@ pub fn open_with(
 
 /// The app in `state` in a window of `size` points, its pipeline finished.
 pub fn open_state(state: AppState, size: [f32; 2]) -> Harness<'static, LatentPlanApp> {
-    let mut harness = Harness::builder()
+    // The app's fonts are installed before the first frame, as `LatentPlanApp::new` does.
+    let mut harness = builder(size).build_ui_state(
+        |ui, app: &mut LatentPlanApp| app.show(ui),
+        LatentPlanApp::with_state(state, ""),
+    );
+    settle(&mut harness);
+    harness
+}
+
+/// A harness builder as every test here uses it: `size` points at one pixel per point, the
+/// app's fonts installed, rendered by lavapipe.
+pub fn builder<S>(size: [f32; 2]) -> egui_kittest::HarnessBuilder<S> {
+    Harness::builder()
         .with_size(size)
         .with_pixels_per_point(1.0)
         .with_max_steps(MAX_SETTLE_FRAMES as u64)
-        // The app's fonts, before the first frame, as `LatentPlanApp::new` installs them.
         .with_context_setup(latentplan_app::fonts::install)
         .wgpu_setup(lavapipe())
-        .build_ui_state(
-            |ui, app: &mut LatentPlanApp| app.show(ui),
-            LatentPlanApp::with_state(state, ""),
-        );
-    settle(&mut harness);
-    harness
+}
+
+/// A document on `scene` with `planner` and the shipped generator (not adapted), its pipeline
+/// finished: what a single view is rendered from.
+///
+/// # Panics
+/// When the pipeline does not finish within [`MAX_SETTLE_FRAMES`] updates.
+pub fn settled_doc(scene: &Scene, planner: PlannerKind) -> latentplan_app::doc::Doc {
+    let (source, _) = latentplan_app::mapping_source();
+    let mut doc = latentplan_app::doc::Doc::new(latentplan_app::pipeline::Pipeline::new(source));
+    doc.open(scene.clone());
+    doc.set_planner(planner);
+    doc.adapt = false;
+    for _ in 0..MAX_SETTLE_FRAMES {
+        doc.pipe.update(&doc.inputs(), false, 1e9);
+        if !doc.pipe.pending() {
+            return doc;
+        }
+    }
+    panic!("the pipeline did not finish within {MAX_SETTLE_FRAMES} updates");
 }
 
 /// wgpu on Mesa's lavapipe (Vulkan on the CPU), the renderer the snapshots were taken with.

@@ -1,0 +1,126 @@
+//! Each view rendered alone, as egui_demo_lib tests its demos: the view's own `ui` in a bare
+//! harness over a document whose pipeline has finished, compared with a committed snapshot.
+//! A change that breaks one view fails that view's snapshot here, whatever the app's layout.
+
+use egui::Vec2;
+use egui_kittest::kittest::Queryable as _;
+use latentplan_app::doc::Doc;
+use latentplan_app::pipeline::Timings;
+use latentplan_app::plan::PlannerKind;
+use latentplan_app::views::gallery::GalleryView;
+use latentplan_app::views::joint::JointView;
+use latentplan_app::views::latent::LatentView;
+use latentplan_app::views::metrics::MetricsView;
+use latentplan_app::views::planning::PlanningView;
+use latentplan_app::views::workspace::WorkspaceView;
+use latentplan_harness::{JOINT, LATENT, WORKSPACE, builder, scene, settled_doc};
+
+/// A canvas view's size: the box its `ui` fills.
+const CANVAS: [f32; 2] = [360.0, 300.0];
+/// A side-panel section's size.
+const PANEL: [f32; 2] = [340.0, 420.0];
+
+/// Renders `show` over `doc` in a harness of `size` and compares it with `NAME.png`; the
+/// failure message, if it differs.
+fn snapshot<S: 'static>(
+    name: &str,
+    size: [f32; 2],
+    state: S,
+    show: impl FnMut(&mut egui::Ui, &mut S) + 'static,
+) -> (Option<String>, egui_kittest::Harness<'static, S>) {
+    let mut h = builder(size).build_ui_state(show, state);
+    h.run();
+    let failed = h.try_snapshot(name).err().map(|e| format!("{name}: {e}"));
+    (failed, h)
+}
+
+fn clutter() -> Doc {
+    settled_doc(&scene("clutter"), PlannerKind::LatentAstar)
+}
+
+#[test]
+fn each_canvas_view_alone_matches_its_snapshot() {
+    let max = Vec2::from(CANVAS);
+    let mut failures = Vec::new();
+    let (f, h) = snapshot(
+        "alone_workspace",
+        CANVAS,
+        (WorkspaceView::default(), clutter()),
+        move |ui, (view, doc)| view.ui(ui, doc, max),
+    );
+    failures.extend(f);
+    assert!(
+        h.query_by_label(WORKSPACE).is_some(),
+        "the workspace labels itself"
+    );
+    let (f, h) = snapshot(
+        "alone_joint",
+        CANVAS,
+        (JointView::new(), clutter()),
+        move |ui, (view, doc)| view.ui(ui, doc, max),
+    );
+    failures.extend(f);
+    assert!(
+        h.query_by_label(JOINT).is_some(),
+        "the joint view labels itself"
+    );
+    let (f, h) = snapshot(
+        "alone_latent",
+        CANVAS,
+        (LatentView::new(), clutter()),
+        move |ui, (view, doc)| view.ui(ui, doc, max),
+    );
+    failures.extend(f);
+    assert!(
+        h.query_by_label(LATENT).is_some(),
+        "the latent view labels itself"
+    );
+    assert!(
+        failures.is_empty(),
+        "snapshots differ:\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn each_panel_section_alone_matches_its_snapshot() {
+    let mut failures = Vec::new();
+    let (f, h) = snapshot(
+        "alone_planning",
+        PANEL,
+        (PlanningView, clutter()),
+        |ui, (view, doc)| view.ui(ui, doc),
+    );
+    failures.extend(f);
+    // The status line reports the exact check of the document's path.
+    assert!(
+        h.query_by_label_contains("Valid: the exact check finds no collision")
+            .is_some()
+    );
+    let (f, _) = snapshot(
+        "alone_gallery",
+        PANEL,
+        (GalleryView::default(), clutter()),
+        |ui, (view, doc)| view.ui(ui, doc),
+    );
+    failures.extend(f);
+    // The stage costs differ from run to run: the snapshot shows them zeroed.
+    let mut doc = clutter();
+    doc.pipe.timings = Timings::default();
+    let (f, h) = snapshot(
+        "alone_metrics",
+        PANEL,
+        (MetricsView, doc),
+        |ui, (view, doc)| view.ui(ui, doc, 16.0),
+    );
+    failures.extend(f);
+    assert!(
+        h.query_by_label_contains("IoU").is_some(),
+        "the metrics name the IoU"
+    );
+    assert!(
+        failures.is_empty(),
+        "snapshots differ:\n{}",
+        failures.join("\n")
+    );
+}
