@@ -132,9 +132,7 @@ pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
                 let v = numbers(value, 2, name)?;
                 scene.insert(name.into(), Value::Array(v));
             }
-            "p" => {
-                planner = value.parse::<PlannerKind>().map_err(syntax)?
-            }
+            "p" => planner = value.parse::<PlannerKind>().map_err(syntax)?,
             "c" => {
                 criterion = value
                     .parse::<Criterion>()
