@@ -10,6 +10,7 @@ pub mod collision;
 pub mod cspace;
 pub mod dataset;
 pub mod field;
+pub mod geometry;
 pub mod kinematics;
 pub mod latent;
 pub mod mask;

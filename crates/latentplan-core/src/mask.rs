@@ -1,4 +1,5 @@
-//! The workspace grid and the 32 × 24 obstacle mask (the cGAN's condition `c`).
+//! The 32 × 24 obstacle mask (the cGAN's condition `c`) over the workspace grid of
+//! [`crate::geometry`] (whose bounds and cell geometry this module re-exports).
 //!
 //! The workspace `x ∈ [-1, 2], y ∈ [-2, 2]` is cut into 0.125 × 0.125 cells: 32 rows along y
 //! (row 0 at the top, `y ∈ [1.875, 2]`) and 24 columns along x (col 0 at the left,
@@ -7,50 +8,11 @@
 
 use std::fmt;
 
-use glam::DVec2;
+use crate::geometry::Shape;
 
-use crate::scene::Shape;
-
-/// Number of mask rows (along y).
-pub const ROWS: usize = 32;
-/// Number of mask columns (along x).
-pub const COLS: usize = 24;
-/// Side of one cell in workspace units (a power of two, so grid lines are exact in floating point).
-pub const CELL: f64 = 0.125;
-/// Left edge of the workspace.
-pub const X_MIN: f64 = -1.0;
-/// Right edge of the workspace.
-pub const X_MAX: f64 = 2.0;
-/// Bottom edge of the workspace.
-pub const Y_MIN: f64 = -2.0;
-/// Top edge of the workspace.
-pub const Y_MAX: f64 = 2.0;
-
-/// An axis-aligned box `[min, max]` in workspace units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Aabb {
-    /// Lower-left corner.
-    pub min: DVec2,
-    /// Upper-right corner.
-    pub max: DVec2,
-}
-
-impl Aabb {
-    /// Euclidean distance from a point to the closed box (0 inside).
-    pub fn distance_to_point(&self, p: DVec2) -> f64 {
-        (p - p.clamp(self.min, self.max)).length()
-    }
-}
-
-/// The closed box of cell `(row, col)`.
-pub fn cell_box(row: usize, col: usize) -> Aabb {
-    let x0 = X_MIN + col as f64 * CELL;
-    let y1 = Y_MAX - row as f64 * CELL;
-    Aabb {
-        min: DVec2::new(x0, y1 - CELL),
-        max: DVec2::new(x0 + CELL, y1),
-    }
-}
+pub use crate::geometry::{
+    Aabb, CELL, COLS, ROWS, X_MAX, X_MIN, Y_MAX, Y_MIN, cell_at, cell_box, shape_overlaps_cell,
+};
 
 /// The occupancy grid: bit `col` of `rows[row]` is set when the cell is occupied.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -195,34 +157,10 @@ impl fmt::Debug for Mask {
     }
 }
 
-/// Whether `shape` overlaps cell `(row, col)` with positive area.
-///
-/// A disk overlaps a closed box with positive area exactly when the centre's distance to the
-/// box is below the radius; two boxes when their open intervals overlap on both axes.
-pub fn shape_overlaps_cell(shape: &Shape, row: usize, col: usize) -> bool {
-    let cell = cell_box(row, col);
-    match *shape {
-        Shape::Circle { center, radius } => cell.distance_to_point(center) < radius,
-        Shape::Rect { min, max } => {
-            min.x < cell.max.x && max.x > cell.min.x && min.y < cell.max.y && max.y > cell.min.y
-        }
-    }
-}
-
-/// The cell `(row, col)` containing a workspace point, or `None` outside the workspace.
-/// Points on a grid line go to the cell above/right of it (bottom and right edges excepted).
-pub fn cell_at(p: DVec2) -> Option<(usize, usize)> {
-    if !(X_MIN..=X_MAX).contains(&p.x) || !(Y_MIN..=Y_MAX).contains(&p.y) {
-        return None;
-    }
-    let col = (((p.x - X_MIN) / CELL).floor() as usize).min(COLS - 1);
-    let row = (((Y_MAX - p.y) / CELL).floor() as usize).min(ROWS - 1);
-    Some((row, col))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec2;
     use proptest::prelude::*;
 
     #[test]

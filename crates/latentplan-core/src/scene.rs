@@ -25,59 +25,16 @@ pub const VERSION: u64 = 1;
 /// of collision checks.
 pub const MAX_OBSTACLES: usize = 256;
 
-/// An obstacle shape in workspace units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Shape {
-    /// A disk.
-    Circle {
-        /// Centre of the disk.
-        center: DVec2,
-        /// Radius, > 0.
-        radius: f64,
-    },
-    /// An axis-aligned rectangle.
-    Rect {
-        /// Lower-left corner.
-        min: DVec2,
-        /// Upper-right corner, strictly above and right of `min`.
-        max: DVec2,
-    },
-}
+pub use crate::geometry::Shape;
 
-impl Shape {
-    /// The shape's bounding box.
-    pub fn bounds(&self) -> mask::Aabb {
-        match *self {
-            Shape::Circle { center, radius } => mask::Aabb {
-                min: center - DVec2::splat(radius),
-                max: center + DVec2::splat(radius),
-            },
-            Shape::Rect { min, max } => mask::Aabb { min, max },
+/// A shape in the scene format.
+fn shape_json(shape: Shape) -> Value {
+    match shape {
+        Shape::Circle { center, radius } => {
+            serde_json::json!({"circle": {"center": [center.x, center.y], "radius": radius}})
         }
-    }
-
-    /// The shape moved by `delta`.
-    pub fn translated(&self, delta: DVec2) -> Shape {
-        match *self {
-            Shape::Circle { center, radius } => Shape::Circle {
-                center: center + delta,
-                radius,
-            },
-            Shape::Rect { min, max } => Shape::Rect {
-                min: min + delta,
-                max: max + delta,
-            },
-        }
-    }
-
-    fn to_json(self) -> Value {
-        match self {
-            Shape::Circle { center, radius } => {
-                serde_json::json!({"circle": {"center": [center.x, center.y], "radius": radius}})
-            }
-            Shape::Rect { min, max } => {
-                serde_json::json!({"rect": {"min": [min.x, min.y], "max": [max.x, max.y]}})
-            }
+        Shape::Rect { min, max } => {
+            serde_json::json!({"rect": {"min": [min.x, min.y], "max": [max.x, max.y]}})
         }
     }
 }
@@ -225,7 +182,7 @@ impl Scene {
         obj.insert("version".into(), VERSION.into());
         obj.insert(
             "obstacles".into(),
-            self.obstacles.iter().map(|s| s.to_json()).collect(),
+            self.obstacles.iter().map(|s| shape_json(*s)).collect(),
         );
         obj.insert(
             "cells".into(),

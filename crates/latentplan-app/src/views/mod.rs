@@ -218,22 +218,6 @@ pub fn cross(painter: &egui::Painter, at: Pos2, size: f32, stroke: Stroke) {
     painter.line_segment([at + vec2(-size, size), at + vec2(size, -size)], stroke);
 }
 
-/// Distance in screen points from `p` to the polyline `pts`.
-pub fn polyline_distance(p: Pos2, pts: &[Pos2]) -> f32 {
-    pts.windows(2)
-        .map(|w| {
-            let (a, b) = (w[0], w[1]);
-            let ab = b - a;
-            let t = if ab.length_sq() > 0.0 {
-                ((p - a).dot(ab) / ab.length_sq()).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (a + ab * t).distance(p)
-        })
-        .fold(f32::INFINITY, f32::min)
-}
-
 /// `a` blended toward `b` by `t` (opaque).
 pub fn mix(a: Color32, b: Color32, t: f32) -> Color32 {
     let l = |x: u8, y: u8| (f32::from(x) * (1.0 - t) + f32::from(y) * t).round() as u8;

@@ -146,11 +146,6 @@ impl SceneSampler {
         !self.free.is_empty()
     }
 
-    /// Whether the scene has any colliding grid point.
-    pub fn has_colliding(&self) -> bool {
-        !self.colliding.is_empty()
-    }
-
     /// A normalised configuration of the wanted class (`colliding`), or `None` when the scene
     /// has no grid point of that class.
     pub fn sample(&self, colliding: bool, jitter: f64, rng: &mut ChaCha8Rng) -> Option<DVec2> {
