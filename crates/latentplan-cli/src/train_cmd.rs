@@ -12,8 +12,10 @@ use latentplan_core::dataset::Dataset;
 use latentplan_core::latent;
 use latentplan_core::metrics;
 use latentplan_core::model::Generator;
+use latentplan_core::model::card::{
+    DiscriminatorCard, LatentMlp, Machine, ModelCard, ReferenceScene, SceneFigures,
+};
 use latentplan_core::train::{self, LOG_FILE, RunEvent, TrainConfig};
-use serde_json::json;
 
 use crate::eval::{self, FoldEval};
 use crate::{UserError, plot};
@@ -191,23 +193,6 @@ pub fn plot_log(dir: &Path) -> Result<Vec<PathBuf>, UserError> {
     Ok(vec![a, b])
 }
 
-fn machine() -> serde_json::Value {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown".into());
-    json!({
-        "cpu": cpu,
-        "cores": std::thread::available_parallelism().map_or(1, |n| n.get()),
-        "os": std::env::consts::OS,
-        "arch": std::env::consts::ARCH,
-    })
-}
-
 /// Writes `model.json` for a trained generator in `dir`.
 pub fn write_model_json(
     dir: &Path,
@@ -228,34 +213,47 @@ pub fn write_model_json(
         .mask();
     let reference_metrics = metrics::evaluate(&g.scene(&reference), &reference);
     let empty = latentplan_core::mask::Mask::EMPTY;
-    let v = json!({
-        "format": "latentplan generator",
-        "weights": "generator.bpk",
-        "weights_bytes": bytes,
-        "architecture": config.generator,
-        "parameters": g.num_params(),
-        "latent_mlp": {"width": config.generator.width, "depth": config.generator.depth, "fourier_bands": config.generator.bands},
-        "discriminator": {"architecture": config.discriminator, "parameters": d.num_params()},
-        "training": config,
-        "seed": config.seed,
-        "dataset_seed": data.seed,
-        "fold": config.fold,
-        "steps": config.steps,
-        "wall_time_s": wall_s,
-        "machine": machine(),
-        "note": note,
-        "metrics": eval.map(FoldEval::to_json),
-        "reference_scene": {
-            "file": REFERENCE_SCENE,
-            "metrics": reference_metrics,
+    let card = ModelCard {
+        architecture: config.generator.clone(),
+        dataset_seed: data.seed,
+        discriminator: DiscriminatorCard {
+            architecture: config.discriminator.clone(),
+            parameters: d.num_params(),
         },
-        "empty_scene": {"metrics": metrics::evaluate(&g.scene(&empty), &empty)},
-        "latent_grid_for_metrics": [latentplan_core::JointGrid::EVALUATION.n1, latentplan_core::JointGrid::EVALUATION.n2],
-        "first_latent": latent::cell_centres(1, 1)[0].to_array(),
-    });
+        empty_scene: SceneFigures {
+            metrics: metrics::evaluate(&g.scene(&empty), &empty),
+        },
+        first_latent: latent::cell_centres(1, 1)[0].to_array(),
+        fold: config.fold,
+        format: "latentplan generator".into(),
+        latent_grid_for_metrics: [
+            latentplan_core::JointGrid::EVALUATION.n1,
+            latentplan_core::JointGrid::EVALUATION.n2,
+        ],
+        latent_mlp: LatentMlp {
+            depth: config.generator.depth,
+            fourier_bands: config.generator.bands,
+            width: config.generator.width,
+        },
+        machine: Machine::this(),
+        metrics: eval.map(FoldEval::to_json),
+        metrics_f32: None,
+        note: note.map(str::to_owned),
+        parameters: g.num_params(),
+        reference_scene: ReferenceScene {
+            file: REFERENCE_SCENE.into(),
+            metrics: reference_metrics,
+        },
+        seed: config.seed,
+        steps: config.steps,
+        training: serde_json::to_value(config).expect("a training configuration serializes"),
+        wall_time_s: wall_s,
+        weights: "generator.bpk".into(),
+        weights_bytes: bytes,
+        weights_precision: None,
+    };
     let p = dir.join("model.json");
-    let text = serde_json::to_string_pretty(&v).expect("model.json should serialise") + "\n";
-    std::fs::write(&p, text).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
+    std::fs::write(&p, card.to_json()).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
     Ok(p)
 }
 

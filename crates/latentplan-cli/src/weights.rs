@@ -7,32 +7,36 @@
 use std::path::Path;
 
 use latentplan_core::latent::{self, LatentMap};
-use latentplan_core::model::{self, Generator, GeneratorConfig};
+use latentplan_core::model::{self, Generator, GeneratorConfig, ModelCard};
 use latentplan_core::{Scene, metrics};
 
 use crate::UserError;
 
-/// The architecture recorded beside `path`, if any.
+/// The architecture recorded beside `path`, if any: in its model card (`model.json`), else in
+/// its training run's `config.json` (key `generator`).
 pub fn sibling_config(path: &Path) -> Result<Option<GeneratorConfig>, UserError> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    for (file, key) in [("model.json", "architecture"), ("config.json", "generator")] {
-        let p = dir.join(file);
-        let Ok(text) = std::fs::read_to_string(&p) else {
-            continue;
-        };
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
-        if let Some(arch) = v.get(key) {
-            let c: GeneratorConfig = serde_json::from_value(arch.clone()).map_err(|e| {
-                UserError(format!(
-                    "{}: `{key}` is not a generator architecture: {e}",
-                    p.display()
-                ))
-            })?;
-            return Ok(Some(c));
-        }
+    let card = dir.join("model.json");
+    if let Ok(text) = std::fs::read_to_string(&card) {
+        let card = ModelCard::from_json(&text)
+            .map_err(|e| UserError(format!("{}: not a model card: {e}", card.display())))?;
+        return Ok(Some(card.architecture));
     }
-    Ok(None)
+    let p = dir.join("config.json");
+    let Ok(text) = std::fs::read_to_string(&p) else {
+        return Ok(None);
+    };
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
+    let Some(arch) = v.get("generator") else {
+        return Ok(None);
+    };
+    serde_json::from_value(arch.clone()).map(Some).map_err(|e| {
+        UserError(format!(
+            "{}: `generator` is not a generator architecture: {e}",
+            p.display()
+        ))
+    })
 }
 
 /// The generator of `--weights PATH`, or the shipped one.

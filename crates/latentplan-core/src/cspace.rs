@@ -23,6 +23,11 @@ pub struct JointGrid {
     pub n2: usize,
 }
 
+/// A grid step outside `[JointGrid::MIN_STEP, 145]` degrees (or not a number).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("step must be a number in [{min}, 145] degrees, found {0}", min = JointGrid::MIN_STEP)]
+pub struct StepError(pub f64);
+
 impl JointGrid {
     /// The paper's training grid: 5°, 37 × 30 = 1,110 points.
     pub const TRAINING: JointGrid = JointGrid {
@@ -43,12 +48,9 @@ impl JointGrid {
 
     /// The grid of spacing `step` degrees, or an error for a step outside
     /// `[MIN_STEP, 145]`.
-    pub fn new(step: f64) -> Result<JointGrid, String> {
+    pub fn new(step: f64) -> Result<JointGrid, StepError> {
         if !(Self::MIN_STEP..=THETA2_MAX - THETA2_MIN).contains(&step) {
-            return Err(format!(
-                "step must be a number in [{}, 145] degrees, found {step}",
-                Self::MIN_STEP
-            ));
+            return Err(StepError(step));
         }
         let count = |range: f64| ((range + 1e-9) / step).floor() as usize + 1;
         Ok(JointGrid {

@@ -123,32 +123,56 @@ impl Mask {
     }
 
     /// Parses the text form written by [`Mask::to_text`].
-    pub fn from_text(text: &str) -> Result<Mask, String> {
+    pub fn from_text(text: &str) -> Result<Mask, TextError> {
         let lines: Vec<&str> = text.lines().collect();
         if lines.len() != ROWS {
-            return Err(format!("expected {ROWS} lines, found {}", lines.len()));
+            return Err(TextError::Lines(lines.len()));
         }
         let mut m = Mask::EMPTY;
         for (row, line) in lines.iter().enumerate() {
-            if line.chars().count() != COLS {
-                return Err(format!(
-                    "line {} has {} characters, expected {COLS}",
-                    row + 1,
-                    line.chars().count()
-                ));
+            let n = line.chars().count();
+            if n != COLS {
+                return Err(TextError::Width { line: row + 1, n });
             }
             for (col, ch) in line.chars().enumerate() {
                 match ch {
                     '#' => m.set(row, col, true),
                     '.' => {}
                     other => {
-                        return Err(format!("line {}: unexpected character {other:?}", row + 1));
+                        return Err(TextError::Char {
+                            line: row + 1,
+                            ch: other,
+                        });
                     }
                 }
             }
         }
         Ok(m)
     }
+}
+
+/// Why a text form of a mask does not parse ([`Mask::from_text`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TextError {
+    /// Not 32 lines.
+    #[error("expected {ROWS} lines, found {0}")]
+    Lines(usize),
+    /// A line not 24 characters long.
+    #[error("line {line} has {n} characters, expected {COLS}")]
+    Width {
+        /// The line (from 1).
+        line: usize,
+        /// Its characters.
+        n: usize,
+    },
+    /// A character other than `#` and `.`.
+    #[error("line {line}: unexpected character {ch:?}")]
+    Char {
+        /// The line (from 1).
+        line: usize,
+        /// The character.
+        ch: char,
+    },
 }
 
 impl fmt::Debug for Mask {

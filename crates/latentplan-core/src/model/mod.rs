@@ -8,6 +8,7 @@
 //!
 //! Everything runs on burn's `flex` CPU backend ([`device`]), natively and in wasm.
 
+pub mod card;
 pub mod condition;
 pub mod discriminator;
 pub mod generator;
@@ -16,6 +17,7 @@ mod shipped;
 pub mod source;
 pub mod spectral;
 
+pub use card::ModelCard;
 pub use discriminator::{Discriminator, DiscriminatorConfig};
 pub use generator::{Generator, GeneratorCondition, GeneratorConfig, SceneGenerator, SceneNet};
 pub use shipped::{SHIPPED_WEIGHTS, shipped};

@@ -22,8 +22,8 @@ pub fn shipped() -> Result<Generator, ModelError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::{self, Metrics};
-    use crate::model::GeneratorConfig;
+    use crate::metrics;
+    use crate::model::{GeneratorConfig, ModelCard};
 
     const MODEL_CARD: &str = include_str!(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -40,19 +40,17 @@ mod tests {
     fn the_shipped_weights_reproduce_the_recorded_metrics() {
         let g =
             shipped().expect("trained/generator.bpk should decode into the current architecture");
-        let card: serde_json::Value =
-            serde_json::from_str(MODEL_CARD).expect("trained/model.json should be JSON");
-        let arch: GeneratorConfig = serde_json::from_value(card["architecture"].clone())
-            .expect("model.json should record the architecture");
+        let card = ModelCard::from_json(MODEL_CARD).expect("trained/model.json is a model card");
         assert_eq!(
-            arch,
+            card.architecture,
             GeneratorConfig::default(),
             "the default architecture must be the shipped one"
         );
-        let reference = &card["reference_scene"];
-        assert_eq!(reference["file"], "examples/two-obstacles.scene.json");
-        let want: Metrics =
-            serde_json::from_value(reference["metrics"].clone()).expect("recorded metrics");
+        assert_eq!(
+            card.reference_scene.file,
+            "examples/two-obstacles.scene.json"
+        );
+        let want = card.reference_scene.metrics;
         let mask = crate::Scene::from_json(REFERENCE_SCENE)
             .expect("the reference scene should parse")
             .mask();

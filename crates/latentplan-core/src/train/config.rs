@@ -242,15 +242,15 @@ mod tests {
     fn the_shipped_configuration_loads_and_matches_its_model_card() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../trained");
         let config = TrainConfig::read(&root.join("config.json")).expect("trained/config.json");
-        let card: serde_json::Value = serde_json::from_str(
+        let card = crate::model::ModelCard::from_json(
             &std::fs::read_to_string(root.join("model.json")).expect("trained/model.json"),
         )
-        .expect("the model card is JSON");
+        .expect("the model card reads");
         let p = std::env::temp_dir().join(format!("lp-card-config-{}.json", std::process::id()));
-        std::fs::write(&p, card["training"].to_string()).expect("a written file");
+        std::fs::write(&p, card.training.to_string()).expect("a written file");
         let recorded = TrainConfig::read(&p).expect("the card's configuration loads");
         std::fs::remove_file(&p).ok();
         assert_eq!(config, recorded);
-        assert_eq!(config.steps, card["steps"]);
+        assert_eq!(config.steps, card.steps);
     }
 }
