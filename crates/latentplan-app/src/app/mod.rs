@@ -225,7 +225,7 @@ impl LatentPlanApp {
         self.save_screenshot(&ctx);
 
         let narrow = ctx.content_rect().width() < NARROW;
-        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui, narrow));
         if !self.doc.messages.is_empty() {
             egui::Panel::bottom("messages").show(ui, |ui| self.messages(ui));
         }

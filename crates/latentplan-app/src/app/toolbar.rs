@@ -78,19 +78,38 @@ impl LatentPlanApp {
         }
     }
 
-    pub(super) fn toolbar(&mut self, ui: &mut Ui) {
+    /// The toolbar; on a narrow screen (`narrow`) the tools share one menu and the title is
+    /// small, so that it takes two rows on a phone instead of six.
+    pub(super) fn toolbar(&mut self, ui: &mut Ui, narrow: bool) {
         ui.horizontal_wrapped(|ui| {
-            ui.heading("latentplan").on_hover_text("Collision-free path planning in the latent space of a cGAN (Ando et al., CoRL 2020)");
-            ui.separator();
-            for tool in Tool::ALL {
-                ui.selectable_value(&mut self.workspace.tool, tool, tool.label()).on_hover_text(tool.hint());
+            let title = "Collision-free path planning in the latent space of a cGAN (Ando et al., CoRL 2020)";
+            if narrow {
+                ui.strong("latentplan").on_hover_text(title);
+                let tool = self.workspace.tool;
+                egui::ComboBox::from_id_salt("tool")
+                    .selected_text(tool.label())
+                    .show_ui(ui, |ui| {
+                        for t in Tool::ALL {
+                            ui.selectable_value(&mut self.workspace.tool, t, t.label()).on_hover_text(t.hint());
+                        }
+                    })
+                    .response
+                    .on_hover_text(tool.hint());
+            } else {
+                ui.heading("latentplan").on_hover_text(title);
+                ui.separator();
+                for tool in Tool::ALL {
+                    ui.selectable_value(&mut self.workspace.tool, tool, tool.label()).on_hover_text(tool.hint());
+                }
             }
             let can_delete = self.workspace.selected.is_some();
             if ui.add_enabled(can_delete, egui::Button::new("Delete")).on_hover_text("Remove the selected shape (Delete)").clicked() {
                 self.workspace.delete_selected(&mut self.doc);
             }
-            ui.separator();
-            if ui.button("Random scene").on_hover_text("1–4 circles and rectangles drawn from the paper's distribution, outside the red keep-out zone (N)").clicked() {
+            if !narrow {
+                ui.separator();
+            }
+            if ui.button(if narrow { "Random" } else { "Random scene" }).on_hover_text("1–4 circles and rectangles drawn from the paper's distribution, outside the red keep-out zone (N)").clicked() {
                 self.random_scene();
             }
             if ui.button("Clear").on_hover_text("Remove every obstacle and painted cell").clicked() {
@@ -104,13 +123,15 @@ impl LatentPlanApp {
             if ui.add_enabled(can_redo, egui::Button::new("⟳")).on_hover_text("Redo (Ctrl+Y)").clicked() {
                 self.doc.redo();
             }
-            ui.separator();
+            if !narrow {
+                ui.separator();
+            }
             let dark = ui.visuals().dark_mode;
             if ui.button(if dark { "Light" } else { "Dark" }).on_hover_text("Switch theme (L)").clicked() {
                 self.state.theme = if dark { Theme::Light } else { Theme::Dark };
                 self.apply_theme(ui.ctx());
             }
-            ui.toggle_value(&mut self.state.teach_open, "? How it works").on_hover_text("The method in plain words, and the keyboard shortcuts (F1)");
+            ui.toggle_value(&mut self.state.teach_open, if narrow { "?" } else { "? How it works" }).on_hover_text("The method in plain words, and the keyboard shortcuts (F1)");
         });
     }
 

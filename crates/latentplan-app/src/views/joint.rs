@@ -189,14 +189,17 @@ impl JointView {
         for t2 in [5.0, 50.0, 100.0, 150.0] {
             let at = c.pos(DVec2::new(WORLD_X.0, t2));
             p.line_segment([at, at + egui::vec2(5.0, 0.0)], Stroke::new(1.0, pal.text));
-            let align = if t2 > 140.0 {
-                egui::Align2::LEFT_TOP
+            // At the bottom edge, above the θ1 labels.
+            let (align, dy) = if t2 > 140.0 {
+                (egui::Align2::LEFT_TOP, 0.0)
+            } else if t2 < 10.0 {
+                (egui::Align2::LEFT_BOTTOM, -20.0)
             } else {
-                egui::Align2::LEFT_CENTER
+                (egui::Align2::LEFT_CENTER, 0.0)
             };
             super::plate_text(
                 p,
-                at + egui::vec2(7.0, 0.0),
+                at + egui::vec2(7.0, dy),
                 align,
                 &format!("{t2:.0}°"),
                 11.0,

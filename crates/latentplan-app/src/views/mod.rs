@@ -202,13 +202,35 @@ pub fn handle(painter: &egui::Painter, at: Pos2, color: Color32, hot: bool, labe
     painter.circle_filled(at, r, color);
     painter.circle_stroke(at, r, Stroke::new(1.5, Color32::WHITE));
     if !label.is_empty() {
-        plate_text(
-            painter,
-            at + vec2(r + 3.0, -r - 3.0),
-            egui::Align2::LEFT_BOTTOM,
-            label,
-            12.0,
+        // Up and to the right of the handle; mirrored where that would leave the view.
+        let size = painter
+            .layout_no_wrap(
+                label.to_owned(),
+                egui::FontId::proportional(12.0),
+                Color32::WHITE,
+            )
+            .size()
+            + vec2(4.0, 4.0);
+        let clip = painter.clip_rect();
+        let left = at.x + r + 3.0 + size.x > clip.max.x;
+        let below = at.y - r - 3.0 - size.y < clip.min.y;
+        let offset = vec2(
+            if left { -r - 3.0 } else { r + 3.0 },
+            if below { r + 3.0 } else { -r - 3.0 },
         );
+        let align = egui::Align2([
+            if left {
+                egui::Align::Max
+            } else {
+                egui::Align::Min
+            },
+            if below {
+                egui::Align::Min
+            } else {
+                egui::Align::Max
+            },
+        ]);
+        plate_text(painter, at + offset, align, label, 12.0);
     }
 }
 
@@ -232,6 +254,13 @@ pub fn plate_text(painter: &egui::Painter, at: Pos2, align: egui::Align2, text: 
         Color32::WHITE,
     );
     let rect = align.anchor_size(at, galley.size()).expand(2.0);
+    // Kept inside the view.
+    let clip = painter.clip_rect();
+    let shift = vec2(
+        (clip.min.x - rect.min.x).max(0.0) + (clip.max.x - rect.max.x).min(0.0),
+        (clip.min.y - rect.min.y).max(0.0) + (clip.max.y - rect.max.y).min(0.0),
+    );
+    let rect = rect.translate(shift);
     painter.rect_filled(rect, 3.0, Color32::from_black_alpha(150));
     painter.galley(rect.min + vec2(2.0, 2.0), galley, Color32::WHITE);
 }
