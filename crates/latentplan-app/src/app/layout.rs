@@ -69,7 +69,11 @@ impl LatentPlanApp {
         let joint = &mut self.joint;
         title_row(
             ui,
-            "Joint space (θ1 × θ2)",
+            if narrow {
+                "Joint space"
+            } else {
+                "Joint space (θ1 × θ2)"
+            },
             "Every arm pose is a point here. Gray: poses that collide (exact, 1° grid). Colours: the poses the generator makes, coloured by their latent as in the latent square (the paper's Fig. 4); dimmed where they collide. Drag the start or goal.",
             |ui| {
                 // On a phone the title would lose its words to a third control.

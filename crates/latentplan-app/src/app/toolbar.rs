@@ -78,8 +78,8 @@ impl LatentPlanApp {
         }
     }
 
-    /// The toolbar; on a narrow screen (`narrow`) the tools share one menu and the title is
-    /// small, so that it takes two rows on a phone instead of six.
+    /// The toolbar; on a narrow screen (`narrow`) the tools share one menu, the labels are
+    /// short and Delete shows only with a shape selected, so that it takes two rows on a phone.
     pub(super) fn toolbar(&mut self, ui: &mut Ui, narrow: bool) {
         ui.horizontal_wrapped(|ui| {
             let title = "Collision-free path planning in the latent space of a cGAN (Ando et al., CoRL 2020)";
@@ -95,44 +95,83 @@ impl LatentPlanApp {
                     })
                     .response
                     .on_hover_text(tool.hint());
+                self.history_buttons(ui);
+                if self.workspace.selected.is_some() {
+                    self.delete_button(ui);
+                }
+                self.scene_buttons(ui, "Random");
+                self.view_buttons(ui, "?");
             } else {
                 ui.heading("latentplan").on_hover_text(title);
                 ui.separator();
                 for tool in Tool::ALL {
                     ui.selectable_value(&mut self.workspace.tool, tool, tool.label()).on_hover_text(tool.hint());
                 }
-            }
-            let can_delete = self.workspace.selected.is_some();
-            if ui.add_enabled(can_delete, egui::Button::new("Delete")).on_hover_text("Remove the selected shape (Delete)").clicked() {
-                self.workspace.delete_selected(&mut self.doc);
-            }
-            if !narrow {
+                self.delete_button(ui);
                 ui.separator();
-            }
-            if ui.button(if narrow { "Random" } else { "Random scene" }).on_hover_text("1–4 circles and rectangles drawn from the paper's distribution, outside the red keep-out zone (N)").clicked() {
-                self.random_scene();
-            }
-            if ui.button("Clear").on_hover_text("Remove every obstacle and painted cell").clicked() {
-                self.doc.clear();
-                self.workspace.selected = None;
-            }
-            let (can_undo, can_redo) = self.doc.can_undo();
-            if ui.add_enabled(can_undo, egui::Button::new("⟲")).on_hover_text("Undo (Ctrl+Z)").clicked() {
-                self.doc.undo();
-            }
-            if ui.add_enabled(can_redo, egui::Button::new("⟳")).on_hover_text("Redo (Ctrl+Y)").clicked() {
-                self.doc.redo();
-            }
-            if !narrow {
+                self.scene_buttons(ui, "Random scene");
+                self.history_buttons(ui);
                 ui.separator();
+                self.view_buttons(ui, "? How it works");
             }
-            let dark = ui.visuals().dark_mode;
-            if ui.button(if dark { "Light" } else { "Dark" }).on_hover_text("Switch theme (L)").clicked() {
-                self.state.theme = if dark { Theme::Light } else { Theme::Dark };
-                self.apply_theme(ui.ctx());
-            }
-            ui.toggle_value(&mut self.state.teach_open, if narrow { "?" } else { "? How it works" }).on_hover_text("The method in plain words, and the keyboard shortcuts (F1)");
         });
+    }
+
+    fn delete_button(&mut self, ui: &mut Ui) {
+        let can_delete = self.workspace.selected.is_some();
+        if ui
+            .add_enabled(can_delete, egui::Button::new("Delete"))
+            .on_hover_text("Remove the selected shape (Delete)")
+            .clicked()
+        {
+            self.workspace.delete_selected(&mut self.doc);
+        }
+    }
+
+    fn scene_buttons(&mut self, ui: &mut Ui, random: &str) {
+        if ui.button(random).on_hover_text("1–4 circles and rectangles drawn from the paper's distribution, outside the red keep-out zone (N)").clicked() {
+            self.random_scene();
+        }
+        if ui
+            .button("Clear")
+            .on_hover_text("Remove every obstacle and painted cell")
+            .clicked()
+        {
+            self.doc.clear();
+            self.workspace.selected = None;
+        }
+    }
+
+    fn history_buttons(&mut self, ui: &mut Ui) {
+        let (can_undo, can_redo) = self.doc.can_undo();
+        if ui
+            .add_enabled(can_undo, egui::Button::new("⟲"))
+            .on_hover_text("Undo (Ctrl+Z)")
+            .clicked()
+        {
+            self.doc.undo();
+        }
+        if ui
+            .add_enabled(can_redo, egui::Button::new("⟳"))
+            .on_hover_text("Redo (Ctrl+Y)")
+            .clicked()
+        {
+            self.doc.redo();
+        }
+    }
+
+    fn view_buttons(&mut self, ui: &mut Ui, help: &str) {
+        let dark = ui.visuals().dark_mode;
+        if ui
+            .button(if dark { "Light" } else { "Dark" })
+            .on_hover_text("Switch theme (L)")
+            .clicked()
+        {
+            self.state.theme = if dark { Theme::Light } else { Theme::Dark };
+            self.apply_theme(ui.ctx());
+        }
+        ui.toggle_value(&mut self.state.teach_open, help)
+            .on_hover_text("The method in plain words, and the keyboard shortcuts (F1)");
     }
 
     pub(super) fn messages(&mut self, ui: &mut Ui) {
