@@ -38,7 +38,7 @@ impl CvCli {
             out: self.out.clone(),
             options: self.options.clone(),
             resume: false,
-            device: "cpu".into(),
+            device: crate::train_cmd::TrainDevice::Cpu,
             skip_eval: true,
         };
         let jobs = self.jobs.map_or_else(
@@ -299,7 +299,7 @@ mod tests {
                 threads: 1,
             },
             resume: false,
-            device: "cpu".into(),
+            device: crate::train_cmd::TrainDevice::Cpu,
             skip_eval: true,
         };
         let maps = |jobs: usize| {

@@ -66,8 +66,8 @@ pub struct TrainCli {
     #[arg(long)]
     pub resume: bool,
     /// Training device: `cpu` (burn flex with autodiff), or `wgpu` in a build with `--features wgpu`.
-    #[arg(long, default_value = "cpu")]
-    pub device: String,
+    #[arg(long, value_enum, default_value_t = TrainDevice::Cpu)]
+    pub device: TrainDevice,
     /// Skip scoring the whole fold after training.
     #[arg(long)]
     pub skip_eval: bool,
@@ -80,19 +80,25 @@ impl TrainCli {
     }
 }
 
-fn training_device(name: &str) -> Result<Device, UserError> {
-    match name {
-        "cpu" => Ok(Device::flex().autodiff()),
+/// Where training runs.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrainDevice {
+    /// burn's flex CPU backend with autodiff.
+    Cpu,
+    /// burn's wgpu backend (a build with `--features wgpu`).
+    Wgpu,
+}
+
+fn training_device(device: TrainDevice) -> Result<Device, UserError> {
+    match device {
+        TrainDevice::Cpu => Ok(Device::flex().autodiff()),
         #[cfg(feature = "wgpu")]
-        "wgpu" => Ok(Device::wgpu(burn::tensor::DeviceKind::DefaultDevice).autodiff()),
-        other => Err(UserError(format!(
-            "--device {other}: this build trains on `cpu`{}",
-            if cfg!(feature = "wgpu") {
-                " or `wgpu`"
-            } else {
-                " (build with --features wgpu for `wgpu`)"
-            }
-        ))),
+        TrainDevice::Wgpu => Ok(Device::wgpu(burn::tensor::DeviceKind::DefaultDevice).autodiff()),
+        #[cfg(not(feature = "wgpu"))]
+        TrainDevice::Wgpu => Err(UserError(
+            "--device wgpu: this build trains on `cpu` (build with --features wgpu for `wgpu`)"
+                .into(),
+        )),
     }
 }
 
@@ -271,7 +277,7 @@ pub fn train_with(
     make_bar: impl FnOnce(usize) -> ProgressBar,
 ) -> Result<(TrainConfig, f64), UserError> {
     let config = resolve_config(a)?;
-    let device = training_device(&a.device)?;
+    let device = training_device(a.device)?;
     let bar = make_bar(config.steps);
     let pool = training_pool(usize::from(a.options.threads))
         .map_err(|e| UserError(format!("--threads {}: {e}", a.options.threads)))?;
