@@ -163,6 +163,37 @@ await page.waitForTimeout(800);
 if (obstacles(await hash()) !== 3) fail(`the dropped scene is not in the link: ${await hash()}`);
 await page.screenshot({ path: join(out, "dropped.png") });
 
+// 7. A phone (390 × 844, touch): the stacked layout fits the screen's width with the workspace
+// in its upper half, and a finger's tap with the circle tool (key C) adds a circle.
+const phone = await browser.newContext({
+  viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2,
+});
+const tpage = await phone.newPage();
+const tlines = [];
+tpage.on("console", (m) => {
+  tlines.push(m.text());
+  if (m.type() === "error" || /panicked/.test(m.text())) fail(`phone console: ${m.text()}`);
+});
+await tpage.goto(url, { waitUntil: "load" });
+const tEnd = Date.now() + 90_000;
+while (!tlines.some((t) => t.includes("LP_READY")) && Date.now() < tEnd) await tpage.waitForTimeout(50);
+if (!tlines.some((t) => t.includes("LP_READY"))) fail("the phone page never became ready");
+const tviews = layout(tlines);
+if (!tviews) fail("the phone page printed no layout");
+else {
+  const [x0, y0, x1] = tviews.workspace;
+  if (x0 < 0 || x1 > 390) fail(`the workspace does not fit the phone's width: ${tviews.workspace}`);
+  if (y0 > 844 / 2) fail(`the toolbar pushes the workspace below the middle of the screen: y = ${y0}`);
+  const th0 = await tpage.evaluate(() => location.hash);
+  await tpage.touchscreen.tap(...wsToScreen(tviews.workspace, -0.85, 1.85)); // focus, empty corner
+  await tpage.keyboard.press("c");
+  await tpage.touchscreen.tap(...wsToScreen(tviews.workspace, -0.5, -1.4));
+  await tpage.waitForTimeout(800);
+  const th1 = await tpage.evaluate(() => location.hash);
+  if (obstacles(th1) !== obstacles(th0) + 1) fail(`a tap with the circle tool: fragment ${th0} → ${th1}`);
+  await tpage.screenshot({ path: join(out, "phone-tapped.png") });
+}
+
 await browser.close();
 figures.edit = { maskUpdateMs: stats(timing), frameMs: stats(frameMs) };
 figures.failures = failures;
