@@ -1,0 +1,55 @@
+//! A finger drag, with the events eframe's web runner sends for one: `pointerdown` and
+//! `touchstart` each press, `touchmove` moves, `pointerup` and `touchend` each release.
+
+use egui::{Event, PointerButton, Pos2, TouchDeviceId, TouchId, TouchPhase};
+use latentplan_app::doc::End;
+use latentplan_app::plan::PlannerKind;
+use latentplan_harness::{ViewMap, WORKSPACE, open, scene, settle};
+
+fn button(at: Pos2, pressed: bool) -> Event {
+    Event::PointerButton {
+        pos: at,
+        button: PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    }
+}
+
+fn touch(at: Pos2, phase: TouchPhase) -> Event {
+    Event::Touch {
+        device_id: TouchDeviceId(0),
+        id: TouchId(1),
+        phase,
+        pos: at,
+        force: None,
+    }
+}
+
+#[test]
+fn a_finger_drags_the_start_tip() {
+    let mut h = open(&scene("empty"), PlannerKind::LatentAstar);
+    let ws = ViewMap::of(&h, WORKSPACE);
+    let q0 = h.state().doc.end(End::Start);
+    let tip = latentplan_core::kinematics::forward(q0).tip;
+    let (from, to) = (ws.pos(tip.x, tip.y), ws.pos(tip.x - 0.3, tip.y - 0.3));
+    // eframe runs a frame inside `pointerdown`, before `touchstart` presses again.
+    h.event(button(from, true));
+    h.step();
+    h.event(button(from, true));
+    h.event(touch(from, TouchPhase::Start));
+    h.step();
+    for k in 1..=10 {
+        let p = from + (to - from) * (k as f32 / 10.0);
+        h.event(Event::PointerMoved(p));
+        h.event(touch(p, TouchPhase::Move));
+        h.step();
+    }
+    h.event(button(to, false));
+    h.step();
+    h.event(button(to, false));
+    h.event(Event::PointerGone);
+    h.event(touch(to, TouchPhase::End));
+    settle(&mut h);
+    let q1 = h.state().doc.end(End::Start);
+    assert_ne!(q0, q1, "the start did not move");
+}
