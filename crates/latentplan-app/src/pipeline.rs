@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use glam::DVec2;
 use latentplan_core::collision::CollisionChecker;
-use latentplan_core::cspace::CSpace;
+use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_core::kinematics::Joints;
 use latentplan_core::latent::{self, IdentityMap, LatentMap};
 use latentplan_core::mask::Mask;
@@ -138,8 +138,6 @@ pub struct Pipeline {
     /// The first collision along the joint path, if any.
     pub collision: Option<Collision>,
     plan_key: Option<(Inputs, u64)>,
-    /// Whether `ctx` holds the current map's latent grid.
-    grid_mapped: bool,
     /// Bumped whenever the latent grid's mapping changes.
     pub map_rev: u64,
     /// Bumped whenever the metric samples change.
@@ -159,8 +157,13 @@ impl Pipeline {
     pub fn new(source: MapSource) -> Self {
         let shipped = source.scene(&Mask::EMPTY);
         let map = shipped_map(shipped.as_ref());
-        let ctx = PlanContext::new(&Mask::EMPTY, map.clone());
-        let free_pieces = vec![ctx.cspace().grid.len()];
+        // The empty scene's C-space is all free: no collision checks at start-up.
+        let grid = JointGrid::EVALUATION;
+        let ctx = PlanContext::new(&Mask::EMPTY, map.clone()).with_cspace(CSpace {
+            grid,
+            collides: vec![false; grid.len()],
+        });
+        let free_pieces = vec![grid.len()];
         Pipeline {
             map,
             shipped,
@@ -172,7 +175,6 @@ impl Pipeline {
             mask: None,
             ctx,
             free_pieces,
-            grid_mapped: false,
             samples: None,
             metrics: None,
             z_start: DVec2::splat(0.5),
@@ -208,9 +210,7 @@ impl Pipeline {
 
     /// The generator's image of the latent grid, once mapped.
     pub fn grid(&self) -> Option<&LatentGrid> {
-        self.ctx
-            .latent_grid_if_mapped()
-            .filter(|_| self.grid_mapped)
+        self.ctx.latent_grid_if_mapped()
     }
 
     /// Whether each node of [`Pipeline::grid`] collides (exact check), once mapped.
@@ -283,7 +283,7 @@ impl Pipeline {
             self.set_mask(inputs.mask);
             worked = true;
         }
-        if !self.grid_mapped {
+        if self.grid().is_none() {
             let fits = |n: usize| {
                 self.per_latent_ms
                     .is_some_and(|c| c * (n * n) as f64 <= budget_ms)
@@ -354,7 +354,6 @@ impl Pipeline {
             Adaptation::Off
         };
         self.mask = Some(mask);
-        self.grid_mapped = false;
         self.samples = None;
         self.metrics = None;
         self.cspace_rev += 1;
@@ -370,13 +369,12 @@ impl Pipeline {
         self.ctx.set_map(self.map.clone(), Some(grid));
         // Every node's collision, for the views and for replanning.
         self.ctx.node_collides();
-        self.grid_mapped = true;
         self.map_rev += 1;
     }
 
     fn compute_metrics(&mut self) {
         let t = now_ms();
-        let grid = latentplan_core::cspace::JointGrid::EVALUATION;
+        let grid = JointGrid::EVALUATION;
         let samples = self.map.map(&latent::cell_centres(grid.n1, grid.n2));
         self.metrics = Some(metrics::score(
             self.ctx.cspace(),
@@ -395,10 +393,9 @@ impl Pipeline {
         if self.plan_key == Some(key) {
             return false;
         }
-        if !self.grid_mapped {
+        let Some(grid) = self.ctx.latent_grid_if_mapped() else {
             return false;
-        }
-        let grid = self.ctx.latent_grid();
+        };
         let t = now_ms();
         let path = plan::plan(
             (inputs.planner, inputs.criterion, inputs.replan),
