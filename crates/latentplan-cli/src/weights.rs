@@ -7,36 +7,32 @@
 use std::path::Path;
 
 use latentplan_core::latent::{self, LatentMap};
-use latentplan_core::model::{self, Generator, GeneratorConfig, ModelCard};
+use latentplan_core::model::{self, Generator, GeneratorConfig, MapSource};
 use latentplan_core::{Scene, metrics};
 
 use crate::UserError;
 
-/// The architecture recorded beside `path`, if any: in its model card (`model.json`), else in
-/// its training run's `config.json` (key `generator`).
+/// The architecture recorded beside `path`, if any.
 pub fn sibling_config(path: &Path) -> Result<Option<GeneratorConfig>, UserError> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let card = dir.join("model.json");
-    if let Ok(text) = std::fs::read_to_string(&card) {
-        let card = ModelCard::from_json(&text)
-            .map_err(|e| UserError(format!("{}: not a model card: {e}", card.display())))?;
-        return Ok(Some(card.architecture));
+    for (file, key) in [("model.json", "architecture"), ("config.json", "generator")] {
+        let p = dir.join(file);
+        let Ok(text) = std::fs::read_to_string(&p) else {
+            continue;
+        };
+        let v: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
+        if let Some(arch) = v.get(key) {
+            let c: GeneratorConfig = serde_json::from_value(arch.clone()).map_err(|e| {
+                UserError(format!(
+                    "{}: `{key}` is not a generator architecture: {e}",
+                    p.display()
+                ))
+            })?;
+            return Ok(Some(c));
+        }
     }
-    let p = dir.join("config.json");
-    let Ok(text) = std::fs::read_to_string(&p) else {
-        return Ok(None);
-    };
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
-    let Some(arch) = v.get("generator") else {
-        return Ok(None);
-    };
-    serde_json::from_value(arch.clone()).map(Some).map_err(|e| {
-        UserError(format!(
-            "{}: `generator` is not a generator architecture: {e}",
-            p.display()
-        ))
-    })
+    Ok(None)
 }
 
 /// The generator of `--weights PATH`, or the shipped one.
@@ -60,7 +56,7 @@ fn read(path: &Path) -> Result<(Generator, GeneratorConfig, Vec<u8>), UserError>
 /// What the generator of `--weights` is, for output.
 pub fn name(weights: Option<&Path>) -> String {
     match weights {
-        None => "the shipped generator (trained/generator.bpk)".to_owned(),
+        None => MapSource::SHIPPED_NAME.to_owned(),
         Some(p) => format!("the generator of {}", p.display()),
     }
 }

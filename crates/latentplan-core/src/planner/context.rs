@@ -148,16 +148,6 @@ impl<'m> PlanContext<'m> {
         self.map.get()
     }
 
-    /// The latent map as it was handed in (to share it).
-    pub fn map_handle(&self) -> &MapHandle<'m> {
-        &self.map
-    }
-
-    /// Nodes per side of the latent grid.
-    pub fn grid_size(&self) -> usize {
-        self.grid_size
-    }
-
     /// The generated latent grid (one batched generator call on first use).
     pub fn latent_grid(&self) -> &LatentGrid {
         self.latent

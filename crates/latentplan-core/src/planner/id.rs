@@ -80,14 +80,7 @@ impl FromStr for Criterion {
     type Err = UnknownName;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Criterion::ALL
-            .into_iter()
-            .find(|c| c.name() == s)
-            .ok_or_else(|| UnknownName {
-                what: "criterion",
-                found: s.to_owned(),
-                names: Criterion::ALL.iter().map(|c| c.name()).collect(),
-            })
+        by_name("criterion", &Criterion::ALL, Criterion::name, s)
     }
 }
 
@@ -194,14 +187,7 @@ impl FromStr for PlannerId {
     type Err = UnknownName;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        PlannerId::ALL
-            .into_iter()
-            .find(|p| p.name() == s)
-            .ok_or_else(|| UnknownName {
-                what: "planner",
-                found: s.to_owned(),
-                names: PlannerId::ALL.iter().map(|p| p.name()).collect(),
-            })
+        by_name("planner", &PlannerId::ALL, PlannerId::name, s)
     }
 }
 
@@ -217,6 +203,23 @@ impl TryFrom<String> for PlannerId {
     fn try_from(s: String) -> Result<Self, Self::Error> {
         s.parse()
     }
+}
+
+/// The item of `all` whose `name` is `s` (the `FromStr` of both enums here).
+fn by_name<T: Copy>(
+    what: &'static str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+    s: &str,
+) -> Result<T, UnknownName> {
+    all.iter()
+        .copied()
+        .find(|t| name(*t) == s)
+        .ok_or_else(|| UnknownName {
+            what,
+            found: s.to_owned(),
+            names: all.iter().map(|t| name(*t)).collect(),
+        })
 }
 
 /// A planner or criterion name that is not in the catalogue.
