@@ -2,7 +2,6 @@
 
 use std::path::Path;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use latentplan_core::dataset::{self, Dataset};
 
 use crate::UserError;
@@ -36,13 +35,11 @@ pub fn run_wild(seed: u64, count: usize, out: &Path) -> Result<(), UserError> {
 
 pub fn run(seed: u64, out: &Path) -> Result<(), UserError> {
     std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
-    let bar = ProgressBar::new((dataset::RANDOM_ENVIRONMENTS + 1) as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} environments ({elapsed})")
-            .expect("the progress template should be valid")
-            .progress_chars("=> "),
+    let bar = crate::progress::bar(
+        dataset::RANDOM_ENVIRONMENTS + 1,
+        "labelling",
+        " environments",
     );
-    bar.set_message("labelling");
     let data = Dataset::generate(seed, |done, _| bar.set_position(done as u64));
     bar.finish_with_message("labelled");
     let bytes = data.to_bytes();

@@ -19,6 +19,7 @@ mod eval;
 mod generate_cmd;
 mod plan_cmd;
 pub mod plot;
+mod progress;
 mod train_cmd;
 mod weights;
 

@@ -165,7 +165,7 @@ impl AdaptArgs {
                 scenes.push(("fold0", format!("env{e}"), data.environments[e].scene()));
             }
         }
-        let bar = super::progress(scenes.len(), "adapt");
+        let bar = crate::progress::bar(scenes.len(), "adapt", "");
         let rows = scenes
             .iter()
             .filter_map(|(set, name, s)| {

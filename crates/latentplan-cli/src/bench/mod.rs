@@ -8,7 +8,6 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use latentplan_core::cspace::CSpace;
 use latentplan_core::dataset;
 use latentplan_core::kinematics::Joints;
@@ -119,18 +118,6 @@ impl BenchCli {
             }
         }
     }
-}
-
-/// A progress bar over `len` steps of `what`, on stderr.
-pub(crate) fn progress(len: usize, what: &str) -> ProgressBar {
-    let bar = ProgressBar::new(len as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed})")
-            .expect("the progress template should be valid")
-            .progress_chars("=> "),
-    );
-    bar.set_message(what.to_owned());
-    bar
 }
 
 /// An obstacle count of `bench scalability`: 0 to the most a scene may hold.

@@ -19,7 +19,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::{cell, connected_pair, fastest, naive, progress};
+use super::{cell, connected_pair, fastest, naive};
 use crate::{UserError, csv_out, plot};
 
 /// Of 20 connected pairs, the one farthest apart in joint space (so that planning has work).
@@ -117,7 +117,7 @@ pub fn scalability(
     repeats: usize,
     seed: u64,
 ) -> Vec<ScalabilityRow> {
-    let bar = progress(counts.len() * scenes, "scalability");
+    let bar = crate::progress::bar(counts.len() * scenes, "scalability", "");
     let configs: Vec<Joints> = LatentGrid::latents(LatentGrid::PAPER_SIZE)
         .into_iter()
         .map(kinematics::denormalize)

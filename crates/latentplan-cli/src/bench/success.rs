@@ -13,7 +13,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::{cell, connected_pair, ms, progress};
+use super::{cell, connected_pair, ms};
 use crate::{UserError, csv_out};
 
 /// One planner's figures in the success benchmark, and a line of success.csv (its numbers as
@@ -82,7 +82,7 @@ pub fn success(
     type Outcome = (bool, bool, Option<Repaired>, f64, f64, f64);
     let mut outcomes: Vec<Vec<Outcome>> = vec![Vec::new(); planners.len()];
     let (mut gen_ms, mut cs_ms) = (Vec::new(), Vec::new());
-    let bar = progress(pairs, "success");
+    let bar = crate::progress::bar(pairs, "success", "");
     let mut drawn = 0;
     let mut direct = Vec::new();
     for (e, &env) in envs.iter().enumerate() {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use latentplan_core::dataset::Dataset;
 use latentplan_core::metrics::{self, FpDepths, Metrics, Summary};
 use latentplan_core::model::Generator;
@@ -244,18 +244,6 @@ pub fn evaluate_envs(
     )
 }
 
-/// A progress bar for scoring `n` environments.
-pub fn bar(n: usize, what: &str) -> ProgressBar {
-    let bar = ProgressBar::new(n as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} environments ({elapsed})")
-            .expect("the progress template should be valid")
-            .progress_chars("=> "),
-    );
-    bar.set_message(what.to_string());
-    bar
-}
-
 /// Scores `g` on fold `k`'s training and test environments.
 pub fn evaluate_fold(g: &Generator, data: &Dataset, k: usize) -> Result<FoldEval, UserError> {
     let fold = Dataset::fold(k).ok_or_else(|| {
@@ -270,7 +258,11 @@ pub fn evaluate_fold(g: &Generator, data: &Dataset, k: usize) -> Result<FoldEval
             data.environments.len()
         )));
     }
-    let b = bar(fold.train.len() + fold.test.len(), "scoring");
+    let b = crate::progress::bar(
+        fold.train.len() + fold.test.len(),
+        "scoring",
+        " environments",
+    );
     let (train, train_fp, train_largest) = evaluate_envs(g, data, &fold.train, &b);
     let (test, test_fp, test_largest) = evaluate_envs(g, data, &fold.test, &b);
     b.finish_and_clear();
