@@ -3,6 +3,7 @@
 
 use super::{Doc, End, Level};
 use crate::plan::{Criterion, PlannerKind};
+use latentplan_core::Scene;
 use latentplan_core::kinematics::{self, Joints};
 use latentplan_core::scene::{MAX_OBSTACLES, Shape};
 
@@ -38,7 +39,7 @@ impl Doc {
     }
 
     /// Whether the scene can take one more shape; posts why not when it is full.
-    pub fn room_for_a_shape(&mut self) -> bool {
+    fn room_for_a_shape(&mut self) -> bool {
         let room = self.scene.obstacles.len() < MAX_OBSTACLES;
         if !room {
             self.notify(
@@ -152,28 +153,33 @@ impl Doc {
 
     /// Undoes the last edit.
     pub fn undo(&mut self) {
-        if let Some((scene, s, g)) = self.undo.pop() {
-            self.redo.push((
-                std::mem::replace(&mut self.scene, scene),
-                self.start,
-                self.goal,
-            ));
-            (self.start, self.goal) = (s, g);
-            self.touch();
+        if let Some(state) = self.undo.pop() {
+            let current = self.restore(state);
+            self.redo.push(current);
         }
     }
 
     /// Redoes the last undone edit.
     pub fn redo(&mut self) {
-        if let Some((scene, s, g)) = self.redo.pop() {
-            self.undo.push((
-                std::mem::replace(&mut self.scene, scene),
-                self.start,
-                self.goal,
-            ));
-            (self.start, self.goal) = (s, g);
-            self.touch();
+        if let Some(state) = self.redo.pop() {
+            let current = self.restore(state);
+            self.undo.push(current);
         }
+    }
+
+    /// Puts back a recorded scene, start and goal, and returns the ones it replaced.
+    fn restore(
+        &mut self,
+        (scene, start, goal): (Scene, Joints, Joints),
+    ) -> (Scene, Joints, Joints) {
+        let current = (
+            std::mem::replace(&mut self.scene, scene),
+            self.start,
+            self.goal,
+        );
+        (self.start, self.goal) = (start, goal);
+        self.touch();
+        current
     }
 
     /// Whether undo / redo have anything.
