@@ -25,23 +25,28 @@ const fail = (what) => {
 const browser = await launch();
 const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
 const page = await context.newPage();
-const lines = [];
-page.on("console", (m) => {
-  const t = m.text();
-  lines.push(t);
-  if (m.type() === "error" || /panicked/.test(t)) fail(`console: ${t}`);
-});
-page.on("pageerror", (e) => fail(`page error: ${e}`));
 
-const since = (n, tag) => lines.slice(n).filter((t) => t.includes(tag));
-async function waitFor(tag, from, ms) {
-  const end = Date.now() + ms;
-  while (Date.now() < end) {
-    if (since(from, tag).length) return true;
-    await page.waitForTimeout(50);
+/** The console lines of `p` (an error or a panic fails the test), and waiting for an LP_ tag. */
+function watch(p, name) {
+  const lines = [];
+  p.on("console", (m) => {
+    const t = m.text();
+    lines.push(t);
+    if (m.type() === "error" || /panicked/.test(t)) fail(`${name}console: ${t}`);
+  });
+  p.on("pageerror", (e) => fail(`${name}page error: ${e}`));
+  const since = (n, tag) => lines.slice(n).filter((t) => t.includes(tag));
+  async function waitFor(tag, from, ms) {
+    const end = Date.now() + ms;
+    while (Date.now() < end) {
+      if (since(from, tag).length) return true;
+      await p.waitForTimeout(50);
+    }
+    return false;
   }
-  return false;
+  return { lines, since, waitFor };
 }
+const { lines, since, waitFor } = watch(page, "");
 const frames = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 const hash = () => page.evaluate(() => location.hash);
 
@@ -169,16 +174,10 @@ const phone = await browser.newContext({
   viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2,
 });
 const tpage = await phone.newPage();
-const tlines = [];
-tpage.on("console", (m) => {
-  tlines.push(m.text());
-  if (m.type() === "error" || /panicked/.test(m.text())) fail(`phone console: ${m.text()}`);
-});
+const tlog = watch(tpage, "phone ");
 await tpage.goto(url, { waitUntil: "load" });
-const tEnd = Date.now() + 90_000;
-while (!tlines.some((t) => t.includes("LP_READY")) && Date.now() < tEnd) await tpage.waitForTimeout(50);
-if (!tlines.some((t) => t.includes("LP_READY"))) fail("the phone page never became ready");
-const tviews = layout(tlines);
+if (!(await tlog.waitFor("LP_READY", 0, 90_000))) fail("the phone page never became ready");
+const tviews = layout(tlog.lines);
 if (!tviews) fail("the phone page printed no layout");
 else {
   const [x0, y0, x1] = tviews.workspace;
