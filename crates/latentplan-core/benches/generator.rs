@@ -26,6 +26,9 @@ fn bench(c: &mut Criterion) {
     });
     let sg = SceneGenerator::new(&g, &mask);
     c.bench_function("generator_map_16384", |b| b.iter(|| sg.map(black_box(&z))));
+    c.bench_function("generator_map_16384_burn_graph", |b| {
+        b.iter(|| sg.map_normalized_burn(black_box(&z)))
+    });
     c.bench_function("generator_scene_and_map_16384", |b| {
         b.iter(|| SceneGenerator::new(black_box(&g), black_box(&mask)).map(black_box(&z)))
     });

@@ -3,36 +3,19 @@
 //! (matrixmultiply's `sgemm`, one thread), in one run. Goal ≤ 1.5×, aim ≤ 1.2×.
 //!
 //! `cargo bench -p latentplan-core --bench ratio` prints the medians of 50 timed runs (after
-//! 10 warm-up runs) and the ratio; both run single-threaded (the core's default features have
+//! 11 warm-up runs) and the ratio; both run single-threaded (the core's default features have
 //! no rayon, so flex runs on one thread).
 #![allow(missing_docs)]
 
 use std::hint::black_box;
-use std::time::Instant;
 
 use latentplan_core::dataset;
 use latentplan_core::latent::{self, LatentMap};
+use latentplan_core::model::yardstick::{self, median_ms};
 use latentplan_core::model::{self, GeneratorConfig, SceneGenerator};
 
 const RUNS: usize = 50;
-const WARM_UP: usize = 10;
 const GOAL: f64 = 1.5;
-
-/// The median time of `f` in milliseconds.
-fn median_ms(mut f: impl FnMut()) -> f64 {
-    for _ in 0..WARM_UP {
-        f();
-    }
-    let mut t: Vec<f64> = (0..RUNS)
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[RUNS / 2]
-}
 
 /// `c = a · b` for row-major `a` `[m, k]`, `b` `[k, n]`, `c` `[m, n]`.
 // The reference GEMM's API is raw pointers and strides (BLAS style); the one unsafe call of
@@ -90,12 +73,16 @@ fn main() {
     if quick {
         products();
         black_box(sg.map(&z[..64]));
+        black_box(sg.map_normalized_burn(&z[..64]));
         println!("ratio: smoke run (use `cargo bench` for figures)");
         return;
     }
-    let gemm_ms = median_ms(&mut products);
-    let map_ms = median_ms(|| {
+    let gemm_ms = median_ms(RUNS, &mut products);
+    let map_ms = median_ms(RUNS, || {
         black_box(sg.map(black_box(&z)));
+    });
+    let burn_ms = median_ms(RUNS, || {
+        black_box(sg.map_normalized_burn(black_box(&z)));
     });
     let flops: usize = shapes.iter().map(|[k, m]| 2 * n * k * m).sum();
     let ratio = map_ms / gemm_ms;
@@ -104,9 +91,18 @@ fn main() {
         "  reference GEMM (matrixmultiply sgemm), the same products: {gemm_ms:8.2} ms ({:.1} GFLOP/s)",
         flops as f64 / gemm_ms / 1e6
     );
-    println!("  G's map (burn flex, SceneGenerator::map):               {map_ms:8.2} ms");
+    println!(
+        "  G's map through burn's graph (map_normalized_burn):     {burn_ms:8.2} ms ({:.2}x)",
+        burn_ms / gemm_ms
+    );
+    println!("  G's map (SceneGenerator::map, the folded fast path):    {map_ms:8.2} ms");
     println!(
         "  ratio {ratio:.2}x (goal <= {GOAL}x): {}",
         if ratio <= GOAL { "met" } else { "MISSED" }
+    );
+    // The same yardstick the browser app logs in wasm (products by the gemm crate).
+    println!(
+        "  yardstick (gemm crate as reference, as in the browser): {}",
+        yardstick::measure(&sg, &z, RUNS).line()
     );
 }

@@ -23,6 +23,7 @@
 //! encoding ([`Generator::from_bytes`], [`Generator::to_bytes_f16`], …) in `bytes`.
 
 mod bytes;
+mod folded;
 mod scene;
 
 use burn::config::Config;

@@ -11,11 +11,13 @@
 pub mod card;
 pub mod condition;
 pub mod discriminator;
+pub(crate) mod gemm;
 pub mod generator;
 pub mod layers;
 mod shipped;
 pub mod source;
 pub mod spectral;
+pub mod yardstick;
 
 pub use card::ModelCard;
 pub use discriminator::{Discriminator, DiscriminatorConfig};

@@ -7,6 +7,7 @@ use burn::tensor::activation::leaky_relu;
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use glam::DVec2;
 
+use super::folded::FoldedMlp;
 use super::{Generator, offset, squash};
 use crate::kinematics::{self, Joints};
 use crate::latent::LatentMap;
@@ -23,18 +24,20 @@ use crate::model::{condition, layers};
 #[derive(Debug, Clone)]
 pub struct SceneGenerator {
     net: SceneNet,
+    /// The same network as plain matrices, for [`SceneGenerator::map_normalized`].
+    folded: FoldedMlp,
 }
 
 /// The network of a [`SceneGenerator`], a burn module (fine-tuned by `crate::refine`).
 #[derive(Module, Debug)]
 pub struct SceneNet {
-    layers: Vec<Linear>,
-    out: Linear,
-    residual: Linear,
-    grid: Option<Param<Tensor<2>>>,
-    bands: usize,
-    slope: f64,
-    gate: bool,
+    pub(super) layers: Vec<Linear>,
+    pub(super) out: Linear,
+    pub(super) residual: Linear,
+    pub(super) grid: Option<Param<Tensor<2>>>,
+    pub(super) bands: usize,
+    pub(super) slope: f64,
+    pub(super) gate: bool,
 }
 
 impl SceneGenerator {
@@ -83,7 +86,15 @@ impl SceneGenerator {
             slope: g.slope,
             gate: g.gate,
         };
-        SceneGenerator { net }
+        SceneGenerator::wrap(net)
+    }
+
+    /// A scene generator over `net` (in inference mode).
+    fn wrap(net: SceneNet) -> SceneGenerator {
+        SceneGenerator {
+            folded: FoldedMlp::new(&net),
+            net,
+        }
     }
 
     /// The `[inputs, outputs]` of each dense layer a batch of latents passes through, in
@@ -105,7 +116,7 @@ impl SceneGenerator {
 
     /// A scene generator from a (fine-tuned) network, run in inference mode.
     pub fn from_net(net: &SceneNet) -> SceneGenerator {
-        SceneGenerator { net: net.valid() }
+        SceneGenerator::wrap(net.valid())
     }
 
     /// The same hidden features with the output silenced: exactly the identity map
@@ -124,13 +135,11 @@ impl SceneGenerator {
             }
         };
         let net = &self.net;
-        SceneGenerator {
-            net: SceneNet {
-                out: silence(&net.out, net.gate),
-                residual: silence(&net.residual, false),
-                ..net.clone()
-            },
-        }
+        SceneGenerator::wrap(SceneNet {
+            out: silence(&net.out, net.gate),
+            residual: silence(&net.residual, false),
+            ..net.clone()
+        })
     }
 
     /// `[n, 2]` latents → `[n, 2]` normalised configurations.
@@ -138,8 +147,16 @@ impl SceneGenerator {
         self.net.forward(z)
     }
 
-    /// Maps latents to normalised configurations in one batch.
+    /// Maps latents to normalised configurations: the network's forward pass on plain
+    /// matrices, chunk by chunk (the same values as [`SceneGenerator::forward`] to 1e-5, about
+    /// twice as fast; `folded.rs`).
     pub fn map_normalized(&self, z: &[DVec2]) -> Vec<DVec2> {
+        self.folded.map(z)
+    }
+
+    /// [`SceneGenerator::map_normalized`] through burn's graph ([`SceneGenerator::forward`]),
+    /// the reference the fast path is tested and benchmarked against.
+    pub fn map_normalized_burn(&self, z: &[DVec2]) -> Vec<DVec2> {
         if z.is_empty() {
             return Vec::new();
         }
@@ -192,7 +209,7 @@ impl SceneGenerator {
             TensorData::new(offset.to_vec(), [2]),
             &device,
         ));
-        self
+        SceneGenerator::wrap(self.net)
     }
 }
 
