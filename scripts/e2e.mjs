@@ -168,8 +168,9 @@ await page.waitForTimeout(800);
 if (obstacles(await hash()) !== 3) fail(`the dropped scene is not in the link: ${await hash()}`);
 await page.screenshot({ path: join(out, "dropped.png") });
 
-// 7. A phone (390 × 844, touch): the stacked layout fits the screen's width with the workspace
-// in its upper half, and a finger's tap with the circle tool (key C) adds a circle.
+// 7. A phone (390 × 844, touch): all three views lie on the screen (the workspace and the
+// latent square side by side over the joint space), a finger's tap with the circle tool (key C)
+// adds a circle, and a finger's drag moves the start.
 const phone = await browser.newContext({
   viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2,
 });
@@ -180,9 +181,13 @@ if (!(await tlog.waitFor("LP_READY", 0, 90_000))) fail("the phone page never bec
 const tviews = layout(tlog.lines);
 if (!tviews) fail("the phone page printed no layout");
 else {
-  const [x0, y0, x1] = tviews.workspace;
-  if (x0 < 0 || x1 > 390) fail(`the workspace does not fit the phone's width: ${tviews.workspace}`);
-  if (y0 > 844 / 2) fail(`the toolbar pushes the workspace below the middle of the screen: y = ${y0}`);
+  for (const name of ["workspace", "joint", "latent"]) {
+    const [x0, y0, x1, y1] = tviews[name];
+    if (!(x1 > x0 && y1 > y0)) fail(`the phone page does not show the ${name} view: ${tviews[name]}`);
+    if (x0 < 0 || x1 > 390 || y0 < 0 || y1 > 844) {
+      fail(`the ${name} view is not on the phone's screen (390 × 844): ${tviews[name]}`);
+    }
+  }
   const th0 = await tpage.evaluate(() => location.hash);
   await tpage.touchscreen.tap(...wsToScreen(tviews.workspace, -0.85, 1.85)); // focus, empty corner
   await tpage.keyboard.press("c");
@@ -191,6 +196,25 @@ else {
   const th1 = await tpage.evaluate(() => location.hash);
   if (obstacles(th1) !== obstacles(th0) + 1) fail(`a tap with the circle tool: fragment ${th0} → ${th1}`);
   await tpage.screenshot({ path: join(out, "phone-tapped.png") });
+  // A finger drags the start arm's tip (select tool, key V), as Chromium's touch input sends
+  // it: touchstart, touchmoves a frame apart, touchend.
+  await tpage.keyboard.press("v");
+  const cdp = await phone.newCDPSession(tpage);
+  const finger = async (type, [x, y]) =>
+    cdp.send("Input.dispatchTouchEvent", { type, touchPoints: type === "touchEnd" ? [] : [{ x, y, id: 1 }] });
+  const [from, to] = [wsToScreen(tviews.workspace, 1.5, -0.866), wsToScreen(tviews.workspace, 1.2, -1.2)];
+  await finger("touchStart", from);
+  for (let i = 1; i <= 20; i++) {
+    const f = i / 20;
+    await finger("touchMove", [from[0] + (to[0] - from[0]) * f, from[1] + (to[1] - from[1]) * f]);
+    await tpage.waitForTimeout(40);
+  }
+  await finger("touchEnd", to);
+  await tpage.waitForTimeout(800);
+  const th2 = await tpage.evaluate(() => location.hash);
+  const startOf = (h) => (h.match(/[#&]s=([^&]*)/) ?? [])[1];
+  if (startOf(th2) === startOf(th1)) fail(`a finger's drag of the start tip left s= unchanged (${th2})`);
+  await tpage.screenshot({ path: join(out, "phone-dragged.png") });
 }
 
 await browser.close();

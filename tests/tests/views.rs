@@ -105,9 +105,10 @@ fn every_view_matches_its_snapshot() {
     );
 }
 
-/// The dark theme in a window narrower than the side-by-side layout: the views stack.
+/// The dark theme in a window narrower than the side-by-side layout: the workspace and the
+/// latent square side by side over the joint space, all three on the screen.
 #[test]
-fn the_dark_theme_and_the_stacked_layout_match_their_snapshots() {
+fn the_dark_theme_and_the_narrow_layout_match_their_snapshots() {
     let mut h = open_with(
         &scene("clutter"),
         PlannerKind::LatentAstar,
@@ -116,20 +117,56 @@ fn the_dark_theme_and_the_stacked_layout_match_their_snapshots() {
     );
     let [w, j, l] = [WORKSPACE, JOINT, LATENT].map(|label| view_rect(&h, label));
     assert!(
-        w.bottom() <= j.top() && j.bottom() <= l.top(),
-        "the views should stack: {w:?} {j:?} {l:?}"
+        w.right() <= l.left() && w.bottom() <= j.top() && l.bottom() <= j.top(),
+        "the workspace and the latent square should sit side by side over the joint space: \
+         {w:?} {j:?} {l:?}"
+    );
+    assert!(
+        j.bottom() <= 1500.0,
+        "all three views should be on the screen: {j:?}"
     );
     assert_eq!(
         h.ctx.theme(),
         egui::Theme::Dark,
         "the dark theme should be on"
     );
-    let failures = snapshot_views(&mut h, "dark_stacked");
+    let failures = snapshot_views(&mut h, "dark_narrow");
     assert!(
         failures.is_empty(),
         "snapshots differ:\n{}",
         failures.join("\n")
     );
+}
+
+/// A phone, 390 × 844 points: the toolbar in three rows and all three views on the screen,
+/// compared as one image from the top of the window to the bottom of the joint space (the side
+/// panel below shows timings, which vary from run to run).
+#[test]
+fn a_phone_s_toolbar_and_views_match_their_snapshot() {
+    let mut h = open_with(
+        &latentplan_app::doc::default_scene(),
+        PlannerKind::LatentAstar,
+        latentplan_app::app::Theme::Light,
+        [390.0, 844.0],
+    );
+    let [w, j, l] = [WORKSPACE, JOINT, LATENT].map(|label| view_rect(&h, label));
+    for r in [w, j, l] {
+        assert!(
+            r.min.x >= 0.0 && r.max.x <= 390.0 && r.min.y >= 0.0 && r.max.y <= 844.0,
+            "every view should be on the phone's screen: {w:?} {j:?} {l:?}"
+        );
+    }
+    let image = frame(&mut h);
+    let top = crop(
+        &image,
+        egui::Rect::from_min_max(Pos2::ZERO, egui::pos2(390.0, j.max.y + 4.0)),
+    );
+    let result = egui_kittest::try_image_snapshot_options(
+        &top,
+        "phone_top",
+        &egui_kittest::SnapshotOptions::default(),
+    );
+    assert!(result.is_ok(), "phone_top: {:?}", result.err());
 }
 
 #[test]

@@ -9,56 +9,80 @@ use super::LatentPlanApp;
 
 impl LatentPlanApp {
     /// The three views: in a row, or the workspace beside the other two stacked, whichever
-    /// shows them larger; all stacked on a narrow screen.
+    /// shows them larger; on a narrow screen the workspace and the latent square side by side
+    /// over the joint space, sized so that all three fit the screen (stacked, to scroll
+    /// through, only where even that is too small).
     pub(super) fn views(&mut self, ui: &mut Ui, narrow: bool) {
-        let avail = ui.available_size();
         let top = ui.cursor().min;
+        // Inside the central scroll area the available height is unbounded: what is visible
+        // is the clip rectangle below the cursor.
+        let avail = vec2(ui.available_width(), ui.clip_rect().max.y - top.y);
         match view_layout(avail, narrow) {
             Layout::Row(h) => {
                 ui.horizontal_top(|ui| {
                     ui.spacing_mut().item_spacing.x = GAP;
                     column(ui, ASPECTS[0] * h, |ui, w| {
-                        self.workspace_box(ui, vec2(w, h))
+                        self.workspace_box(ui, vec2(w, h), narrow)
                     });
                     column(ui, ASPECTS[1] * h, |ui, w| {
                         self.joint_box(ui, vec2(w, h), narrow)
                     });
-                    column(ui, ASPECTS[2] * h, |ui, w| self.latent_box(ui, vec2(w, h)));
+                    column(ui, ASPECTS[2] * h, |ui, w| {
+                        self.latent_box(ui, vec2(w, h), narrow)
+                    });
                 });
             }
             Layout::Columns(a, w_right) => {
                 ui.horizontal_top(|ui| {
                     ui.spacing_mut().item_spacing.x = GAP;
                     column(ui, ASPECTS[0] * a, |ui, w| {
-                        self.workspace_box(ui, vec2(w, a))
+                        self.workspace_box(ui, vec2(w, a), narrow)
                     });
                     column(ui, w_right, |ui, w| {
                         self.joint_box(ui, vec2(w, w / ASPECTS[1]), narrow);
                         ui.add_space(GAP);
-                        self.latent_box(ui, vec2(w, w));
+                        self.latent_box(ui, vec2(w, w), narrow);
                     });
                 });
             }
+            Layout::Narrow { row, joint } => {
+                ui.horizontal_top(|ui| {
+                    ui.spacing_mut().item_spacing.x = GAP;
+                    column(ui, ASPECTS[0] * row, |ui, w| {
+                        self.workspace_box(ui, vec2(w, row), true)
+                    });
+                    column(ui, ASPECTS[2] * row, |ui, w| {
+                        self.latent_box(ui, vec2(w, row), true)
+                    });
+                });
+                ui.add_space(GAP);
+                column(ui, joint, |ui, w| {
+                    self.joint_box(ui, vec2(w, w / ASPECTS[1]), narrow)
+                });
+            }
             Layout::Stacked => {
-                // A free gutter on the right, so that a finger can scroll past the canvases.
                 let max = vec2(
-                    avail.x - 36.0,
+                    avail.x - GUTTER,
                     (ui.ctx().content_rect().height() * 0.7).max(240.0),
                 );
-                self.workspace_box(ui, max);
+                self.workspace_box(ui, max, narrow);
                 ui.add_space(GAP);
                 self.joint_box(ui, max, narrow);
                 ui.add_space(GAP);
-                self.latent_box(ui, max);
+                self.latent_box(ui, max, narrow);
             }
         }
         self.views_rect = Rect::from_min_max(top, ui.min_rect().max);
     }
 
-    pub(super) fn workspace_box(&mut self, ui: &mut Ui, max: Vec2) {
+    pub(super) fn workspace_box(&mut self, ui: &mut Ui, max: Vec2, narrow: bool) {
         title_row(
             ui,
-            "Workspace (xy)",
+            if narrow {
+                "Workspace"
+            } else {
+                "Workspace (xy)"
+            },
             "The arm, the obstacles and the mask cells they occupy; the red disk is the keep-out zone. Draw and drag obstacles with the tools; drag a tip to move the start or goal.",
             |_| {},
         );
@@ -95,15 +119,22 @@ impl LatentPlanApp {
         self.joint.ui(ui, &mut self.doc, max);
     }
 
-    pub(super) fn latent_box(&mut self, ui: &mut Ui, max: Vec2) {
+    pub(super) fn latent_box(&mut self, ui: &mut Ui, max: Vec2, narrow: bool) {
         let latent = &mut self.latent;
         title_row(
             ui,
-            "Latent space (z1 × z2)",
+            if narrow {
+                "Latent space"
+            } else {
+                "Latent space (z1 × z2)"
+            },
             "The generator's input square under a 2-D colour map. A path drawn here becomes the joint path. Darkened: latents the generator maps into a collision (its mistakes). Drag the start or goal.",
             |ui| {
-                ui.checkbox(&mut latent.show_grid, "grid")
-                    .on_hover_text("Show the A* grid over the latent square");
+                // On a phone the square is narrow: the grid stays as it was set.
+                if !narrow {
+                    ui.checkbox(&mut latent.show_grid, "grid")
+                        .on_hover_text("Show the A* grid over the latent square");
+                }
                 ui.checkbox(&mut latent.show_failures, "failures")
                     .on_hover_text("Darken latents whose configuration collides");
             },
@@ -155,12 +186,37 @@ pub(super) enum Layout {
     Row(f32),
     /// Workspace of this height on the left; joint and latent stacked on the right, this wide.
     Columns(f32, f32),
-    /// One above the other.
+    /// A narrow screen: the workspace and the latent square side by side, canvases `row`
+    /// high, over the joint space `joint` wide.
+    Narrow {
+        /// Canvas height of the first row.
+        row: f32,
+        /// Canvas width of the joint space.
+        joint: f32,
+    },
+    /// One above the other (a narrow screen too short for [`Layout::Narrow`]).
     Stacked,
 }
 
+/// The narrowest canvas [`Layout::Narrow`] draws before it gives way to [`Layout::Stacked`].
+const NARROW_MIN: f32 = 140.0;
+/// A free gutter on the right of the narrow layouts, so that a finger can scroll past the
+/// canvases.
+pub(super) const GUTTER: f32 = 24.0;
+
+/// The arrangement for `avail`, the width of the central area and the height visible below
+/// the cursor.
 pub(super) fn view_layout(avail: Vec2, narrow: bool) -> Layout {
     if narrow {
+        let width = avail.x - GUTTER;
+        // The first row as wide as the screen allows; the joint space gets the height left
+        // (two title rows and a gap go to text), no wider than the screen.
+        let row = (width - GAP) / (ASPECTS[0] + ASPECTS[2]);
+        let below = avail.y - row - 2.0 * TITLE_H - GAP;
+        let joint = width.min(below * ASPECTS[1]);
+        if row >= NARROW_MIN && joint >= NARROW_MIN * ASPECTS[1] {
+            return Layout::Narrow { row, joint };
+        }
         return Layout::Stacked;
     }
     let sum: f32 = ASPECTS.iter().sum();
@@ -204,4 +260,57 @@ pub(super) fn title_row(ui: &mut Ui, title: &str, hint: &str, controls: impl FnO
             });
         },
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The height the narrow layout's three views take: two rows of canvases and titles.
+    fn narrow_height(row: f32, joint: f32) -> f32 {
+        row + joint / ASPECTS[1] + 2.0 * TITLE_H + GAP
+    }
+
+    #[test]
+    fn a_phone_shows_all_three_views_without_scrolling() {
+        // A 390 × 844 phone below a three-row toolbar.
+        let avail = vec2(374.0, 700.0);
+        let Layout::Narrow { row, joint } = view_layout(avail, true) else {
+            panic!(
+                "a phone should get the narrow layout: {:?}",
+                view_layout(avail, true)
+            );
+        };
+        let width = avail.x - GUTTER;
+        assert!((ASPECTS[0] + ASPECTS[2]) * row + GAP <= width + 1e-3);
+        assert!(joint <= width + 1e-3);
+        assert!(narrow_height(row, joint) <= avail.y, "{row} {joint}");
+        assert!(
+            row > 180.0 && joint > 300.0,
+            "canvases as large as the width allows: {row} {joint}"
+        );
+    }
+
+    #[test]
+    fn a_short_narrow_screen_fits_the_joint_space_to_the_height_or_stacks() {
+        let avail = vec2(374.0, 480.0);
+        let Layout::Narrow { row, joint } = view_layout(avail, true) else {
+            panic!("still narrow: {:?}", view_layout(avail, true));
+        };
+        assert!(narrow_height(row, joint) <= avail.y + 1e-3);
+        assert!(
+            joint < avail.x - GUTTER,
+            "the joint space gives way to the height"
+        );
+        assert_eq!(view_layout(vec2(374.0, 300.0), true), Layout::Stacked);
+        assert_eq!(view_layout(vec2(200.0, 900.0), true), Layout::Stacked);
+    }
+
+    #[test]
+    fn a_wide_window_puts_the_views_side_by_side() {
+        assert!(matches!(
+            view_layout(vec2(1100.0, 700.0), false),
+            Layout::Row(_) | Layout::Columns(..)
+        ));
+    }
 }
