@@ -8,7 +8,7 @@
 // Needs npm's playwright-core (NODE_PATH) and Chromium, like scripts/e2e.mjs.
 import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-import { field, launch } from "./browser-lib.mjs";
+import { field, launch, PHONE } from "./browser-lib.mjs";
 
 const [url = "http://127.0.0.1:8099/", scenePath = "examples/clutter-wild.scene.json", out = "out/adapt"] =
   process.argv.slice(2);
@@ -33,7 +33,7 @@ const browser = await launch();
 const report = { link };
 for (const [name, options] of [
   ["wide", { viewport: { width: 1440, height: 860 } }],
-  ["phone", { viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2 }],
+  ["phone", PHONE],
 ]) {
   const context = await browser.newContext(options);
   const page = await context.newPage();

@@ -17,6 +17,15 @@ export function launch() {
   });
 }
 
+/**
+ * A phone's browser context: 390 × 844 CSS pixels with touch. Its device scale factor is 1:
+ * headless Chromium emulates a higher one for `devicePixelRatio` but not for the
+ * ResizeObserver's `devicePixelContentBoxSize`, from which eframe sizes its canvas, so at 2 the
+ * app would lay itself out on a 195-point screen (and its points would be 2 CSS pixels, which
+ * puts every scripted touch in the wrong place). A real phone reports both consistently.
+ */
+export const PHONE = { viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 1 };
+
 /** The number after `key=` in an LP_ line (NaN when absent). */
 export function field(line, key) {
   const m = line.match(new RegExp(`${key}=([-0-9.]+)`));

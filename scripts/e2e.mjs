@@ -10,7 +10,7 @@
 // Needs npm's playwright-core (NODE_PATH) and Chromium (CHROMIUM, default /usr/bin/chromium).
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-import { field, launch, layout, stats, wsToScreen } from "./browser-lib.mjs";
+import { field, launch, layout, stats, wsToScreen, PHONE } from "./browser-lib.mjs";
 
 const url = process.argv[2] ?? "http://127.0.0.1:8099/";
 const out = process.argv[3] ?? "out/e2e";
@@ -171,9 +171,7 @@ await page.screenshot({ path: join(out, "dropped.png") });
 // 7. A phone (390 × 844, touch): all three views lie on the screen (the workspace and the
 // latent square side by side over the joint space), a finger's tap with the circle tool (key C)
 // adds a circle, and a finger's drag moves the start.
-const phone = await browser.newContext({
-  viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2,
-});
+const phone = await browser.newContext(PHONE);
 const tpage = await phone.newPage();
 const tlog = watch(tpage, "phone ");
 await tpage.goto(url, { waitUntil: "load" });

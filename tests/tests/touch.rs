@@ -2,9 +2,10 @@
 //! `touchstart` each press, `touchmove` moves, `pointerup` and `touchend` each release.
 
 use egui::{Event, PointerButton, Pos2, TouchDeviceId, TouchId, TouchPhase};
+use latentplan_app::app::Theme;
 use latentplan_app::doc::End;
 use latentplan_app::plan::PlannerKind;
-use latentplan_harness::{ViewMap, WORKSPACE, open, scene, settle};
+use latentplan_harness::{ViewMap, WORKSPACE, open, open_with, scene, settle};
 
 fn button(at: Pos2, pressed: bool) -> Event {
     Event::PointerButton {
@@ -46,6 +47,40 @@ fn a_finger_drags_the_start_tip() {
     }
     h.event(button(to, false));
     h.step();
+    h.event(button(to, false));
+    h.event(Event::PointerGone);
+    h.event(touch(to, TouchPhase::End));
+    settle(&mut h);
+    let q1 = h.state().doc.end(End::Start);
+    assert_ne!(q0, q1, "the start did not move");
+}
+
+/// On a phone (390 × 844): the tip is small on screen, so the finger moves a point per frame
+/// and, with the harness's quarter-second frames, rests for over a second before it has moved
+/// the 6 points that tell a drag from a click. egui would make that a long-press click and
+/// cancel the drag; the app turns long presses off, so the drag goes through. The events are
+/// the touch events a browser sends when no pointer events reach the page.
+#[test]
+fn a_finger_drags_the_start_tip_on_a_phone() {
+    let mut h = open_with(
+        &latentplan_app::doc::default_scene(),
+        PlannerKind::LatentAstar,
+        Theme::Light,
+        [390.0, 844.0],
+    );
+    let ws = ViewMap::of(&h, WORKSPACE);
+    let q0 = h.state().doc.end(End::Start);
+    let tip = latentplan_core::kinematics::forward(q0).tip;
+    let (from, to) = (ws.pos(tip.x, tip.y), ws.pos(tip.x - 0.3, tip.y - 0.3));
+    h.event(button(from, true));
+    h.event(touch(from, TouchPhase::Start));
+    h.step();
+    for k in 1..=20 {
+        let p = from + (to - from) * (k as f32 / 20.0);
+        h.event(Event::PointerMoved(p));
+        h.event(touch(p, TouchPhase::Move));
+        h.step();
+    }
     h.event(button(to, false));
     h.event(Event::PointerGone);
     h.event(touch(to, TouchPhase::End));

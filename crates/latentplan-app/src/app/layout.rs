@@ -17,7 +17,9 @@ impl LatentPlanApp {
         // Inside the central scroll area the available height is unbounded: what is visible
         // is the clip rectangle below the cursor.
         let avail = vec2(ui.available_width(), ui.clip_rect().max.y - top.y);
-        match view_layout(avail, narrow) {
+        let chosen = view_layout(avail, narrow);
+        self.view_layout = (chosen, avail);
+        match chosen {
             Layout::Row(h) => {
                 ui.horizontal_top(|ui| {
                     ui.spacing_mut().item_spacing.x = GAP;

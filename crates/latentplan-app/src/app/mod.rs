@@ -52,6 +52,8 @@ pub struct LatentPlanApp {
     fragment_written: String,
     fragment_rev: u64,
     views_rect: Rect,
+    /// The arrangement the views got this frame, and the room it was chosen for.
+    view_layout: (layout::Layout, egui::Vec2),
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     frames: u64,
     drag_updates: Vec<f64>,
@@ -137,6 +139,7 @@ impl LatentPlanApp {
             // A link that could not be read stays in the address bar until the first edit.
             fragment_rev: if kept_link { doc_revision } else { u64::MAX },
             views_rect: Rect::NOTHING,
+            view_layout: (layout::Layout::Stacked, egui::Vec2::ZERO),
             screenshot: Arc::default(),
             frames: 0,
             drag_updates: Vec::new(),
@@ -206,6 +209,11 @@ impl LatentPlanApp {
         let ctx = ui.ctx().clone();
         if self.frames == 0 {
             self.apply_theme(&ctx);
+            // egui turns a touch held for `max_click_duration` (0.8 s) without moving
+            // `max_click_dist` (6 points) into a long-press click, which cancels the drag: a
+            // finger that rests on a tip or a handle before it moves would drag nothing. The
+            // app has no long-press menus, so a press stays a click or a drag until it moves.
+            ctx.options_mut(|o| o.input_options.max_click_duration = f64::INFINITY);
         }
         self.doc.time = ctx.input(|i| i.time);
         self.doc.hover = self.doc.hover_next.take();
