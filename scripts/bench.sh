@@ -1,25 +1,31 @@
 #!/usr/bin/env bash
-# Runs the core's benchmarks and checks them against their budgets; exits 1 when one is
+# Runs the core's benchmarks and the app's drag update and checks them against their budgets; exits 1 when one is
 # missed (not part of CI: timings need a quiet machine). Prints each figure beside its budget.
 #
 #   bash scripts/bench.sh
 #
 # Budgets (medians, one core): the 1° C-space of 40 obstacles <= 5 ms; the generator's fold and
 # map of the 16,384 planning latents <= 25 ms; G's map within 1.5x of the same products by a
-# reference GEMM (benches/ratio.rs).
+# reference GEMM (benches/ratio.rs); the app's update while an obstacle is dragged <= 16 ms
+# (crates/latentplan-app/benches/pipeline.rs; its first run builds the app in release).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/latentplan-target}"
 
 cargo bench -p latentplan-core --bench cspace -- --exact cspace_1deg_40_obstacles
 cargo bench -p latentplan-core --bench generator -- --exact generator_scene_and_map_16384
+cargo bench -p latentplan-app --bench pipeline -- --exact pipeline_drag_update
 ratio_out="$(cargo bench -p latentplan-core --bench ratio)"
 printf '%s\n' "$ratio_out"
 
 python3 - "$CARGO_TARGET_DIR/criterion" "$ratio_out" <<'PY'
 import json, os, re, sys
 root, ratio_out = sys.argv[1], sys.argv[2]
-budgets = [("cspace_1deg_40_obstacles", 5.0), ("generator_scene_and_map_16384", 25.0)]
+budgets = [
+    ("cspace_1deg_40_obstacles", 5.0),
+    ("generator_scene_and_map_16384", 25.0),
+    ("pipeline_drag_update", 16.0),
+]
 missed = 0
 print(f"\n{'benchmark':40} {'median':>10} {'budget':>10}")
 for name, budget_ms in budgets:

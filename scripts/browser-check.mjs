@@ -19,7 +19,7 @@ const browser = await launch();
 const report = {};
 
 /** Opens `url` at a viewport size; collects LP_ console lines. */
-async function open(name, width, height, { hash = "", scheme = "dark" } = {}) {
+async function open(name, width, height, { hash = "", scheme = "dark", query = "" } = {}) {
   const context = await browser.newContext({ viewport: { width, height }, colorScheme: scheme });
   const page = await context.newPage();
   const lines = [];
@@ -31,7 +31,7 @@ async function open(name, width, height, { hash = "", scheme = "dark" } = {}) {
   });
   page.on("pageerror", (e) => errors.push(String(e)));
   const t0 = Date.now();
-  await page.goto(url + hash, { waitUntil: "load" });
+  await page.goto(url + query + hash, { waitUntil: "load" });
   await page.waitForFunction(() => !document.getElementById("loading_text"), null, { timeout: 60_000 })
     .catch(() => errors.push("loading text never removed"));
   await waitFor(lines, "LP_READY", 60_000);
@@ -103,14 +103,27 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
   await context.close();
 }
 
-// 2. Narrow phone, light: views stack.
+// 2. The inference yardstick in wasm (`?bench=ratio`): G's map of the 16,384 planning latents
+// against the same shapes' products by the gemm crate, and through burn's graph.
+{
+  const { context, lines, errors } = await open("ratio", 1280, 800, { query: "?bench=ratio" });
+  await waitFor(lines, "LP_RATIO", 120_000);
+  const l = lines.find((x) => x.text.includes("LP_RATIO"));
+  report.wasmRatio = l
+    ? { productsMs: field(l.text, "products"), mapMs: field(l.text, "map"), burnMs: field(l.text, "burn"), ratio: field(l.text, "ratio"), burnRatio: field(l.text, "burn_ratio") }
+    : null;
+  report.errorsRatio = errors;
+  await context.close();
+}
+
+// 3. Narrow phone, light: the narrow layout.
 {
   const { context, errors } = await open("narrow-light", 390, 844, { scheme: "light" });
   report.errorsNarrow = errors;
   await context.close();
 }
 
-// 3. A share link loads back; a malformed one shows a message and the default scene.
+// 4. A share link loads back; a malformed one shows a message and the default scene.
 {
   const hash = report.hash || "#v=1&o=c1.2,1,0.3&s=-40,60&g=50,100&p=straight&c=joint";
   const { page, context, errors } = await open("shared", 1280, 800, { hash });

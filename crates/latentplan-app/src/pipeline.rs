@@ -258,6 +258,11 @@ impl Pipeline {
         self.theta_of(z)
     }
 
+    /// The shipped generator folded on the current scene (none without a model).
+    pub fn shipped_scene(&self) -> Option<&SceneGenerator> {
+        self.shipped.as_ref()
+    }
+
     /// Whether the first mapping, plan and metrics are done (adaptation may still run).
     pub fn shipped_ready(&self) -> bool {
         self.grid_n() == FULL && (self.samples.is_some() || self.adapted_shown)

@@ -11,6 +11,12 @@ pub fn fragment() -> String {
     imp::fragment()
 }
 
+/// The URL's query without `?` (always empty natively): `?bench=ratio` asks for the
+/// inference yardstick in the console.
+pub fn query() -> String {
+    imp::query()
+}
+
 /// Replaces the URL fragment without adding a history entry (no-op natively).
 pub fn set_fragment(fragment: &str) {
     imp::set_fragment(fragment);
@@ -60,6 +66,10 @@ mod imp {
         String::new()
     }
 
+    pub fn query() -> String {
+        String::new()
+    }
+
     pub fn set_fragment(_fragment: &str) {}
 
     pub fn base_url() -> String {
@@ -100,6 +110,13 @@ mod imp {
         web_sys::window()
             .and_then(|w| w.location().hash().ok())
             .map(|h| h.trim_start_matches('#').to_owned())
+            .unwrap_or_default()
+    }
+
+    pub fn query() -> String {
+        web_sys::window()
+            .and_then(|w| w.location().search().ok())
+            .map(|q| q.trim_start_matches('?').to_owned())
             .unwrap_or_default()
     }
 

@@ -62,6 +62,12 @@ impl LatentPlanApp {
                 self.doc.scene().obstacles.len(),
                 self.doc.scene().cells.len()
             );
+            if crate::platform::query()
+                .split('&')
+                .any(|kv| kv == "bench=ratio")
+            {
+                log_yardstick(&self.doc.pipe);
+            }
         }
         let done = match self.doc.pipe.adaptation {
             Adaptation::Done { steps, ms, choice } => Some((steps, ms, choice.keeps_adapted())),
@@ -94,17 +100,32 @@ impl LatentPlanApp {
                 r.min.x, r.min.y, r.max.x, r.max.y
             )
         };
+        let (arrangement, room) = self.view_layout;
         let layout = format!(
-            "LP_LAYOUT workspace={} joint={} latent={}",
+            "LP_LAYOUT workspace={} joint={} latent={} arrangement={arrangement:?} room={:.0}x{:.0}",
             r(self.workspace.last_rect),
             r(self.joint.last_rect),
-            r(self.latent.last_rect)
+            r(self.latent.last_rect),
+            room.x,
+            room.y
         );
         if layout != self.layout_log {
             log::info!("{layout}");
             self.layout_log = layout;
         }
     }
+}
+
+/// Logs G's map of the 128 × 128 planning latents against its own matrix products
+/// (`LP_RATIO …`, [`yardstick`](latentplan_core::model::yardstick)), for the browser check.
+fn log_yardstick(pipe: &crate::pipeline::Pipeline) {
+    let Some(sg) = pipe.shipped_scene() else {
+        log::info!("LP_RATIO none (no generator)");
+        return;
+    };
+    let z = latentplan_core::latent::cell_centres(128, 128);
+    let y = latentplan_core::model::yardstick::measure(sg, &z, 20);
+    log::info!("LP_RATIO {}", y.line());
 }
 
 /// Logs `"{what}=N median=…ms max=…ms"` for the times collected in `times` and empties it;
