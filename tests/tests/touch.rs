@@ -2,6 +2,8 @@
 //! `touchstart` each press, `touchmove` moves, `pointerup` and `touchend` each release.
 
 use egui::{Event, PointerButton, Pos2, TouchDeviceId, TouchId, TouchPhase};
+use egui_kittest::Harness;
+use latentplan_app::LatentPlanApp;
 use latentplan_app::app::Theme;
 use latentplan_app::doc::End;
 use latentplan_app::plan::PlannerKind;
@@ -26,6 +28,27 @@ fn touch(at: Pos2, phase: TouchPhase) -> Event {
     }
 }
 
+/// `touchstart` at `from` (a press and a touch), then `steps` frames of `touchmove` to `to`.
+fn finger(h: &mut Harness<'_, LatentPlanApp>, from: Pos2, to: Pos2, steps: usize) {
+    h.event(button(from, true));
+    h.event(touch(from, TouchPhase::Start));
+    h.step();
+    for k in 1..=steps {
+        let p = from + (to - from) * (k as f32 / steps as f32);
+        h.event(Event::PointerMoved(p));
+        h.event(touch(p, TouchPhase::Move));
+        h.step();
+    }
+}
+
+/// `touchend` at `to` (a release, the pointer gone, the touch ended), and the app settled.
+fn release(h: &mut Harness<'_, LatentPlanApp>, to: Pos2) {
+    h.event(button(to, false));
+    h.event(Event::PointerGone);
+    h.event(touch(to, TouchPhase::End));
+    settle(h);
+}
+
 #[test]
 fn a_finger_drags_the_start_tip() {
     let mut h = open(&scene("empty"), PlannerKind::LatentAstar);
@@ -36,21 +59,11 @@ fn a_finger_drags_the_start_tip() {
     // eframe runs a frame inside `pointerdown`, before `touchstart` presses again.
     h.event(button(from, true));
     h.step();
-    h.event(button(from, true));
-    h.event(touch(from, TouchPhase::Start));
-    h.step();
-    for k in 1..=10 {
-        let p = from + (to - from) * (k as f32 / 10.0);
-        h.event(Event::PointerMoved(p));
-        h.event(touch(p, TouchPhase::Move));
-        h.step();
-    }
+    finger(&mut h, from, to, 10);
+    // … and a frame inside `pointerup`, before `touchend` releases again.
     h.event(button(to, false));
     h.step();
-    h.event(button(to, false));
-    h.event(Event::PointerGone);
-    h.event(touch(to, TouchPhase::End));
-    settle(&mut h);
+    release(&mut h, to);
     let q1 = h.state().doc.end(End::Start);
     assert_ne!(q0, q1, "the start did not move");
 }
@@ -72,19 +85,8 @@ fn a_finger_drags_the_start_tip_on_a_phone() {
     let q0 = h.state().doc.end(End::Start);
     let tip = latentplan_core::kinematics::forward(q0).tip;
     let (from, to) = (ws.pos(tip.x, tip.y), ws.pos(tip.x - 0.3, tip.y - 0.3));
-    h.event(button(from, true));
-    h.event(touch(from, TouchPhase::Start));
-    h.step();
-    for k in 1..=20 {
-        let p = from + (to - from) * (k as f32 / 20.0);
-        h.event(Event::PointerMoved(p));
-        h.event(touch(p, TouchPhase::Move));
-        h.step();
-    }
-    h.event(button(to, false));
-    h.event(Event::PointerGone);
-    h.event(touch(to, TouchPhase::End));
-    settle(&mut h);
+    finger(&mut h, from, to, 20);
+    release(&mut h, to);
     let q1 = h.state().doc.end(End::Start);
     assert_ne!(q0, q1, "the start did not move");
 }

@@ -56,14 +56,12 @@ fn main() {
     let sg = SceneGenerator::new(&g, &mask);
     let z = latent::cell_centres(128, 128);
     let n = z.len();
-    let shapes = sg.layer_shapes();
-    let widest = shapes.iter().flatten().copied().max().unwrap_or(1);
-    let input: Vec<f32> = (0..n * widest).map(|i| (i % 97) as f32 / 97.0).collect();
-    let weights: Vec<Vec<f32>> = shapes
-        .iter()
-        .map(|[k, m]| (0..k * m).map(|i| (i % 13) as f32 / 13.0 - 0.5).collect())
-        .collect();
-    let mut out = vec![0.0f32; n * widest];
+    let yardstick::Operands {
+        shapes,
+        input,
+        weights,
+        mut out,
+    } = yardstick::Operands::new(&sg, n);
     let mut products = || {
         for ([k, m], w) in shapes.iter().zip(&weights) {
             sgemm(n, *k, *m, &input, w, &mut out);

@@ -61,17 +61,46 @@ pub fn median_ms(runs: usize, mut f: impl FnMut()) -> f64 {
     t[t.len() / 2]
 }
 
+/// Stand-in matrices of the shapes of `sg`'s dense layers for a batch of `n` latents: what a
+/// reference GEMM multiplies to time the products alone.
+#[derive(Debug, Clone)]
+pub struct Operands {
+    /// `[inputs, outputs]` of each layer ([`SceneGenerator::layer_shapes`]).
+    pub shapes: Vec<[usize; 2]>,
+    /// An `[n, widest]` input, row-major (each layer reads its first `inputs` columns' worth).
+    pub input: Vec<f32>,
+    /// Each layer's `[inputs, outputs]` weights, row-major.
+    pub weights: Vec<Vec<f32>>,
+    /// An `[n, widest]` output buffer.
+    pub out: Vec<f32>,
+}
+
+impl Operands {
+    /// Operands for `n` latents through `sg`'s layers.
+    pub fn new(sg: &SceneGenerator, n: usize) -> Operands {
+        let shapes = sg.layer_shapes();
+        let widest = shapes.iter().flatten().copied().max().unwrap_or(1);
+        Operands {
+            input: (0..n * widest).map(|i| (i % 97) as f32 / 97.0).collect(),
+            weights: shapes
+                .iter()
+                .map(|[k, m]| (0..k * m).map(|i| (i % 13) as f32 / 13.0 - 0.5).collect())
+                .collect(),
+            out: vec![0.0; n * widest],
+            shapes,
+        }
+    }
+}
+
 /// Times `sg`'s map of `z` and the same shapes' products, `runs` times each.
 pub fn measure(sg: &SceneGenerator, z: &[DVec2], runs: usize) -> Yardstick {
     let n = z.len();
-    let shapes = sg.layer_shapes();
-    let widest = shapes.iter().flatten().copied().max().unwrap_or(1);
-    let input: Vec<f32> = (0..n * widest).map(|i| (i % 97) as f32 / 97.0).collect();
-    let weights: Vec<Vec<f32>> = shapes
-        .iter()
-        .map(|[k, m]| (0..k * m).map(|i| (i % 13) as f32 / 13.0 - 0.5).collect())
-        .collect();
-    let mut out = vec![0.0f32; n * widest];
+    let Operands {
+        shapes,
+        input,
+        weights,
+        mut out,
+    } = Operands::new(sg, n);
     let products_ms = median_ms(runs, || {
         for ([k, m], w) in shapes.iter().zip(&weights) {
             gemm::product(n, *k, *m, &input, w, &mut out);
