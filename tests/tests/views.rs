@@ -138,7 +138,7 @@ fn the_dark_theme_and_the_narrow_layout_match_their_snapshots() {
     );
 }
 
-/// A phone, 390 × 844 points: the toolbar in three rows and all three views on the screen,
+/// A phone, 390 × 844 points: the toolbar in two rows and all three views on the screen,
 /// compared as one image from the top of the window to the bottom of the joint space (the side
 /// panel below shows timings, which vary from run to run).
 #[test]
