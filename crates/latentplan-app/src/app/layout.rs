@@ -51,10 +51,10 @@ impl LatentPlanApp {
                 ui.horizontal_top(|ui| {
                     ui.spacing_mut().item_spacing.x = GAP;
                     column(ui, ASPECTS[0] * row, |ui, w| {
-                        self.workspace_box(ui, vec2(w, row), true)
+                        self.workspace_box(ui, vec2(w, row), narrow)
                     });
                     column(ui, ASPECTS[2] * row, |ui, w| {
-                        self.latent_box(ui, vec2(w, row), true)
+                        self.latent_box(ui, vec2(w, row), narrow)
                     });
                 });
                 ui.add_space(GAP);

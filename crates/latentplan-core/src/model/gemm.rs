@@ -7,8 +7,8 @@
 ///
 /// # Panics
 /// When a slice is shorter than its matrix.
-// gemm's API is raw pointers and strides (BLAS style): the workspace's one unsafe call outside
-// benchmarks, with its bounds checked first.
+// gemm's API is raw pointers and strides (BLAS style): an unsafe call with its bounds checked
+// first (the workspace's others: the CLI's allocator tuning and the ratio benchmark's sgemm).
 #[allow(unsafe_code)]
 pub fn product(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     assert!(

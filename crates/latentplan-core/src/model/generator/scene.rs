@@ -149,7 +149,7 @@ impl SceneGenerator {
 
     /// Maps latents to normalised configurations: the network's forward pass on plain
     /// matrices, chunk by chunk (the same values as [`SceneGenerator::forward`] to 1e-5, about
-    /// twice as fast; `folded.rs`).
+    /// four times as fast natively, `benches/ratio.rs`; `folded.rs`).
     pub fn map_normalized(&self, z: &[DVec2]) -> Vec<DVec2> {
         self.folded.map(z)
     }
