@@ -12,7 +12,7 @@ use std::collections::HashSet;
 use pathfinding::directed::astar::astar;
 
 use super::cost;
-use super::{Candidate, PlanContext, PlanError, Planner, Request, Result};
+use super::{Candidate, PlanContext, PlanError, Planner, Request, Result, Trace, TracePoint};
 use crate::cspace::{CSpace, JointGrid};
 use crate::kinematics::Joints;
 
@@ -56,6 +56,7 @@ impl GridAStar {
         cs: &CSpace,
         q: Joints,
         to_grid: bool,
+        trace: &mut Trace,
     ) -> Option<usize> {
         let g = self.grid;
         let c = g.nearest_index(q);
@@ -79,6 +80,7 @@ impl GridAStar {
             } else {
                 (g.point(k), q)
             };
+            trace.checks(1);
             ctx.checker().first_collision_on_segment(a, b).is_none()
         })
     }
@@ -90,12 +92,26 @@ impl Planner for GridAStar {
     }
 
     fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
+        self.search_traced(ctx, request, &mut Trace::counting())
+    }
+
+    /// Records each expansion and each free neighbour reached, the endpoints' attachment and
+    /// the lazy checks of each found path's edges (colliding ones as rejected); the grid's
+    /// labelling counts as prepared checks.
+    fn search_traced(
+        &self,
+        ctx: &PlanContext<'_>,
+        request: &Request,
+        trace: &mut Trace,
+    ) -> Result<Candidate> {
         let no_path = || PlanError::NoPath("grid-astar".to_owned());
         let cs: Cow<'_, CSpace> = if self.grid == JointGrid::EVALUATION {
             Cow::Borrowed(ctx.cspace())
         } else {
             Cow::Owned(CSpace::compute_with(ctx.checker(), self.grid))
         };
+        trace.prepared(self.grid.len());
+        trace.checks(1);
         if ctx
             .checker()
             .first_collision_on_segment(request.start, request.goal)
@@ -108,17 +124,24 @@ impl Planner for GridAStar {
             });
         }
         let s = self
-            .attach(ctx, &cs, request.start, true)
+            .attach(ctx, &cs, request.start, true, trace)
             .ok_or_else(no_path)?;
         let g = self
-            .attach(ctx, &cs, request.goal, false)
+            .attach(ctx, &cs, request.goal, false, trace)
             .ok_or_else(no_path)?;
         let grid = self.grid;
         let (n1, n2) = (grid.n1 as isize, grid.n2 as isize);
         let goal = grid.point(g);
         let mut blocked: HashSet<(usize, usize)> = HashSet::new();
+        let point = |k: usize| {
+            move || TracePoint {
+                theta: grid.point(k),
+                z: None,
+            }
+        };
         for _ in 0..self.max_rounds {
             let successors = |&k: &usize| {
+                trace.expand(k as u64, point(k));
                 let (i, j) = ((k / grid.n2) as isize, (k % grid.n2) as isize);
                 let mut out = Vec::with_capacity(8);
                 for (di, dj) in [
@@ -145,20 +168,22 @@ impl Planner for GridAStar {
                         1.0
                     };
                     out.push((m, cost::to_units(d * grid.step).unwrap_or(u64::MAX / 4)));
+                    trace.reach((k as u64, point(k)), (m as u64, point(m)));
                 }
                 out
             };
             let heuristic = |&k: &usize| cost::heuristic_units((grid.point(k) - goal).length());
             let (nodes, _) = astar(&s, successors, heuristic, |&k| k == g).ok_or_else(no_path)?;
-            let bad: Vec<(usize, usize)> = nodes
-                .windows(2)
-                .filter(|w| {
-                    ctx.checker()
-                        .first_collision_on_segment(grid.point(w[0]), grid.point(w[1]))
-                        .is_some()
-                })
-                .map(|w| (w[0].min(w[1]), w[0].max(w[1])))
-                .collect();
+            let mut bad: Vec<(usize, usize)> = Vec::new();
+            for w in nodes.windows(2) {
+                let (a, b) = (grid.point(w[0]), grid.point(w[1]));
+                if ctx.checker().first_collision_on_segment(a, b).is_some() {
+                    trace.reject(a, b);
+                    bad.push((w[0].min(w[1]), w[0].max(w[1])));
+                } else {
+                    trace.checks(1);
+                }
+            }
             if bad.is_empty() {
                 let mut joint_path = vec![request.start];
                 joint_path.extend(nodes.iter().map(|&k| grid.point(k)));

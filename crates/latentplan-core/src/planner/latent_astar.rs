@@ -4,7 +4,9 @@
 use pathfinding::directed::astar::astar;
 
 use super::cost::{self, Cost, Edge, Node};
-use super::{Candidate, NodeId, PlanContext, PlanError, Planner, Request, Result, invert};
+use super::{
+    Candidate, NodeId, PlanContext, PlanError, Planner, Request, Result, Trace, TracePoint, invert,
+};
 
 const NONE: u32 = u32::MAX;
 
@@ -61,6 +63,17 @@ impl Planner for LatentAStar {
     }
 
     fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
+        self.search_traced(ctx, request, &mut Trace::counting())
+    }
+
+    /// Records each expansion and each neighbour reached, with the node's latent; no
+    /// collision checks.
+    fn search_traced(
+        &self,
+        ctx: &PlanContext<'_>,
+        request: &Request,
+        trace: &mut Trace,
+    ) -> Result<Candidate> {
         let grid = ctx.latent_grid();
         let removed = &request.removed;
         let no_path = || PlanError::NoPath(self.name.clone());
@@ -84,10 +97,18 @@ impl Planner for LatentAStar {
         };
         let goal_theta = grid.theta(g);
         let uses_prev = self.cost.uses_previous();
+        let point = |k: usize| {
+            move || TracePoint {
+                theta: grid.theta(k),
+                z: Some(grid.z(k)),
+            }
+        };
         let successors = |st: &State| {
             let from = node(st.node);
             let prev = (st.prev != NONE).then(|| node(st.prev));
-            grid.neighbours(from.index)
+            trace.expand(from.index as u64, point(from.index));
+            let next: Vec<(State, u64)> = grid
+                .neighbours(from.index)
                 .filter(|&k| {
                     !removed.has_node(k)
                         && !removed.has_edge(NodeId::Grid(from.index), NodeId::Grid(k))
@@ -101,7 +122,12 @@ impl Planner for LatentAStar {
                     };
                     Some((next, c))
                 })
-                .collect::<Vec<_>>()
+                .collect();
+            for (st, _) in &next {
+                let k = st.node as usize;
+                trace.reach((from.index as u64, point(from.index)), (k as u64, point(k)));
+            }
+            next
         };
         let heuristic = |st: &State| {
             cost::heuristic_units(

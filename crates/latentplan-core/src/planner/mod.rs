@@ -46,6 +46,7 @@ pub mod repair;
 pub mod request;
 pub mod rrt_connect;
 pub mod straight;
+pub mod trace;
 pub mod validate;
 
 pub use context::{MapHandle, PlanContext};
@@ -60,6 +61,7 @@ pub use repair::{Repair, plan, repair};
 pub use request::{Candidate, NodeId, Removed, Request};
 pub use rrt_connect::RrtConnect;
 pub use straight::Straight;
+pub use trace::{Counts, PointState, Step, Trace, TracePoint};
 pub use validate::{
     Plan, PlanTimings, Repaired, Violation, check_endpoints, joint_length, tip_length, validate,
 };
@@ -74,6 +76,19 @@ pub trait Planner {
 
     /// Searches for a path. Endpoints have already been checked (within limits, free).
     fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate>;
+
+    /// Searches as [`Planner::search`] does, counting its work into `trace` and, when the
+    /// trace records, every step it takes (for a replay). The default counts nothing: a
+    /// planner that does no search of its own (the straight line) has nothing to show.
+    fn search_traced(
+        &self,
+        ctx: &PlanContext<'_>,
+        request: &Request,
+        trace: &mut Trace,
+    ) -> Result<Candidate> {
+        let _ = trace;
+        self.search(ctx, request)
+    }
 
     /// The latent grid planner that replans with removed nodes in repair step (a); `None` for
     /// joint-space planners.

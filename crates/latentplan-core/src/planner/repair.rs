@@ -4,7 +4,7 @@ use web_time::Instant;
 
 use super::validate::PlanTimings;
 use super::{
-    GridAStar, NodeId, Plan, PlanContext, Planner, Removed, Repaired, Request, Result,
+    GridAStar, NodeId, Plan, PlanContext, Planner, Removed, Repaired, Request, Result, Trace,
     check_endpoints, validate,
 };
 use crate::kinematics::Joints;
@@ -72,7 +72,8 @@ pub fn plan(
     check_endpoints(ctx.checker(), start, goal)?;
     let request = Request::new(start, goal);
     let t1 = Instant::now();
-    let candidate = planner.search(ctx, &request)?;
+    let mut trace = Trace::counting();
+    let candidate = planner.search_traced(ctx, &request, &mut trace)?;
     let t2 = Instant::now();
     let mut plan = validate(planner.name(), ctx, &request, candidate);
     let t3 = Instant::now();
@@ -80,6 +81,7 @@ pub fn plan(
         plan = self::repair(planner, ctx, &request, plan, repair);
     }
     plan.time = t0.elapsed();
+    plan.search_counts = trace.counts();
     plan.timings = PlanTimings {
         search: t2 - t1,
         validate: t3 - t2,

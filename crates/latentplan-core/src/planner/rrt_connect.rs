@@ -4,7 +4,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::{Candidate, PlanContext, PlanError, Planner, Request, Result};
+use super::{Candidate, PlanContext, PlanError, Planner, Request, Result, Trace};
 use crate::kinematics::{Joints, LIMITS};
 
 /// RRT-Connect with a fixed seed (same seed, same path).
@@ -45,10 +45,14 @@ impl Default for RrtConnect {
     }
 }
 
-/// A tree of configurations, each with its parent's index.
+/// A tree of configurations, each with its parent's index (and, in a recorded trace, its
+/// point; `None` for the root until it grows).
 struct Tree {
     q: Vec<Joints>,
     parent: Vec<usize>,
+    point: Vec<Option<u32>>,
+    /// 0: rooted at the start, 1: at the goal.
+    id: u8,
 }
 
 enum Extend {
@@ -58,10 +62,12 @@ enum Extend {
 }
 
 impl Tree {
-    fn new(root: Joints) -> Self {
+    fn new(root: Joints, id: u8) -> Self {
         Tree {
             q: vec![root],
             parent: vec![usize::MAX],
+            point: vec![None],
+            id,
         }
     }
 
@@ -87,11 +93,18 @@ impl Tree {
 }
 
 impl RrtConnect {
-    fn free(ctx: &PlanContext<'_>, a: Joints, b: Joints) -> bool {
+    fn free(ctx: &PlanContext<'_>, a: Joints, b: Joints, trace: &mut Trace) -> bool {
+        trace.checks(1);
         ctx.checker().first_collision_on_segment(a, b).is_none()
     }
 
-    fn extend(&self, ctx: &PlanContext<'_>, tree: &mut Tree, q: Joints) -> Extend {
+    fn extend(
+        &self,
+        ctx: &PlanContext<'_>,
+        tree: &mut Tree,
+        q: Joints,
+        trace: &mut Trace,
+    ) -> Extend {
         let n = tree.nearest(q);
         let from = tree.q[n];
         let d = q - from;
@@ -101,11 +114,15 @@ impl RrtConnect {
         } else {
             (from + d * (self.step_deg / len), false)
         };
-        if !Self::free(ctx, from, to) {
+        if ctx.checker().first_collision_on_segment(from, to).is_some() {
+            trace.reject(from, to);
             return Extend::Trapped;
         }
+        let (from_point, point) = trace.grow(tree.id, tree.point[n], tree.q[0], to);
+        tree.point[n] = Some(from_point);
         tree.q.push(to);
         tree.parent.push(n);
+        tree.point.push(Some(point));
         let i = tree.q.len() - 1;
         if reached {
             Extend::Reached(i)
@@ -114,9 +131,15 @@ impl RrtConnect {
         }
     }
 
-    fn connect(&self, ctx: &PlanContext<'_>, tree: &mut Tree, q: Joints) -> Option<usize> {
+    fn connect(
+        &self,
+        ctx: &PlanContext<'_>,
+        tree: &mut Tree,
+        q: Joints,
+        trace: &mut Trace,
+    ) -> Option<usize> {
         loop {
-            match self.extend(ctx, tree, q) {
+            match self.extend(ctx, tree, q, trace) {
                 Extend::Trapped => return None,
                 Extend::Reached(i) => return Some(i),
                 Extend::Advanced(_) => {}
@@ -124,14 +147,20 @@ impl RrtConnect {
         }
     }
 
-    fn shortcut(&self, ctx: &PlanContext<'_>, path: &mut Vec<Joints>, rng: &mut ChaCha8Rng) {
+    fn shortcut(
+        &self,
+        ctx: &PlanContext<'_>,
+        path: &mut Vec<Joints>,
+        rng: &mut ChaCha8Rng,
+        trace: &mut Trace,
+    ) {
         for _ in 0..self.shortcut_attempts {
             if path.len() < 3 {
                 return;
             }
             let i = rng.random_range(0..path.len() - 2);
             let j = rng.random_range(i + 2..path.len());
-            if Self::free(ctx, path[i], path[j]) {
+            if Self::free(ctx, path[i], path[j], trace) {
                 path.drain(i + 1..j);
             }
         }
@@ -144,28 +173,39 @@ impl Planner for RrtConnect {
     }
 
     fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
+        self.search_traced(ctx, request, &mut Trace::counting())
+    }
+
+    /// Records each tree edge grown (tree 0 from the start, 1 from the goal), each trapped
+    /// extension, and the checks of the straight segment and of shortcutting.
+    fn search_traced(
+        &self,
+        ctx: &PlanContext<'_>,
+        request: &Request,
+        trace: &mut Trace,
+    ) -> Result<Candidate> {
         let (start, goal) = (request.start, request.goal);
-        if Self::free(ctx, start, goal) {
+        if Self::free(ctx, start, goal, trace) {
             return Ok(Candidate {
                 joint_path: vec![start, goal],
                 ..Candidate::default()
             });
         }
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        let mut a = Tree::new(start);
-        let mut b = Tree::new(goal);
+        let mut a = Tree::new(start, 0);
+        let mut b = Tree::new(goal, 1);
         let mut a_is_start = true;
         for _ in 0..self.max_samples {
             let q = Joints::new(
                 rng.random_range(LIMITS.0.x..=LIMITS.1.x),
                 rng.random_range(LIMITS.0.y..=LIMITS.1.y),
             );
-            let new = match self.extend(ctx, &mut a, q) {
+            let new = match self.extend(ctx, &mut a, q, trace) {
                 Extend::Trapped => None,
                 Extend::Advanced(i) | Extend::Reached(i) => Some(i),
             };
             if let Some(i) = new
-                && let Some(j) = self.connect(ctx, &mut b, a.q[i])
+                && let Some(j) = self.connect(ctx, &mut b, a.q[i], trace)
             {
                 let (mut from_a, from_b) = (a.path_to_root(i), b.path_to_root(j));
                 from_a.reverse();
@@ -174,7 +214,7 @@ impl Planner for RrtConnect {
                 if !a_is_start {
                     from_a.reverse();
                 }
-                self.shortcut(ctx, &mut from_a, &mut rng);
+                self.shortcut(ctx, &mut from_a, &mut rng, trace);
                 return Ok(Candidate {
                     joint_path: from_a,
                     ..Candidate::default()

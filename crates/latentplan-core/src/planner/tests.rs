@@ -398,3 +398,73 @@ proptest! {
         }
     }
 }
+
+/// A recorded trace changes nothing of the search, replays to the counts it reports, and shows
+/// the paper's point: the latent planners check nothing during their search, the joint-space
+/// baselines check every edge they try.
+#[test]
+fn traces_replay_to_their_counts_and_only_baselines_check_collisions() {
+    let scene = disk_scene();
+    let ctx = PlanContext::new(&scene.mask(), &IdentityMap).with_grid_size(48);
+    let request = Request::new(Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
+    let planners: [Box<dyn Planner>; 3] = [
+        Box::new(LatentAStar::new(Cost::joint())),
+        Box::new(GridAStar::default()),
+        Box::new(RrtConnect {
+            seed: 3,
+            ..RrtConnect::default()
+        }),
+    ];
+    for p in &planners {
+        let plain = p.search(&ctx, &request).expect("connected");
+        let mut counting = Trace::counting();
+        let counted = p
+            .search_traced(&ctx, &request, &mut counting)
+            .expect("connected");
+        let mut trace = Trace::recording();
+        let traced = p
+            .search_traced(&ctx, &request, &mut trace)
+            .expect("connected");
+        assert_eq!(plain, traced, "{}: recording changed the search", p.name());
+        assert_eq!(plain, counted);
+        assert!(counting.steps().is_empty());
+        let c = trace.counts();
+        assert_eq!(c, counting.counts(), "{}", p.name());
+        assert_eq!(trace.counts_after(trace.steps().len()), c, "{}", p.name());
+        let planned = plan(p.as_ref(), &ctx, request.start, request.goal, &Repair::none())
+            .expect("free ends");
+        assert_eq!(planned.search_counts(), c, "{}", p.name());
+        let states = trace.states_after(trace.steps().len());
+        match p.name() {
+            "astar" => {
+                assert_eq!((c.checks, c.prepared_checks), (0, 0));
+                assert!(c.expanded > 10 && c.reached >= c.expanded, "{c:?}");
+                assert!(trace.points().iter().all(|q| q.z.is_some()));
+                // Every vertex of the path but the goal's node was expanded.
+                let nodes = traced.nodes.expect("a grid path");
+                let grid = ctx.latent_grid();
+                for n in &nodes[1..nodes.len() - 2] {
+                    let NodeId::Grid(k) = n else {
+                        panic!("inner vertices are grid nodes")
+                    };
+                    let i = trace
+                        .points()
+                        .iter()
+                        .position(|q| q.z == Some(grid.z(*k)))
+                        .expect("a path node was reached");
+                    assert_eq!(states[i], PointState::Closed);
+                }
+            }
+            "grid-astar" => {
+                assert_eq!(c.prepared_checks, JointGrid::EVALUATION.len());
+                assert!(c.expanded > 10 && c.checks > 2, "{c:?}");
+            }
+            _ => {
+                assert!(c.grown > 0 && c.checks > c.grown, "{c:?}");
+                assert_eq!(c.expanded, 0);
+                assert!(states.contains(&PointState::Tree(0)));
+                assert!(states.contains(&PointState::Tree(1)));
+            }
+        }
+    }
+}

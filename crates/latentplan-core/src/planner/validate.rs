@@ -4,7 +4,7 @@ use std::time::Duration;
 
 use glam::DVec2;
 
-use super::{Candidate, NodeId, PlanContext, PlanError, Request, Result};
+use super::{Candidate, Counts, NodeId, PlanContext, PlanError, Request, Result};
 use crate::collision::CollisionChecker;
 use crate::kinematics::{self, Joints};
 
@@ -38,6 +38,7 @@ pub struct Plan {
     pub(super) repair_rounds: usize,
     pub(super) time: Duration,
     pub(super) timings: PlanTimings,
+    pub(super) search_counts: Counts,
 }
 
 impl Plan {
@@ -104,6 +105,12 @@ impl Plan {
     /// Where [`Plan::time`] went: search, exact validation, repair.
     pub fn timings(&self) -> PlanTimings {
         self.timings
+    }
+
+    /// The work of the planner's own first search ([`Counts`]): expansions, tree edges and
+    /// collision checks (zero for the latent planners). Repair's searches are not counted.
+    pub fn search_counts(&self) -> Counts {
+        self.search_counts
     }
 
     /// Length of the joint path in degrees (sum of the segments' Euclidean lengths).
@@ -220,5 +227,6 @@ pub fn validate(
         repair_rounds: 0,
         time: Duration::ZERO,
         timings: PlanTimings::default(),
+        search_counts: Counts::default(),
     }
 }
