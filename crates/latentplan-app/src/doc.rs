@@ -13,9 +13,11 @@ use crate::share::Shared;
 mod edit;
 mod message;
 mod playback;
+mod replay;
 
 pub use message::{Level, Message};
 pub use playback::{Animation, path_fraction, path_point};
+pub use replay::{REPLAY_SECONDS, Replay};
 
 /// Default start: arm folded down to the right.
 pub const DEFAULT_START: Joints = DVec2::new(-60.0, 60.0);
@@ -95,6 +97,10 @@ pub struct Doc {
     pub hover_next: Option<Hover>,
     /// Playback.
     pub anim: Animation,
+    /// A search being replayed ([`Doc::start_replay`]).
+    pub replay: Option<Replay>,
+    /// A link asked for the replay: it opens once the map is ready.
+    pub replay_requested: bool,
     /// Whether anything is being dragged this frame.
     pub interacting: bool,
     /// Adapt the map to the scene (the *Adapt to this scene* toggle).
@@ -126,6 +132,8 @@ impl Doc {
             hover: None,
             hover_next: None,
             anim: Animation::default(),
+            replay: None,
+            replay_requested: false,
             interacting: false,
             adapt: true,
             replan: false,
@@ -189,6 +197,7 @@ impl Doc {
             scene: self.full_scene(),
             planner: self.planner,
             criterion: self.criterion,
+            replay: self.replay.is_some() || self.replay_requested,
         }
     }
 
@@ -203,6 +212,8 @@ impl Doc {
     pub fn open_shared(&mut self, shared: Shared) {
         self.planner = shared.planner;
         self.criterion = shared.criterion;
+        self.replay = None;
+        self.replay_requested = shared.replay;
         self.open(shared.scene);
     }
 

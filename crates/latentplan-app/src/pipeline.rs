@@ -20,7 +20,9 @@ use latentplan_core::latent::{self, IdentityMap, LatentMap};
 use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
 use latentplan_core::model::{MapSource, SceneGenerator};
-use latentplan_core::planner::{LatentGrid, PlanContext, PlanError, Violation};
+use latentplan_core::planner::{
+    self, LatentGrid, PlanContext, PlanError, Request, Trace, Violation,
+};
 use latentplan_core::refine::{self};
 
 use crate::plan::{self, Criterion, PlannedPath, PlannerKind};
@@ -389,6 +391,24 @@ impl Pipeline {
         self.samples = Some(samples);
         self.timings.metrics = now_ms() - t;
         self.samples_rev += 1;
+    }
+
+    /// Records the search `inputs`' planner makes on the current scene and map (its first
+    /// search, no replanning), for a replay.
+    ///
+    /// # Errors
+    /// The endpoints' errors ([`PlanError`]: out of limits, in collision), or the planner's
+    /// own (no path).
+    pub fn record_search(&self, inputs: &Inputs) -> Result<Trace, PlanError> {
+        planner::check_endpoints(self.ctx.checker(), inputs.start, inputs.goal)?;
+        let planner = inputs.planner.planner(inputs.criterion).build(0);
+        let mut trace = Trace::recording();
+        planner.search_traced(
+            &self.ctx,
+            &Request::new(inputs.start, inputs.goal),
+            &mut trace,
+        )?;
+        Ok(trace)
     }
 
     /// Replans and validates if anything changed; places the start and goal in the latent

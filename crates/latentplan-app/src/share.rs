@@ -6,7 +6,8 @@
 //! * `o`: obstacles, `;`-separated: `c<x>,<y>,<r>` a circle, `r<x0>,<y0>,<x1>,<y1>` a rectangle;
 //! * `k`: painted cells `<row>.<col>`, `;`-separated;
 //! * `s`, `g`: start and goal `θ1,θ2` in degrees;
-//! * `p`, `c`: planner and criterion ids (see [`crate::plan`]).
+//! * `p`, `c`: planner and criterion ids (see [`crate::plan`]);
+//! * `r=1`: open the replay of the planner's search once the map is ready (a lesson link).
 //!
 //! Numbers are written in Rust's shortest round-trip form, so a link loads back bit for bit.
 //! Decoding validates through [`Scene::from_value`], so a bad link gives the same messages as
@@ -30,6 +31,8 @@ pub struct Shared {
     pub planner: PlannerKind,
     /// The planner's cost criterion.
     pub criterion: Criterion,
+    /// Open the replay of the planner's search.
+    pub replay: bool,
 }
 
 /// Why a fragment could not be read; shown to the user as is.
@@ -79,6 +82,9 @@ pub fn encode(shared: &Shared) -> String {
     }
     parts.push(format!("p={}", shared.planner));
     parts.push(format!("c={}", shared.criterion));
+    if shared.replay {
+        parts.push("r=1".to_owned());
+    }
     parts.join("&")
 }
 
@@ -94,6 +100,7 @@ pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
     let mut scene = serde_json::Map::new();
     let mut planner = PlannerKind::default();
     let mut criterion = Criterion::default();
+    let mut replay = false;
     for pair in text.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair
             .split_once('=')
@@ -138,6 +145,13 @@ pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
                     .parse::<Criterion>()
                     .map_err(|_| syntax(format!("unknown criterion {value:?}")))?
             }
+            "r" => {
+                replay = match value {
+                    "1" => true,
+                    "0" => false,
+                    _ => return Err(syntax(format!("r={value:?}: expected r=1 or r=0"))),
+                }
+            }
             other => return Err(syntax(format!("unknown key {other:?}"))),
         }
     }
@@ -156,6 +170,7 @@ pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
         scene,
         planner,
         criterion,
+        replay,
     }))
 }
 
@@ -248,6 +263,7 @@ mod tests {
             },
             planner: PlannerKind::Straight,
             criterion: Criterion::Tip,
+            replay: true,
         }
     }
 
@@ -274,7 +290,9 @@ mod tests {
             scene: Scene::default(),
             planner: PlannerKind::default(),
             criterion: Criterion::default(),
+            replay: false,
         };
+        assert!(!encode(&s).contains("r="), "no key for the default");
         assert_eq!(decode(&encode(&s)).expect("decodes"), Some(s));
         assert_eq!(decode("").expect("empty is fine"), None);
         assert_eq!(decode("#").expect("empty is fine"), None);
@@ -296,6 +314,7 @@ mod tests {
             "v=1&o=c1,2",
             "v=1&o=x1,2,3",
             "v=1&o=cNaN,0,0.2",
+            "v=1&r=yes",
             "v=1&o=c1,inf,0.2",
             "v=1&o=c1,1,-0.2",
             "v=1&o=r1,1,0,0",

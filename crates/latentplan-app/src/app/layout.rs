@@ -150,6 +150,8 @@ impl LatentPlanApp {
             .default_open(true)
             .show(ui, |ui| {
                 self.planning.ui(ui, &mut self.doc);
+                ui.add_space(4.0);
+                crate::views::replay::controls(ui, &mut self.doc);
             });
         egui::CollapsingHeader::new(RichText::new("Metrics").strong())
             .default_open(true)

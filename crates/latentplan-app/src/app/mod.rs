@@ -63,6 +63,8 @@ pub struct LatentPlanApp {
     adapted_logged: bool,
     /// The app's frame times while adaptation runs (logged when it ends).
     adapt_frames: Vec<f64>,
+    /// The app's frame times while a replay plays (logged when it stops).
+    replay_frames: Vec<f64>,
     layout_log: String,
 }
 
@@ -147,6 +149,7 @@ impl LatentPlanApp {
             ready: false,
             adapted_logged: false,
             adapt_frames: Vec::new(),
+            replay_frames: Vec::new(),
             layout_log: String::new(),
         }
     }
@@ -173,10 +176,20 @@ impl LatentPlanApp {
     }
 
     fn animate(&mut self, ctx: &egui::Context) {
+        let dt = f64::from(ctx.input(|i| i.stable_dt)).min(0.1);
+        if self.doc.follow_replay() {
+            ctx.request_repaint();
+        }
+        if let Some(r) = &mut self.doc.replay {
+            r.advance(dt);
+            r.sync();
+            if r.playing {
+                ctx.request_repaint();
+            }
+        }
         if !self.doc.anim.playing {
             return;
         }
-        let dt = f64::from(ctx.input(|i| i.stable_dt)).min(0.1);
         self.doc.anim.t += dt * self.doc.anim.speed / 4.0;
         if self.doc.anim.t >= 1.0 {
             self.doc.anim.t = 1.0;
@@ -306,6 +319,7 @@ mod tests {
             scene: doc_scene.clone(),
             planner: Default::default(),
             criterion: Default::default(),
+            replay: false,
         };
         let app = LatentPlanApp::with_state(AppState::default(), &share::encode(&shared));
         assert_eq!(app.doc.scene().obstacles, doc_scene.obstacles);

@@ -90,6 +90,12 @@ impl LatentPlanApp {
         } else {
             log_times("LP_ADAPT_FRAMES frames", &mut self.adapt_frames);
         }
+        // A replay's frames, from the one that records it to the end of its play.
+        if self.doc.replay.as_ref().is_some_and(|r| r.playing) {
+            self.replay_frames.push(self.frame_ms);
+        } else {
+            log_times("LP_REPLAY_FRAMES frames", &mut self.replay_frames);
+        }
         if let Some(line) = self.timing_log.take() {
             log::info!("{line} frame={:.2}ms", self.frame_ms);
         }

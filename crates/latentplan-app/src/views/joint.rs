@@ -167,6 +167,15 @@ impl JointView {
         if self.show_manifold {
             self.manifold.paint(c, pal, |q| q);
         }
+        if let Some(r) = doc.replay_shown() {
+            super::replay::paint(
+                c,
+                pal,
+                r,
+                |q| Some(q.theta),
+                (c.scale() * 0.5 + 0.3).max(1.2),
+            );
+        }
         // Ticks.
         for t1 in [-90.0, -45.0, 0.0, 45.0, 90.0] {
             let at = c.pos(DVec2::new(t1, WORLD_Y.0));
@@ -212,11 +221,11 @@ impl JointView {
             "θ1 ➡, θ2 ⬆",
             11.0,
         );
-        if let Ok(path) = &doc.pipe.path {
+        if let Some(path) = doc.pipe.path.as_ref().ok().filter(|_| !doc.path_hidden()) {
             let pts: Vec<Pos2> = path.joints.iter().map(|q| c.pos(*q)).collect();
             p.add(egui::Shape::line(pts, Stroke::new(2.5, pal.path)));
         }
-        if let Some(col) = doc.pipe.collision {
+        if let Some(col) = doc.pipe.collision.filter(|_| !doc.path_hidden()) {
             cross(p, c.pos(col.theta), 6.0, Stroke::new(2.5, pal.collision));
         }
         for end in [End::Start, End::Goal] {

@@ -128,6 +128,31 @@ impl LatentView {
         self.texture_key = Some(key);
     }
 
+    /// A replayed latent search's nodes; a note where the search was in joint space.
+    fn paint_replay(c: &Canvas, doc: &Doc, pal: &Palette) {
+        let (p, rect, n) = (&c.painter, c.response.rect, doc.pipe.grid_n());
+        let Some(r) = doc.replay_shown() else {
+            return;
+        };
+        if r.planner.is_latent() {
+            // Nodes sit 1 / (n − 1) apart: squares of that side tile the square (a little
+            // more, so that no hairline shows between them).
+            let half = (rect.width() / n.saturating_sub(1).max(1) as f32 / 2.0 + 0.3).max(1.0);
+            super::replay::paint(c, pal, r, |q| q.z, half);
+        } else if !r.is_empty() {
+            super::plate_text(
+                p,
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                &format!(
+                    "{} searches joint space:\nno latent to show here",
+                    r.planner.label().trim_start_matches("Baseline: ")
+                ),
+                12.0,
+            );
+        }
+    }
+
     fn paint(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
         let p = &c.painter;
         let rect = c.response.rect;
@@ -146,6 +171,7 @@ impl LatentView {
                 p.line_segment([c.pos(DVec2::new(0.0, f)), c.pos(DVec2::new(1.0, f))], s);
             }
         }
+        Self::paint_replay(c, doc, pal);
         super::plate_text(
             p,
             rect.left_bottom() + egui::vec2(4.0, -4.0),
@@ -153,7 +179,7 @@ impl LatentView {
             "z1 ➡, z2 ⬆",
             11.0,
         );
-        if let Ok(path) = &doc.pipe.path {
+        if let Some(path) = doc.pipe.path.as_ref().ok().filter(|_| !doc.path_hidden()) {
             let pts: Vec<Pos2> = path.latent.iter().map(|z| c.pos(*z)).collect();
             if path.latent_is_plan {
                 p.add(egui::Shape::line(

@@ -142,44 +142,62 @@ impl Planner for LatentAStar {
         let (states, _) =
             astar(&start, successors, heuristic, |st| st.node as usize == g).ok_or_else(no_path)?;
 
-        let inv_s = invert::refine(
-            ctx.map(),
-            grid.z(s),
-            grid.theta(s),
-            request.start,
-            1.0 / (grid.n() - 1) as f64,
-        );
-        let inv_g = invert::refine(
-            ctx.map(),
-            grid.z(g),
-            grid.theta(g),
-            request.goal,
-            1.0 / (grid.n() - 1) as f64,
-        );
-        let mut nodes = vec![NodeId::Start];
-        let mut joints = vec![request.start];
-        let mut latents = vec![inv_s.0];
-        for st in &states {
-            let k = st.node as usize;
-            nodes.push(NodeId::Grid(k));
-            joints.push(grid.theta(k));
-            latents.push(grid.z(k));
-        }
-        nodes.push(NodeId::Goal);
-        joints.push(request.goal);
-        latents.push(inv_g.0);
-        Ok(Candidate {
-            joint_path: joints,
-            latent_path: Some(latents),
-            nodes: Some(nodes),
-            inversion_residual_deg: Some([
-                (inv_s.1 - request.start).length(),
-                (inv_g.1 - request.goal).length(),
-            ]),
-        })
+        Ok(path_candidate(
+            ctx,
+            request,
+            s,
+            g,
+            states.iter().map(|st| st.node as usize),
+        ))
     }
 
     fn replanner(&self) -> Option<&dyn Planner> {
         Some(self)
+    }
+}
+
+/// The candidate of a latent grid path: the requested start, the path's nodes (`s` first, `g`
+/// last), the requested goal; its latents with the endpoints inverted.
+fn path_candidate(
+    ctx: &PlanContext<'_>,
+    request: &Request,
+    s: usize,
+    g: usize,
+    path: impl Iterator<Item = usize>,
+) -> Candidate {
+    let grid = ctx.latent_grid();
+    let inv_s = invert::refine(
+        ctx.map(),
+        grid.z(s),
+        grid.theta(s),
+        request.start,
+        1.0 / (grid.n() - 1) as f64,
+    );
+    let inv_g = invert::refine(
+        ctx.map(),
+        grid.z(g),
+        grid.theta(g),
+        request.goal,
+        1.0 / (grid.n() - 1) as f64,
+    );
+    let mut nodes = vec![NodeId::Start];
+    let mut joints = vec![request.start];
+    let mut latents = vec![inv_s.0];
+    for k in path {
+        nodes.push(NodeId::Grid(k));
+        joints.push(grid.theta(k));
+        latents.push(grid.z(k));
+    }
+    nodes.push(NodeId::Goal);
+    joints.push(request.goal);
+    latents.push(inv_g.0);
+    Candidate {
+        joint_path: joints,
+        latent_path: Some(latents),
+        nodes: Some(nodes),
+        inversion_residual_deg: Some([
+            (inv_s.1 - request.start).length(),
+            (inv_g.1 - request.goal).length(),
+        ]),
     }
 }

@@ -431,8 +431,14 @@ fn traces_replay_to_their_counts_and_only_baselines_check_collisions() {
         let c = trace.counts();
         assert_eq!(c, counting.counts(), "{}", p.name());
         assert_eq!(trace.counts_after(trace.steps().len()), c, "{}", p.name());
-        let planned = plan(p.as_ref(), &ctx, request.start, request.goal, &Repair::none())
-            .expect("free ends");
+        let planned = plan(
+            p.as_ref(),
+            &ctx,
+            request.start,
+            request.goal,
+            &Repair::none(),
+        )
+        .expect("free ends");
         assert_eq!(planned.search_counts(), c, "{}", p.name());
         let states = trace.states_after(trace.steps().len());
         match p.name() {

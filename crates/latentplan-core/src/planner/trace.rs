@@ -77,6 +77,28 @@ pub enum Step {
     Check(u32),
 }
 
+impl Step {
+    /// Whether the step adds a node to the search (an expansion, a tree edge, a rejected
+    /// segment) rather than detail around one (neighbours reached, checks): what a replay's
+    /// *step* moves by.
+    pub fn is_node(&self) -> bool {
+        matches!(
+            self,
+            Step::Expand(_) | Step::Grow { .. } | Step::Reject { .. }
+        )
+    }
+
+    /// The point the step is about: the expanded node, the neighbour reached, the new tree
+    /// node, the far end of a rejected segment.
+    pub fn point(&self) -> Option<u32> {
+        match *self {
+            Step::Expand(p) => Some(p),
+            Step::Reach { to, .. } | Step::Grow { to, .. } | Step::Reject { to, .. } => Some(to),
+            Step::Check(_) => None,
+        }
+    }
+}
+
 /// The work of a search (or of its steps so far).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Counts {
@@ -183,29 +205,33 @@ impl Trace {
     /// Each point's state after the first `k` steps.
     pub fn states_after(&self, k: usize) -> Vec<PointState> {
         let mut state = vec![PointState::Unseen; self.points.len()];
-        for s in &self.steps[..k.min(self.steps.len())] {
+        self.apply(&mut state, 0..k);
+        state
+    }
+
+    /// Applies steps `range` to `state` (one entry per point, as [`Trace::states_after`] makes
+    /// them): a replay moving forward updates its states without starting over.
+    pub fn apply(&self, state: &mut [PointState], range: std::ops::Range<usize>) {
+        let end = range.end.min(self.steps.len());
+        let mut set = |p: u32, to: PointState, only_unseen: bool| {
+            if let Some(s) = state.get_mut(p as usize)
+                && (!only_unseen || *s == PointState::Unseen)
+            {
+                *s = to;
+            }
+        };
+        for s in &self.steps[range.start.min(end)..end] {
             match *s {
-                Step::Expand(p) => state[p as usize] = PointState::Closed,
-                Step::Reach { to, .. } => {
-                    if state[to as usize] == PointState::Unseen {
-                        state[to as usize] = PointState::Open;
-                    }
-                }
+                Step::Expand(p) => set(p, PointState::Closed, false),
+                Step::Reach { to, .. } => set(to, PointState::Open, true),
                 Step::Grow { tree, from, to } => {
-                    if state[from as usize] == PointState::Unseen {
-                        state[from as usize] = PointState::Tree(tree);
-                    }
-                    state[to as usize] = PointState::Tree(tree);
+                    set(from, PointState::Tree(tree), true);
+                    set(to, PointState::Tree(tree), false);
                 }
-                Step::Reject { to, .. } => {
-                    if state[to as usize] == PointState::Unseen {
-                        state[to as usize] = PointState::Rejected;
-                    }
-                }
+                Step::Reject { to, .. } => set(to, PointState::Rejected, true),
                 Step::Check(_) => {}
             }
         }
-        state
     }
 
     /// The index of the point with `key` (a grid node's index), added by `at` the first time.
@@ -380,6 +406,10 @@ mod tests {
         // Reaching a closed node leaves it closed.
         assert_eq!(t.states_after(4)[..2], [Closed, Closed]);
         assert_eq!(t.states_after(99)[2..], [Tree(1), Tree(1), Tree(1)]);
+        // Applying the steps in two parts gives the same states.
+        let mut s = t.states_after(3);
+        t.apply(&mut s, 3..99);
+        assert_eq!(s, t.states_after(99));
         assert_eq!(t.counts().grown, 2);
         assert_eq!(t.counts().checks, 2);
     }

@@ -86,8 +86,11 @@ impl WorkspaceView {
 
     pub(super) fn paint_arms(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
         let p = &c.painter;
+        if let Some(r) = doc.replay_shown() {
+            super::super::replay::paint(c, pal, r, |q| Some(kinematics::forward(q.theta).tip), 1.5);
+        }
         // The path traced by the tip.
-        if let Ok(path) = &doc.pipe.path {
+        if let Some(path) = doc.pipe.path.as_ref().ok().filter(|_| !doc.path_hidden()) {
             let tips: Vec<Pos2> = path
                 .joints
                 .iter()
@@ -119,7 +122,7 @@ impl WorkspaceView {
                 label,
             );
         }
-        if let Some(col) = doc.pipe.collision {
+        if let Some(col) = doc.pipe.collision.filter(|_| !doc.path_hidden()) {
             arm(p, c, col.theta, Stroke::new(3.0, pal.collision));
             cross(
                 p,
