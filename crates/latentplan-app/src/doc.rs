@@ -107,6 +107,8 @@ pub struct Doc {
     pub adapt: bool,
     /// Where the latent path collides, replan in the latent square around it.
     pub replan: bool,
+    /// The seed of RRT-Connect (a lesson link's `seed`).
+    pub seed: u64,
     /// Messages to show.
     pub messages: Vec<Message>,
     /// Bumped on every edit of what a share link carries.
@@ -137,6 +139,7 @@ impl Doc {
             interacting: false,
             adapt: true,
             replan: false,
+            seed: 0,
             messages: Vec::new(),
             revision: 0,
             undo: Vec::new(),
@@ -233,6 +236,7 @@ impl Doc {
             criterion: self.criterion,
             adapt: self.adapt,
             replan: self.replan,
+            seed: self.seed,
         }
     }
 

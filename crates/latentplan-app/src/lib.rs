@@ -10,6 +10,7 @@
 pub mod app;
 pub mod doc;
 pub mod fonts;
+pub mod lesson;
 pub mod pipeline;
 pub mod plan;
 pub mod platform;

@@ -63,6 +63,8 @@ pub struct Inputs {
     pub adapt: bool,
     /// Where the latent path collides, replan in the latent square around what collided.
     pub replan: bool,
+    /// The seed of RRT-Connect.
+    pub seed: u64,
 }
 
 /// Where a path first collides (or otherwise fails the exact check).
@@ -401,7 +403,7 @@ impl Pipeline {
     /// own (no path).
     pub fn record_search(&self, inputs: &Inputs) -> Result<Trace, PlanError> {
         planner::check_endpoints(self.ctx.checker(), inputs.start, inputs.goal)?;
-        let planner = inputs.planner.planner(inputs.criterion).build(0);
+        let planner = inputs.planner.planner(inputs.criterion).build(inputs.seed);
         let mut trace = Trace::recording();
         planner.search_traced(
             &self.ctx,
@@ -423,7 +425,7 @@ impl Pipeline {
         };
         let t = now_ms();
         let path = plan::plan(
-            (inputs.planner, inputs.criterion, inputs.replan),
+            (inputs.planner, inputs.criterion, inputs.replan, inputs.seed),
             &self.ctx,
             inputs.start,
             inputs.goal,
@@ -482,6 +484,7 @@ mod tests {
             criterion: Criterion::Joint,
             adapt: true,
             replan: false,
+            seed: 0,
         };
         assert!(p.update(&inputs, false, 1e9));
         assert!(!p.pending());
@@ -517,6 +520,7 @@ mod tests {
             criterion: Criterion::Joint,
             adapt: true,
             replan: false,
+            seed: 0,
         };
         p.update(&inputs, false, 1e9);
         assert!(

@@ -178,8 +178,8 @@ pub struct PlannedPath {
     pub replans: usize,
 }
 
-/// Plans with the core planner `kind`/`criterion` on `ctx` and validates exactly (`replan`:
-/// see below).
+/// Plans with the core planner `kind`/`criterion` (RRT-Connect seeded with `seed`) on `ctx` and
+/// validates exactly (`replan`: see below).
 ///
 /// The core's [`planner::plan`] without its joint-space fallback: the app shows the planner's
 /// own path, so that where the learned map leaks is visible (invalid, first collision marked).
@@ -187,12 +187,12 @@ pub struct PlannedPath {
 /// latents and edges the exact check found colliding (the core's repair step (a), up to 32
 /// rounds, never in joint space).
 pub fn plan(
-    (kind, criterion, replan): (PlannerKind, Criterion, bool),
+    (kind, criterion, replan, seed): (PlannerKind, Criterion, bool, u64),
     ctx: &PlanContext<'_>,
     start: Joints,
     goal: Joints,
 ) -> Result<PlannedPath, PlanError> {
-    let planner = kind.planner(criterion).build(0);
+    let planner = kind.planner(criterion).build(seed);
     let repair = if replan {
         Repair {
             replan: true,
@@ -294,7 +294,7 @@ mod tests {
         ctx.set_map(map.clone() as Arc<dyn LatentMap>, Some(grid));
         let (a, b) = (Joints::new(-40.0, 30.0), Joints::new(50.0, 120.0));
         let p = plan(
-            (PlannerKind::LatentAstar, Criterion::Joint, false),
+            (PlannerKind::LatentAstar, Criterion::Joint, false, 0),
             &ctx,
             a,
             b,
@@ -311,7 +311,7 @@ mod tests {
         let g = mapped(&Mask::EMPTY, 32);
         for k in PlannerKind::ALL {
             let (a, b) = (Joints::new(-40.0, 30.0), Joints::new(50.0, 120.0));
-            let p = plan((k, Criterion::Joint, false), &g, a, b).expect("plannable");
+            let p = plan((k, Criterion::Joint, false, 0), &g, a, b).expect("plannable");
             assert_eq!(p.joints.first(), Some(&a), "{k:?}");
             assert_eq!(p.joints.last(), Some(&b), "{k:?}");
             assert_eq!(p.latent.len(), p.joints.len());
@@ -329,8 +329,13 @@ mod tests {
         let mask = scene.mask();
         let g = mapped(&mask, 32);
         let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
-        let p =
-            plan((PlannerKind::Straight, Criterion::Joint, false), &g, a, b).expect("free ends");
+        let p = plan(
+            (PlannerKind::Straight, Criterion::Joint, false, 0),
+            &g,
+            a,
+            b,
+        )
+        .expect("free ends");
         let Some(Violation::Collision(q)) = p.violation else {
             panic!("the identity map ignores obstacles")
         };
@@ -352,7 +357,7 @@ mod tests {
         let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
         let run = |replan| {
             plan(
-                (PlannerKind::LatentAstar, Criterion::Joint, replan),
+                (PlannerKind::LatentAstar, Criterion::Joint, replan, 0),
                 &g,
                 a,
                 b,

@@ -152,6 +152,8 @@ pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
                     _ => return Err(syntax(format!("r={value:?}: expected r=1 or r=0"))),
                 }
             }
+            // A lesson link's keys (crate::lesson), read there.
+            k if crate::lesson::KEYS.contains(&k) => {}
             other => return Err(syntax(format!("unknown key {other:?}"))),
         }
     }
@@ -218,7 +220,10 @@ fn numbers(s: &str, n: usize, path: &str) -> Result<Vec<Value>, ShareError> {
 }
 
 /// Undoes `%XX` escapes (a browser or a chat client may add them).
-fn percent_decode(s: &str) -> Result<String, ShareError> {
+///
+/// # Errors
+/// A `%` not followed by two hex digits, or escapes that are not UTF-8.
+pub fn percent_decode(s: &str) -> Result<String, ShareError> {
     let bytes = s.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;

@@ -15,10 +15,24 @@ impl LatentPlanApp {
             return;
         }
         self.fragment_written = fragment.clone();
+        let (lesson, warnings) = crate::lesson::decode(&fragment);
+        for w in warnings {
+            self.doc.notify(Level::Warning, w);
+        }
+        self.lesson_keys = crate::lesson::encode(&lesson);
+        if let Some(seed) = lesson.seed {
+            self.state.seed = seed;
+            self.doc.seed = seed;
+        }
+        let tour = lesson.tour;
+        self.lesson = lesson;
         match share::decode(&fragment) {
             Ok(Some(shared)) => {
                 self.doc.load_shared(shared);
                 self.fragment_rev = self.doc.revision();
+                if let Some(step) = tour {
+                    self.enter_step(step);
+                }
             }
             Ok(None) => {}
             Err(e) => self.doc.notify_with_copy(
@@ -34,7 +48,10 @@ impl LatentPlanApp {
             return;
         }
         self.fragment_rev = self.doc.revision();
-        let fragment = share::encode(&self.doc.shared());
+        let mut fragment = share::encode(&self.doc.shared());
+        if !self.lesson_keys.is_empty() {
+            fragment = format!("{fragment}&{}", self.lesson_keys);
+        }
         if fragment != self.fragment_written {
             platform::set_fragment(&fragment);
             self.fragment_written = fragment;

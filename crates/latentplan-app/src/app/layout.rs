@@ -3,6 +3,7 @@
 
 use egui::{Rect, RichText, Ui, Vec2, vec2};
 
+use crate::lesson::Panel;
 use crate::views::export::ExportAction;
 
 use super::LatentPlanApp;
@@ -92,6 +93,7 @@ impl LatentPlanApp {
     }
 
     pub(super) fn joint_box(&mut self, ui: &mut Ui, max: Vec2, narrow: bool) {
+        let hide_mesh = self.lesson.hides(Panel::Mesh);
         let joint = &mut self.joint;
         title_row(
             ui,
@@ -103,7 +105,7 @@ impl LatentPlanApp {
             "Every arm pose is a point here. Gray: poses that collide (exact, 1° grid). Colours: the poses the generator makes, coloured by their latent as in the latent square (the paper's Fig. 4); dimmed where they collide. Drag the start or goal.",
             |ui| {
                 // On a phone the title would lose its words to a third control.
-                if !narrow {
+                if !narrow && !hide_mesh {
                     ui.checkbox(&mut joint.show_manifold, "mesh")
                         .on_hover_text(format!(
                             "The latent square's {n} × {n} grid drawn through the map: where its lines \
@@ -146,32 +148,53 @@ impl LatentPlanApp {
 
     pub(super) fn controls(&mut self, ui: &mut Ui) -> Option<ExportAction> {
         let mut action = None;
-        egui::CollapsingHeader::new(RichText::new("Planning").strong())
-            .default_open(true)
-            .show(ui, |ui| {
-                self.planning.ui(ui, &mut self.doc);
-                ui.add_space(4.0);
-                crate::views::replay::controls(ui, &mut self.doc);
-            });
-        egui::CollapsingHeader::new(RichText::new("Metrics").strong())
-            .default_open(true)
-            .show(ui, |ui| {
-                self.metrics.adapt_ui(ui, &mut self.doc);
-                self.metrics.ui(ui, &self.doc, self.frame_ms);
-            });
-        egui::CollapsingHeader::new(RichText::new("Gallery: where the map fails").strong())
-            .default_open(false)
-            .show(ui, |ui| self.gallery.ui(ui, &mut self.doc));
-        egui::CollapsingHeader::new(RichText::new("Share & export").strong())
-            .default_open(true)
-            .show(ui, |ui| {
-                action = self.export.ui(ui, &mut self.doc);
-            });
-        let teach = egui::CollapsingHeader::new(RichText::new("How it works").strong())
-            .open(Some(self.state.teach_open))
-            .show(ui, |ui| self.teach.ui(ui));
-        if teach.header_response.clicked() {
-            self.state.teach_open = !self.state.teach_open;
+        let shown = |p: Panel| !self.lesson.hides(p);
+        let (planning, replay) = (shown(Panel::Planning), shown(Panel::Replay));
+        if planning || replay {
+            egui::CollapsingHeader::new(RichText::new("Planning").strong())
+                .default_open(true)
+                .show(ui, |ui| {
+                    if planning {
+                        self.planning.ui(ui, &mut self.doc);
+                        ui.add_space(4.0);
+                    }
+                    if replay {
+                        crate::views::replay::controls(ui, &mut self.doc);
+                    }
+                });
+        }
+        let adapt = shown(Panel::Adapt);
+        if shown(Panel::Metrics) {
+            egui::CollapsingHeader::new(RichText::new("Metrics").strong())
+                .default_open(true)
+                .show(ui, |ui| {
+                    if adapt {
+                        self.metrics.adapt_ui(ui, &mut self.doc);
+                    }
+                    self.metrics.ui(ui, &self.doc, self.frame_ms);
+                });
+        } else if adapt {
+            self.metrics.adapt_ui(ui, &mut self.doc);
+        }
+        if shown(Panel::Gallery) {
+            egui::CollapsingHeader::new(RichText::new("Gallery: where the map fails").strong())
+                .default_open(false)
+                .show(ui, |ui| self.gallery.ui(ui, &mut self.doc));
+        }
+        if shown(Panel::Share) {
+            egui::CollapsingHeader::new(RichText::new("Share & export").strong())
+                .default_open(true)
+                .show(ui, |ui| {
+                    action = self.export.ui(ui, &mut self.doc);
+                });
+        }
+        if shown(Panel::Teach) {
+            let teach = egui::CollapsingHeader::new(RichText::new("How it works").strong())
+                .open(Some(self.state.teach_open))
+                .show(ui, |ui| self.teach.ui(ui));
+            if teach.header_response.clicked() {
+                self.state.teach_open = !self.state.teach_open;
+            }
         }
         action
     }

@@ -7,6 +7,7 @@ mod screenshot;
 mod state;
 mod telemetry;
 mod toolbar;
+mod tour;
 
 use std::sync::{Arc, Mutex};
 
@@ -14,6 +15,7 @@ use egui::{Rect, Ui};
 use latentplan_core::Scene;
 
 use crate::doc::{Doc, Level};
+use crate::lesson::{self, Lesson, TourStep};
 use crate::pipeline::Pipeline;
 use crate::platform::{self, now_ms};
 use crate::share;
@@ -66,6 +68,12 @@ pub struct LatentPlanApp {
     /// The app's frame times while a replay plays (logged when it stops).
     replay_frames: Vec<f64>,
     layout_log: String,
+    /// What a lesson link asked for (hidden panels, seed, tour).
+    pub lesson: Lesson,
+    /// The lesson link's keys, kept in the address bar after the scene's.
+    lesson_keys: String,
+    /// The tour's current step, while it is open.
+    pub tour: Option<TourStep>,
 }
 
 impl LatentPlanApp {
@@ -115,6 +123,15 @@ impl LatentPlanApp {
                 kept_link = true;
             }
         }
+        let (lesson, warnings) = lesson::decode(fragment);
+        for w in warnings {
+            doc.notify(Level::Warning, w);
+        }
+        let mut state = state;
+        if let Some(seed) = lesson.seed {
+            state.seed = seed;
+            doc.seed = seed;
+        }
         doc.adapt = state.adapt;
         doc.replan = state.replan;
         let doc_revision = doc.revision();
@@ -125,7 +142,7 @@ impl LatentPlanApp {
         let mut latent = LatentView::new();
         latent.show_failures = state.show_failures;
         latent.show_grid = state.show_grid;
-        LatentPlanApp {
+        let mut app = LatentPlanApp {
             state,
             doc,
             workspace,
@@ -151,7 +168,14 @@ impl LatentPlanApp {
             adapt_frames: Vec::new(),
             replay_frames: Vec::new(),
             layout_log: String::new(),
+            lesson_keys: lesson::encode(&lesson),
+            tour: None,
+            lesson,
+        };
+        if let Some(step) = app.lesson.tour {
+            app.enter_step(step);
         }
+        app
     }
 
     fn sync_state(&mut self) {
@@ -250,8 +274,11 @@ impl LatentPlanApp {
         if !self.doc.messages.is_empty() {
             egui::Panel::bottom("messages").show(ui, |ui| self.messages(ui));
         }
+        if self.tour.is_some() {
+            egui::Panel::bottom("tour").show(ui, |ui| self.tour_bar(ui));
+        }
         let mut action = None;
-        if !narrow {
+        if !narrow && !self.lesson.hides(lesson::Panel::Panel) {
             egui::Panel::right("controls")
                 .resizable(true)
                 .default_size(330.0)
@@ -270,6 +297,7 @@ impl LatentPlanApp {
                     }
                 });
         });
+        self.highlight_tour_view(&ctx);
         if action == Some(ExportAction::Png) {
             self.take_screenshot(&ctx);
         }

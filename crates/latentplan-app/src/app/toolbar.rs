@@ -4,6 +4,7 @@ use egui::{Key, Modifiers, RichText, Ui};
 use latentplan_core::dataset;
 
 use crate::doc::Level;
+use crate::lesson::{Panel, TourStep};
 use crate::plan::PlannerKind;
 use crate::views::planning::toggle_play;
 use crate::views::workspace::Tool;
@@ -83,38 +84,49 @@ impl LatentPlanApp {
     pub(super) fn toolbar(&mut self, ui: &mut Ui, narrow: bool) {
         ui.horizontal_wrapped(|ui| {
             let title = "Collision-free path planning in the latent space of a cGAN (Ando et al., CoRL 2020)";
+            let tools = !self.lesson.hides(Panel::Tools);
             if narrow {
                 ui.strong("latentplan").on_hover_text(title);
-                let tool = self.workspace.tool;
-                egui::ComboBox::from_id_salt("tool")
-                    .selected_text(tool.label())
-                    .show_ui(ui, |ui| {
-                        for t in Tool::ALL {
-                            ui.selectable_value(&mut self.workspace.tool, t, t.label()).on_hover_text(t.hint());
-                        }
-                    })
-                    .response
-                    .on_hover_text(tool.hint());
-                self.history_buttons(ui);
-                if self.workspace.selected.is_some() {
-                    self.delete_button(ui);
+                if tools {
+                    self.narrow_tools(ui);
                 }
-                self.scene_buttons(ui, "Random");
                 self.view_buttons(ui, "?");
             } else {
                 ui.heading("latentplan").on_hover_text(title);
                 ui.separator();
-                for tool in Tool::ALL {
-                    ui.selectable_value(&mut self.workspace.tool, tool, tool.label()).on_hover_text(tool.hint());
+                if tools {
+                    for tool in Tool::ALL {
+                        ui.selectable_value(&mut self.workspace.tool, tool, tool.label()).on_hover_text(tool.hint());
+                    }
+                    self.delete_button(ui);
+                    ui.separator();
+                    self.scene_buttons(ui, "Random scene");
+                    self.history_buttons(ui);
+                    ui.separator();
                 }
-                self.delete_button(ui);
-                ui.separator();
-                self.scene_buttons(ui, "Random scene");
-                self.history_buttons(ui);
-                ui.separator();
                 self.view_buttons(ui, "? How it works");
             }
         });
+    }
+
+    /// The editing tools of a narrow toolbar: one menu, Delete only with a shape selected.
+    fn narrow_tools(&mut self, ui: &mut Ui) {
+        let tool = self.workspace.tool;
+        egui::ComboBox::from_id_salt("tool")
+            .selected_text(tool.label())
+            .show_ui(ui, |ui| {
+                for t in Tool::ALL {
+                    ui.selectable_value(&mut self.workspace.tool, t, t.label())
+                        .on_hover_text(t.hint());
+                }
+            })
+            .response
+            .on_hover_text(tool.hint());
+        self.history_buttons(ui);
+        if self.workspace.selected.is_some() {
+            self.delete_button(ui);
+        }
+        self.scene_buttons(ui, "Random");
     }
 
     fn delete_button(&mut self, ui: &mut Ui) {
@@ -170,8 +182,22 @@ impl LatentPlanApp {
             self.state.theme = if dark { Theme::Light } else { Theme::Dark };
             self.apply_theme(ui.ctx());
         }
-        ui.toggle_value(&mut self.state.teach_open, help)
-            .on_hover_text("The method in plain words, and the keyboard shortcuts (F1)");
+        if !self.lesson.hides(Panel::Teach) {
+            ui.toggle_value(&mut self.state.teach_open, help)
+                .on_hover_text("The method in plain words, and the keyboard shortcuts (F1)");
+        }
+        let touring = self.tour.is_some();
+        if ui
+            .selectable_label(touring, "Tour")
+            .on_hover_text("A guided tour in eight steps: the workspace, its C-space, the latent square, the mapping, a plan, a failure and the adaptation that fixes it")
+            .clicked()
+        {
+            if touring {
+                self.end_tour();
+            } else {
+                self.enter_step(TourStep::Workspace);
+            }
+        }
     }
 
     pub(super) fn messages(&mut self, ui: &mut Ui) {

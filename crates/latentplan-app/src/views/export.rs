@@ -23,9 +23,82 @@ pub struct ExportView {
     pub inbox: platform::Inbox,
     /// Native: a path to import from.
     path: String,
+    /// The lesson link being put together.
+    lesson: crate::lesson::Lesson,
+    /// The last lesson link written.
+    lesson_link: String,
 }
 
 impl ExportView {
+    /// The lesson-link builder: what to hide, where the tour starts, the seed; then the link.
+    fn lesson_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        use crate::lesson::{Panel, TourStep};
+        ui.weak(
+            "A share link for a class: the scene as it is now, with the controls you tick \
+             hidden, the tour open at a step, and a fixed seed.",
+        );
+        ui.label("Hide:");
+        ui.horizontal_wrapped(|ui| {
+            for p in Panel::ALL {
+                let mut on = self.lesson.hide.contains(&p);
+                if ui.checkbox(&mut on, p.label()).changed() {
+                    if on {
+                        self.lesson.hide.insert(p);
+                    } else {
+                        self.lesson.hide.remove(&p);
+                    }
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            let label = ui.label("Tour:");
+            let text = self.lesson.tour.map_or("no tour", TourStep::title);
+            egui::ComboBox::from_id_salt("lesson-tour")
+                .selected_text(text)
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.lesson.tour, None, "no tour");
+                    for step in TourStep::ALL {
+                        ui.selectable_value(&mut self.lesson.tour, Some(step), step.title());
+                    }
+                })
+                .response
+                .labelled_by(label.id);
+        });
+        ui.horizontal(|ui| {
+            let mut fixed = self.lesson.seed.is_some();
+            ui.checkbox(&mut fixed, "Fix the seed")
+                .on_hover_text("RRT-Connect's seed and the next random scene's");
+            let mut seed = self.lesson.seed.unwrap_or(doc.seed);
+            if fixed {
+                ui.add(egui::DragValue::new(&mut seed));
+            }
+            self.lesson.seed = fixed.then_some(seed);
+        });
+        if ui
+            .button("Copy lesson link")
+            .on_hover_text("Copy the link; it opens the page as set here")
+            .clicked()
+        {
+            let keys = crate::lesson::encode(&self.lesson);
+            let mut fragment = share::encode(&doc.shared());
+            if !keys.is_empty() {
+                fragment = format!("{fragment}&{keys}");
+            }
+            self.lesson_link = format!("{}#{fragment}", platform::base_url());
+            ui.ctx().copy_text(self.lesson_link.clone());
+            doc.notify(Level::Info, "lesson link copied to the clipboard");
+        }
+        if !self.lesson_link.is_empty() {
+            let mut text = self.lesson_link.as_str();
+            ui.add(
+                egui::TextEdit::singleline(&mut text)
+                    .desired_width(f32::INFINITY)
+                    .id_salt("lesson-link"),
+            )
+            .on_hover_text("The lesson link");
+        }
+    }
+
     /// Shows the panel; returns an action for the app.
     pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) -> Option<ExportAction> {
         let mut action = None;
@@ -36,6 +109,9 @@ impl ExportView {
                 doc.notify(Level::Info, "share link copied to the clipboard");
             }
         });
+        egui::CollapsingHeader::new("Link for a lesson")
+            .default_open(false)
+            .show(ui, |ui| self.lesson_ui(ui, doc));
         ui.horizontal_wrapped(|ui| {
             ui.label("Path:");
             let has_path = doc.pipe.path.is_ok();

@@ -52,6 +52,12 @@ fn title(kind: WildKind) -> &'static str {
     }
 }
 
+/// The tour's failure scene: the first entry (shapes next to the base), with its start and
+/// goal.
+pub fn failure_scene() -> Option<Scene> {
+    wild::with_query(wild::scene(SEED, ENTRIES[0]), SEED)
+}
+
 /// The gallery panel.
 #[derive(Debug, Default)]
 pub struct GalleryView {

@@ -9,8 +9,13 @@ use latentplan_core::kinematics::{THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN
 use latentplan_core::latent;
 
 use super::manifold::Manifold;
+use super::predict::Prediction;
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
 use crate::doc::{Doc, End, Hover, ViewId};
+
+/// What the raster depends on: the C-space, map and samples revisions, the *generated* toggle,
+/// the theme, and the prediction sketch's revision and whether it is revealed.
+type TextureKey = (u64, u64, u64, bool, bool, Option<(u64, bool)>);
 
 /// The joint-space view.
 #[derive(Default)]
@@ -20,10 +25,12 @@ pub struct JointView {
     /// Draw the latent square's grid bent through the map ([`Manifold`]).
     pub show_manifold: bool,
     manifold: Manifold,
+    /// *Predict first*: the learner's sketch, the C-space hidden until it is revealed.
+    pub predict: Option<Prediction>,
     /// Where the canvas was last drawn (screen points).
     pub last_rect: Option<egui::Rect>,
     texture: Option<TextureHandle>,
-    texture_key: Option<(u64, u64, u64, bool, bool)>,
+    texture_key: Option<TextureKey>,
     drag: Option<End>,
 }
 
@@ -44,6 +51,11 @@ impl JointView {
     /// Whether a drag is in progress.
     pub fn dragging(&self) -> bool {
         self.drag.is_some()
+    }
+
+    /// Whether the learner is sketching a prediction (the C-space hidden).
+    pub fn predicting(&self) -> bool {
+        self.predict.as_ref().is_some_and(|p| !p.revealed)
     }
 
     /// Shows the view in a box of at most `max`.
@@ -67,7 +79,7 @@ impl JointView {
         }
         if ui.is_rect_visible(c.response.rect) {
             self.update_texture(ui, doc, &pal);
-            if self.show_manifold {
+            if self.show_manifold && !self.predicting() {
                 let pipe = &doc.pipe;
                 self.manifold
                     .update(pipe.map(), pipe.checker(), (pipe.map_rev, pipe.cspace_rev));
@@ -100,6 +112,12 @@ impl JointView {
         {
             doc.set_end(end, c.world(pos));
         }
+        if let (Some(p), None) = (self.predict.as_mut().filter(|p| !p.revealed), self.drag)
+            && (r.dragged() || r.clicked())
+            && let Some(pos) = r.interact_pointer_pos()
+        {
+            p.mark(c.world(pos));
+        }
         if r.drag_stopped() && self.drag.take().is_some() {
             doc.end_gesture();
         }
@@ -112,22 +130,24 @@ impl JointView {
             doc.pipe.samples_rev,
             self.show_generated,
             ui.visuals().dark_mode,
+            self.predict.as_ref().map(|p| (p.rev, p.revealed)),
         );
         if self.texture_key == Some(key) && self.texture.is_some() {
             return;
         }
+        let hidden = self.predicting();
         let grid = JointGrid::EVALUATION;
         let (w, h) = (grid.n1, grid.n2);
         let mut pixels = vec![pal.bg; w * h];
         let at = |i: usize, j: usize| (h - 1 - j) * w + i;
         for i in 0..w {
             for j in 0..h {
-                if doc.pipe.cspace().at(i, j) {
+                if doc.pipe.cspace().at(i, j) && !hidden {
                     pixels[at(i, j)] = pal.obstacle;
                 }
             }
         }
-        if self.show_generated {
+        if self.show_generated && !hidden {
             // A generated point that collides is drawn dimmed over the gray, so the C-space
             // obstacles stay visible and the model's false positives show.
             let cspace = doc.pipe.cspace();
@@ -151,6 +171,12 @@ impl JointView {
                 }
             }
         }
+        if let Some(p) = &self.predict {
+            for (k, _) in p.marked.iter().enumerate().filter(|(_, m)| **m) {
+                let px = &mut pixels[at(k / h, k % h)];
+                *px = super::mix(*px, pal.goal, if hidden { 0.8 } else { 0.6 });
+            }
+        }
         super::upload(
             ui,
             &mut self.texture,
@@ -164,8 +190,17 @@ impl JointView {
         let p = &c.painter;
         let rect = c.response.rect;
         super::paint_texture(p, self.texture.as_ref(), rect);
-        if self.show_manifold {
+        if self.show_manifold && !self.predicting() {
             self.manifold.paint(c, pal, |q| q);
+        }
+        if self.predicting() {
+            super::plate_text(
+                p,
+                rect.center_bottom() - egui::vec2(0.0, 28.0),
+                egui::Align2::CENTER_BOTTOM,
+                "Predict: drag where you think the arm collides",
+                12.0,
+            );
         }
         if let Some(r) = doc.replay_shown() {
             super::replay::paint(
@@ -176,44 +211,7 @@ impl JointView {
                 (c.scale() * 0.5 + 0.3).max(1.2),
             );
         }
-        // Ticks.
-        for t1 in [-90.0, -45.0, 0.0, 45.0, 90.0] {
-            let at = c.pos(DVec2::new(t1, WORLD_Y.0));
-            p.line_segment([at, at - egui::vec2(0.0, 5.0)], Stroke::new(1.0, pal.text));
-            let align = if t1 < -80.0 {
-                egui::Align2::LEFT_BOTTOM
-            } else if t1 > 80.0 {
-                egui::Align2::RIGHT_BOTTOM
-            } else {
-                egui::Align2::CENTER_BOTTOM
-            };
-            super::plate_text(
-                p,
-                at - egui::vec2(0.0, 6.0),
-                align,
-                &format!("{t1:.0}°"),
-                11.0,
-            );
-        }
-        for t2 in [5.0, 50.0, 100.0, 150.0] {
-            let at = c.pos(DVec2::new(WORLD_X.0, t2));
-            p.line_segment([at, at + egui::vec2(5.0, 0.0)], Stroke::new(1.0, pal.text));
-            // At the bottom edge, above the θ1 labels.
-            let (align, dy) = if t2 > 140.0 {
-                (egui::Align2::LEFT_TOP, 0.0)
-            } else if t2 < 10.0 {
-                (egui::Align2::LEFT_BOTTOM, -20.0)
-            } else {
-                (egui::Align2::LEFT_CENTER, 0.0)
-            };
-            super::plate_text(
-                p,
-                at + egui::vec2(7.0, dy),
-                align,
-                &format!("{t2:.0}°"),
-                11.0,
-            );
-        }
+        paint_ticks(c, pal);
         super::plate_text(
             p,
             rect.right_top() + egui::vec2(-4.0, 4.0),
@@ -262,5 +260,47 @@ impl JointView {
                 p.circle_stroke(at, 6.0, Stroke::new(2.0, pal.ghost));
             }
         }
+    }
+}
+
+/// The θ1 and θ2 ticks along the bottom and left edges.
+fn paint_ticks(c: &Canvas, pal: &Palette) {
+    let p = &c.painter;
+    for t1 in [-90.0, -45.0, 0.0, 45.0, 90.0] {
+        let at = c.pos(DVec2::new(t1, WORLD_Y.0));
+        p.line_segment([at, at - egui::vec2(0.0, 5.0)], Stroke::new(1.0, pal.text));
+        let align = if t1 < -80.0 {
+            egui::Align2::LEFT_BOTTOM
+        } else if t1 > 80.0 {
+            egui::Align2::RIGHT_BOTTOM
+        } else {
+            egui::Align2::CENTER_BOTTOM
+        };
+        super::plate_text(
+            p,
+            at - egui::vec2(0.0, 6.0),
+            align,
+            &format!("{t1:.0}°"),
+            11.0,
+        );
+    }
+    for t2 in [5.0, 50.0, 100.0, 150.0] {
+        let at = c.pos(DVec2::new(WORLD_X.0, t2));
+        p.line_segment([at, at + egui::vec2(5.0, 0.0)], Stroke::new(1.0, pal.text));
+        // At the bottom edge, above the θ1 labels.
+        let (align, dy) = if t2 > 140.0 {
+            (egui::Align2::LEFT_TOP, 0.0)
+        } else if t2 < 10.0 {
+            (egui::Align2::LEFT_BOTTOM, -20.0)
+        } else {
+            (egui::Align2::LEFT_CENTER, 0.0)
+        };
+        super::plate_text(
+            p,
+            at + egui::vec2(7.0, dy),
+            align,
+            &format!("{t2:.0}°"),
+            11.0,
+        );
     }
 }

@@ -7,6 +7,7 @@ pub mod latent;
 pub mod manifold;
 pub mod metrics;
 pub mod planning;
+pub mod predict;
 pub mod replay;
 pub mod teach;
 pub mod workspace;

@@ -1,0 +1,392 @@
+//! Lesson links: the keys a teacher adds to a share link (after TensorFlow Playground's "use it
+//! in the classroom" links) to hide controls, fix the seed and open the guided tour.
+//!
+//! ```text
+//! #v=1&o=c1.5,0.2,0.3&s=-60,60&g=60,60&p=astar&c=joint&hide=tools,metrics&tour=predict&seed=7
+//! ```
+//! * `hide`: `,`-separated [`Panel`] ids (`tools`, `planning`, `replay`, `metrics`, `adapt`,
+//!   `gallery`, `share`, `teach`, `mesh`, or `panel` for the whole side panel);
+//! * `tour`: the [`TourStep`] to open the tour at, by name (`workspace`, `predict`, `cspace`,
+//!   `latent`, `mapping`, `plan`, `failure`, `adapt`) or number (1–8);
+//! * `seed`: the seed of RRT-Connect and of random scenes (a whole number).
+//!
+//! A lesson key that cannot be read is a warning, never a blank page: the rest of the link
+//! still loads, and the key falls back to its default ([`decode`]).
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+use crate::doc::ViewId;
+
+/// A control or panel a lesson link can hide.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Panel {
+    /// The scene-editing tools of the toolbar (tool, delete, random, clear, undo/redo).
+    Tools,
+    /// The planning section (planner, criterion, start and goal, playback).
+    Planning,
+    /// The replay controls.
+    Replay,
+    /// The metrics section.
+    Metrics,
+    /// The *Adapt to this scene* toggle.
+    Adapt,
+    /// The failure gallery.
+    Gallery,
+    /// Share and export.
+    Share,
+    /// The *How it works* text.
+    Teach,
+    /// The joint view's *mesh* toggle.
+    Mesh,
+    /// The whole side panel.
+    Panel,
+}
+
+impl Panel {
+    /// Every panel, in the order a lesson link lists them.
+    pub const ALL: [Panel; 10] = [
+        Panel::Tools,
+        Panel::Planning,
+        Panel::Replay,
+        Panel::Metrics,
+        Panel::Adapt,
+        Panel::Gallery,
+        Panel::Share,
+        Panel::Teach,
+        Panel::Mesh,
+        Panel::Panel,
+    ];
+
+    /// The id used in links.
+    pub fn id(self) -> &'static str {
+        match self {
+            Panel::Tools => "tools",
+            Panel::Planning => "planning",
+            Panel::Replay => "replay",
+            Panel::Metrics => "metrics",
+            Panel::Adapt => "adapt",
+            Panel::Gallery => "gallery",
+            Panel::Share => "share",
+            Panel::Teach => "teach",
+            Panel::Mesh => "mesh",
+            Panel::Panel => "panel",
+        }
+    }
+
+    /// What it is, for the lesson-link builder.
+    pub fn label(self) -> &'static str {
+        match self {
+            Panel::Tools => "Editing tools",
+            Panel::Planning => "Planning",
+            Panel::Replay => "Replay",
+            Panel::Metrics => "Metrics",
+            Panel::Adapt => "Adapt toggle",
+            Panel::Gallery => "Gallery",
+            Panel::Share => "Share & export",
+            Panel::Teach => "How it works",
+            Panel::Mesh => "Mesh toggle",
+            Panel::Panel => "The whole side panel",
+        }
+    }
+
+    fn parse(id: &str) -> Option<Panel> {
+        Panel::ALL.into_iter().find(|p| p.id() == id)
+    }
+}
+
+/// A step of the guided tour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TourStep {
+    /// The arm and its world.
+    Workspace,
+    /// Predict first: sketch where the arm collides, then reveal.
+    Predict,
+    /// The C-space obstacles.
+    CSpace,
+    /// The latent square.
+    Latent,
+    /// The mapping and its bent grid.
+    Mapping,
+    /// A plan, replayed.
+    Plan,
+    /// A scene where the shipped map fails.
+    Failure,
+    /// The adaptation that fixes it.
+    Adapt,
+}
+
+impl TourStep {
+    /// The steps in order.
+    pub const ALL: [TourStep; 8] = [
+        TourStep::Workspace,
+        TourStep::Predict,
+        TourStep::CSpace,
+        TourStep::Latent,
+        TourStep::Mapping,
+        TourStep::Plan,
+        TourStep::Failure,
+        TourStep::Adapt,
+    ];
+
+    /// The id used in links.
+    pub fn id(self) -> &'static str {
+        match self {
+            TourStep::Workspace => "workspace",
+            TourStep::Predict => "predict",
+            TourStep::CSpace => "cspace",
+            TourStep::Latent => "latent",
+            TourStep::Mapping => "mapping",
+            TourStep::Plan => "plan",
+            TourStep::Failure => "failure",
+            TourStep::Adapt => "adapt",
+        }
+    }
+
+    /// Its position, from 0.
+    pub fn index(self) -> usize {
+        TourStep::ALL.iter().position(|s| *s == self).unwrap_or(0)
+    }
+
+    /// The step at `index`, if there is one.
+    pub fn at(index: usize) -> Option<TourStep> {
+        TourStep::ALL.get(index).copied()
+    }
+
+    /// Its title.
+    pub fn title(self) -> &'static str {
+        match self {
+            TourStep::Workspace => "The arm and its world",
+            TourStep::Predict => "Predict first",
+            TourStep::CSpace => "Its C-space",
+            TourStep::Latent => "The latent square",
+            TourStep::Mapping => "The mapping",
+            TourStep::Plan => "A plan, without collision checks",
+            TourStep::Failure => "Where the learned map fails",
+            TourStep::Adapt => "Adapting the map to the scene",
+        }
+    }
+
+    /// What the step says.
+    pub fn text(self) -> &'static str {
+        match self {
+            TourStep::Workspace => {
+                "A two-link arm turns about its base (the black square). Its obstacles are \
+                 circles, rectangles and painted cells, read as a 32 × 24 mask; the red disk is \
+                 a zone the paper's scenes keep free. Drag a tip to move the start or goal arm."
+            }
+            TourStep::Predict => {
+                "Every pose of the arm is one point (θ1, θ2) of the joint-space view. Before it \
+                 is shown: sketch with the pointer where you think the poses that hit the \
+                 obstacles lie, then press Reveal."
+            }
+            TourStep::CSpace => {
+                "Gray: the poses that collide, the C-space obstacles, checked exactly on a 1° \
+                 grid. One disk in the workspace becomes a long curved band here, because \
+                 every pose that sweeps a link across it collides."
+            }
+            TourStep::Latent => {
+                "The generator's input is this square, coloured so that each latent can be \
+                 followed. Darkened latents are the generator's mistakes: it maps them into a \
+                 collision. Everything else should be a free pose."
+            }
+            TourStep::Mapping => {
+                "The colours in the joint view show where each latent lands: the generator \
+                 wraps the square around the C-space obstacles. The mesh is the square's grid \
+                 bent through the map: crowded lines squeeze latents together, shaded cells \
+                 stretch them."
+            }
+            TourStep::Plan => {
+                "A* searches the 128 × 128 latent grid with joint distance as its cost and not \
+                 one collision check: the map is meant to be free. Watch the replay in all \
+                 three views; the counts say what it cost."
+            }
+            TourStep::Failure => {
+                "Shapes right next to the base, which the training scenes never had: the \
+                 shipped map collapses onto poses that collide (the latent view darkens), and \
+                 a latent path leaks through the obstacles (the red ×)."
+            }
+            TourStep::Adapt => {
+                "The page fine-tunes a copy of the generator on this scene's exact C-space, a \
+                 few steps a frame: watch the darkened latents give way and the metrics climb. \
+                 Untick \"Adapt to this scene\" to compare with the shipped map."
+            }
+        }
+    }
+
+    /// The view the step is about (drawn highlighted).
+    pub fn view(self) -> Option<ViewId> {
+        match self {
+            TourStep::Workspace => Some(ViewId::Workspace),
+            TourStep::Predict | TourStep::CSpace | TourStep::Mapping => Some(ViewId::Joint),
+            TourStep::Latent | TourStep::Plan | TourStep::Failure => Some(ViewId::Latent),
+            TourStep::Adapt => None,
+        }
+    }
+
+    fn parse(s: &str) -> Result<TourStep, String> {
+        if let Some(step) = TourStep::ALL.into_iter().find(|t| t.id() == s) {
+            return Ok(step);
+        }
+        let names: Vec<&str> = TourStep::ALL.iter().map(|t| t.id()).collect();
+        match s.parse::<usize>() {
+            Ok(n) if (1..=TourStep::ALL.len()).contains(&n) => Ok(TourStep::ALL[n - 1]),
+            Ok(n) => Err(format!(
+                "tour step {n} is out of range 1–{}",
+                TourStep::ALL.len()
+            )),
+            Err(_) => Err(format!(
+                "unknown tour step {s:?} (the steps: {})",
+                names.join(", ")
+            )),
+        }
+    }
+}
+
+/// What a lesson link asks for.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Lesson {
+    /// Controls and panels to hide.
+    pub hide: BTreeSet<Panel>,
+    /// Open the tour at this step.
+    pub tour: Option<TourStep>,
+    /// The seed of RRT-Connect and of random scenes.
+    pub seed: Option<u64>,
+}
+
+impl Lesson {
+    /// Whether `panel` is hidden (the whole side panel hides every section in it).
+    pub fn hides(&self, panel: Panel) -> bool {
+        self.hide.contains(&panel)
+            || (panel != Panel::Tools && panel != Panel::Mesh && self.hide.contains(&Panel::Panel))
+    }
+
+    /// Whether the link asks for anything.
+    pub fn is_empty(&self) -> bool {
+        self.hide.is_empty() && self.tour.is_none() && self.seed.is_none()
+    }
+}
+
+/// The keys of a lesson link that the share link ([`crate::share::decode`]) leaves to it.
+pub const KEYS: [&str; 3] = ["hide", "tour", "seed"];
+
+/// Reads the lesson keys of a fragment (a leading `#` accepted); every key that cannot be read
+/// is a message, and falls back to its default.
+pub fn decode(fragment: &str) -> (Lesson, Vec<String>) {
+    let mut lesson = Lesson::default();
+    let mut warnings = Vec::new();
+    let text = fragment.trim().trim_start_matches('#');
+    for (key, value) in text.split('&').filter_map(|kv| kv.split_once('=')) {
+        let value = crate::share::percent_decode(value).unwrap_or_else(|_| value.to_owned());
+        match key {
+            "hide" => {
+                for id in value.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+                    match Panel::parse(id) {
+                        Some(p) => {
+                            lesson.hide.insert(p);
+                        }
+                        None => warnings.push(format!(
+                            "lesson link: there is no panel {id:?} to hide (the panels: {})",
+                            Panel::ALL.map(Panel::id).join(", ")
+                        )),
+                    }
+                }
+            }
+            "tour" => match TourStep::parse(value.trim()) {
+                Ok(step) => lesson.tour = Some(step),
+                Err(e) => warnings.push(format!("lesson link: {e}; the tour starts at its first step")),
+            },
+            "seed" => match value.trim().parse::<u64>() {
+                Ok(seed) => lesson.seed = Some(seed),
+                Err(_) => warnings.push(format!(
+                    "lesson link: seed={value:?} is not a whole number from 0 to {}; the default seed is used",
+                    u64::MAX
+                )),
+            },
+            _ => {}
+        }
+    }
+    if warnings.iter().any(|w| w.contains("tour step")) && lesson.tour.is_none() {
+        lesson.tour = Some(TourStep::Workspace);
+    }
+    (lesson, warnings)
+}
+
+/// Writes the lesson keys (`&`-joined, without a leading `&`; empty for an empty lesson).
+pub fn encode(lesson: &Lesson) -> String {
+    let mut out = String::new();
+    let sep = |out: &mut String| {
+        if !out.is_empty() {
+            out.push('&');
+        }
+    };
+    if !lesson.hide.is_empty() {
+        sep(&mut out);
+        let ids: Vec<&str> = lesson.hide.iter().map(|p| p.id()).collect();
+        let _ = write!(out, "hide={}", ids.join(","));
+    }
+    if let Some(step) = lesson.tour {
+        sep(&mut out);
+        let _ = write!(out, "tour={}", step.id());
+    }
+    if let Some(seed) = lesson.seed {
+        sep(&mut out);
+        let _ = write!(out, "seed={seed}");
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lesson_round_trips_and_leaves_the_share_keys_alone() {
+        let lesson = Lesson {
+            hide: [Panel::Tools, Panel::Metrics].into_iter().collect(),
+            tour: Some(TourStep::Predict),
+            seed: Some(7),
+        };
+        let keys = encode(&lesson);
+        assert_eq!(keys, "hide=tools,metrics&tour=predict&seed=7");
+        let fragment = format!("#v=1&p=astar&c=joint&{keys}");
+        assert_eq!(decode(&fragment), (lesson, Vec::new()));
+        assert!(
+            crate::share::decode(&fragment).is_ok(),
+            "the share link ignores lesson keys"
+        );
+        assert_eq!(encode(&Lesson::default()), "");
+        for (n, step) in TourStep::ALL.iter().enumerate() {
+            assert_eq!(TourStep::parse(&(n + 1).to_string()), Ok(*step));
+            assert_eq!(TourStep::at(step.index()), Some(*step));
+        }
+    }
+
+    #[test]
+    fn bad_lesson_keys_are_messages_and_defaults() {
+        let (l, w) = decode("v=1&hide=metrics,toolbar&tour=9&seed=-1");
+        assert_eq!(l.hide, [Panel::Metrics].into_iter().collect());
+        assert_eq!(
+            l.tour,
+            Some(TourStep::Workspace),
+            "the tour opens at its start"
+        );
+        assert_eq!(l.seed, None);
+        assert_eq!(w.len(), 3, "{w:?}");
+        assert!(w[0].contains("no panel \"toolbar\"") && w[0].contains("tools, planning"));
+        assert!(w[1].contains("tour step 9 is out of range 1–8"));
+        assert!(w[2].contains("seed=\"-1\""));
+        let (_, w) = decode("tour=nowhere");
+        assert!(w[0].contains("unknown tour step \"nowhere\""), "{w:?}");
+    }
+
+    #[test]
+    fn the_whole_panel_hides_its_sections_but_not_the_toolbar() {
+        let l = Lesson {
+            hide: [Panel::Panel].into_iter().collect(),
+            ..Lesson::default()
+        };
+        assert!(l.hides(Panel::Metrics) && l.hides(Panel::Replay));
+        assert!(!l.hides(Panel::Tools) && !l.hides(Panel::Mesh));
+    }
+}
