@@ -92,7 +92,10 @@ fn a_lesson_link_hides_what_it_names_and_fixes_the_seed() {
     let app = h.state();
     assert_eq!(app.doc.seed, 7);
     assert!(app.doc.messages.is_empty(), "{:?}", app.doc.messages);
-    assert!(h.query_by_label("Random scene").is_none(), "the tools are hidden");
+    assert!(
+        h.query_by_label("Random scene").is_none(),
+        "the tools are hidden"
+    );
     assert!(h.query_by_label("Planning").is_some());
     assert!(h.query_by_label_contains("Gallery").is_none());
     assert!(h.query_by_label("Metrics").is_none());
@@ -109,7 +112,11 @@ fn a_bad_lesson_link_says_why_and_keeps_the_scene() {
         texts.iter().any(|t| t.contains("no panel \"toolbar\"")),
         "{texts:?}"
     );
-    assert!(texts.iter().any(|t| t.contains("tour step 99 is out of range")));
+    assert!(
+        texts
+            .iter()
+            .any(|t| t.contains("tour step 99 is out of range"))
+    );
     // The default for a bad step: the tour from its start.
     text_of(&h, "Tour 1 of 8");
 }
@@ -122,7 +129,13 @@ fn the_tour_steps_through_a_prediction_and_back() {
     let image = frame(&mut h);
     let ws = view_rect(&h, WORKSPACE);
     let goal = rgb(Palette::LIGHT.goal);
-    assert!(color_near(&image, pos2(ws.min.x - 4.5, ws.center().y), 1, goal, 30));
+    assert!(color_near(
+        &image,
+        pos2(ws.min.x - 4.5, ws.center().y),
+        1,
+        goal,
+        30
+    ));
     let before = gray_pixels(&mut h);
     assert!(before > 1000, "the C-space shows: {before} gray pixels");
 
@@ -168,7 +181,12 @@ fn the_plan_step_replays_the_search_and_the_failure_step_loads_a_failing_scene()
     let mut h = open_link(&lesson_link("tour=plan"));
     settle(&mut h);
     h.step();
-    let replay = h.state().doc.replay.as_ref().expect("the plan step opens the replay");
+    let replay = h
+        .state()
+        .doc
+        .replay
+        .as_ref()
+        .expect("the plan step opens the replay");
     assert!(replay.planner.is_latent());
     click(&mut h, "Next ▶");
     settle(&mut h);
@@ -176,7 +194,10 @@ fn the_plan_step_replays_the_search_and_the_failure_step_loads_a_failing_scene()
     let doc = &h.state().doc;
     assert!(doc.replay.is_none() && !doc.adapt);
     let metrics = doc.pipe.metrics.expect("scored");
-    assert!(metrics.precision < 0.6, "the shipped map fails here: {metrics:?}");
+    assert!(
+        metrics.precision < 0.6,
+        "the shipped map fails here: {metrics:?}"
+    );
     click(&mut h, "Next ▶");
     assert!(h.state().doc.adapt, "the last step adapts the map");
     click(&mut h, "Finish");

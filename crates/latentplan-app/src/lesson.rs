@@ -5,10 +5,12 @@
 //! #v=1&o=c1.5,0.2,0.3&s=-60,60&g=60,60&p=astar&c=joint&hide=tools,metrics&tour=predict&seed=7
 //! ```
 //! * `hide`: `,`-separated [`Panel`] ids (`tools`, `planning`, `replay`, `metrics`, `adapt`,
-//!   `gallery`, `share`, `teach`, `mesh`, or `panel` for the whole side panel);
+//!   `gallery`, `share`, `teach`, `mesh`, `arena`, or `panel` for the whole side panel);
 //! * `tour`: the [`TourStep`] to open the tour at, by name (`workspace`, `predict`, `cspace`,
 //!   `latent`, `mapping`, `plan`, `failure`, `adapt`) or number (1–8);
-//! * `seed`: the seed of RRT-Connect and of random scenes (a whole number).
+//! * `seed`: the seed of RRT-Connect, of the arena's queries and of random scenes (a whole
+//!   number);
+//! * `arena`: run the planner arena with this many queries (1–1000) once the map is ready.
 //!
 //! A lesson key that cannot be read is a warning, never a blank page: the rest of the link
 //! still loads, and the key falls back to its default ([`decode`]).
@@ -39,13 +41,15 @@ pub enum Panel {
     Teach,
     /// The joint view's *mesh* toggle.
     Mesh,
+    /// The planner arena.
+    Arena,
     /// The whole side panel.
     Panel,
 }
 
 impl Panel {
     /// Every panel, in the order a lesson link lists them.
-    pub const ALL: [Panel; 10] = [
+    pub const ALL: [Panel; 11] = [
         Panel::Tools,
         Panel::Planning,
         Panel::Replay,
@@ -55,6 +59,7 @@ impl Panel {
         Panel::Share,
         Panel::Teach,
         Panel::Mesh,
+        Panel::Arena,
         Panel::Panel,
     ];
 
@@ -70,6 +75,7 @@ impl Panel {
             Panel::Share => "share",
             Panel::Teach => "teach",
             Panel::Mesh => "mesh",
+            Panel::Arena => "arena",
             Panel::Panel => "panel",
         }
     }
@@ -86,6 +92,7 @@ impl Panel {
             Panel::Share => "Share & export",
             Panel::Teach => "How it works",
             Panel::Mesh => "Mesh toggle",
+            Panel::Arena => "Arena",
             Panel::Panel => "The whole side panel",
         }
     }
@@ -252,6 +259,8 @@ pub struct Lesson {
     pub tour: Option<TourStep>,
     /// The seed of RRT-Connect and of random scenes.
     pub seed: Option<u64>,
+    /// Run the arena with this many queries.
+    pub arena: Option<usize>,
 }
 
 impl Lesson {
@@ -263,12 +272,15 @@ impl Lesson {
 
     /// Whether the link asks for anything.
     pub fn is_empty(&self) -> bool {
-        self.hide.is_empty() && self.tour.is_none() && self.seed.is_none()
+        self.hide.is_empty() && self.tour.is_none() && self.seed.is_none() && self.arena.is_none()
     }
 }
 
 /// The keys of a lesson link that the share link ([`crate::share::decode`]) leaves to it.
-pub const KEYS: [&str; 3] = ["hide", "tour", "seed"];
+pub const KEYS: [&str; 4] = ["hide", "tour", "seed", "arena"];
+
+/// The most queries an arena link may ask for.
+pub const ARENA_MAX: usize = 1000;
 
 /// Reads the lesson keys of a fragment (a leading `#` accepted); every key that cannot be read
 /// is a message, and falls back to its default.
@@ -303,8 +315,18 @@ pub fn decode(fragment: &str) -> (Lesson, Vec<String>) {
                     u64::MAX
                 )),
             },
+            "arena" => match value.trim().parse::<usize>() {
+                Ok(n) if (1..=ARENA_MAX).contains(&n) => lesson.arena = Some(n),
+                _ => warnings.push(format!(
+                    "lesson link: arena={value:?} is not a number of queries from 1 to \
+                     {ARENA_MAX}; the arena runs its default 100"
+                )),
+            },
             _ => {}
         }
+    }
+    if warnings.iter().any(|w| w.contains("arena=")) && lesson.arena.is_none() {
+        lesson.arena = Some(crate::views::arena::DEFAULT_QUERIES);
     }
     if warnings.iter().any(|w| w.contains("tour step")) && lesson.tour.is_none() {
         lesson.tour = Some(TourStep::Workspace);
@@ -333,6 +355,10 @@ pub fn encode(lesson: &Lesson) -> String {
         sep(&mut out);
         let _ = write!(out, "seed={seed}");
     }
+    if let Some(n) = lesson.arena {
+        sep(&mut out);
+        let _ = write!(out, "arena={n}");
+    }
     out
 }
 
@@ -346,9 +372,10 @@ mod tests {
             hide: [Panel::Tools, Panel::Metrics].into_iter().collect(),
             tour: Some(TourStep::Predict),
             seed: Some(7),
+            arena: Some(40),
         };
         let keys = encode(&lesson);
-        assert_eq!(keys, "hide=tools,metrics&tour=predict&seed=7");
+        assert_eq!(keys, "hide=tools,metrics&tour=predict&seed=7&arena=40");
         let fragment = format!("#v=1&p=astar&c=joint&{keys}");
         assert_eq!(decode(&fragment), (lesson, Vec::new()));
         assert!(
@@ -364,7 +391,7 @@ mod tests {
 
     #[test]
     fn bad_lesson_keys_are_messages_and_defaults() {
-        let (l, w) = decode("v=1&hide=metrics,toolbar&tour=9&seed=-1");
+        let (l, w) = decode("v=1&hide=metrics,toolbar&tour=9&seed=-1&arena=0");
         assert_eq!(l.hide, [Panel::Metrics].into_iter().collect());
         assert_eq!(
             l.tour,
@@ -372,10 +399,12 @@ mod tests {
             "the tour opens at its start"
         );
         assert_eq!(l.seed, None);
-        assert_eq!(w.len(), 3, "{w:?}");
+        assert_eq!(l.arena, Some(100), "the arena runs its default");
+        assert_eq!(w.len(), 4, "{w:?}");
         assert!(w[0].contains("no panel \"toolbar\"") && w[0].contains("tools, planning"));
         assert!(w[1].contains("tour step 9 is out of range 1–8"));
         assert!(w[2].contains("seed=\"-1\""));
+        assert!(w[3].contains("arena=\"0\" is not a number of queries from 1 to 1000"));
         let (_, w) = decode("tour=nowhere");
         assert!(w[0].contains("unknown tour step \"nowhere\""), "{w:?}");
     }

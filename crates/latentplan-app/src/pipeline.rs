@@ -232,6 +232,11 @@ impl Pipeline {
         &*self.map
     }
 
+    /// The current scene's latent map, shared (for a context of one's own: the arena's).
+    pub fn map_shared(&self) -> Arc<dyn LatentMap> {
+        self.map.clone()
+    }
+
     /// Configuration of a latent under the current scene.
     pub fn theta_of(&self, z: DVec2) -> Joints {
         self.map.map_one(z.clamp(DVec2::ZERO, DVec2::ONE))

@@ -6,6 +6,7 @@
 //! [`cspace`] (labels on joint grids) and [`dataset`] (the paper's random environments).
 #![warn(missing_docs)]
 
+pub mod arena;
 pub mod collision;
 pub mod cspace;
 pub mod dataset;

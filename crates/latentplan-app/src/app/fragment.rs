@@ -25,6 +25,10 @@ impl LatentPlanApp {
             self.doc.seed = seed;
         }
         let tour = lesson.tour;
+        if let Some(n) = lesson.arena {
+            self.arena.n = n;
+            self.arena.requested = true;
+        }
         self.lesson = lesson;
         match share::decode(&fragment) {
             Ok(Some(shared)) => {

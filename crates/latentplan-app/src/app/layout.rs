@@ -176,6 +176,11 @@ impl LatentPlanApp {
         } else if adapt {
             self.metrics.adapt_ui(ui, &mut self.doc);
         }
+        if shown(Panel::Arena) {
+            egui::CollapsingHeader::new(RichText::new("Arena: compare the planners").strong())
+                .default_open(self.lesson.arena.is_some())
+                .show(ui, |ui| self.arena.ui(ui, &mut self.doc));
+        }
         if shown(Panel::Gallery) {
             egui::CollapsingHeader::new(RichText::new("Gallery: where the map fails").strong())
                 .default_open(false)

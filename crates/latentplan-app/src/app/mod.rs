@@ -19,6 +19,7 @@ use crate::lesson::{self, Lesson, TourStep};
 use crate::pipeline::Pipeline;
 use crate::platform::{self, now_ms};
 use crate::share;
+use crate::views::arena::ArenaView;
 use crate::views::export::{ExportAction, ExportView};
 use crate::views::gallery::GalleryView;
 use crate::views::joint::JointView;
@@ -50,6 +51,8 @@ pub struct LatentPlanApp {
     teach: TeachView,
     export: ExportView,
     gallery: GalleryView,
+    /// The planner arena (public for tests that drive the app).
+    pub arena: ArenaView,
     frame_ms: f64,
     fragment_written: String,
     fragment_rev: u64,
@@ -67,6 +70,8 @@ pub struct LatentPlanApp {
     adapt_frames: Vec<f64>,
     /// The app's frame times while a replay plays (logged when it stops).
     replay_frames: Vec<f64>,
+    /// The app's frame times while the arena runs (logged when it ends).
+    arena_frames: Vec<f64>,
     layout_log: String,
     /// What a lesson link asked for (hidden panels, seed, tour).
     pub lesson: Lesson,
@@ -153,6 +158,7 @@ impl LatentPlanApp {
             teach: TeachView,
             export: ExportView::default(),
             gallery: GalleryView::default(),
+            arena: ArenaView::default(),
             frame_ms: 0.0,
             fragment_written: fragment.trim_start_matches('#').to_owned(),
             // A link that could not be read stays in the address bar until the first edit.
@@ -167,6 +173,7 @@ impl LatentPlanApp {
             adapted_logged: false,
             adapt_frames: Vec::new(),
             replay_frames: Vec::new(),
+            arena_frames: Vec::new(),
             layout_log: String::new(),
             lesson_keys: lesson::encode(&lesson),
             tour: None,
@@ -174,6 +181,10 @@ impl LatentPlanApp {
         };
         if let Some(step) = app.lesson.tour {
             app.enter_step(step);
+        }
+        if let Some(n) = app.lesson.arena {
+            app.arena.n = n;
+            app.arena.requested = true;
         }
         app
     }
@@ -202,6 +213,14 @@ impl LatentPlanApp {
     fn animate(&mut self, ctx: &egui::Context) {
         let dt = f64::from(ctx.input(|i| i.stable_dt)).min(0.1);
         if self.doc.follow_replay() {
+            ctx.request_repaint();
+        }
+        let budget = if cfg!(target_arch = "wasm32") {
+            25.0
+        } else {
+            12.0
+        };
+        if self.arena.advance(&mut self.doc, budget) {
             ctx.request_repaint();
         }
         if let Some(r) = &mut self.doc.replay {

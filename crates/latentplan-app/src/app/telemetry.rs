@@ -96,6 +96,15 @@ impl LatentPlanApp {
         } else {
             log_times("LP_REPLAY_FRAMES frames", &mut self.replay_frames);
         }
+        // The arena's frames, and its time once it is done.
+        if self.arena.running() {
+            self.arena_frames.push(self.frame_ms);
+        } else if !self.arena_frames.is_empty() {
+            if let Some((n, wall, planning)) = self.arena.finished() {
+                log::info!("LP_ARENA queries={n} wall={wall:.0}ms planning={planning:.0}ms");
+            }
+            log_times("LP_ARENA_FRAMES frames", &mut self.arena_frames);
+        }
         if let Some(line) = self.timing_log.take() {
             log::info!("{line} frame={:.2}ms", self.frame_ms);
         }

@@ -1,5 +1,6 @@
 //! The views (one file each) and the drawing helpers they share.
 
+pub mod arena;
 pub mod export;
 pub mod gallery;
 pub mod joint;

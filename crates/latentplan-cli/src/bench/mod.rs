@@ -8,10 +8,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use latentplan_core::cspace::CSpace;
 use latentplan_core::dataset;
-use latentplan_core::kinematics::Joints;
-use rand::Rng;
 
 use crate::UserError;
 use crate::plan_cmd::map_source;
@@ -53,11 +50,20 @@ pub enum Bench {
         #[arg(long, default_value = ".")]
         out: PathBuf,
     },
-    /// Valid-path shares with and without repair, path lengths and times, per planner.
+    /// Valid-path shares with and without repair, path lengths and times, per planner; with
+    /// `--scene`, the app's arena on that one scene (`latentplan_core::arena`).
     Success {
-        /// Start/goal pairs, spread evenly over fold 0's 200 test environments.
+        /// Start/goal pairs, spread evenly over fold 0's 200 test environments (with
+        /// `--scene`: queries on that scene, at most 10,000; the app's arena runs 100).
         #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=100_000))]
         pairs: u32,
+        /// One scene file instead of fold 0: the arena the app runs (every planner of its menu
+        /// on the shipped map, and with `--refine` on the map adapted to the scene too).
+        #[arg(long, value_name = "FILE")]
+        scene: Option<PathBuf>,
+        /// With `--scene`: adapt the map to the scene as the app does.
+        #[command(flatten)]
+        refine: crate::adapt::RefineArgs,
         /// Test environments of fold 0 to use (the first N).
         #[arg(long, default_value_t = 200)]
         envs: usize,
@@ -98,9 +104,28 @@ impl BenchCli {
             }
             Bench::Success {
                 pairs,
+                scene: Some(scene),
+                refine,
+                seed,
+                out,
+                ..
+            } => {
+                let g = crate::weights::load(self.weights.as_deref())?;
+                let scene = crate::load_scene(scene)?;
+                let arena =
+                    success::arena_on_scene(&g, &scene, *pairs as usize, *seed, refine.steps())?;
+                crate::emit(&success::arena_table(
+                    &arena,
+                    &crate::weights::name(self.weights.as_deref()),
+                ))?;
+                success::write_arena(&arena, out)
+            }
+            Bench::Success {
+                pairs,
                 envs,
                 seed,
                 out,
+                ..
             } => {
                 let source = source()?;
                 let result = success::success(
@@ -153,28 +178,7 @@ fn fastest<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (best, out.expect("at least one run"))
 }
 
-/// A random pair of distinct free 1° grid points in one connected component (`labels` from
-/// [`CSpace::path_components`]), if the scene has one within a few hundred tries.
-pub fn connected_pair(
-    cs: &CSpace,
-    labels: &[usize],
-    rng: &mut impl Rng,
-) -> Option<(Joints, Joints)> {
-    let free: Vec<usize> = (0..labels.len())
-        .filter(|&k| labels[k] != usize::MAX)
-        .collect();
-    if free.len() < 2 {
-        return None;
-    }
-    for _ in 0..500 {
-        let a = free[rng.random_range(0..free.len())];
-        let b = free[rng.random_range(0..free.len())];
-        if a != b && labels[a] == labels[b] {
-            return Some((cs.grid.point(a), cs.grid.point(b)));
-        }
-    }
-    None
-}
+pub use latentplan_core::arena::connected_pair;
 
 /// A table cell: `x` with `digits` decimals, or `–` where it is not a number.
 fn cell(x: f64, digits: usize) -> String {
@@ -189,6 +193,7 @@ fn cell(x: f64, digits: usize) -> String {
 mod tests {
     use latentplan_core::JointGrid;
     use latentplan_core::collision::CollisionChecker;
+    use latentplan_core::cspace::CSpace;
     use latentplan_core::mask::{self, Mask};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;

@@ -5,9 +5,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
+use std::time::Duration;
+
+use latentplan_core::Scene;
+use latentplan_core::arena::{self, Arena};
 use latentplan_core::dataset::Dataset;
 use latentplan_core::metrics::median;
-use latentplan_core::model::MapSource;
+use latentplan_core::model::{Generator, MapSource};
 use latentplan_core::planner::{self, PlanContext, Planner, PlannerId, Repair, Repaired};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -244,6 +248,58 @@ pub(super) fn write_success(r: &SuccessResult, out: &Path) -> Result<(), UserErr
     let path = out.join("success.csv");
     std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
     std::fs::write(&path, success_csv(r))
+        .map_err(|e| UserError(format!("{}: {e}", path.display())))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
+/// The app's arena on `scene` (`latentplan_core::arena`): `pairs` seeded connected queries,
+/// every planner of the app's menu on the shipped map and, with `refine` steps, on the map
+/// adapted to the scene (kept only where it beats the shipped one, as in the app).
+pub fn arena_on_scene(
+    g: &Generator,
+    scene: &Scene,
+    pairs: usize,
+    seed: u64,
+    refine: Option<usize>,
+) -> Result<Arena, UserError> {
+    let mask = scene.mask();
+    let mut maps = vec![("shipped".to_owned(), g.scene(&mask))];
+    if let Some(steps) = refine.filter(|s| *s > 0) {
+        let query = scene.start.zip(scene.goal);
+        let (adapted, _) = crate::adapt::scene_map(g, &mask, query, Some(steps))?;
+        maps.push(("adapted".to_owned(), adapted));
+    }
+    let contexts: Vec<PlanContext<'_>> = maps
+        .iter()
+        .map(|(_, m)| PlanContext::new(&mask, m))
+        .collect();
+    let names = maps.iter().map(|(n, _)| n.clone()).collect();
+    let mut arena = Arena::new(&contexts[0], pairs.min(arena::MAX_QUERIES), seed, names)
+        .map_err(|e| UserError(format!("arena: {e}")))?;
+    let refs: Vec<&PlanContext<'_>> = contexts.iter().collect();
+    let bar = crate::progress::bar(arena.queries.len(), "arena", "");
+    while !arena.advance(&refs, Duration::from_millis(200)) {
+        bar.set_position(arena.queries_done() as u64);
+    }
+    bar.finish_and_clear();
+    Ok(arena)
+}
+
+/// The arena's table as printed: what the app's arena shows, with the times.
+pub fn arena_table(arena: &Arena, generator: &str) -> String {
+    format!(
+        "latent maps of {generator} on one scene: {}\n{}",
+        arena.maps.join(", "),
+        arena.summary().table(true)
+    )
+}
+
+/// Writes arena.csv (one line per query, planner and map) into `out`.
+pub(super) fn write_arena(arena: &Arena, out: &Path) -> Result<(), UserError> {
+    let path = out.join("arena.csv");
+    std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
+    std::fs::write(&path, arena::Summary::csv(arena))
         .map_err(|e| UserError(format!("{}: {e}", path.display())))?;
     eprintln!("wrote {}", path.display());
     Ok(())
