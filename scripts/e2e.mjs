@@ -168,7 +168,36 @@ await page.waitForTimeout(800);
 if (obstacles(await hash()) !== 3) fail(`the dropped scene is not in the link: ${await hash()}`);
 await page.screenshot({ path: join(out, "dropped.png") });
 
-// 7. A phone (390 × 844, touch): all three views lie on the screen (the workspace and the
+// 7. A lesson link: the page says what it understood (LP_LESSON) and keeps the lesson's keys
+// in the address bar; a bad one says why in messages and falls back to the defaults (the tour
+// from its first step), with the link's scene loaded.
+const lesson = "#v=1&o=c1.5,0.2,0.3;r0.5,-1.5,0.9,-1&s=-60,60&g=60,60&p=astar&c=joint";
+await page.goto("about:blank");
+const n5 = lines.length;
+await page.goto(url + lesson + "&hide=tools,metrics&tour=predict&seed=3", { waitUntil: "load" });
+if (!(await waitFor("LP_READY", n5, 90_000))) fail("not ready on a lesson link");
+const l5 = since(n5, "LP_LESSON")[0] ?? "";
+if (!l5.includes("hide=tools,metrics tour=predict seed=3") || !l5.includes("warnings=0"))
+  fail(`the lesson link was not understood: ${l5 || "no LP_LESSON line"}`);
+await page.waitForTimeout(500);
+if (!(await hash()).includes("&hide=tools,metrics&tour=predict&seed=3"))
+  fail(`the lesson keys left the address bar: ${await hash()}`);
+await page.screenshot({ path: join(out, "lesson.png") });
+await page.goto("about:blank");
+const n6 = lines.length;
+await page.goto(url + lesson + "&tour=99&hide=toolbar", { waitUntil: "load" });
+if (!(await waitFor("LP_READY", n6, 90_000))) fail("not ready on a bad lesson link");
+const l6 = since(n6, "LP_LESSON")[0] ?? "";
+if (!l6.includes("tour=workspace") || !l6.includes("warnings=2"))
+  fail(`a bad lesson link did not fall back to the tour's start with two warnings: ${l6}`);
+if (!since(n6, "lesson link:").some((t) => t.includes("tour step 99 is out of range")))
+  fail(`no message for the bad tour step (got ${JSON.stringify(since(n6, "lesson link:"))})`);
+if (!since(n6, "lesson link:").some((t) => t.includes('no panel "toolbar"')))
+  fail("no message for the panel that does not exist");
+if (field(readyAt(n6), "obstacles") !== 2) fail(`the bad lesson link lost its scene: ${readyAt(n6)}`);
+await page.screenshot({ path: join(out, "lesson-bad.png") });
+
+// 8. A phone (390 × 844, touch): all three views lie on the screen (the workspace and the
 // latent square side by side over the joint space), a finger's tap with the circle tool (key C)
 // adds a circle, and a finger's drag moves the start.
 const phone = await browser.newContext(PHONE);

@@ -270,6 +270,22 @@ impl Lesson {
             || (panel != Panel::Tools && panel != Panel::Mesh && self.hide.contains(&Panel::Panel))
     }
 
+    /// `hide=… tour=… seed=… arena=… warnings=N`, as the page logs what it understood.
+    pub fn describe(&self, warnings: usize) -> String {
+        let or_none = |x: Option<String>| x.unwrap_or_else(|| "none".to_owned());
+        format!(
+            "hide={} tour={} seed={} arena={} warnings={warnings}",
+            self.hide
+                .iter()
+                .map(|p| p.id())
+                .collect::<Vec<_>>()
+                .join(","),
+            self.tour.map_or("none", TourStep::id),
+            or_none(self.seed.map(|s| s.to_string())),
+            or_none(self.arena.map(|n| n.to_string())),
+        )
+    }
+
     /// Whether the link asks for anything.
     pub fn is_empty(&self) -> bool {
         self.hide.is_empty() && self.tour.is_none() && self.seed.is_none() && self.arena.is_none()

@@ -129,6 +129,10 @@ impl LatentPlanApp {
             }
         }
         let (lesson, warnings) = lesson::decode(fragment);
+        if !lesson.is_empty() {
+            // For the browser test: what the page understood of a lesson link.
+            log::info!("LP_LESSON {}", lesson.describe(warnings.len()));
+        }
         for w in warnings {
             doc.notify(Level::Warning, w);
         }

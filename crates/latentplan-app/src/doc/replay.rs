@@ -24,21 +24,42 @@ pub struct Replay {
     pub speed: f64,
     /// The pipeline's path revision it was recorded for.
     pub for_path: u64,
+    /// The pipeline's C-space revision (the scene) it was recorded for.
+    pub for_scene: u64,
     /// States of the points after `states.0` steps.
     states: (usize, Vec<PointState>),
+    /// The indices of the steps that draw a segment (tree edges, rejected segments).
+    segments: Vec<usize>,
+    /// Each point's tip position in the workspace.
+    tips: Vec<glam::DVec2>,
 }
 
 impl Replay {
     /// A replay of `trace` from its first step, paused.
-    pub fn new(trace: Trace, planner: PlannerKind, for_path: u64) -> Self {
+    pub fn new(trace: Trace, planner: PlannerKind, (for_path, for_scene): (u64, u64)) -> Self {
         let states = vec![PointState::Unseen; trace.points().len()];
+        let segments = trace
+            .steps()
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| matches!(s, Step::Grow { .. } | Step::Reject { .. }))
+            .map(|(i, _)| i)
+            .collect();
+        let tips = trace
+            .points()
+            .iter()
+            .map(|p| latentplan_core::kinematics::forward(p.theta).tip)
+            .collect();
         Replay {
+            segments,
+            tips,
             trace,
             planner,
             pos: 0.0,
             playing: false,
             speed: 1.0,
             for_path,
+            for_scene,
             states: (0, states),
         }
     }
@@ -85,6 +106,20 @@ impl Replay {
         let from = self.states.0;
         self.trace.apply(&mut self.states.1, from..k);
         self.states.0 = k;
+    }
+
+    /// The segment steps shown (tree edges and rejected segments), in order.
+    pub fn segments_shown(&self) -> impl Iterator<Item = Step> + '_ {
+        let k = self.shown();
+        self.segments
+            .iter()
+            .take_while(move |i| **i < k)
+            .map(|i| self.trace.steps()[*i])
+    }
+
+    /// Point `i`'s tip in the workspace.
+    pub fn tip(&self, i: usize) -> glam::DVec2 {
+        self.tips[i]
     }
 
     /// Each point's state as of the last [`Replay::sync`].
@@ -135,13 +170,13 @@ impl Replay {
 
     /// Takes over a new recording of the same replay (the scene or the ends changed): the
     /// same share of the search stays shown, playing or not.
-    pub fn rerecorded(&self, trace: Trace, planner: PlannerKind, for_path: u64) -> Self {
+    pub fn rerecorded(&self, trace: Trace, planner: PlannerKind, revs: (u64, u64)) -> Self {
         let share = if self.is_empty() {
             1.0
         } else {
             self.pos / self.len() as f64
         };
-        let mut r = Replay::new(trace, planner, for_path);
+        let mut r = Replay::new(trace, planner, revs);
         r.pos = share.clamp(0.0, 1.0) * r.len() as f64;
         r.playing = self.playing;
         r.speed = self.speed;
@@ -156,7 +191,7 @@ impl Doc {
     pub fn start_replay(&mut self) {
         match self.record_search() {
             Ok(trace) => {
-                let mut r = Replay::new(trace, self.planner(), self.pipe.path_rev);
+                let mut r = Replay::new(trace, self.planner(), self.revs());
                 r.playing = true;
                 self.replay = Some(r);
             }
@@ -167,15 +202,22 @@ impl Doc {
         }
     }
 
+    /// The path's and the scene's revisions.
+    fn revs(&self) -> (u64, u64) {
+        (self.pipe.path_rev, self.pipe.cspace_rev)
+    }
+
     fn record_search(&self) -> Result<Trace, PlanError> {
         self.pipe.record_search(&self.inputs())
     }
 
-    /// Opens the replay a link asked for once the map is ready, and keeps an open replay on
-    /// the path shown: once nothing is dragged, a path that changed is
-    /// recorded again (the same share of it shown). Returns whether it was.
+    /// Opens the replay a link asked for once the map has settled (adapted, where it adapts),
+    /// and keeps an open replay on the path shown: once the map has settled and nothing is
+    /// dragged, a path that changed is recorded again (the same share of it shown). Returns
+    /// whether it was.
     pub fn follow_replay(&mut self) -> bool {
-        if self.replay_requested && self.pipe.shipped_ready() && !self.interacting {
+        let settled = !self.pipe.pending() && !self.interacting;
+        if self.replay_requested && settled {
             self.replay_requested = false;
             self.start_replay();
             return true;
@@ -183,12 +225,12 @@ impl Doc {
         let Some(r) = &self.replay else {
             return false;
         };
-        if r.for_path == self.pipe.path_rev || self.interacting || self.pipe.grid().is_none() {
+        if r.for_path == self.pipe.path_rev || !settled {
             return false;
         }
         match self.record_search() {
             Ok(trace) => {
-                let next = r.rerecorded(trace, self.planner(), self.pipe.path_rev);
+                let next = r.rerecorded(trace, self.planner(), self.revs());
                 self.replay = Some(next);
             }
             Err(_) => self.replay = None,
@@ -196,11 +238,12 @@ impl Doc {
         true
     }
 
-    /// Whether a replay is open and not stale: what the views draw.
+    /// A replay that is open and was recorded on the scene shown: what the views draw (while
+    /// the map adapts, the search recorded before it, until it is recorded again).
     pub fn replay_shown(&self) -> Option<&Replay> {
         self.replay
             .as_ref()
-            .filter(|r| r.for_path == self.pipe.path_rev)
+            .filter(|r| r.for_scene == self.pipe.cspace_rev)
     }
 
     /// Whether the views hide the path: a replay that has not reached its end yet (the path
@@ -275,6 +318,7 @@ mod tests {
         d.start_replay();
         d.replay.as_mut().expect("a replay").pos = 5.0;
         assert!(d.path_hidden());
+        let before = d.replay.as_ref().map(|r| r.trace.counts());
         d.set_end(
             super::super::End::Goal,
             latentplan_core::Joints::new(50.0, 40.0),
@@ -282,12 +326,26 @@ mod tests {
         let inputs = d.inputs();
         d.interacting = true;
         d.pipe.update(&inputs, true, 1e9);
-        assert!(d.replay_shown().is_none(), "a stale replay is not drawn");
         assert!(!d.follow_replay(), "not while dragging");
+        assert!(
+            d.replay_shown().is_some(),
+            "the same scene: the last recording stays"
+        );
         d.interacting = false;
         assert!(d.follow_replay());
         let r = d.replay_shown().expect("recorded again");
+        assert_ne!(Some(r.trace.counts()), before, "a new search");
         assert!(r.counts().prepared_checks > 0);
+        // A new obstacle: the old recording is not drawn until it is recorded again.
+        d.add_shape(latentplan_core::scene::Shape::Circle {
+            center: glam::DVec2::new(-0.5, 1.2),
+            radius: 0.2,
+        });
+        let inputs = d.inputs();
+        d.pipe.update(&inputs, false, 1e9);
+        assert!(d.replay_shown().is_none());
+        assert!(d.follow_replay());
+        assert!(d.replay_shown().is_some());
     }
 
     #[test]

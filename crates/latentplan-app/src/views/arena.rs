@@ -93,8 +93,14 @@ impl ArenaView {
             })
             .collect();
         let names = maps.into_iter().map(|(n, _)| n).collect();
+        let t = now_ms();
         match Arena::new(&contexts[0], self.n, doc.seed, names) {
             Ok(arena) => {
+                log::info!(
+                    "LP_ARENA_START queries={} prepare={:.1}ms",
+                    arena.queries.len(),
+                    now_ms() - t
+                );
                 self.run = Some(Run {
                     arena,
                     contexts,
@@ -112,7 +118,9 @@ impl ArenaView {
     pub fn advance(&mut self, doc: &mut Doc, budget_ms: f64) -> bool {
         if self.requested && !doc.pipe.pending() && !doc.interacting {
             self.requested = false;
+            // The queries are drawn in this frame, the planning starts in the next.
             self.start(doc);
+            return self.run.is_some();
         }
         let Some(run) = &mut self.run else {
             return self.requested;
@@ -136,7 +144,8 @@ impl ArenaView {
         ui.weak(
             "Every planner of the menu on seeded random start/goal pairs joined by free space, \
              on this scene: on the shipped map, and on the adapted one where it is shown. Valid \
-             raw: the planner's own path, no repair.",
+             raw: the planner's own path, no repair. The boxes: joint length over grid A*'s \
+             (quartiles, whiskers within 1.5 box heights).",
         );
         let ready = !doc.pipe.pending();
         ui.horizontal(|ui| {
@@ -268,6 +277,7 @@ fn box_plot(ui: &mut Ui, s: &Summary) {
         .allow_zoom(false)
         .allow_scroll(false)
         .y_axis_label("length × grid A*")
+        .include_y(1.0)
         .show_x(false)
         .show(ui, |plot| {
             for b in boxes {
@@ -277,7 +287,9 @@ fn box_plot(ui: &mut Ui, s: &Summary) {
         });
 }
 
-/// Minimum, lower quartile, median, upper quartile, maximum.
+/// Tukey's box: the whiskers at the farthest values within 1.5 interquartile ranges of the
+/// box, the lower quartile, the median, the upper quartile (a few very long paths on short
+/// queries would otherwise stretch the plot until the boxes vanish).
 fn quartiles(v: &[f64]) -> Option<[f64; 5]> {
     if v.is_empty() {
         return None;
@@ -289,7 +301,16 @@ fn quartiles(v: &[f64]) -> Option<[f64; 5]> {
         let (lo, hi) = (x.floor() as usize, x.ceil() as usize);
         v[lo] + (v[hi] - v[lo]) * (x - lo as f64)
     };
-    Some([v[0], at(0.25), at(0.5), at(0.75), v[v.len() - 1]])
+    let (q1, q3) = (at(0.25), at(0.75));
+    let reach = 1.5 * (q3 - q1);
+    let low = v.iter().copied().find(|x| *x >= q1 - reach).unwrap_or(q1);
+    let high = v
+        .iter()
+        .rev()
+        .copied()
+        .find(|x| *x <= q3 + reach)
+        .unwrap_or(q3);
+    Some([low, q1, at(0.5), q3, high])
 }
 
 #[cfg(test)]
@@ -303,6 +324,13 @@ mod tests {
         assert_eq!(
             quartiles(&[4.0, 1.0, 3.0, 2.0, 5.0]),
             Some([1.0, 2.0, 3.0, 4.0, 5.0])
+        );
+        // An outlier past 1.5 interquartile ranges stays out of the whisker.
+        let q = quartiles(&[1.0, 1.0, 1.1, 1.2, 1.2, 20.0]).expect("numbers");
+        let want = [1.0, 1.025, 1.15, 1.2, 1.2];
+        assert!(
+            q.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12),
+            "{q:?}"
         );
     }
 }

@@ -207,7 +207,7 @@ impl JointView {
                 c,
                 pal,
                 r,
-                |q| Some(q.theta),
+                |_, q| Some(q.theta),
                 (c.scale() * 0.5 + 0.3).max(1.2),
             );
         }

@@ -138,7 +138,7 @@ impl LatentView {
             // Nodes sit 1 / (n − 1) apart: squares of that side tile the square (a little
             // more, so that no hairline shows between them).
             let half = (rect.width() / n.saturating_sub(1).max(1) as f32 / 2.0 + 0.3).max(1.0);
-            super::replay::paint(c, pal, r, |q| q.z, half);
+            super::replay::paint(c, pal, r, |_, q| q.z, half);
         } else if !r.is_empty() {
             super::plate_text(
                 p,

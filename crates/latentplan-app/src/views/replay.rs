@@ -24,22 +24,28 @@ pub fn colour(pal: &Palette, s: PointState) -> Option<Color32> {
     })
 }
 
-/// Draws `replay` into `c`: each point where `to_world` places it (`None`: not in this view),
-/// as a square of half-size `half` points; RRT edges and rejected segments as lines.
+/// Draws `replay` into `c`: each point where `to_world` places it (from its index and itself;
+/// `None`: not in this view), as a square of half-size `half` points; RRT edges and rejected
+/// segments as lines.
 pub fn paint(
     c: &Canvas,
     pal: &Palette,
     replay: &Replay,
-    to_world: impl Fn(&TracePoint) -> Option<DVec2>,
+    to_world: impl Fn(usize, &TracePoint) -> Option<DVec2>,
     half: f32,
 ) {
     let p = &c.painter;
     p.rect_filled(c.response.rect, 0.0, pal.bg.gamma_multiply(0.6));
     let points = replay.trace.points();
-    let at = |i: u32| points.get(i as usize).and_then(&to_world).map(|w| c.pos(w));
+    let at = |i: u32| {
+        points
+            .get(i as usize)
+            .and_then(|q| to_world(i as usize, q))
+            .map(|w| c.pos(w))
+    };
     // Edges first, under the nodes.
-    for s in &replay.trace.steps()[..replay.shown()] {
-        let (from, to, colour, width) = match *s {
+    for s in replay.segments_shown() {
+        let (from, to, colour, width) = match s {
             Step::Grow { tree, from, to } => (
                 from,
                 to,
@@ -54,8 +60,10 @@ pub fn paint(
         }
     }
     let mut mesh = Mesh::default();
-    for (q, s) in points.iter().zip(replay.states()) {
-        if let (Some(col), Some(w)) = (colour(pal, *s), to_world(q)) {
+    for (i, (q, s)) in points.iter().zip(replay.states()).enumerate() {
+        if let Some(col) = colour(pal, *s)
+            && let Some(w) = to_world(i, q)
+        {
             mesh.add_colored_rect(
                 Rect::from_center_size(c.pos(w), vec2(2.0 * half, 2.0 * half)),
                 col,

@@ -87,7 +87,7 @@ impl WorkspaceView {
     pub(super) fn paint_arms(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
         let p = &c.painter;
         if let Some(r) = doc.replay_shown() {
-            super::super::replay::paint(c, pal, r, |q| Some(kinematics::forward(q.theta).tip), 1.5);
+            super::super::replay::paint(c, pal, r, |i, _| Some(r.tip(i)), 1.5);
         }
         // The path traced by the tip.
         if let Some(path) = doc.pipe.path.as_ref().ok().filter(|_| !doc.path_hidden()) {

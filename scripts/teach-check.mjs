@@ -1,0 +1,115 @@
+// Opens the built app (dist/ served on 127.0.0.1) in headless Chromium with lesson links and
+// measures the teaching features from the app's own console lines: a replayed search's frame
+// times (r=1), a 100-query arena's wall time and frame times (arena=100), and a tour link with
+// controls hidden, wide and on a phone; screenshots of each.
+//
+//   python3 -m http.server 8099 --bind 127.0.0.1 --directory dist &
+//   NODE_PATH=~/.cache/latentplan-tools/node/node_modules node scripts/teach-check.mjs \
+//       http://127.0.0.1:8099/ out/
+//
+// Needs npm's playwright-core and a Chromium (CHROMIUM, default /usr/bin/chromium).
+import { mkdirSync, writeFileSync } from "node:fs";
+import { join } from "node:path";
+import { PHONE, field, launch } from "./browser-lib.mjs";
+
+const url = process.argv[2] ?? "http://127.0.0.1:8099/";
+const out = process.argv[3] ?? "out";
+mkdirSync(out, { recursive: true });
+
+// The landing scene (the app's default) as a share link, and the lesson keys on top.
+const LANDING = "v=1&o=c1.5,0.2,0.3;r0.5,-1.5,0.9,-1&s=-60,60&g=60,60&p=astar&c=joint";
+
+const browser = await launch();
+const report = {};
+
+async function open(name, hash, context = { viewport: { width: 1400, height: 900 } }) {
+  const ctx = await browser.newContext({ colorScheme: "light", ...context });
+  const page = await ctx.newPage();
+  const lines = [];
+  const errors = [];
+  page.on("console", (m) => {
+    const t = m.text();
+    if (t.includes("LP_")) lines.push(t);
+    if (m.type() === "error") errors.push(t);
+  });
+  page.on("pageerror", (e) => errors.push(String(e)));
+  await page.goto(`${url}#${hash}`, { waitUntil: "load" });
+  return { name, page, ctx, lines, errors };
+}
+
+async function waitFor(lines, tag, ms) {
+  const end = Date.now() + ms;
+  while (Date.now() < end) {
+    const l = lines.find((t) => t.includes(tag));
+    if (l) return l;
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  return null;
+}
+
+// A replayed search: the frames from the one that records it to the end of its play.
+{
+  const s = await open("replay", `${LANDING}&r=1`);
+  const line = await waitFor(s.lines, "LP_REPLAY_FRAMES", 60_000);
+  await s.page.screenshot({ path: join(out, "replay-end.png") });
+  report.replay = { line, median: field(line ?? "", "median"), max: field(line ?? "", "max"), errors: s.errors };
+  await s.ctx.close();
+}
+// Half-way through a replay, for the eye.
+{
+  const s = await open("replay-mid", `${LANDING}&r=1`);
+  await waitFor(s.lines, "LP_READY", 60_000);
+  await s.page.waitForTimeout(4000);
+  await s.page.screenshot({ path: join(out, "replay-mid.png") });
+  await s.ctx.close();
+}
+// The arena on the landing scene, 100 queries.
+{
+  const s = await open("arena", `${LANDING}&arena=100&seed=0`);
+  const ready = await waitFor(s.lines, "LP_READY", 60_000);
+  const line = await waitFor(s.lines, "LP_ARENA queries", 120_000);
+  const frames = await waitFor(s.lines, "LP_ARENA_FRAMES", 5_000);
+  await s.page.waitForTimeout(300);
+  await s.page.screenshot({ path: join(out, "arena.png") });
+  // The side panel scrolled down to the table and the box plots.
+  await s.page.mouse.move(1200, 500);
+  await s.page.mouse.wheel(0, 600);
+  await s.page.waitForTimeout(500);
+  await s.page.screenshot({ path: join(out, "arena-table.png") });
+  report.arena = {
+    ready: ready !== null,
+    line,
+    wallMs: field(line ?? "", "wall"),
+    planningMs: field(line ?? "", "planning"),
+    frames,
+    frameMedian: field(frames ?? "", "median"),
+    frameMax: field(frames ?? "", "max"),
+    errors: s.errors,
+  };
+  await s.ctx.close();
+}
+// A lesson link: tools and metrics hidden, the tour at its predict step; wide and phone.
+for (const [name, context] of [
+  ["lesson-wide", { viewport: { width: 1400, height: 900 } }],
+  ["lesson-phone", PHONE],
+]) {
+  const s = await open(name, `${LANDING}&hide=tools,metrics&tour=predict&seed=3`, context);
+  await waitFor(s.lines, "LP_READY", 60_000);
+  await s.page.waitForTimeout(500);
+  await s.page.screenshot({ path: join(out, `${name}.png`) });
+  report[name] = { errors: s.errors };
+  await s.ctx.close();
+}
+// A bad lesson link: the message and the default, never a blank page.
+{
+  const s = await open("lesson-bad", `${LANDING}&tour=99&hide=toolbar&arena=0`);
+  await waitFor(s.lines, "LP_READY", 60_000);
+  await s.page.waitForTimeout(500);
+  await s.page.screenshot({ path: join(out, "lesson-bad.png") });
+  report.lessonBad = { errors: s.errors };
+  await s.ctx.close();
+}
+
+await browser.close();
+writeFileSync(join(out, "teach-report.json"), JSON.stringify(report, null, 2));
+console.log(JSON.stringify(report, null, 2));
