@@ -129,6 +129,8 @@ pub struct Pipeline {
     /// Sizes (grid points) of the free space's connected pieces, largest first
     /// ([`CSpace::free_components`]).
     pub free_pieces: Vec<usize>,
+    /// The piece of each 1° grid point (its index in `free_pieces`; `u32::MAX`: occupied).
+    piece_of: Vec<u32>,
     /// The 181 × 146 metric samples' configurations, once computed.
     pub samples: Option<Vec<Joints>>,
     /// The paper's metrics, once computed.
@@ -168,7 +170,9 @@ impl Pipeline {
             collides: vec![false; grid.len()],
         });
         let free_pieces = vec![grid.len()];
+        let piece_of = vec![0; grid.len()];
         Pipeline {
+            piece_of,
             map,
             shipped,
             adapting: None,
@@ -200,6 +204,17 @@ impl Pipeline {
     /// The source's name.
     pub fn source_name(&self) -> &str {
         self.source.name()
+    }
+
+    /// Whether `a` and `b` lie in one piece of the free space (by their nearest 1° grid
+    /// points); `None` where either grid point is occupied (a pose at an obstacle's edge).
+    pub fn same_piece(&self, a: Joints, b: Joints) -> Option<bool> {
+        let grid = self.ctx.cspace().grid;
+        let piece = |q: Joints| {
+            let p = *self.piece_of.get(grid.nearest_index(q))?;
+            (p != u32::MAX).then_some(p)
+        };
+        Some(piece(a)? == piece(b)?)
     }
 
     /// The exact collision checker of the scene.
@@ -352,13 +367,14 @@ impl Pipeline {
         self.shipped = self.source.scene(&mask);
         self.map = shipped_map(self.shipped.as_ref());
         self.ctx = PlanContext::new(&mask, self.map.clone());
-        self.free_pieces = self
-            .ctx
-            .cspace()
-            .free_components()
-            .iter()
-            .map(Vec::len)
-            .collect();
+        let pieces = self.ctx.cspace().free_components();
+        self.free_pieces = pieces.iter().map(Vec::len).collect();
+        self.piece_of = vec![u32::MAX; self.ctx.cspace().grid.len()];
+        for (i, piece) in pieces.iter().enumerate() {
+            for &k in piece {
+                self.piece_of[k] = u32::try_from(i).unwrap_or(u32::MAX);
+            }
+        }
         self.timings.cspace = now_ms() - t;
         self.adapting = None;
         self.adapted_shown = false;
@@ -508,6 +524,36 @@ mod tests {
         };
         assert!(p.update(&around, false, 1e9));
         assert!(p.collision.is_none(), "{:?}", p.path);
+    }
+
+    #[test]
+    fn ends_in_different_free_pieces_are_told_apart() {
+        // The wild family's "pieces" scene of the gallery: obstacles on the elbow's circle.
+        let scene = latentplan_core::wild::scene(2020, 24);
+        assert_eq!(
+            latentplan_core::wild::WildKind::of(24),
+            latentplan_core::wild::WildKind::Pieces
+        );
+        let mut p = Pipeline::new(MapSource::Identity);
+        let inputs = Inputs {
+            mask: scene.mask(),
+            start: Joints::new(-60.0, 30.0),
+            goal: Joints::new(60.0, 30.0),
+            planner: PlannerKind::GridAstar,
+            criterion: Criterion::Joint,
+            adapt: false,
+            replan: false,
+            seed: 0,
+        };
+        p.update(&inputs, false, 1e9);
+        assert!(p.free_pieces.len() > 1, "{:?}", p.free_pieces);
+        let cs = p.cspace();
+        let pieces = cs.free_components();
+        let (a, b) = (cs.grid.point(pieces[0][0]), cs.grid.point(pieces[1][0]));
+        assert_eq!(p.same_piece(a, b), Some(false));
+        assert_eq!(p.same_piece(a, cs.grid.point(pieces[0][1])), Some(true));
+        let occupied = cs.collides.iter().position(|c| *c).expect("the wall");
+        assert_eq!(p.same_piece(a, cs.grid.point(occupied)), None);
     }
 
     #[test]

@@ -121,6 +121,19 @@ impl PlanningView {
             ui.weak("Computing the mapping…");
             return;
         }
+        if doc.pipe.same_piece(doc.end(End::Start), doc.end(End::Goal)) == Some(false) {
+            ui.label(
+                RichText::new(
+                    "⚠ Start and goal lie in different pieces of the free space: no \
+                     collision-free path joins them, so any path drawn here must collide.",
+                )
+                .color(pal.goal),
+            )
+            .on_hover_text(
+                "The free poses fall apart into pieces (Metrics: Free space). Move the start or \
+                 goal into the same piece.",
+            );
+        }
         let path = match &doc.pipe.path {
             Err(e) => {
                 ui.label(RichText::new(format!("✖ No plan: {e}")).color(pal.collision))
