@@ -101,6 +101,14 @@ pub struct Doc {
     pub replay: Option<Replay>,
     /// A link asked for the replay: it opens once the map is ready.
     pub replay_requested: bool,
+    /// Colour the C-space obstacles by the obstacle that causes them.
+    pub colour_by_obstacle: bool,
+    /// Their causes, while colouring by obstacle.
+    pub obstacle_colours: Option<crate::views::causes::ObstacleColours>,
+    /// The obstacle region under the pointer in the previous frame (workspace or joint view).
+    pub region_hover: Option<usize>,
+    /// The region under the pointer this frame.
+    pub region_hover_next: Option<usize>,
     /// Whether anything is being dragged this frame.
     pub interacting: bool,
     /// Adapt the map to the scene (the *Adapt to this scene* toggle).
@@ -136,6 +144,10 @@ impl Doc {
             anim: Animation::default(),
             replay: None,
             replay_requested: false,
+            colour_by_obstacle: false,
+            obstacle_colours: None,
+            region_hover: None,
+            region_hover_next: None,
             interacting: false,
             adapt: true,
             replan: false,

@@ -8,7 +8,9 @@ use crate::kinematics::{
 use crate::mask::Mask;
 use glam::DVec2;
 
+mod causes;
 mod components;
+pub use causes::{Causes, Region};
 pub use components::{TargetPiece, largest_share};
 
 /// A regular grid over the joint limits: θ1 from -90 upwards and θ2 from 5 upwards in steps of

@@ -116,6 +116,14 @@ impl LatentPlanApp {
                             n = crate::views::manifold::CELLS
                         ));
                 }
+                if !narrow {
+                    ui.checkbox(&mut self.doc.colour_by_obstacle, "by obstacle")
+                        .on_hover_text(
+                            "Colour each C-space obstacle by the obstacle that causes it (each shape, \
+                             and each group of painted cells, computed alone); hover one in either \
+                             view to light up the other",
+                        );
+                }
                 ui.checkbox(&mut joint.show_generated, "generated")
                     .on_hover_text("Colour the configurations the generator makes by their latent");
             },

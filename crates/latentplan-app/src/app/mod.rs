@@ -227,6 +227,20 @@ impl LatentPlanApp {
         if self.arena.advance(&mut self.doc, budget) {
             ctx.request_repaint();
         }
+        if self.doc.colour_by_obstacle {
+            let scene = self.doc.scene().clone();
+            let key = self.doc.pipe.cspace_rev;
+            if crate::views::causes::ObstacleColours::update(
+                &mut self.doc.obstacle_colours,
+                &scene,
+                key,
+                budget,
+            ) {
+                ctx.request_repaint();
+            }
+        } else {
+            self.doc.obstacle_colours = None;
+        }
         if let Some(r) = &mut self.doc.replay {
             r.advance(dt);
             r.sync();
@@ -277,6 +291,7 @@ impl LatentPlanApp {
         }
         self.doc.time = ctx.input(|i| i.time);
         self.doc.hover = self.doc.hover_next.take();
+        self.doc.region_hover = self.doc.region_hover_next.take();
         self.shortcuts(&ctx);
         self.export.take_files(&ctx, &mut self.doc);
         if cfg!(target_arch = "wasm32") && !self.doc.interacting {

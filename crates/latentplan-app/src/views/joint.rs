@@ -14,8 +14,17 @@ use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
 use crate::doc::{Doc, End, Hover, ViewId};
 
 /// What the raster depends on: the C-space, map and samples revisions, the *generated* toggle,
-/// the theme, and the prediction sketch's revision and whether it is revealed.
-type TextureKey = (u64, u64, u64, bool, bool, Option<(u64, bool)>);
+/// the theme, the prediction sketch's revision and whether it is revealed, and how many
+/// obstacles' causes are coloured in.
+type TextureKey = (
+    u64,
+    u64,
+    u64,
+    bool,
+    bool,
+    Option<(u64, bool)>,
+    Option<usize>,
+);
 
 /// The joint-space view.
 #[derive(Default)]
@@ -76,6 +85,9 @@ impl JointView {
                 z: doc.pipe.latent_of_fast(q),
                 view: ViewId::Joint,
             });
+            if let Some(c) = &doc.obstacle_colours {
+                doc.region_hover_next = c.causes.cause(JointGrid::EVALUATION.nearest_index(q));
+            }
         }
         if ui.is_rect_visible(c.response.rect) {
             self.update_texture(ui, doc, &pal);
@@ -131,6 +143,7 @@ impl JointView {
             self.show_generated,
             ui.visuals().dark_mode,
             self.predict.as_ref().map(|p| (p.rev, p.revealed)),
+            doc.obstacle_colours.as_ref().map(|c| c.causes.done()),
         );
         if self.texture_key == Some(key) && self.texture.is_some() {
             return;
@@ -140,10 +153,14 @@ impl JointView {
         let (w, h) = (grid.n1, grid.n2);
         let mut pixels = vec![pal.bg; w * h];
         let at = |i: usize, j: usize| (h - 1 - j) * w + i;
+        let causes = doc.obstacle_colours.as_ref().map(|c| &c.causes);
         for i in 0..w {
             for j in 0..h {
                 if doc.pipe.cspace().at(i, j) && !hidden {
-                    pixels[at(i, j)] = pal.obstacle;
+                    pixels[at(i, j)] = match causes.and_then(|c| c.cause(i * h + j)) {
+                        Some(r) => super::mix(pal.obstacle, super::causes::colour(r), 0.6),
+                        None => pal.obstacle,
+                    };
                 }
             }
         }
@@ -192,6 +209,16 @@ impl JointView {
         super::paint_texture(p, self.texture.as_ref(), rect);
         if self.show_manifold && !self.predicting() {
             self.manifold.paint(c, pal, |q| q);
+        }
+        if let (Some(colours), Some(r)) = (&doc.obstacle_colours, doc.region_hover) {
+            colours.paint_region(c, r);
+            super::plate_text(
+                p,
+                rect.center_top() + egui::vec2(0.0, 6.0),
+                egui::Align2::CENTER_TOP,
+                &format!("collides with {}", colours.name(r)),
+                12.0,
+            );
         }
         if self.predicting() {
             super::plate_text(

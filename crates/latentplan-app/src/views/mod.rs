@@ -1,6 +1,7 @@
 //! The views (one file each) and the drawing helpers they share.
 
 pub mod arena;
+pub mod causes;
 pub mod export;
 pub mod gallery;
 pub mod joint;

@@ -135,6 +135,11 @@ impl WorkspaceView {
             self.selected = None;
         }
         self.interact(&c, doc);
+        if let (Some(p), Some(colours)) = (c.hover_world(), &doc.obstacle_colours) {
+            doc.region_hover_next = shape_at(&doc.scene().obstacles, p)
+                .and_then(|i| colours.region_of_shape(i))
+                .or_else(|| mask::cell_at(p).and_then(|cell| colours.region_of_cell(cell)));
+        }
         if let Some(p) = c.hover_world()
             && self.drag.is_none()
             && let Some(q) = ik_near(p, doc.end(End::Start))

@@ -17,9 +17,16 @@ impl WorkspaceView {
         p.rect_filled(c.response.rect, 0.0, pal.bg);
         // Cells and grid.
         let mask = doc.scene().mask();
+        let colours = doc.obstacle_colours.as_ref();
         for (r, col) in mask.occupied() {
             let b = mask::cell_box(r, col);
-            p.rect_filled(c.rect(b.min, b.max), 0.0, pal.obstacle);
+            let fill = match colours.and_then(|c| c.region_of_cell((r, col))) {
+                Some(region) => {
+                    super::super::mix(pal.obstacle, super::super::causes::colour(region), 0.6)
+                }
+                None => pal.obstacle,
+            };
+            p.rect_filled(c.rect(b.min, b.max), 0.0, fill);
         }
         let grid = Stroke::new(1.0, pal.grid);
         for k in 0..=mask::COLS {
@@ -57,7 +64,21 @@ impl WorkspaceView {
         // Shapes.
         for (i, s) in doc.scene().obstacles.iter().enumerate() {
             let selected = self.selected == Some(i);
-            let stroke = Stroke::new(if selected { 2.5 } else { 1.5 }, pal.outline);
+            let region = colours.and_then(|c| c.region_of_shape(i));
+            let colour = region.map_or(pal.outline, super::super::causes::colour);
+            let hot = region.is_some() && region == doc.region_hover;
+            let stroke = Stroke::new(if selected || hot { 2.5 } else { 1.5 }, colour);
+            if hot {
+                let fill = colour.gamma_multiply(0.35);
+                match *s {
+                    Shape::Circle { center, radius } => {
+                        p.circle_filled(c.pos(center), radius as f32 * c.scale(), fill);
+                    }
+                    Shape::Rect { min, max } => {
+                        p.rect_filled(c.rect(min, max), 0.0, fill);
+                    }
+                }
+            }
             match *s {
                 Shape::Circle { center, radius } => {
                     p.circle_stroke(c.pos(center), radius as f32 * c.scale(), stroke);
