@@ -101,6 +101,12 @@ pub struct Doc {
     pub replay: Option<Replay>,
     /// A link asked for the replay: it opens once the map is ready.
     pub replay_requested: bool,
+    /// The latent square's grid bent through the map, while the mesh is shown.
+    pub manifold: Option<crate::views::manifold::Manifold>,
+    /// The mesh cell under the pointer in the previous frame (any view).
+    pub manifold_hover: Option<usize>,
+    /// The mesh cell under the pointer this frame.
+    pub manifold_hover_next: Option<usize>,
     /// Colour the C-space obstacles by the obstacle that causes them.
     pub colour_by_obstacle: bool,
     /// Their causes, while colouring by obstacle.
@@ -144,6 +150,9 @@ impl Doc {
             anim: Animation::default(),
             replay: None,
             replay_requested: false,
+            manifold: None,
+            manifold_hover: None,
+            manifold_hover_next: None,
             colour_by_obstacle: false,
             obstacle_colours: None,
             region_hover: None,

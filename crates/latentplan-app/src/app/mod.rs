@@ -292,6 +292,7 @@ impl LatentPlanApp {
         self.doc.time = ctx.input(|i| i.time);
         self.doc.hover = self.doc.hover_next.take();
         self.doc.region_hover = self.doc.region_hover_next.take();
+        self.doc.manifold_hover = self.doc.manifold_hover_next.take();
         self.shortcuts(&ctx);
         self.export.take_files(&ctx, &mut self.doc);
         if cfg!(target_arch = "wasm32") && !self.doc.interacting {

@@ -8,7 +8,6 @@ use latentplan_core::cspace::JointGrid;
 use latentplan_core::kinematics::{THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN};
 use latentplan_core::latent;
 
-use super::manifold::Manifold;
 use super::predict::Prediction;
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
 use crate::doc::{Doc, End, Hover, ViewId};
@@ -33,7 +32,6 @@ pub struct JointView {
     pub show_generated: bool,
     /// Draw the latent square's grid bent through the map ([`Manifold`]).
     pub show_manifold: bool,
-    manifold: Manifold,
     /// *Predict first*: the learner's sketch, the C-space hidden until it is revealed.
     pub predict: Option<Prediction>,
     /// Where the canvas was last drawn (screen points).
@@ -93,8 +91,16 @@ impl JointView {
             self.update_texture(ui, doc, &pal);
             if self.show_manifold && !self.predicting() {
                 let pipe = &doc.pipe;
-                self.manifold
-                    .update(pipe.map(), pipe.checker(), (pipe.map_rev, pipe.cspace_rev));
+                doc.manifold.get_or_insert_with(Default::default).update(
+                    pipe.map(),
+                    pipe.checker(),
+                    (pipe.map_rev, pipe.cspace_rev),
+                );
+                if let (Some(m), Some(p)) = (&doc.manifold, c.hover_world()) {
+                    doc.manifold_hover_next = m.cell_at(p, |q| q);
+                }
+            } else {
+                doc.manifold = None;
             }
             self.paint(&c, doc, &pal);
         }
@@ -207,8 +213,11 @@ impl JointView {
         let p = &c.painter;
         let rect = c.response.rect;
         super::paint_texture(p, self.texture.as_ref(), rect);
-        if self.show_manifold && !self.predicting() {
-            self.manifold.paint(c, pal, |q| q);
+        if let Some(m) = doc.manifold.as_ref().filter(|_| !self.predicting()) {
+            m.paint(c, pal, |q| q);
+            if let Some(i) = doc.manifold_hover {
+                m.paint_cell(c, i, pal.goal, |q| q);
+            }
         }
         if let (Some(colours), Some(r)) = (&doc.obstacle_colours, doc.region_hover) {
             colours.paint_region(c, r);

@@ -52,6 +52,9 @@ impl LatentView {
                 z,
                 view: ViewId::Latent,
             });
+            if doc.manifold.is_some() {
+                doc.manifold_hover_next = Some(super::manifold::Manifold::cell_of_latent(z));
+            }
         }
         if ui.is_rect_visible(c.response.rect) {
             self.update_texture(ui, doc);
@@ -172,6 +175,15 @@ impl LatentView {
             }
         }
         Self::paint_replay(c, doc, pal);
+        if let (Some(_), Some(i)) = (&doc.manifold, doc.manifold_hover) {
+            let (lo, hi) = super::manifold::Manifold::latent_box(i);
+            p.rect_stroke(
+                c.rect(lo, hi),
+                0.0,
+                Stroke::new(2.5, pal.goal),
+                egui::StrokeKind::Middle,
+            );
+        }
         super::plate_text(
             p,
             rect.left_bottom() + egui::vec2(4.0, -4.0),

@@ -151,6 +151,61 @@ impl Manifold {
         }
     }
 
+    /// The cell whose image contains `p` (in the canvas's world coordinates, `to_world` as in
+    /// [`Manifold::paint`]); where images overlap (a fold), the first.
+    pub fn cell_at(&self, p: DVec2, to_world: impl Fn(Joints) -> DVec2) -> Option<usize> {
+        self.cells.iter().position(|cell| {
+            let q: Vec<DVec2> = cell.corners.iter().map(|c| to_world(*c)).collect();
+            // Crossing number: a ray to +x crosses the quad's edges an odd number of times.
+            let mut inside = false;
+            for k in 0..4 {
+                let (a, b) = (q[k], q[(k + 1) % 4]);
+                if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x)
+                {
+                    inside = !inside;
+                }
+            }
+            inside
+        })
+    }
+
+    /// The cell of latent `z` (cells row by row of z2).
+    pub fn cell_of_latent(z: DVec2) -> usize {
+        let at = |x: f64| ((x.clamp(0.0, 1.0) * CELLS as f64) as usize).min(CELLS - 1);
+        at(z.y) * CELLS + at(z.x)
+    }
+
+    /// The latent square of cell `i`: its lower and upper corners.
+    pub fn latent_box(i: usize) -> (DVec2, DVec2) {
+        let (col, row) = (i % CELLS, i / CELLS);
+        let s = 1.0 / CELLS as f64;
+        (
+            DVec2::new(col as f64 * s, row as f64 * s),
+            DVec2::new((col + 1) as f64 * s, (row + 1) as f64 * s),
+        )
+    }
+
+    /// Outlines cell `i`'s image (the hovered cell) in `colour`.
+    pub fn paint_cell(
+        &self,
+        c: &Canvas,
+        i: usize,
+        colour: Color32,
+        to_world: impl Fn(Joints) -> DVec2,
+    ) {
+        let Some(cell) = self.cells.get(i) else {
+            return;
+        };
+        let mut pts: Vec<Pos2> = cell.corners.iter().map(|q| c.pos(to_world(*q))).collect();
+        c.painter.add(Shape::convex_polygon(
+            pts.clone(),
+            colour.gamma_multiply(0.3),
+            Stroke::NONE,
+        ));
+        pts.push(pts[0]);
+        c.painter.add(Shape::line(pts, Stroke::new(2.5, colour)));
+    }
+
     /// Cells that fold over.
     pub fn folded(&self) -> usize {
         self.cells.iter().filter(|c| c.folded).count()
@@ -171,6 +226,7 @@ fn signed_area(q: &[Joints; 4]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use latentplan_core::kinematics;
     use latentplan_core::latent::IdentityMap;
     use latentplan_core::mask::Mask;
 
@@ -198,6 +254,13 @@ mod tests {
             "{}",
             m.cells[0].area
         );
+        // The cell under a point, in joint space and from a latent, agree for the identity.
+        let z = DVec2::new(0.3, 0.7);
+        let i = Manifold::cell_of_latent(z);
+        assert_eq!(m.cell_at(kinematics::denormalize(z), |q| q), Some(i));
+        let (lo, hi) = Manifold::latent_box(i);
+        assert!(z.cmpge(lo).all() && z.cmple(hi).all());
+        assert_eq!(m.cell_at(DVec2::new(500.0, 0.0), |q| q), None);
         let f = Manifold::of(&Folding, &checker);
         assert_eq!(
             f.folded(),

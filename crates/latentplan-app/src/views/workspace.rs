@@ -135,6 +135,9 @@ impl WorkspaceView {
             self.selected = None;
         }
         self.interact(&c, doc);
+        if let (Some(p), Some(m)) = (c.hover_world(), &doc.manifold) {
+            doc.manifold_hover_next = m.cell_at(p, |q| kinematics::forward(q).tip);
+        }
         if let (Some(p), Some(colours)) = (c.hover_world(), &doc.obstacle_colours) {
             doc.region_hover_next = shape_at(&doc.scene().obstacles, p)
                 .and_then(|i| colours.region_of_shape(i))

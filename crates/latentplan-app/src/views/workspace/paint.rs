@@ -107,6 +107,13 @@ impl WorkspaceView {
 
     pub(super) fn paint_arms(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
         let p = &c.painter;
+        if let Some(m) = &doc.manifold {
+            let tip = |q: Joints| kinematics::forward(q).tip;
+            m.paint(c, pal, tip);
+            if let Some(i) = doc.manifold_hover {
+                m.paint_cell(c, i, pal.goal, tip);
+            }
+        }
         if let Some(r) = doc.replay_shown() {
             super::super::replay::paint(c, pal, r, |i, _| Some(r.tip(i)), 1.5);
         }
