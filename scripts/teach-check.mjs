@@ -88,6 +88,24 @@ async function waitFor(lines, tag, ms) {
   };
   await s.ctx.close();
 }
+// The mesh and colour by obstacle (show=mesh,obstacles): the app's frames while the pointer
+// moves over the joint view (each move lights another mesh cell in all three views).
+{
+  const s = await open("mesh", `${LANDING}&show=mesh,obstacles`);
+  await waitFor(s.lines, "LP_READY", 60_000);
+  await waitFor(s.lines, "LP_ADAPTED", 60_000);
+  const layout = [...s.lines].reverse().find((t) => t.includes("LP_LAYOUT")) ?? "";
+  const joint = (layout.match(/joint=([-0-9.,]+)/) ?? [, "0,0,0,0"])[1].split(",").map(Number);
+  for (let i = 0; i < 130; i++) {
+    const f = (i % 65) / 64;
+    await s.page.mouse.move(joint[0] + 10 + f * (joint[2] - joint[0] - 20), (joint[1] + joint[3]) / 2 + 30 * Math.sin(i / 5));
+    await s.page.waitForTimeout(30);
+  }
+  const lines = s.lines.filter((t) => t.includes("LP_MESH_FRAMES"));
+  await s.page.screenshot({ path: join(out, "mesh.png") });
+  report.mesh = { lines, errors: s.errors };
+  await s.ctx.close();
+}
 // A lesson link: tools and metrics hidden, the tour at its predict step; wide and phone.
 for (const [name, context] of [
   ["lesson-wide", { viewport: { width: 1400, height: 900 } }],

@@ -88,9 +88,16 @@ fn drag(h: &mut H, from: Pos2, to: Pos2) {
 
 #[test]
 fn a_lesson_link_hides_what_it_names_and_fixes_the_seed() {
-    let h = open_link(&lesson_link("hide=tools,gallery,metrics&seed=7"));
+    let h = open_link(&lesson_link(
+        "hide=tools,gallery,metrics&seed=7&show=mesh,obstacles",
+    ));
     let app = h.state();
     assert_eq!(app.doc.seed, 7);
+    assert!(app.doc.manifold.is_some(), "show=mesh turns the mesh on");
+    assert!(
+        app.doc.colour_by_obstacle,
+        "show=obstacles colours by obstacle"
+    );
     assert!(app.doc.messages.is_empty(), "{:?}", app.doc.messages);
     assert!(
         h.query_by_label("Random scene").is_none(),

@@ -10,7 +10,8 @@
 //!   `latent`, `mapping`, `plan`, `failure`, `adapt`) or number (1–8);
 //! * `seed`: the seed of RRT-Connect, of the arena's queries and of random scenes (a whole
 //!   number);
-//! * `arena`: run the planner arena with this many queries (1–1000) once the map is ready.
+//! * `arena`: run the planner arena with this many queries (1–1000) once the map is ready;
+//! * `show`: view options to turn on, `,`-separated: `mesh`, `obstacles` (colour by obstacle).
 //!
 //! A lesson key that cannot be read is a warning, never a blank page: the rest of the link
 //! still loads, and the key falls back to its default ([`decode`]).
@@ -250,6 +251,36 @@ impl TourStep {
     }
 }
 
+/// A view option a lesson link can turn on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Show {
+    /// The joint view's mesh (the manifold view).
+    Mesh,
+    /// Colour the C-space obstacles by obstacle.
+    Obstacles,
+}
+
+impl Show {
+    /// Every option, in link order.
+    pub const ALL: [Show; 2] = [Show::Mesh, Show::Obstacles];
+
+    /// The id used in links.
+    pub fn id(self) -> &'static str {
+        match self {
+            Show::Mesh => "mesh",
+            Show::Obstacles => "obstacles",
+        }
+    }
+
+    /// What it is, for the lesson-link builder.
+    pub fn label(self) -> &'static str {
+        match self {
+            Show::Mesh => "Mesh",
+            Show::Obstacles => "By obstacle",
+        }
+    }
+}
+
 /// What a lesson link asks for.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Lesson {
@@ -261,6 +292,8 @@ pub struct Lesson {
     pub seed: Option<u64>,
     /// Run the arena with this many queries.
     pub arena: Option<usize>,
+    /// View options to turn on.
+    pub show: BTreeSet<Show>,
 }
 
 impl Lesson {
@@ -274,7 +307,7 @@ impl Lesson {
     pub fn describe(&self, warnings: usize) -> String {
         let or_none = |x: Option<String>| x.unwrap_or_else(|| "none".to_owned());
         format!(
-            "hide={} tour={} seed={} arena={} warnings={warnings}",
+            "hide={} tour={} seed={} arena={} show={} warnings={warnings}",
             self.hide
                 .iter()
                 .map(|p| p.id())
@@ -283,17 +316,26 @@ impl Lesson {
             self.tour.map_or("none", TourStep::id),
             or_none(self.seed.map(|s| s.to_string())),
             or_none(self.arena.map(|n| n.to_string())),
+            self.show
+                .iter()
+                .map(|s| s.id())
+                .collect::<Vec<_>>()
+                .join(","),
         )
     }
 
     /// Whether the link asks for anything.
     pub fn is_empty(&self) -> bool {
-        self.hide.is_empty() && self.tour.is_none() && self.seed.is_none() && self.arena.is_none()
+        self.hide.is_empty()
+            && self.tour.is_none()
+            && self.seed.is_none()
+            && self.arena.is_none()
+            && self.show.is_empty()
     }
 }
 
 /// The keys of a lesson link that the share link ([`crate::share::decode`]) leaves to it.
-pub const KEYS: [&str; 4] = ["hide", "tour", "seed", "arena"];
+pub const KEYS: [&str; 5] = ["hide", "tour", "seed", "arena", "show"];
 
 /// The most queries an arena link may ask for.
 pub const ARENA_MAX: usize = 1000;
@@ -331,6 +373,19 @@ pub fn decode(fragment: &str) -> (Lesson, Vec<String>) {
                     u64::MAX
                 )),
             },
+            "show" => {
+                for id in value.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+                    match Show::ALL.into_iter().find(|s| s.id() == id) {
+                        Some(s) => {
+                            lesson.show.insert(s);
+                        }
+                        None => warnings.push(format!(
+                            "lesson link: there is no view option {id:?} to show (the options: {})",
+                            Show::ALL.map(Show::id).join(", ")
+                        )),
+                    }
+                }
+            }
             "arena" => match value.trim().parse::<usize>() {
                 Ok(n) if (1..=ARENA_MAX).contains(&n) => lesson.arena = Some(n),
                 _ => warnings.push(format!(
@@ -375,6 +430,11 @@ pub fn encode(lesson: &Lesson) -> String {
         sep(&mut out);
         let _ = write!(out, "arena={n}");
     }
+    if !lesson.show.is_empty() {
+        sep(&mut out);
+        let ids: Vec<&str> = lesson.show.iter().map(|s| s.id()).collect();
+        let _ = write!(out, "show={}", ids.join(","));
+    }
     out
 }
 
@@ -389,9 +449,13 @@ mod tests {
             tour: Some(TourStep::Predict),
             seed: Some(7),
             arena: Some(40),
+            show: [Show::Obstacles, Show::Mesh].into_iter().collect(),
         };
         let keys = encode(&lesson);
-        assert_eq!(keys, "hide=tools,metrics&tour=predict&seed=7&arena=40");
+        assert_eq!(
+            keys,
+            "hide=tools,metrics&tour=predict&seed=7&arena=40&show=mesh,obstacles"
+        );
         let fragment = format!("#v=1&p=astar&c=joint&{keys}");
         assert_eq!(decode(&fragment), (lesson, Vec::new()));
         assert!(
@@ -421,6 +485,9 @@ mod tests {
         assert!(w[1].contains("tour step 9 is out of range 1–8"));
         assert!(w[2].contains("seed=\"-1\""));
         assert!(w[3].contains("arena=\"0\" is not a number of queries from 1 to 1000"));
+        let (l, w) = decode("show=mesh,grid");
+        assert_eq!(l.show, [Show::Mesh].into_iter().collect());
+        assert!(w[0].contains("no view option \"grid\""), "{w:?}");
         let (_, w) = decode("tour=nowhere");
         assert!(w[0].contains("unknown tour step \"nowhere\""), "{w:?}");
     }

@@ -30,6 +30,7 @@ impl LatentPlanApp {
             self.arena.requested = true;
         }
         self.lesson = lesson;
+        self.apply_show();
         match share::decode(&fragment) {
             Ok(Some(shared)) => {
                 self.doc.load_shared(shared);

@@ -72,6 +72,8 @@ pub struct LatentPlanApp {
     replay_frames: Vec<f64>,
     /// The app's frame times while the arena runs (logged when it ends).
     arena_frames: Vec<f64>,
+    /// The app's frame times while the mesh is shown.
+    mesh_frames: Vec<f64>,
     layout_log: String,
     /// What a lesson link asked for (hidden panels, seed, tour).
     pub lesson: Lesson,
@@ -178,6 +180,7 @@ impl LatentPlanApp {
             adapt_frames: Vec::new(),
             replay_frames: Vec::new(),
             arena_frames: Vec::new(),
+            mesh_frames: Vec::new(),
             layout_log: String::new(),
             lesson_keys: lesson::encode(&lesson),
             tour: None,
@@ -190,7 +193,19 @@ impl LatentPlanApp {
             app.arena.n = n;
             app.arena.requested = true;
         }
+        app.apply_show();
         app
+    }
+
+    /// Turns on the view options a lesson link asks for.
+    fn apply_show(&mut self) {
+        use crate::lesson::Show;
+        if self.lesson.show.contains(&Show::Mesh) {
+            self.joint.show_manifold = true;
+        }
+        if self.lesson.show.contains(&Show::Obstacles) {
+            self.doc.colour_by_obstacle = true;
+        }
     }
 
     fn sync_state(&mut self) {

@@ -105,6 +105,13 @@ impl LatentPlanApp {
             }
             log_times("LP_ARENA_FRAMES frames", &mut self.arena_frames);
         }
+        // Frames with the mesh shown, sixty at a time.
+        if self.doc.manifold.is_some() {
+            self.mesh_frames.push(self.frame_ms);
+            if self.mesh_frames.len() >= 60 {
+                log_times("LP_MESH_FRAMES frames", &mut self.mesh_frames);
+            }
+        }
         if let Some(line) = self.timing_log.take() {
             log::info!("{line} frame={:.2}ms", self.frame_ms);
         }

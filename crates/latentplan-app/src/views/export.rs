@@ -50,6 +50,19 @@ impl ExportView {
                 }
             }
         });
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Show:");
+            for opt in crate::lesson::Show::ALL {
+                let mut on = self.lesson.show.contains(&opt);
+                if ui.checkbox(&mut on, opt.label()).changed() {
+                    if on {
+                        self.lesson.show.insert(opt);
+                    } else {
+                        self.lesson.show.remove(&opt);
+                    }
+                }
+            }
+        });
         ui.horizontal(|ui| {
             let label = ui.label("Tour:");
             let text = self.lesson.tour.map_or("no tour", TourStep::title);
