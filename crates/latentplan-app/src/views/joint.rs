@@ -214,7 +214,7 @@ impl JointView {
         let rect = c.response.rect;
         super::paint_texture(p, self.texture.as_ref(), rect);
         if let Some(m) = doc.manifold.as_ref().filter(|_| !self.predicting()) {
-            m.paint(c, pal, |q| q);
+            m.paint(c, pal, |q| q, true);
             if let Some(i) = doc.manifold_hover {
                 m.paint_cell(c, i, pal.goal, |q| q);
             }

@@ -116,15 +116,23 @@ impl Manifold {
         }
     }
 
-    /// Draws the grid into a canvas whose world is joint space (`to_world` maps a pose to the
-    /// canvas's world coordinates: the identity for the joint view, the tip for the workspace).
-    pub fn paint(&self, c: &Canvas, pal: &Palette, to_world: impl Fn(Joints) -> DVec2) {
+    /// Draws the grid into a canvas (`to_world` maps a pose to the canvas's world coordinates:
+    /// the identity for the joint view, the tip for the workspace); with `cells`, the stretch
+    /// shading and the fold and collision outlines too (judged in joint space, so the joint
+    /// view draws them and the workspace only the lines).
+    pub fn paint(
+        &self,
+        c: &Canvas,
+        pal: &Palette,
+        to_world: impl Fn(Joints) -> DVec2,
+        cells: bool,
+    ) {
         let p = &c.painter;
         let quad = |cell: &Cell| -> Vec<Pos2> {
             cell.corners.iter().map(|q| c.pos(to_world(*q))).collect()
         };
         // Stretched cells, lightly: darker with the log of the stretch.
-        for cell in self.cells.iter().filter(|c| !c.folded) {
+        for cell in self.cells.iter().filter(|c| cells && !c.folded) {
             let ratio = cell.area / self.mean_area.max(1e-9);
             if ratio > 1.5 {
                 let fill = Color32::from_black_alpha((18.0 * ratio.log2().min(3.0)) as u8);
@@ -137,7 +145,7 @@ impl Manifold {
             p.add(Shape::line(pts, stroke));
         }
         // Outlined, not filled, so that the C-space and the colours stay readable.
-        for cell in &self.cells {
+        for cell in self.cells.iter().filter(|_| cells) {
             let colour = if cell.folded {
                 pal.collision
             } else if cell.collides {

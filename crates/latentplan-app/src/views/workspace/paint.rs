@@ -109,7 +109,7 @@ impl WorkspaceView {
         let p = &c.painter;
         if let Some(m) = &doc.manifold {
             let tip = |q: Joints| kinematics::forward(q).tip;
-            m.paint(c, pal, tip);
+            m.paint(c, pal, tip, false);
             if let Some(i) = doc.manifold_hover {
                 m.paint_cell(c, i, pal.goal, tip);
             }
