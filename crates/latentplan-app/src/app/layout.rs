@@ -156,6 +156,17 @@ impl LatentPlanApp {
 
     pub(super) fn controls(&mut self, ui: &mut Ui) -> Option<ExportAction> {
         let mut action = None;
+        if ui.ctx().content_rect().width() < super::NARROW {
+            // The view options the narrow views' title rows leave out.
+            ui.horizontal_wrapped(|ui| {
+                ui.label("Views:");
+                if !self.lesson.hides(Panel::Mesh) {
+                    ui.checkbox(&mut self.joint.show_manifold, "mesh");
+                }
+                ui.checkbox(&mut self.doc.colour_by_obstacle, "by obstacle");
+                ui.checkbox(&mut self.latent.show_grid, "grid");
+            });
+        }
         let shown = |p: Panel| !self.lesson.hides(p);
         let (planning, replay) = (shown(Panel::Planning), shown(Panel::Replay));
         if planning || replay {

@@ -30,7 +30,7 @@ type TextureKey = (
 pub struct JointView {
     /// Colour the generated configurations (off: C-space only).
     pub show_generated: bool,
-    /// Draw the latent square's grid bent through the map ([`Manifold`]).
+    /// Draw the latent square's grid bent through the map ([`Manifold`](super::manifold::Manifold)).
     pub show_manifold: bool,
     /// *Predict first*: the learner's sketch, the C-space hidden until it is revealed.
     pub predict: Option<Prediction>,
