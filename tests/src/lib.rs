@@ -88,6 +88,17 @@ pub fn open_state(state: AppState, size: [f32; 2]) -> Harness<'static, LatentPla
     harness
 }
 
+/// The app in `state` opened on the URL fragment `fragment` (a share or lesson link) in a
+/// [`WINDOW`], its pipeline finished.
+pub fn open_fragment(state: AppState, fragment: &str) -> Harness<'static, LatentPlanApp> {
+    let mut harness = builder(WINDOW).build_ui_state(
+        |ui, app: &mut LatentPlanApp| app.show(ui),
+        LatentPlanApp::with_state(state, fragment),
+    );
+    settle(&mut harness);
+    harness
+}
+
 /// A harness builder as every test here uses it: `size` points at one pixel per point, the
 /// app's fonts installed, rendered by lavapipe.
 pub fn builder<S>(size: [f32; 2]) -> egui_kittest::HarnessBuilder<S> {

@@ -4,7 +4,6 @@
 //! on the same scene, seed and map.
 
 use egui_kittest::kittest::Queryable as _;
-use latentplan_app::LatentPlanApp;
 use latentplan_app::app::{AppState, Theme};
 use latentplan_app::plan::{Criterion, PlannerKind};
 use latentplan_app::share::{self, Shared};
@@ -27,11 +26,7 @@ fn the_arena_of_a_lesson_link_runs_to_the_cores_table() {
         adapt: false,
         ..AppState::default()
     };
-    let mut h = builder(WINDOW).build_ui_state(
-        |ui, app: &mut LatentPlanApp| app.show(ui),
-        LatentPlanApp::with_state(state, &fragment),
-    );
-    settle(&mut h);
+    let mut h = open_fragment(state, &fragment);
     let mut frames = 0;
     while h.state().arena.summary().is_none_or(|s| s.done < s.queries) {
         h.step();
@@ -49,6 +44,6 @@ fn the_arena_of_a_lesson_link_runs_to_the_cores_table() {
         .scene(&mask);
     let ctx = PlanContext::new(&mask, &map);
     let mut arena = Arena::new(&ctx, 8, 5, vec!["shipped".into()]).expect("runs");
-    while !arena.advance(&[&ctx], std::time::Duration::from_secs(60)) {}
+    arena.finish(&[&ctx]);
     assert_eq!(got, arena.summary().table(false));
 }

@@ -34,12 +34,7 @@ fn open_link(fragment: &str) -> H {
         adapt: false,
         ..AppState::default()
     };
-    let mut h = builder(WINDOW).build_ui_state(
-        |ui, app: &mut LatentPlanApp| app.show(ui),
-        LatentPlanApp::with_state(state, fragment),
-    );
-    settle(&mut h);
-    h
+    open_fragment(state, fragment)
 }
 
 fn click(h: &mut H, label: &str) {

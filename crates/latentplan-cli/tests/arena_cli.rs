@@ -45,7 +45,7 @@ fn the_cli_arena_table_is_the_cores_on_the_same_scene_and_seed() {
         .scene(&mask);
     let ctx = PlanContext::new(&mask, &map);
     let mut arena = Arena::new(&ctx, 8, 5, vec!["shipped".into()]).expect("runs");
-    while !arena.advance(&[&ctx], std::time::Duration::from_secs(60)) {}
+    arena.finish(&[&ctx]);
     let want = arena.summary().table(false);
     // The CLI's table is the core's with an 11-character time column after the shared ones.
     let got: Vec<String> = stdout

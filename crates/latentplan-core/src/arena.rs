@@ -14,7 +14,8 @@
 //!     .expect("a valid scene");
 //! let ctx = PlanContext::new(&scene.mask(), &IdentityMap).with_grid_size(32);
 //! let mut arena = Arena::new(&ctx, 5, 1, vec!["identity".into()]).expect("connected queries");
-//! while !arena.advance(&[&ctx], std::time::Duration::from_millis(50)) {}
+//! assert!(!arena.advance(&[&ctx], std::time::Duration::ZERO), "one job a call at the least");
+//! arena.finish(&[&ctx]);
 //! let summary = arena.summary();
 //! let grid = summary.rows.iter().find(|r| r.planner == "grid-astar").expect("a row");
 //! assert_eq!(grid.valid, 5, "the joint grid planner solves every connected query");
@@ -320,6 +321,11 @@ impl Arena {
         self.is_done()
     }
 
+    /// Plans every job left on `contexts` (as [`Arena::advance`] without a budget).
+    pub fn finish(&mut self, contexts: &[&PlanContext<'_>]) {
+        while !self.advance(contexts, Duration::MAX) {}
+    }
+
     /// Grid A*'s valid joint length on `query`, if it solved it.
     fn grid_length(&self, query: usize) -> Option<f64> {
         self.outcomes
@@ -400,7 +406,8 @@ mod tests {
         let ctx = PlanContext::new(&mask, &IdentityMap).with_grid_size(32);
         let maps = vec!["a".to_owned(), "b".to_owned()];
         let mut whole = Arena::new(&ctx, 6, 9, maps.clone()).expect("runs");
-        assert!(whole.advance(&[&ctx, &ctx], Duration::from_secs(600)));
+        whole.finish(&[&ctx, &ctx]);
+        assert!(whole.is_done());
         let mut parts = Arena::new(&ctx, 6, 9, maps).expect("runs");
         let mut calls = 0;
         while !parts.advance(&[&ctx, &ctx], Duration::ZERO) {

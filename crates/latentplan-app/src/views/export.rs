@@ -29,6 +29,26 @@ pub struct ExportView {
     lesson_link: String,
 }
 
+/// A checkbox for each of `items`, ticked where `set` holds it.
+fn toggles<T: Ord + Copy, const N: usize>(
+    ui: &mut Ui,
+    set: &mut std::collections::BTreeSet<T>,
+    items: [(T, &str); N],
+) {
+    ui.horizontal_wrapped(|ui| {
+        for (item, label) in items {
+            let mut on = set.contains(&item);
+            if ui.checkbox(&mut on, label).changed() {
+                if on {
+                    set.insert(item);
+                } else {
+                    set.remove(&item);
+                }
+            }
+        }
+    });
+}
+
 impl ExportView {
     /// The lesson-link builder: what to hide, where the tour starts, the seed; then the link.
     fn lesson_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
@@ -38,31 +58,17 @@ impl ExportView {
              hidden, the tour open at a step, and a fixed seed.",
         );
         ui.label("Hide:");
-        ui.horizontal_wrapped(|ui| {
-            for p in Panel::ALL {
-                let mut on = self.lesson.hide.contains(&p);
-                if ui.checkbox(&mut on, p.label()).changed() {
-                    if on {
-                        self.lesson.hide.insert(p);
-                    } else {
-                        self.lesson.hide.remove(&p);
-                    }
-                }
-            }
-        });
-        ui.horizontal_wrapped(|ui| {
-            ui.label("Show:");
-            for opt in crate::lesson::Show::ALL {
-                let mut on = self.lesson.show.contains(&opt);
-                if ui.checkbox(&mut on, opt.label()).changed() {
-                    if on {
-                        self.lesson.show.insert(opt);
-                    } else {
-                        self.lesson.show.remove(&opt);
-                    }
-                }
-            }
-        });
+        toggles(
+            ui,
+            &mut self.lesson.hide,
+            Panel::ALL.map(|p| (p, p.label())),
+        );
+        ui.label("Show:");
+        toggles(
+            ui,
+            &mut self.lesson.show,
+            crate::lesson::Show::ALL.map(|s| (s, s.label())),
+        );
         ui.horizontal(|ui| {
             let label = ui.label("Tour:");
             let text = self.lesson.tour.map_or("no tour", TourStep::title);

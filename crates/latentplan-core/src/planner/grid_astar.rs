@@ -91,10 +91,6 @@ impl Planner for GridAStar {
         "grid-astar"
     }
 
-    fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
-        self.search_traced(ctx, request, &mut Trace::counting())
-    }
-
     /// Records each expansion and each free neighbour reached, the endpoints' attachment and
     /// the lazy checks of each found path's edges (colliding ones as rejected); the grid's
     /// labelling counts as prepared checks.

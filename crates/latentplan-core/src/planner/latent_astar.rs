@@ -62,10 +62,6 @@ impl Planner for LatentAStar {
         &self.name
     }
 
-    fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
-        self.search_traced(ctx, request, &mut Trace::counting())
-    }
-
     /// Records each expansion and each neighbour reached, with the node's latent; no
     /// collision checks.
     fn search_traced(
@@ -166,20 +162,9 @@ fn path_candidate(
     path: impl Iterator<Item = usize>,
 ) -> Candidate {
     let grid = ctx.latent_grid();
-    let inv_s = invert::refine(
-        ctx.map(),
-        grid.z(s),
-        grid.theta(s),
-        request.start,
-        1.0 / (grid.n() - 1) as f64,
-    );
-    let inv_g = invert::refine(
-        ctx.map(),
-        grid.z(g),
-        grid.theta(g),
-        request.goal,
-        1.0 / (grid.n() - 1) as f64,
-    );
+    let step = 1.0 / (grid.n() - 1) as f64;
+    let inv = |k: usize, q| invert::refine(ctx.map(), grid.z(k), grid.theta(k), q, step);
+    let (inv_s, inv_g) = (inv(s, request.start), inv(g, request.goal));
     let mut nodes = vec![NodeId::Start];
     let mut joints = vec![request.start];
     let mut latents = vec![inv_s.0];

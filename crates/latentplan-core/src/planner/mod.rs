@@ -75,20 +75,19 @@ pub trait Planner {
     fn name(&self) -> &str;
 
     /// Searches for a path. Endpoints have already been checked (within limits, free).
-    fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate>;
+    fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
+        self.search_traced(ctx, request, &mut Trace::counting())
+    }
 
     /// Searches as [`Planner::search`] does, counting its work into `trace` and, when the
-    /// trace records, every step it takes (for a replay). The default counts nothing: a
-    /// planner that does no search of its own (the straight line) has nothing to show.
+    /// trace records, every step it takes (for a replay). A planner that does no search of its
+    /// own (the straight line) leaves `trace` empty.
     fn search_traced(
         &self,
         ctx: &PlanContext<'_>,
         request: &Request,
         trace: &mut Trace,
-    ) -> Result<Candidate> {
-        let _ = trace;
-        self.search(ctx, request)
-    }
+    ) -> Result<Candidate>;
 
     /// The latent grid planner that replans with removed nodes in repair step (a); `None` for
     /// joint-space planners.

@@ -172,10 +172,6 @@ impl Planner for RrtConnect {
         "rrt-connect"
     }
 
-    fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
-        self.search_traced(ctx, request, &mut Trace::counting())
-    }
-
     /// Records each tree edge grown (tree 0 from the start, 1 from the goal), each trapped
     /// extension, and the checks of the straight segment and of shortcutting.
     fn search_traced(

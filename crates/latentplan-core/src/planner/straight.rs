@@ -2,7 +2,9 @@
 //! start and goal (the paper's blue path), sampled and mapped in one generator call.
 
 use super::cost::Cost;
-use super::{Candidate, LatentAStar, PlanContext, PlanError, Planner, Request, Result, invert};
+use super::{
+    Candidate, LatentAStar, PlanContext, PlanError, Planner, Request, Result, Trace, invert,
+};
 
 /// Straight line in the latent square.
 ///
@@ -41,7 +43,13 @@ impl Planner for Straight {
         "straight"
     }
 
-    fn search(&self, ctx: &PlanContext<'_>, request: &Request) -> Result<Candidate> {
+    /// Maps the segment between the inverted ends: no search, nothing to trace.
+    fn search_traced(
+        &self,
+        ctx: &PlanContext<'_>,
+        request: &Request,
+        _trace: &mut Trace,
+    ) -> Result<Candidate> {
         let grid = ctx.latent_grid();
         let no_path = || PlanError::NoPath("straight".to_owned());
         let s = invert(ctx.map(), grid, request.start, |_| true).ok_or_else(no_path)?;

@@ -213,7 +213,12 @@ fn a_dishonest_planner_cannot_claim_validity() {
         fn name(&self) -> &str {
             "liar"
         }
-        fn search(&self, _: &PlanContext<'_>, r: &Request) -> Result<Candidate> {
+        fn search_traced(
+            &self,
+            _: &PlanContext<'_>,
+            r: &Request,
+            _: &mut Trace,
+        ) -> Result<Candidate> {
             Ok(Candidate {
                 joint_path: vec![r.start, r.goal],
                 ..Candidate::default()
@@ -236,7 +241,12 @@ fn a_dishonest_planner_cannot_claim_validity() {
         fn name(&self) -> &str {
             "empty"
         }
-        fn search(&self, _: &PlanContext<'_>, _: &Request) -> Result<Candidate> {
+        fn search_traced(
+            &self,
+            _: &PlanContext<'_>,
+            _: &Request,
+            _: &mut Trace,
+        ) -> Result<Candidate> {
             Ok(Candidate::default())
         }
     }
