@@ -177,36 +177,6 @@ impl Summary {
         }
         s
     }
-
-    /// One line per outcome: `map,planner,query,start1,start2,goal1,goal2,valid,joint_deg,ratio,ms`.
-    pub fn csv(arena: &Arena) -> String {
-        let mut s = String::from(
-            "map,planner,query,start_theta1,start_theta2,goal_theta1,goal_theta2,valid_raw,joint_deg,length_ratio,ms\n",
-        );
-        for o in &arena.outcomes {
-            let (a, b) = arena.queries[o.query];
-            let map = if o.planner.is_latent() {
-                arena.maps[o.map].as_str()
-            } else {
-                "-"
-            };
-            let _ = writeln!(
-                s,
-                "{map},{},{},{},{},{},{},{},{},{},{}",
-                o.planner,
-                o.query,
-                a.x,
-                a.y,
-                b.x,
-                b.y,
-                o.valid,
-                o.joint_deg,
-                arena.ratio(o),
-                o.ms
-            );
-        }
-        s
-    }
 }
 
 /// The arena: its queries, the maps' names, and the outcomes so far.
@@ -220,6 +190,9 @@ pub struct Arena {
     pub outcomes: Vec<Outcome>,
     /// The seed.
     pub seed: u64,
+    /// The jobs of one query, in order: every latent planner on every map, then each
+    /// joint-space planner once (on map 0). Outcome `q · jobs.len() + j` is job `j` of query `q`.
+    jobs: Vec<(usize, PlannerId)>,
     /// Jobs done.
     next: usize,
 }
@@ -251,34 +224,29 @@ impl Arena {
         if queries.is_empty() {
             return Err(ArenaError::NoQueries);
         }
+        let mut jobs = Vec::new();
+        for m in 0..maps.len() {
+            jobs.extend(PLANNERS.iter().filter(|p| p.is_latent()).map(|p| (m, *p)));
+        }
+        jobs.extend(PLANNERS.iter().filter(|p| !p.is_latent()).map(|p| (0, *p)));
         Ok(Arena {
             queries,
             maps,
             outcomes: Vec::new(),
             seed,
+            jobs,
             next: 0,
         })
     }
 
-    /// The jobs of one query: every latent planner on every map, then each joint-space planner
-    /// once.
-    fn jobs_per_query(&self) -> Vec<(usize, PlannerId)> {
-        let mut jobs = Vec::new();
-        for m in 0..self.maps.len() {
-            jobs.extend(PLANNERS.iter().filter(|p| p.is_latent()).map(|p| (m, *p)));
-        }
-        jobs.extend(PLANNERS.iter().filter(|p| !p.is_latent()).map(|p| (0, *p)));
-        jobs
-    }
-
     /// Whether every query is done.
     pub fn is_done(&self) -> bool {
-        self.next >= self.queries.len() * self.jobs_per_query().len()
+        self.next >= self.queries.len() * self.jobs.len()
     }
 
     /// Queries fully done.
     pub fn queries_done(&self) -> usize {
-        self.next / self.jobs_per_query().len()
+        self.next / self.jobs.len()
     }
 
     /// Plans jobs until `budget` is spent (at least one), on `contexts` (one per map, of the
@@ -292,10 +260,10 @@ impl Arena {
             contexts.len() >= self.maps.len(),
             "one context per map of the arena"
         );
-        let jobs = self.jobs_per_query();
         let t0 = Instant::now();
         while !self.is_done() {
-            let (query, (map, id)) = (self.next / jobs.len(), jobs[self.next % jobs.len()]);
+            let n = self.jobs.len();
+            let (query, (map, id)) = (self.next / n, self.jobs[self.next % n]);
             let (a, b) = self.queries[query];
             let planner = id.build(self.seed);
             let t = Instant::now();
@@ -326,11 +294,16 @@ impl Arena {
         while !self.advance(contexts, Duration::MAX) {}
     }
 
-    /// Grid A*'s valid joint length on `query`, if it solved it.
+    /// Grid A*'s valid joint length on `query`, if it solved it (its outcome found by its
+    /// place in the run, not by a search).
     fn grid_length(&self, query: usize) -> Option<f64> {
-        self.outcomes
+        let j = self
+            .jobs
             .iter()
-            .find(|o| o.query == query && o.planner == PlannerId::GridAStar && o.valid)
+            .position(|(_, id)| *id == PlannerId::GridAStar)?;
+        self.outcomes
+            .get(query * self.jobs.len() + j)
+            .filter(|o| o.valid)
             .map(|o| o.joint_deg)
     }
 
@@ -341,6 +314,36 @@ impl Arena {
             (true, Some(_)) => 1.0,
             _ => f64::NAN,
         }
+    }
+
+    /// One line per outcome: `map,planner,query,start1,start2,goal1,goal2,valid,joint_deg,ratio,ms`.
+    pub fn csv(&self) -> String {
+        let mut s = String::from(
+            "map,planner,query,start_theta1,start_theta2,goal_theta1,goal_theta2,valid_raw,joint_deg,length_ratio,ms\n",
+        );
+        for o in &self.outcomes {
+            let (a, b) = self.queries[o.query];
+            let map = if o.planner.is_latent() {
+                self.maps[o.map].as_str()
+            } else {
+                "-"
+            };
+            let _ = writeln!(
+                s,
+                "{map},{},{},{},{},{},{},{},{},{},{}",
+                o.planner,
+                o.query,
+                a.x,
+                a.y,
+                b.x,
+                b.y,
+                o.valid,
+                o.joint_deg,
+                self.ratio(o),
+                o.ms
+            );
+        }
+        s
     }
 
     /// The figures of the queries fully done.
@@ -424,7 +427,7 @@ mod tests {
         assert_eq!(a.table(false), b.table(false));
         assert_eq!(a.rows.len(), 6);
         assert_eq!(a.done, 6);
-        let csv = Summary::csv(&whole);
+        let csv = whole.csv();
         assert_eq!(csv.lines().count(), 1 + 36);
         // A different seed draws other queries.
         let other = Arena::new(&ctx, 6, 10, vec!["a".into()]).expect("runs");

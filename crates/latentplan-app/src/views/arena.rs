@@ -197,7 +197,7 @@ impl ArenaView {
                 .on_hover_text("One line per query, planner and map")
                 .clicked()
             {
-                let csv = Summary::csv(a);
+                let csv = a.csv();
                 match platform::save_file("latentplan-arena.csv", "text/csv", csv.as_bytes()) {
                     Ok(where_) => doc.notify(Level::Info, format!("saved {where_}")),
                     Err(e) => doc.notify(Level::Error, format!("could not save: {e}")),

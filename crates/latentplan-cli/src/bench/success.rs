@@ -299,7 +299,7 @@ pub fn arena_table(arena: &Arena, generator: &str) -> String {
 pub(super) fn write_arena(arena: &Arena, out: &Path) -> Result<(), UserError> {
     let path = out.join("arena.csv");
     std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: {e}", out.display())))?;
-    std::fs::write(&path, arena::Summary::csv(arena))
+    std::fs::write(&path, arena.csv())
         .map_err(|e| UserError(format!("{}: {e}", path.display())))?;
     eprintln!("wrote {}", path.display());
     Ok(())

@@ -45,12 +45,11 @@ impl Default for RrtConnect {
     }
 }
 
-/// A tree of configurations, each with its parent's index (and, in a recorded trace, its
-/// point; `None` for the root until it grows).
+/// A tree of configurations, each with its parent's index and its point in the trace.
 struct Tree {
     q: Vec<Joints>,
     parent: Vec<usize>,
-    point: Vec<Option<u32>>,
+    point: Vec<u32>,
     /// 0: rooted at the start, 1: at the goal.
     id: u8,
 }
@@ -62,11 +61,11 @@ enum Extend {
 }
 
 impl Tree {
-    fn new(root: Joints, id: u8) -> Self {
+    fn new(root: Joints, id: u8, trace: &mut Trace) -> Self {
         Tree {
             q: vec![root],
             parent: vec![usize::MAX],
-            point: vec![None],
+            point: vec![trace.root(id, root)],
             id,
         }
     }
@@ -118,11 +117,10 @@ impl RrtConnect {
             trace.reject(from, to);
             return Extend::Trapped;
         }
-        let (from_point, point) = trace.grow(tree.id, tree.point[n], tree.q[0], to);
-        tree.point[n] = Some(from_point);
+        let point = trace.grow(tree.id, tree.point[n], to);
         tree.q.push(to);
         tree.parent.push(n);
-        tree.point.push(Some(point));
+        tree.point.push(point);
         let i = tree.q.len() - 1;
         if reached {
             Extend::Reached(i)
@@ -188,8 +186,8 @@ impl Planner for RrtConnect {
             });
         }
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        let mut a = Tree::new(start, 0);
-        let mut b = Tree::new(goal, 1);
+        let mut a = Tree::new(start, 0, trace);
+        let mut b = Tree::new(goal, 1, trace);
         let mut a_is_start = true;
         for _ in 0..self.max_samples {
             let q = Joints::new(

@@ -286,36 +286,28 @@ impl Trace {
         self.push(Step::Reach { from: a, to: b });
     }
 
-    /// RRT tree `tree` grew from its node `from` (a point index from an earlier step, or
-    /// `None` for its root at `root`) to a new node at `to`; returns the points of `from` and
-    /// of the new node (0 when not recording).
-    pub(crate) fn grow(
-        &mut self,
-        tree: u8,
-        from: Option<u32>,
-        root: Joints,
-        to: Joints,
-    ) -> (u32, u32) {
-        let (a, b) = if self.recording {
-            let a = from.unwrap_or_else(|| self.root(tree, root));
-            (a, self.point(TracePoint { theta: to, z: None }))
-        } else {
-            (0, 0)
-        };
-        self.push(Step::Grow {
-            tree,
-            from: a,
-            to: b,
-        });
-        (a, b)
-    }
-
-    /// The point of tree `tree`'s root.
-    fn root(&mut self, tree: u8, at: Joints) -> u32 {
+    /// The point of RRT tree `tree`'s root at `at` (0 when not recording).
+    pub(crate) fn root(&mut self, tree: u8, at: Joints) -> u32 {
+        if !self.recording {
+            return 0;
+        }
         self.node(u64::MAX - u64::from(tree), || TracePoint {
             theta: at,
             z: None,
         })
+    }
+
+    /// RRT tree `tree` grew from its node at point `from` (the root's from [`Trace::root`], or
+    /// an earlier growth's) to a new node at `to`; returns the new node's point (0 when not
+    /// recording).
+    pub(crate) fn grow(&mut self, tree: u8, from: u32, to: Joints) -> u32 {
+        let b = if self.recording {
+            self.point(TracePoint { theta: to, z: None })
+        } else {
+            0
+        };
+        self.push(Step::Grow { tree, from, to: b });
+        b
     }
 
     /// A segment from `from` to `to` was checked and collides.
@@ -398,8 +390,9 @@ mod tests {
         t.reach((1, at(1.0)), (2, at(2.0)));
         t.expand(2, at(2.0));
         t.reach((2, at(2.0)), (1, at(1.0)));
-        let (_, n) = t.grow(1, None, Joints::new(5.0, 5.0), Joints::new(6.0, 6.0));
-        t.grow(1, Some(n), Joints::ZERO, Joints::new(7.0, 7.0));
+        let root = t.root(1, Joints::new(5.0, 5.0));
+        let n = t.grow(1, root, Joints::new(6.0, 6.0));
+        t.grow(1, n, Joints::new(7.0, 7.0));
         use PointState::*;
         assert_eq!(t.states_after(0), vec![Unseen; t.points().len()]);
         assert_eq!(t.states_after(2)[..2], [Closed, Open]);
