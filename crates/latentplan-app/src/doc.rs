@@ -261,6 +261,22 @@ impl Doc {
         }
     }
 
+    /// Keeps the obstacle colours on the scene while colouring by obstacle (a few obstacles
+    /// within about `budget_ms`), and drops them when it is off; returns whether later frames
+    /// have work.
+    pub fn update_obstacle_colours(&mut self, budget_ms: f64) -> bool {
+        if !self.colour_by_obstacle {
+            self.obstacle_colours = None;
+            return false;
+        }
+        crate::views::causes::ObstacleColours::update(
+            &mut self.obstacle_colours,
+            &self.scene,
+            self.pipe.cspace_rev,
+            budget_ms,
+        )
+    }
+
     /// Offers a hover for the next frame.
     pub fn set_hover(&mut self, hover: Hover) {
         self.hover_next = Some(hover);

@@ -16,21 +16,7 @@ impl LatentPlanApp {
         }
         self.fragment_written = fragment.clone();
         let (lesson, warnings) = crate::lesson::decode(&fragment);
-        for w in warnings {
-            self.doc.notify(Level::Warning, w);
-        }
-        self.lesson_keys = crate::lesson::encode(&lesson);
-        if let Some(seed) = lesson.seed {
-            self.state.seed = seed;
-            self.doc.seed = seed;
-        }
-        let tour = lesson.tour;
-        if let Some(n) = lesson.arena {
-            self.arena.n = n;
-            self.arena.requested = true;
-        }
-        self.lesson = lesson;
-        self.apply_show();
+        let tour = self.apply_lesson(lesson, warnings);
         match share::decode(&fragment) {
             Ok(Some(shared)) => {
                 self.doc.load_shared(shared);

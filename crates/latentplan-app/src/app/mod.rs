@@ -130,19 +130,6 @@ impl LatentPlanApp {
                 kept_link = true;
             }
         }
-        let (lesson, warnings) = lesson::decode(fragment);
-        if !lesson.is_empty() {
-            // For the browser test: what the page understood of a lesson link.
-            log::info!("LP_LESSON {}", lesson.describe(warnings.len()));
-        }
-        for w in warnings {
-            doc.notify(Level::Warning, w);
-        }
-        let mut state = state;
-        if let Some(seed) = lesson.seed {
-            state.seed = seed;
-            doc.seed = seed;
-        }
         doc.adapt = state.adapt;
         doc.replan = state.replan;
         let doc_revision = doc.revision();
@@ -182,30 +169,47 @@ impl LatentPlanApp {
             arena_frames: Vec::new(),
             mesh_frames: Vec::new(),
             layout_log: String::new(),
-            lesson_keys: lesson::encode(&lesson),
+            lesson_keys: String::new(),
             tour: None,
-            lesson,
+            lesson: Lesson::default(),
         };
-        if let Some(step) = app.lesson.tour {
+        let (lesson, warnings) = lesson::decode(fragment);
+        if !lesson.is_empty() {
+            // For the browser test: what the page understood of a lesson link.
+            log::info!("LP_LESSON {}", lesson.describe(warnings.len()));
+        }
+        if let Some(step) = app.apply_lesson(lesson, warnings) {
             app.enter_step(step);
         }
-        if let Some(n) = app.lesson.arena {
-            app.arena.n = n;
-            app.arena.requested = true;
-        }
-        app.apply_show();
         app
     }
 
-    /// Turns on the view options a lesson link asks for.
-    fn apply_show(&mut self) {
+    /// Takes what a lesson link asks for (its warnings as messages): its keys for the address
+    /// bar, the seed, a requested arena, the hidden panels and the view options; returns the
+    /// tour step it opens at, for the caller to enter once the scene is loaded.
+    fn apply_lesson(&mut self, lesson: Lesson, warnings: Vec<String>) -> Option<TourStep> {
         use crate::lesson::Show;
-        if self.lesson.show.contains(&Show::Mesh) {
+        for w in warnings {
+            self.doc.notify(Level::Warning, w);
+        }
+        self.lesson_keys = lesson::encode(&lesson);
+        if let Some(seed) = lesson.seed {
+            self.state.seed = seed;
+            self.doc.seed = seed;
+        }
+        if let Some(n) = lesson.arena {
+            self.arena.n = n;
+            self.arena.requested = true;
+        }
+        if lesson.show.contains(&Show::Mesh) {
             self.joint.show_manifold = true;
         }
-        if self.lesson.show.contains(&Show::Obstacles) {
+        if lesson.show.contains(&Show::Obstacles) {
             self.doc.colour_by_obstacle = true;
         }
+        let tour = lesson.tour;
+        self.lesson = lesson;
+        tour
     }
 
     fn sync_state(&mut self) {
@@ -242,19 +246,8 @@ impl LatentPlanApp {
         if self.arena.advance(&mut self.doc, budget) {
             ctx.request_repaint();
         }
-        if self.doc.colour_by_obstacle {
-            let scene = self.doc.scene().clone();
-            let key = self.doc.pipe.cspace_rev;
-            if crate::views::causes::ObstacleColours::update(
-                &mut self.doc.obstacle_colours,
-                &scene,
-                key,
-                budget,
-            ) {
-                ctx.request_repaint();
-            }
-        } else {
-            self.doc.obstacle_colours = None;
+        if self.doc.update_obstacle_colours(budget) {
+            ctx.request_repaint();
         }
         if let Some(r) = &mut self.doc.replay {
             r.advance(dt);
