@@ -11,8 +11,6 @@ use latentplan_core::latent;
 use super::predict::Prediction;
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
 use crate::doc::{Doc, End, Hover, ViewId};
-use crate::pipeline::Adaptation;
-use crate::platform::now_ms;
 
 /// What the raster depends on: the C-space, map and samples revisions, the *generated* toggle,
 /// the theme, the prediction sketch's revision and whether it is revealed, and how many
@@ -36,17 +34,12 @@ pub struct JointView {
     pub show_manifold: bool,
     /// *Predict first*: the learner's sketch, the C-space hidden until it is revealed.
     pub predict: Option<Prediction>,
-    /// When the mesh was last made ([`now_ms`]).
-    mesh_made_at: f64,
     /// Where the canvas was last drawn (screen points).
     pub last_rect: Option<egui::Rect>,
     texture: Option<TextureHandle>,
     texture_key: Option<TextureKey>,
     drag: Option<End>,
 }
-
-/// How often the mesh follows a map that is adapting (ms).
-const MESH_FOLLOW_MS: f64 = 250.0;
 
 /// The canvas's θ1 range, degrees (half a 1° cell beyond the limits).
 pub const WORLD_X: (f64, f64) = (THETA1_MIN - 0.5, THETA1_MAX + 0.5);
@@ -98,19 +91,11 @@ impl JointView {
             self.update_texture(ui, doc, &pal);
             if self.show_manifold && !self.predicting() {
                 let pipe = &doc.pipe;
-                let m = doc.manifold.get_or_insert_with(Default::default);
-                // While the map adapts it changes every frame: the mesh follows it four times a
-                // second (a new scene at once), not on every frame.
-                let adapting = matches!(
-                    pipe.adaptation,
-                    Adaptation::Running { .. } | Adaptation::Choosing { .. }
+                doc.manifold.get_or_insert_with(Default::default).update(
+                    pipe.map(),
+                    pipe.checker(),
+                    (pipe.map_rev, pipe.cspace_rev),
                 );
-                let due = !adapting
-                    || !m.is_for_scene(pipe.cspace_rev)
-                    || now_ms() - self.mesh_made_at >= MESH_FOLLOW_MS;
-                if due && m.update(pipe.map(), pipe.checker(), (pipe.map_rev, pipe.cspace_rev)) {
-                    self.mesh_made_at = now_ms();
-                }
                 if let (Some(m), Some(p)) = (&doc.manifold, c.hover_world()) {
                     doc.manifold_hover_next = m.cell_at(p, |q| q);
                 }

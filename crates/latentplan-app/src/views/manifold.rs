@@ -108,25 +108,12 @@ impl Manifold {
         }
     }
 
-    /// Recomputes for the current map when it changed (`map_rev`, `cspace_rev`); returns
-    /// whether it did.
-    pub fn update(
-        &mut self,
-        map: &dyn LatentMap,
-        checker: &CollisionChecker,
-        key: (u64, u64),
-    ) -> bool {
-        if self.key == Some(key) {
-            return false;
+    /// Recomputes for the current map when it changed (`map_rev`, `cspace_rev`).
+    pub fn update(&mut self, map: &dyn LatentMap, checker: &CollisionChecker, key: (u64, u64)) {
+        if self.key != Some(key) {
+            *self = Manifold::of(map, checker);
+            self.key = Some(key);
         }
-        *self = Manifold::of(map, checker);
-        self.key = Some(key);
-        true
-    }
-
-    /// Whether it was made for `key` (the scene's C-space revision being the second part).
-    pub fn is_for_scene(&self, cspace_rev: u64) -> bool {
-        self.key.is_some_and(|k| k.1 == cspace_rev)
     }
 
     /// Draws the grid into a canvas (`to_world` maps a pose to the canvas's world coordinates:
