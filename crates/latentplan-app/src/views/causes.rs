@@ -72,12 +72,9 @@ impl ObstacleColours {
         false
     }
 
-    /// The region of shape `i`.
+    /// The region of shape `i` (the shapes are the first regions, in order: `Region::of`).
     pub fn region_of_shape(&self, i: usize) -> Option<usize> {
-        self.causes
-            .regions
-            .iter()
-            .position(|r| *r == Region::Shape(i))
+        matches!(self.causes.regions.get(i), Some(Region::Shape(j)) if *j == i).then_some(i)
     }
 
     /// The region of mask cell `(row, col)` (a shape's, or a group of painted cells').
