@@ -128,17 +128,23 @@ impl CollisionChecker {
 
     /// Distance from the arm to the nearest occupied cell (0 when colliding, ∞ on an empty mask).
     pub fn clearance(&self, q: Joints) -> f64 {
+        let [d1, d2] = self.link_clearances(q);
+        d1.min(d2)
+    }
+
+    /// Distance from each link to the nearest occupied cell (both 0 when the arm collides, ∞ on
+    /// an empty mask).
+    pub fn link_clearances(&self, q: Joints) -> [f64; 2] {
         let pose = kinematics::forward(q);
         if self.pose_collides(&pose) {
-            return 0.0;
+            return [0.0; 2];
         }
-        let mut best = f64::INFINITY;
-        for (a, b) in pose.links() {
-            for run in &self.runs {
-                best = best.min(segment_box_distance(a, b, run));
-            }
-        }
-        best
+        pose.links().map(|(a, b)| {
+            self.runs
+                .iter()
+                .map(|run| segment_box_distance(a, b, run))
+                .fold(f64::INFINITY, f64::min)
+        })
     }
 
     /// Checks the straight joint-space segment from `a` to `b` continuously and returns the
@@ -157,18 +163,27 @@ impl CollisionChecker {
     /// assert!(hit.x > -60.0 && hit.x < 60.0);
     /// ```
     pub fn first_collision_on_segment(&self, a: Joints, b: Joints) -> Option<Joints> {
-        let total = kinematics::max_displacement(a, b);
+        // Conservative advancement, link by link: along the whole segment no point of link i
+        // moves farther than `motion[i]`, so a step of `d_i / motion[i]` (a share of the
+        // segment) cannot carry link i into an obstacle at distance `d_i`. Bounding each link
+        // on its own matters when the nearer link hardly moves (link 1 beside an obstacle at
+        // the base while the elbow swings): one bound for the whole arm would crawl there.
+        let motion = kinematics::link_displacements(a, b);
         let mut t = 0.0;
         loop {
             let q = a.lerp(b, t);
-            let d = self.clearance(q);
-            if d < CONTACT_TOLERANCE {
+            let d = self.link_clearances(q);
+            if d[0].min(d[1]) < CONTACT_TOLERANCE {
                 return Some(q);
             }
-            if t >= 1.0 || total == 0.0 {
+            let step = (0..2)
+                .filter(|&i| motion[i] > 0.0)
+                .map(|i| d[i] / motion[i])
+                .fold(f64::INFINITY, f64::min);
+            if t >= 1.0 || step == f64::INFINITY {
                 return None;
             }
-            t = (t + d / total).min(1.0);
+            t = (t + step).min(1.0);
         }
     }
 
@@ -251,6 +266,32 @@ mod tests {
         let mut m = Mask::EMPTY;
         m.set(row, col, true);
         CollisionChecker::new(&m)
+    }
+
+    #[test]
+    fn link_one_beside_a_base_obstacle_while_the_elbow_swings() {
+        // A cell just below link 1 at θ1 = 0; the elbow swings θ2 from 10° to 150°. Link 1
+        // stays put, so the segment is free however close it runs to the cell.
+        let (row, col) = crate::geometry::cell_at(DVec2::new(0.45, -1.5 * crate::geometry::CELL))
+            .expect("in the workspace");
+        let top = crate::mask::cell_box(row, col).max.y;
+        assert!(
+            top < 0.0 && top > -0.3,
+            "the cell lies just below the x axis: {top}"
+        );
+        let ch = checker_with_cell(row, col);
+        let (a, b) = (Joints::new(0.0, 10.0), Joints::new(0.0, 150.0));
+        assert!(
+            (ch.clearance(a) + top).abs() < 1e-12,
+            "link 1 runs {} above it",
+            -top
+        );
+        assert_eq!(ch.first_collision_on_segment(a, b), None);
+        // Swinging link 1 down into it collides.
+        let hit = ch
+            .first_collision_on_segment(a, Joints::new(-20.0, 10.0))
+            .expect("link 1 sweeps the cell");
+        assert!(ch.clearance(hit) < CONTACT_TOLERANCE);
     }
 
     #[test]

@@ -189,8 +189,18 @@ fn wrap_deg(a: f64) -> f64 {
 /// A point on link 1 at radius `r ≤ 1` travels `r·|Δθ1|`; a point on link 2 at distance
 /// `s ≤ 1` from the elbow travels at most `|Δθ1| + s·|Δθ1 + Δθ2|` (arc lengths bound chords).
 pub fn max_displacement(a: Joints, b: Joints) -> f64 {
+    link_displacements(a, b)[1]
+}
+
+/// For each link, an upper bound of how far any of its points moves along the straight
+/// joint-space segment from `a` to `b` (workspace units): `|Δθ1|` for link 1 (a point at radius
+/// `r ≤ 1` travels `r·|Δθ1|`), [`max_displacement`] for link 2.
+pub fn link_displacements(a: Joints, b: Joints) -> [f64; 2] {
     let d = (b - a) * (std::f64::consts::PI / 180.0);
-    LINK_LENGTH * (d.x.abs() + (d.x + d.y).abs())
+    [
+        LINK_LENGTH * d.x.abs(),
+        LINK_LENGTH * (d.x.abs() + (d.x + d.y).abs()),
+    ]
 }
 
 #[cfg(test)]
@@ -223,6 +233,26 @@ mod tests {
     }
 
     proptest! {
+        /// No point of either link moves farther along a joint segment than its bound.
+        #[test]
+        fn link_displacements_bound_every_point(
+            a1 in THETA1_MIN..=THETA1_MAX, a2 in THETA2_MIN..=THETA2_MAX,
+            b1 in THETA1_MIN..=THETA1_MAX, b2 in THETA2_MIN..=THETA2_MAX,
+        ) {
+            let (a, b) = (Joints::new(a1, a2), Joints::new(b1, b2));
+            let bound = link_displacements(a, b);
+            let start = forward(a);
+            for k in 1..=50 {
+                let p = forward(a.lerp(b, f64::from(k) / 50.0));
+                for (link, ((s0, s1), (p0, p1))) in start.links().into_iter().zip(p.links()).enumerate() {
+                    for u in [0.0, 0.25, 0.5, 0.75, 1.0] {
+                        let moved = (s0.lerp(s1, u) - p0.lerp(p1, u)).length();
+                        prop_assert!(moved <= bound[link] + 1e-9, "link {link} at {u}: {moved} > {}", bound[link]);
+                    }
+                }
+            }
+        }
+
         #[test]
         fn fk_ik_round_trip(t1 in THETA1_MIN..=THETA1_MAX, t2 in THETA2_MIN..=THETA2_MAX) {
             let q = Joints::new(t1, t2);
