@@ -9,22 +9,36 @@
 //! # The objective
 //! Every step draws `batch` latents `z` (jittered strata over `[0, 1]²`), one 8-neighbour `z'`
 //! of each at the A* grid's spacing (1/128), and as many exact samples of the *target piece*
-//! ([`CSpace::target_piece`]); `G` maps `z` and `z'` in one pass. In degrees:
+//! ([`CSpace::target_piece`]) at least `cover_depth_deg` inside it; `G` maps `z` and `z'` in
+//! one pass. In degrees:
 //! - **cover** — sliced Wasserstein distance between `G(z)` and the target samples
 //!   (`projections` random directions; sorting does the matching): the map spreads over the
-//!   whole target piece, uniformly, instead of a strip of it;
+//!   whole target piece, uniformly, instead of a strip of it. The samples lie deeper than the
+//!   margin, so that this term never pulls the map across the line the pose term holds;
 //! - **pose** — `relu(m − s(θ))²` for `θ = G(z), G(z')`, where `s` is the signed distance to
 //!   the target's boundary ([`JointField::signed_distance`]) and `m` the margin: generated
 //!   poses stay `m` degrees inside the target (so off obstacles and off the other pieces);
-//! - **edge** — the same penalty at the points ¼, ½, ¾ along the joint segment from `G(z)` to
-//!   `G(z')`: a latent path is only as valid as its edges, and a segment between two free poses
-//!   can still cross a thin C-space obstacle;
+//! - **edge** — the same penalty at three points along the joint segment from `G(z)` to
+//!   `G(z')`, one drawn in each third anew each step: a latent path is only as valid as its
+//!   edges, and a segment between two free poses can still cross a thin C-space obstacle;
 //! - **stretch** — `relu(r − k)²` for the stretch `r = |G(z') − G(z)| / |z' − z|` (degrees per
 //!   degree of the identity map) beyond `k`: long latent edges are where paths jump.
 //!
 //! The losses are computed here in plain Rust; their gradient with respect to the generated
 //! configurations goes back through burn's autodiff as `Σ θ · ∂L/∂θ`, the same device the
 //! training's clearance loss uses.
+//!
+//! # Why these weights
+//! Latent A* hugs obstacles, so its paths run along the edge of the map's image; measured with
+//! the CLI's `bench adapt` (and a breakdown of every failing path), nearly all its invalid
+//! paths ran *through a generated node* in collision, most of them more than 3° deep: a thin
+//! membrane of latents left over a C-space island (a piece with a hole) or a thin wall, which
+//! A* crosses because it is short in joint space. The defaults push that membrane out: pose and
+//! edge weights of 8 against the cover's 1 (rising from 1 over the first half of the budget), a
+//! margin of 1.5°, cover samples 2° deep, and the edge's points drawn anew each step. On four
+//! of the worst wild scenes and three of fold 0's, that took latent A* without repair from 64 %
+//! to 86 % valid, at a coverage of 0.79 instead of 0.87 (`docs/planning.md`, "Tuning the
+//! objective").
 //!
 //! # Start
 //! [`Start::Shipped`] starts from `G`'s own map, [`Start::Identity`] from `θ = z` with `G`'s

@@ -34,6 +34,10 @@ pub struct RefineConfig {
     pub lr_floor: f64,
     /// Margin of the pose and edge penalties (degrees inside the target).
     pub margin_deg: f64,
+    /// How deep inside the target piece (degrees, by its signed distance) the cover term's
+    /// samples lie: 0 samples the whole piece; a depth near the margin keeps the cover term
+    /// from pulling the map across the boundary the pose term pushes it back from.
+    pub cover_depth_deg: f64,
     /// Random directions of the sliced Wasserstein distance.
     pub projections: usize,
     /// Weight of the cover term.
@@ -42,6 +46,11 @@ pub struct RefineConfig {
     pub lambda_pose: f64,
     /// Weight of the edge term.
     pub lambda_edge: f64,
+    /// Where in the budget (shares of it, from and to) the pose and edge weights rise linearly
+    /// from 1 (the cover's weight) to `lambda_pose` and `lambda_edge` (`[0, 0]`: at full
+    /// weight from the start). Hard penalties from the first step fold a leaking map onto a
+    /// corner of the target; the ramp lets the cover term spread it first.
+    pub penalty_ramp: [f64; 2],
     /// Weight of the stretch term.
     pub lambda_stretch: f64,
     /// Stretch beyond which the stretch term starts (1: the identity map's).
@@ -59,11 +68,13 @@ impl Default for RefineConfig {
             lr: 1e-2,
             steps: DEFAULT_STEPS,
             lr_floor: 0.1,
-            margin_deg: 1.0,
+            margin_deg: 1.5,
+            cover_depth_deg: 2.0,
             projections: 32,
             lambda_cover: 1.0,
-            lambda_pose: 1.0,
-            lambda_edge: 1.0,
+            lambda_pose: 8.0,
+            lambda_edge: 8.0,
+            penalty_ramp: [0.0, 0.5],
             lambda_stretch: 0.1,
             max_stretch: 3.0,
             start: Start::Auto,
@@ -73,6 +84,39 @@ impl Default for RefineConfig {
 }
 
 impl RefineConfig {
+    /// The settings in force at step `step`: the pose and edge weights on their ramp
+    /// ([`RefineConfig::penalty_ramp`]).
+    ///
+    /// # Example
+    /// ```
+    /// use latentplan_core::refine::RefineConfig;
+    /// let c = RefineConfig { steps: 100, penalty_ramp: [0.2, 0.6], lambda_pose: 9.0, ..RefineConfig::default() };
+    /// assert_eq!(c.at_step(0).lambda_pose, 1.0);
+    /// assert_eq!(c.at_step(20).lambda_pose, 1.0);
+    /// assert_eq!(c.at_step(40).lambda_pose, 5.0);
+    /// assert_eq!(c.at_step(60).lambda_pose, 9.0);
+    /// assert_eq!(c.at_step(500).lambda_pose, 9.0);
+    /// let sharp = RefineConfig { penalty_ramp: [0.0, 0.0], ..c };
+    /// assert_eq!(sharp.at_step(0).lambda_pose, 9.0);
+    /// ```
+    pub fn at_step(&self, step: usize) -> RefineConfig {
+        let [from, to] = self.penalty_ramp.map(|share| share * self.steps as f64);
+        let t = step as f64;
+        let r = if t >= to {
+            1.0
+        } else if t <= from {
+            0.0
+        } else {
+            (t - from) / (to - from)
+        };
+        let rise = |lambda: f64| lambda.min(1.0) + (lambda - lambda.min(1.0)) * r;
+        RefineConfig {
+            lambda_pose: rise(self.lambda_pose),
+            lambda_edge: rise(self.lambda_edge),
+            ..self.clone()
+        }
+    }
+
     /// The learning rate's factor at step `step` (see [`RefineConfig::steps`]).
     ///
     /// # Example

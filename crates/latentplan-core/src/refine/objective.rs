@@ -32,17 +32,21 @@ pub struct RefineStats {
 pub(super) struct Draw {
     pub(super) z: Vec<DVec2>,
     pub(super) z_next: Vec<DVec2>,
+    /// Where along each edge the edge term looks: one point in each third, drawn anew each
+    /// step, so that over the steps every point of an edge is checked (fixed points would let
+    /// an edge jump a thin obstacle between them).
+    pub(super) along: Vec<[f64; 3]>,
     pub(super) target: Vec<DVec2>,
     pub(super) directions: Vec<DVec2>,
 }
 
 impl Draw {
-    /// Draws `batch` latents with a neighbour each, `batch` samples of `target` and
-    /// `projections` directions.
+    /// Draws `batch` latents with a neighbour each, `batch` samples of the target's grid
+    /// points `cover` ([`Target::cover_points`]) and `projections` directions.
     pub(super) fn new(
         batch: usize,
         projections: usize,
-        target: &Target,
+        cover: &[usize],
         rng: &mut ChaCha8Rng,
     ) -> Draw {
         let m = (batch as f64).sqrt().ceil() as usize;
@@ -63,13 +67,19 @@ impl Draw {
             z.push(p);
             z_next.push(q);
         }
-        let target = (0..batch).map(|_| target.sample(rng)).collect();
+        let along = (0..batch)
+            .map(|_| std::array::from_fn(|k| (k as f64 + rng.random::<f64>()) / 3.0))
+            .collect();
+        let target = (0..batch)
+            .map(|_| super::target::sample(cover, rng))
+            .collect();
         let directions = (0..projections)
             .map(|_| DVec2::from_angle(rng.random_range(0.0..std::f64::consts::TAU)))
             .collect();
         Draw {
             z,
             z_next,
+            along,
             target,
             directions,
         }
@@ -149,7 +159,7 @@ pub(super) fn objective(
     let mut stretch = 0.0;
     let h_deg = |i: usize| deg(draw.z_next[i] - draw.z[i]).length();
     for i in 0..n {
-        for t in [0.25, 0.5, 0.75] {
+        for t in draw.along[i] {
             let (v, g) = penetration(p[i].lerp(p_next[i], t));
             edge += v;
             grad[i] += c.lambda_edge * (1.0 - t) * g / (3 * n) as f64;
@@ -212,7 +222,7 @@ mod tests {
             ..RefineConfig::default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let draw = Draw::new(c.batch, c.projections, &target, &mut rng);
+        let draw = Draw::new(c.batch, c.projections, &target.cover_points(0.0), &mut rng);
         // Points around the obstacle's C-space image, spread so that every term is active.
         let out: Vec<DVec2> = (0..2 * c.batch)
             .map(|k| DVec2::new(0.3 + 0.02 * k as f64, 0.2 + 0.011 * k as f64))

@@ -20,6 +20,8 @@ pub struct Refiner {
     optim: ModuleOptimizer,
     config: RefineConfig,
     target: Target,
+    /// The target's grid points the cover term samples ([`RefineConfig::cover_depth_deg`]).
+    cover: Vec<usize>,
     rng: ChaCha8Rng,
     device: Device,
     steps: usize,
@@ -43,15 +45,18 @@ impl Refiner {
     /// `truth`) toward `target`.
     pub fn new(map: &SceneGenerator, target: Target, config: RefineConfig) -> Refiner {
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let cover = target.cover_points(config.cover_depth_deg);
         let (start, started_from) = match config.start {
             Start::Shipped => (map.clone(), Start::Shipped),
             Start::Identity => (map.identity_like(), Start::Identity),
             Start::Auto => {
-                let draw = Draw::new(config.batch, config.projections, &target, &mut rng);
+                let draw = Draw::new(config.batch, config.projections, &cover, &mut rng);
                 let identity = map.identity_like();
+                // The fast inference path (burn's forward pass within 1e-5, a few times faster).
+                let z: Vec<_> = draw.z.iter().chain(&draw.z_next).copied().collect();
                 let score = |g: &SceneGenerator| {
-                    let out = to_points(g.forward(draw.input(&model::device())));
-                    objective(&config, &target, &draw, &out).0.total
+                    let out = g.map_normalized(&z);
+                    objective(&config.at_step(0), &target, &draw, &out).0.total
                 };
                 if score(&identity) < score(map) {
                     (identity, Start::Identity)
@@ -65,6 +70,7 @@ impl Refiner {
             net: start.net().clone().fork(&device).train(),
             optim: AdamConfig::new().with_epsilon(1e-8).init(),
             target,
+            cover,
             rng,
             device,
             steps: 0,
@@ -103,8 +109,8 @@ impl Refiner {
     /// One optimiser step.
     pub fn step(&mut self) -> RefineStats {
         let t0 = Instant::now();
-        let c = &self.config;
-        let draw = Draw::new(c.batch, c.projections, &self.target, &mut self.rng);
+        let c = &self.config.at_step(self.steps);
+        let draw = Draw::new(c.batch, c.projections, &self.cover, &mut self.rng);
         let out = self.net.forward(draw.input(&self.device)); // [2n, 2]
         let values = to_points(out.clone().detach());
         let (mut stats, grad) = objective(c, &self.target, &draw, &values);

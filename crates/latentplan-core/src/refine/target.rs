@@ -47,14 +47,31 @@ impl Target {
         Target { piece, field }
     }
 
-    /// A uniform sample of the piece (normalised joints): a grid point of it, jittered within
-    /// its 1° cell.
-    pub(super) fn sample(&self, rng: &mut ChaCha8Rng) -> DVec2 {
-        let k = self.piece.points[rng.random_range(0..self.piece.points.len())];
-        let q = JointGrid::EVALUATION.point(k)
-            + DVec2::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
-        kinematics::normalize(kinematics::clamp_to_limits(q))
+    /// The piece's grid points at least `depth` degrees inside it (by its signed distance),
+    /// the samples the cover term pulls the map toward; all of them where none is that deep.
+    pub(super) fn cover_points(&self, depth: f64) -> Vec<usize> {
+        let inner: Vec<usize> = self
+            .piece
+            .points
+            .iter()
+            .copied()
+            .filter(|&k| f64::from(self.field.at(k)) >= depth)
+            .collect();
+        if inner.is_empty() {
+            self.piece.points.clone()
+        } else {
+            inner
+        }
     }
+}
+
+/// A uniform sample of grid points `points` (normalised joints): one of them, jittered within
+/// its 1° cell.
+pub(super) fn sample(points: &[usize], rng: &mut ChaCha8Rng) -> DVec2 {
+    let k = points[rng.random_range(0..points.len())];
+    let q = JointGrid::EVALUATION.point(k)
+        + DVec2::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
+    kinematics::normalize(kinematics::clamp_to_limits(q))
 }
 
 #[cfg(test)]
@@ -62,6 +79,27 @@ mod tests {
     use super::*;
     use crate::collision::CollisionChecker;
     use crate::mask::Mask;
+
+    #[test]
+    fn cover_points_lie_deep_inside_the_piece_or_are_the_whole_piece() {
+        let mask = super::super::testing::obstacle_scene();
+        let truth = crate::cspace::CSpace::compute_with(
+            &CollisionChecker::new(&mask),
+            JointGrid::EVALUATION,
+        );
+        let target = Target::new(&truth, None).expect("free space");
+        let all = &target.piece.points;
+        assert_eq!(&target.cover_points(0.0), all);
+        let deep = target.cover_points(2.0);
+        assert!(!deep.is_empty() && deep.len() < all.len());
+        let piece: std::collections::HashSet<usize> = all.iter().copied().collect();
+        assert!(
+            deep.iter()
+                .all(|&k| target.field.at(k) >= 2.0 && piece.contains(&k))
+        );
+        // Deeper than any point: the whole piece, not nothing to sample.
+        assert_eq!(&target.cover_points(1e9), all);
+    }
 
     #[test]
     fn a_scene_without_free_space_is_an_error() {

@@ -26,11 +26,17 @@ pub(super) fn obstacle_scene() -> Mask {
     .mask()
 }
 
-/// A configuration that refines quickly.
+/// A configuration that refines quickly, with mild penalties: the default weights are tuned
+/// for the shipped generator over a 300-step budget, and on this small fresh network they fold
+/// the map onto a corner for the first hundred steps before it spreads again.
 pub(super) fn quick() -> RefineConfig {
     RefineConfig {
         batch: 256,
         lr: 5e-3,
+        margin_deg: 1.0,
+        cover_depth_deg: 0.0,
+        lambda_pose: 1.0,
+        lambda_edge: 1.0,
         ..RefineConfig::default()
     }
 }
