@@ -52,6 +52,8 @@ for (const [name, options] of [
   const ready = await waitFor("LP_READY", 90_000);
   await page.screenshot({ path: join(out, `${name}-shipped.png`) });
   const adapted = await waitFor("LP_ADAPTED", 120_000);
+  const setup = lines.find((t) => t.includes("LP_ADAPT_START"));
+  const firstSteps = lines.find((t) => t.includes("LP_ADAPT_FIRST"));
   const frames = await waitFor("LP_ADAPT_FRAMES", 5_000);
   await page.waitForTimeout(1500);
   await page.screenshot({ path: join(out, `${name}-adapted.png`) });
@@ -59,7 +61,19 @@ for (const [name, options] of [
     ready_at_ms: ready && field(ready, "at"),
     adapted_at_ms: adapted && field(adapted, "at"),
     refine_ms: adapted && field(adapted, "refine"),
-    adapt_frames: frames && { n: field(frames, "frames"), median_ms: field(frames, "median"), max_ms: field(frames, "max") },
+    choose_ms: adapted && field(adapted, "choose"),
+    adapt_start_at_ms: setup && field(setup, "at"),
+    setup_ms: setup && field(setup, "setup"),
+    // The first adapted map is drawn on the frame of the first steps.
+    first_steps: firstSteps && { at_ms: field(firstSteps, "at"), steps: field(firstSteps, "steps"), ms: field(firstSteps, "ms") },
+    adapt_frames: frames && {
+      n: field(frames, "frames"),
+      median_ms: field(frames, "median"),
+      p90_ms: field(frames, "p90"),
+      max_ms: field(frames, "max"),
+      slowest: field(frames, "slowest"),
+      first_ms: field(frames, "first"),
+    },
     errors: lines.filter((t) => /panicked|error/i.test(t) && !/LP_/.test(t)),
   };
   await context.close();

@@ -157,11 +157,17 @@ pub(super) fn log_times(what: &str, times: &mut Vec<f64>) {
         return;
     }
     let mut v = std::mem::take(times);
+    // Which frame was the slowest (0: the first), before sorting loses the order.
+    let slowest = (0..v.len())
+        .max_by(|&a, &b| v[a].total_cmp(&v[b]))
+        .unwrap_or(0);
+    let first = v[0];
     v.sort_by(f64::total_cmp);
     log::info!(
-        "{what}={} median={:.2}ms max={:.2}ms",
+        "{what}={} median={:.2}ms p90={:.2}ms max={:.2}ms slowest={slowest} first={first:.2}ms",
         v.len(),
         v[v.len() / 2],
+        v[v.len() * 9 / 10],
         v[v.len() - 1]
     );
 }

@@ -5,6 +5,7 @@
 use super::{FULL, Inputs, Pipeline, shipped_map};
 use crate::platform::now_ms;
 use latentplan_core::collision::CollisionChecker;
+use latentplan_core::cspace::TargetPiece;
 use latentplan_core::latent::LatentMap;
 use latentplan_core::model::SceneGenerator;
 use latentplan_core::refine::{Choice, Choosing, RefineConfig, Refiner, Target};
@@ -56,6 +57,35 @@ pub(super) struct Adapting {
 }
 
 impl Adapting {
+    /// Starts adapting the shipped map of `pipe` toward `piece`, for start and goal at grid
+    /// points `query`: a refiner from the shipped G, no step done yet.
+    fn begin(pipe: &mut Pipeline, piece: TargetPiece, query: (usize, usize)) {
+        let Some(shipped) = &pipe.shipped else {
+            return;
+        };
+        let t = now_ms();
+        let config = RefineConfig {
+            steps: pipe.adapt_budget,
+            ..RefineConfig::default()
+        };
+        pipe.adapting = Some(Adapting {
+            refiner: Refiner::new(shipped, Target::from_piece(piece), config),
+            query,
+            choosing: None,
+            choice: None,
+            final_shown: false,
+        });
+        log::info!(
+            "LP_ADAPT_START at={:.1}ms setup={:.1}ms",
+            now_ms(),
+            now_ms() - t
+        );
+        pipe.adaptation = Adaptation::Running {
+            steps: 0,
+            of: pipe.adapt_budget,
+        };
+    }
+
     /// The choice between `shipped` and the adapted map by the exact check, scored a part per
     /// call within `budget_ms` (adding the time to `spent_ms`); `None` until both are scored.
     pub(super) fn choose(
@@ -122,18 +152,10 @@ impl Pipeline {
             match self.adapting.as_mut() {
                 Some(a) if a.refiner.target().piece == piece => a.query = query,
                 _ => {
-                    let target = Target::from_piece(piece);
-                    let config = RefineConfig {
-                        steps: self.adapt_budget,
-                        ..RefineConfig::default()
-                    };
-                    self.adapting = Some(Adapting {
-                        refiner: Refiner::new(shipped, target, config),
-                        query,
-                        choosing: None,
-                        choice: None,
-                        final_shown: false,
-                    });
+                    // The set-up (the target's field, the start's scoring) has a frame of its
+                    // own; the steps begin on the next.
+                    Adapting::begin(self, piece, query);
+                    return true;
                 }
             }
         }
@@ -152,6 +174,13 @@ impl Pipeline {
             }
             self.timings.adapt_steps = steps;
             self.timings.adapt = now_ms() - t;
+            if done == 0 {
+                log::info!(
+                    "LP_ADAPT_FIRST at={:.1}ms steps={steps} ms={:.1}",
+                    now_ms(),
+                    self.timings.adapt
+                );
+            }
         }
         let steps = a.refiner.steps();
         if steps < self.adapt_budget {
