@@ -183,18 +183,11 @@ fn wrap_deg(a: f64) -> f64 {
     a
 }
 
-/// An upper bound of how far any point of the arm moves along the straight joint-space segment
-/// from `a` to `b` (workspace units).
+/// For each link, an upper bound of how far any of its points moves along the straight
+/// joint-space segment from `a` to `b` (workspace units; the second is also the whole arm's).
 ///
 /// A point on link 1 at radius `r ≤ 1` travels `r·|Δθ1|`; a point on link 2 at distance
 /// `s ≤ 1` from the elbow travels at most `|Δθ1| + s·|Δθ1 + Δθ2|` (arc lengths bound chords).
-pub fn max_displacement(a: Joints, b: Joints) -> f64 {
-    link_displacements(a, b)[1]
-}
-
-/// For each link, an upper bound of how far any of its points moves along the straight
-/// joint-space segment from `a` to `b` (workspace units): `|Δθ1|` for link 1 (a point at radius
-/// `r ≤ 1` travels `r·|Δθ1|`), [`max_displacement`] for link 2.
 pub fn link_displacements(a: Joints, b: Joints) -> [f64; 2] {
     let d = (b - a) * (std::f64::consts::PI / 180.0);
     [
@@ -285,7 +278,7 @@ mod tests {
             b1 in THETA1_MIN..=THETA1_MAX, b2 in THETA2_MIN..=THETA2_MAX, t in 0.0f64..=1.0,
         ) {
             let (a, b) = (Joints::new(a1, a2), Joints::new(b1, b2));
-            let bound = max_displacement(a, b);
+            let bound = link_displacements(a, b)[1];
             let (pa, pm) = (forward(a), forward(a.lerp(b, t)));
             prop_assert!((pm.elbow - pa.elbow).length() <= bound + 1e-9);
             prop_assert!((pm.tip - pa.tip).length() <= bound + 1e-9);

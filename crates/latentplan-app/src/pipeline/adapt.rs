@@ -57,35 +57,6 @@ pub(super) struct Adapting {
 }
 
 impl Adapting {
-    /// Starts adapting the shipped map of `pipe` toward `piece`, for start and goal at grid
-    /// points `query`: a refiner from the shipped G, no step done yet.
-    fn begin(pipe: &mut Pipeline, piece: TargetPiece, query: (usize, usize)) {
-        let Some(shipped) = &pipe.shipped else {
-            return;
-        };
-        let t = now_ms();
-        let config = RefineConfig {
-            steps: pipe.adapt_budget,
-            ..RefineConfig::default()
-        };
-        pipe.adapting = Some(Adapting {
-            refiner: Refiner::new(shipped, Target::from_piece(piece), config),
-            query,
-            choosing: None,
-            choice: None,
-            final_shown: false,
-        });
-        log::info!(
-            "LP_ADAPT_START at={:.1}ms setup={:.1}ms",
-            now_ms(),
-            now_ms() - t
-        );
-        pipe.adaptation = Adaptation::Running {
-            steps: 0,
-            of: pipe.adapt_budget,
-        };
-    }
-
     /// The choice between `shipped` and the adapted map by the exact check, scored a part per
     /// call within `budget_ms` (adding the time to `spent_ms`); `None` until both are scored.
     pub(super) fn choose(
@@ -154,7 +125,7 @@ impl Pipeline {
                 _ => {
                     // The set-up (the target's field, the start's scoring) has a frame of its
                     // own; the steps begin on the next.
-                    Adapting::begin(self, piece, query);
+                    self.begin_adapting(piece, query);
                     return true;
                 }
             }
@@ -219,6 +190,32 @@ impl Pipeline {
         };
         self.show_map(map, adapted);
         true
+    }
+
+    /// Starts adapting the shipped map toward `piece`, for start and goal at grid points
+    /// `query`: a refiner from the shipped G, no step done yet.
+    fn begin_adapting(&mut self, piece: TargetPiece, query: (usize, usize)) {
+        let Some(shipped) = &self.shipped else {
+            return;
+        };
+        let t = now_ms();
+        let config = RefineConfig {
+            steps: self.adapt_budget,
+            ..RefineConfig::default()
+        };
+        self.adapting = Some(Adapting {
+            refiner: Refiner::new(shipped, Target::from_piece(piece), config),
+            query,
+            choosing: None,
+            choice: None,
+            final_shown: false,
+        });
+        let now = now_ms();
+        log::info!("LP_ADAPT_START at={now:.1}ms setup={:.1}ms", now - t);
+        self.adaptation = Adaptation::Running {
+            steps: 0,
+            of: self.adapt_budget,
+        };
     }
 
     /// Makes `map` the scene's map (`adapted`: the adapted one): the grid is mapped again, the

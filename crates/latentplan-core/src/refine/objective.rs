@@ -85,12 +85,15 @@ impl Draw {
         }
     }
 
+    /// The latents then their neighbours: the rows of [`Draw::input`].
+    pub(super) fn latents(&self) -> impl Iterator<Item = DVec2> + '_ {
+        self.z.iter().chain(&self.z_next).copied()
+    }
+
     /// The latents then their neighbours, `[2 · batch, 2]`.
     pub(super) fn input(&self, device: &Device) -> Tensor<2> {
         let flat: Vec<f32> = self
-            .z
-            .iter()
-            .chain(&self.z_next)
+            .latents()
             .flat_map(|p| [p.x as f32, p.y as f32])
             .collect();
         Tensor::from_data(TensorData::new(flat, [2 * self.z.len(), 2]), device)

@@ -53,7 +53,7 @@ impl Refiner {
                 let draw = Draw::new(config.batch, config.projections, &cover, &mut rng);
                 let identity = map.identity_like();
                 // The fast inference path (burn's forward pass within 1e-5, a few times faster).
-                let z: Vec<_> = draw.z.iter().chain(&draw.z_next).copied().collect();
+                let z: Vec<_> = draw.latents().collect();
                 let score = |g: &SceneGenerator| {
                     let out = g.map_normalized(&z);
                     objective(&config.at_step(0), &target, &draw, &out).0.total
