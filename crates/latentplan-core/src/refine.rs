@@ -40,6 +40,16 @@
 //! to 86 % valid, at a coverage of 0.79 instead of 0.87 (`docs/planning.md`, "Tuning the
 //! objective").
 //!
+//! One more thing the objective's gradient needs: `G`'s output is squashed,
+//! `sigmoid(logit(z) + Δ)`, so the gradient reaching a generated coordinate `p` is scaled by
+//! `p(1 − p)`, about 0.003 at the latent grid's outer cells. Those latents hardly moved off
+//! the joint-limit box's edge, and where that edge is in collision they stayed in it (black
+//! rows along the latent view's border). The step scales the gradient back up by
+//! `0.25 / (p(1 − p))`, at most [`RefineConfig::border_gain`] (40). Over four seeds on the same
+//! seven scenes, precision rose from 0.986 to 0.993 and edge precision from 0.991 to 0.994, at
+//! a coverage of 0.775 instead of 0.787; latent A*'s valid share did not change (293 against
+//! 295 of 350, where seeds alone spread it over 282–303).
+//!
 //! # Start
 //! [`Start::Shipped`] starts from `G`'s own map, [`Start::Identity`] from `θ = z` with `G`'s
 //! hidden features ([`SceneGenerator::identity_like`]), and [`Start::Auto`] from whichever of

@@ -51,6 +51,11 @@ pub struct RefineConfig {
     /// weight from the start). Hard penalties from the first step fold a leaking map onto a
     /// corner of the target; the ramp lets the cover term spread it first.
     pub penalty_ramp: [f64; 2],
+    /// The most the objective's gradient at a generated coordinate `p` is scaled up by, to
+    /// undo the output squash's `p(1 − p)` ([`RefineConfig::border_gain_at`]; 1: not at all).
+    /// Without it the latents along the square's border barely move off the joint-limit box's
+    /// edge, even where that edge is in collision.
+    pub border_gain: f64,
     /// Weight of the stretch term.
     pub lambda_stretch: f64,
     /// Stretch beyond which the stretch term starts (1: the identity map's).
@@ -75,6 +80,7 @@ impl Default for RefineConfig {
             lambda_pose: 8.0,
             lambda_edge: 8.0,
             penalty_ramp: [0.0, 0.5],
+            border_gain: 40.0,
             lambda_stretch: 0.1,
             max_stretch: 3.0,
             start: Start::Auto,
@@ -115,6 +121,29 @@ impl RefineConfig {
             lambda_edge: rise(self.lambda_edge),
             ..self.clone()
         }
+    }
+
+    /// The gradient's scale at a generated coordinate `p` (normalised, in `[0, 1]`): the
+    /// squash's slope at the centre over its slope at `p`, `0.25 / (p(1 − p))`, at most
+    /// [`RefineConfig::border_gain`].
+    ///
+    /// # Example
+    /// ```
+    /// use latentplan_core::refine::RefineConfig;
+    /// let c = RefineConfig { border_gain: 10.0, ..RefineConfig::default() };
+    /// assert_eq!(c.border_gain_at(0.5), 1.0);
+    /// assert!((c.border_gain_at(0.1) - 0.25 / 0.09).abs() < 1e-12);
+    /// assert_eq!(c.border_gain_at(0.001), 10.0);
+    /// assert_eq!(c.border_gain_at(1.0), 10.0);
+    /// let off = RefineConfig { border_gain: 1.0, ..c };
+    /// assert_eq!(off.border_gain_at(0.01), 1.0);
+    /// ```
+    pub fn border_gain_at(&self, p: f64) -> f64 {
+        let slope = p * (1.0 - p);
+        if slope <= 0.0 {
+            return self.border_gain.max(1.0);
+        }
+        (0.25 / slope).clamp(1.0, self.border_gain.max(1.0))
     }
 
     /// The learning rate's factor at step `step` (see [`RefineConfig::steps`]).

@@ -114,7 +114,17 @@ impl Refiner {
         let out = self.net.forward(draw.input(&self.device)); // [2n, 2]
         let values = to_points(out.clone().detach());
         let (mut stats, grad) = objective(c, &self.target, &draw, &values);
-        let flat: Vec<f32> = grad.iter().flat_map(|g| [g.x as f32, g.y as f32]).collect();
+        // Undo the squash's p(1 − p) where it would pin the latents along the border.
+        let flat: Vec<f32> = grad
+            .iter()
+            .zip(&values)
+            .flat_map(|(g, p)| {
+                [
+                    (g.x * c.border_gain_at(p.x)) as f32,
+                    (g.y * c.border_gain_at(p.y)) as f32,
+                ]
+            })
+            .collect();
         let grad = Tensor::<2>::from_data(TensorData::new(flat, [grad.len(), 2]), &self.device);
         let surrogate = out.mul(grad).sum();
         let grads = GradientsParams::from_grads(surrogate.backward(), &self.net);
