@@ -29,6 +29,16 @@ fn bench(c: &mut Criterion) {
     c.bench_function("cspace_1deg_40_obstacles_prepared", |b| {
         b.iter(|| CSpace::compute_with(black_box(&checker), JointGrid::EVALUATION))
     });
+    // Its free pieces, as the app finds them after every edit.
+    let cspace = CSpace::compute(&m, JointGrid::EVALUATION);
+    eprintln!("its free pieces: {}", cspace.free_components().len());
+    c.bench_function("cspace_free_components_40_obstacles", |b| {
+        b.iter(|| black_box(&cspace).free_components())
+    });
+    let empty = CSpace::compute(&mask::Mask::EMPTY, JointGrid::EVALUATION);
+    c.bench_function("cspace_free_components_empty", |b| {
+        b.iter(|| black_box(&empty).free_components())
+    });
 
     // The same labels by parry2d: each link segment against each occupied cell's cuboid.
     use parry2d::math::{Pose, Vector};

@@ -1,8 +1,6 @@
 //! The free space of a C-space in pieces: its 4-connected free components, the largest ones,
 //! the target piece of a map, and the components joined by free joint segments.
 
-use pathfinding::directed::bfs::bfs_reach;
-
 use super::{CSpace, JointGrid};
 use crate::collision::CollisionChecker;
 use crate::kinematics::Joints;
@@ -12,37 +10,47 @@ impl CSpace {
     /// time, so a component's points are joined through free points only), largest first;
     /// each component lists its grid indices ascending.
     pub fn free_components(&self) -> Vec<Vec<usize>> {
+        // A flood fill labels the points, then one pass in index order lists each piece
+        // ascending. (pathfinding's `bfs_reach` keeps its visited nodes in a hash set: that,
+        // and sorting each piece, took 2.5 ms on the empty scene, a tenth of a drag update in
+        // the browser.)
+        const NONE: u32 = u32::MAX;
         let (n1, n2) = (self.grid.n1, self.grid.n2);
-        let free = |k: usize| !self.collides[k];
-        let mut seen = vec![false; self.collides.len()];
-        let mut components = Vec::new();
-        for start in 0..self.collides.len() {
-            if seen[start] || !free(start) {
+        let mut label = vec![NONE; self.collides.len()];
+        let mut sizes: Vec<usize> = Vec::new();
+        let mut stack = Vec::new();
+        for start in 0..label.len() {
+            if label[start] != NONE || self.collides[start] {
                 continue;
             }
-            let mut component: Vec<usize> = bfs_reach(start, |&k| {
+            let id = u32::try_from(sizes.len()).unwrap_or(NONE - 1);
+            let mut size = 0;
+            label[start] = id;
+            stack.push(start);
+            while let Some(k) = stack.pop() {
+                size += 1;
                 let (i, j) = (k / n2, k % n2);
-                let mut next = Vec::with_capacity(4);
-                if i > 0 {
-                    next.push(k - n2);
+                let neighbours = [
+                    (i > 0).then(|| k - n2),
+                    (i + 1 < n1).then(|| k + n2),
+                    (j > 0).then(|| k - 1),
+                    (j + 1 < n2).then(|| k + 1),
+                ];
+                for m in neighbours.into_iter().flatten() {
+                    if label[m] == NONE && !self.collides[m] {
+                        label[m] = id;
+                        stack.push(m);
+                    }
                 }
-                if i + 1 < n1 {
-                    next.push(k + n2);
-                }
-                if j > 0 {
-                    next.push(k - 1);
-                }
-                if j + 1 < n2 {
-                    next.push(k + 1);
-                }
-                next.into_iter().filter(|&m| free(m))
-            })
-            .collect();
-            component.sort_unstable();
-            for &k in &component {
-                seen[k] = true;
             }
-            components.push(component);
+            sizes.push(size);
+        }
+        let mut components: Vec<Vec<usize>> =
+            sizes.iter().map(|&n| Vec::with_capacity(n)).collect();
+        for (k, &id) in label.iter().enumerate() {
+            if id != NONE {
+                components[id as usize].push(k);
+            }
         }
         // Stable: equal sizes keep the order of their first grid point.
         components.sort_by_key(|c| std::cmp::Reverse(c.len()));
