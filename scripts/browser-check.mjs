@@ -87,7 +87,19 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
       pipelineMs: stats(timing.map((l) => field(l.text, "mask_update"))),
       frameMs: stats(timing.map((l) => field(l.text, "frame"))),
       cspaceMs: stats(timing.map((l) => field(l.text, "cspace"))),
+      conditionMs: stats(timing.map((l) => field(l.text, "condition"))),
+      piecesMs: stats(timing.map((l) => field(l.text, "pieces"))),
+      nodesMs: stats(timing.map((l) => field(l.text, "nodes"))),
+      planMs: stats(timing.map((l) => field(l.text, "plan"))),
       inferenceMs: stats(timing.map((l) => field(l.text, "inference"))),
+      // How many drag updates mapped each grid size (latents): the coarse grid goes first
+      // where the full one would not fit the frame budget.
+      latentsMapped: timing.reduce((n, l) => {
+        const m = l.text.match(/inference=[-0-9.]+ms\/([0-9]+)/);
+        const k = m ? m[1] : "?";
+        n[k] = (n[k] ?? 0) + 1;
+        return n;
+      }, {}),
       moveToSecondRafMs: stats(frameWall),
       sample: timing.slice(0, 3).map((l) => l.text),
     };

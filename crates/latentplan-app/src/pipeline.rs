@@ -81,12 +81,19 @@ pub struct Collision {
 /// Costs of the last run of each stage, in milliseconds.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Timings {
-    /// Checker and exact C-space.
+    /// Everything a new mask costs before mapping: the condition folded into the shipped
+    /// generator, the checker, the exact C-space and its free pieces.
     pub cspace: f64,
+    /// Of which the condition folded into the shipped generator.
+    pub condition: f64,
+    /// Of which the free pieces.
+    pub pieces: f64,
     /// Generator on the latent grid.
     pub inference: f64,
     /// Latents in that run.
     pub inference_count: usize,
+    /// The exact check of each of those latents' configurations.
+    pub node_checks: f64,
     /// Planning: endpoint checks, inversion, search and validation.
     pub plan: f64,
     /// The search alone.
@@ -154,7 +161,7 @@ pub struct Pipeline {
     pub path_rev: u64,
     /// Stage costs.
     pub timings: Timings,
-    /// Measured inference cost per latent (ms), for scheduling.
+    /// Measured cost of mapping a latent and checking its configuration (ms), for scheduling.
     per_latent_ms: Option<f64>,
 }
 
@@ -313,9 +320,11 @@ impl Pipeline {
             worked = true;
         }
         if self.grid().is_none() {
+            // The full grid only where it fits what the new mask's C-space left of the budget.
+            let left = budget_ms - (now_ms() - t0);
             let fits = |n: usize| {
                 self.per_latent_ms
-                    .is_some_and(|c| c * (n * n) as f64 <= budget_ms)
+                    .is_some_and(|c| c * (n * n) as f64 <= left)
             };
             let n = if fits(FULL) { FULL } else { COARSE };
             self.map_grid(n);
@@ -365,8 +374,11 @@ impl Pipeline {
     fn set_mask(&mut self, mask: Mask) {
         let t = now_ms();
         self.shipped = self.source.scene(&mask);
+        self.timings.condition = now_ms() - t;
         self.map = shipped_map(self.shipped.as_ref());
         self.ctx = PlanContext::new(&mask, self.map.clone());
+        self.ctx.cspace();
+        let t_pieces = now_ms();
         let pieces = self.ctx.cspace().free_components();
         self.free_pieces = pieces.iter().map(Vec::len).collect();
         self.piece_of = vec![u32::MAX; self.ctx.cspace().grid.len()];
@@ -375,6 +387,7 @@ impl Pipeline {
                 self.piece_of[k] = u32::try_from(i).unwrap_or(u32::MAX);
             }
         }
+        self.timings.pieces = now_ms() - t_pieces;
         self.timings.cspace = now_ms() - t;
         self.adapting = None;
         self.adapted_shown = false;
@@ -392,13 +405,16 @@ impl Pipeline {
     fn map_grid(&mut self, n: usize) {
         let t = now_ms();
         let grid = LatentGrid::generate(&*self.map, n);
-        let dt = now_ms() - t;
-        self.per_latent_ms = Some(dt / grid.len() as f64);
-        self.timings.inference = dt;
-        self.timings.inference_count = grid.len();
+        let count = grid.len();
+        self.timings.inference = now_ms() - t;
+        self.timings.inference_count = count;
         self.ctx.set_map(self.map.clone(), Some(grid));
         // Every node's collision, for the views and for replanning.
+        let t_nodes = now_ms();
         self.ctx.node_collides();
+        self.timings.node_checks = now_ms() - t_nodes;
+        // What a grid costs a latent: the map and the node's exact check.
+        self.per_latent_ms = Some((now_ms() - t) / count as f64);
         self.map_rev += 1;
     }
 
@@ -524,6 +540,44 @@ mod tests {
         };
         assert!(p.update(&around, false, 1e9));
         assert!(p.collision.is_none(), "{:?}", p.path);
+    }
+
+    #[test]
+    fn a_drag_over_budget_maps_the_coarse_grid_then_the_full_one() {
+        let scene = |x: f64| {
+            Scene::from_json(&format!(
+                r#"{{"version": 1, "obstacles": [{{"circle": {{"center": [{x}, 0.0], "radius": 0.2}}}}]}}"#
+            ))
+            .expect("valid scene")
+            .mask()
+        };
+        let mut p = Pipeline::new(MapSource::Identity);
+        let inputs = Inputs {
+            mask: scene(1.4),
+            start: Joints::new(-60.0, 30.0),
+            goal: Joints::new(60.0, 30.0),
+            planner: PlannerKind::LatentAstar,
+            criterion: Criterion::Joint,
+            adapt: false,
+            replan: false,
+            seed: 0,
+        };
+        p.update(&inputs, false, 1e9);
+        assert_eq!(p.grid_n(), FULL);
+        // A dragging frame with no time left: the coarse grid, planned on, and more to come.
+        let moved = Inputs {
+            mask: scene(1.0),
+            ..inputs
+        };
+        assert_ne!(moved.mask, inputs.mask);
+        assert!(p.update(&moved, true, 0.0));
+        assert_eq!(p.grid_n(), COARSE);
+        assert_eq!(p.timings.plan_grid, COARSE);
+        assert!(p.pending());
+        // The next frame, with time: the full grid, replanned on it.
+        assert!(p.update(&moved, true, 1e9));
+        assert_eq!(p.grid_n(), FULL);
+        assert_eq!(p.timings.plan_grid, FULL);
     }
 
     #[test]

@@ -11,10 +11,12 @@ use super::LatentPlanApp;
 impl LatentPlanApp {
     /// Runs the pipeline for this frame and logs the timing of obstacle edits.
     pub(super) fn update_pipeline(&mut self, ctx: &egui::Context) {
-        let budget = if cfg!(target_arch = "wasm32") {
-            40.0
-        } else {
-            12.0
+        // A drag's update within two 60 Hz frames in the browser (the coarse grid first where
+        // the full one would not fit), one natively.
+        let budget = match (cfg!(target_arch = "wasm32"), self.doc.interacting) {
+            (true, true) => 30.0,
+            (true, false) => 40.0,
+            (false, _) => 12.0,
         };
         let inputs = self.doc.inputs();
         let before = self.doc.pipe.cspace_rev;
@@ -25,11 +27,14 @@ impl LatentPlanApp {
                 self.drag_updates.push(t.mask_update);
             }
             self.timing_log = Some(format!(
-                "LP_TIMING mask_update={:.2}ms cspace={:.2}ms inference={:.2}ms/{} plan={:.2}ms validate={:.2}ms dragging={}",
+                "LP_TIMING mask_update={:.2}ms cspace={:.2}ms condition={:.2}ms pieces={:.2}ms inference={:.2}ms/{} nodes={:.2}ms plan={:.2}ms validate={:.2}ms dragging={}",
                 t.mask_update,
                 t.cspace,
+                t.condition,
+                t.pieces,
                 t.inference,
                 t.inference_count,
+                t.node_checks,
                 t.plan,
                 t.validate,
                 self.doc.interacting
