@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod arena;
+pub mod chart;
 pub mod collision;
 pub mod cspace;
 pub mod dataset;

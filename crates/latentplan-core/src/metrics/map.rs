@@ -147,6 +147,50 @@ pub fn edge_precision(map: &dyn LatentMap, checker: &CollisionChecker) -> f64 {
     edge_precision_of(&map.map(&edge_latents()), checker)
 }
 
+/// The share of folded cells of configurations generated on the 128 × 128 cell-centre latent
+/// grid (as for [`edge_precision_of`]): the cells `(i, j)`–`(i + 1, j + 1)` whose generated
+/// quadrilateral has a negative signed area (θ1 right, θ2 up; z1 right, z2 up), over the
+/// 127 × 127 cells. A map that preserves orientation everywhere (a chart) has none.
+///
+/// # Panics
+/// When `thetas` does not hold 128 × 128 configurations (a bug in the caller).
+///
+/// # Example
+/// ```
+/// use latentplan_core::{latent::{IdentityMap, LatentMap}, metrics::map::{edge_latents, folded_share_of}};
+/// let thetas = IdentityMap.map(&edge_latents());
+/// assert_eq!(folded_share_of(&thetas), 0.0);
+/// // Mirroring θ1 folds every cell.
+/// let mirrored: Vec<_> = thetas.iter().map(|q| glam::DVec2::new(-q.x, q.y)).collect();
+/// assert_eq!(folded_share_of(&mirrored), 1.0);
+/// ```
+pub fn folded_share_of(thetas: &[Joints]) -> f64 {
+    let n = EDGE_GRID;
+    assert_eq!(thetas.len(), n * n, "folded cells need the 128 × 128 grid");
+    let mut folded = 0usize;
+    for i in 0..n - 1 {
+        for j in 0..n - 1 {
+            // Counter-clockwise in the latent square: (i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1).
+            let quad = [
+                thetas[i * n + j],
+                thetas[(i + 1) * n + j],
+                thetas[(i + 1) * n + j + 1],
+                thetas[i * n + j + 1],
+            ];
+            let area: f64 = (0..4).map(|k| quad[k].perp_dot(quad[(k + 1) % 4])).sum();
+            if area < 0.0 {
+                folded += 1;
+            }
+        }
+    }
+    folded as f64 / ((n - 1) * (n - 1)) as f64
+}
+
+/// The share of folded cells of `map` ([`folded_share_of`]).
+pub fn folded_share(map: &dyn LatentMap) -> f64 {
+    folded_share_of(&map.map(&edge_latents()))
+}
+
 /// Seeded start/goal pairs in one free piece, each with grid A*'s path length on the 1°
 /// C-space: the reference of [`PlanningPairs::score`].
 #[derive(Debug, Clone, PartialEq)]
@@ -242,6 +286,9 @@ pub struct MapMetrics {
     pub coverage: f64,
     /// Edge precision on the 128 × 128 latent grid.
     pub edge_precision: f64,
+    /// Share of folded cells on the 128 × 128 latent grid ([`folded_share_of`]).
+    #[serde(default)]
+    pub folded: f64,
     /// The target piece's share of the free grid points.
     pub target_share: f64,
 }
@@ -275,10 +322,12 @@ impl SceneTruth {
         let grid = JointGrid::EVALUATION;
         let samples = map.map(&latent::cell_centres(grid.n1, grid.n2));
         let free = self.cspace.free_count();
+        let edge_thetas = map.map(&edge_latents());
         MapMetrics {
             paper: score(&self.cspace, &self.checker, &samples),
             coverage: self.piece.as_ref().map_or(0.0, |p| coverage(p, &samples)),
-            edge_precision: edge_precision(map, &self.checker),
+            edge_precision: edge_precision_of(&edge_thetas, &self.checker),
+            folded: folded_share_of(&edge_thetas),
             target_share: match (&self.piece, free) {
                 (Some(p), f) if f > 0 => p.points.len() as f64 / f as f64,
                 _ => 0.0,

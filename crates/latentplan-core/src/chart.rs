@@ -1,0 +1,253 @@
+//! The exact chart of a free piece: a map from the latent square onto one piece of the scene's
+//! free joint space whose border runs along the piece's own boundary, so that no latent lies
+//! over an obstacle — what the cGAN's map cannot be while its output squash keeps the square's
+//! border on the joint box's border (a map whose border runs once around the box covers every
+//! point inside it, every C-space obstacle included).
+//!
+//! A chart exists for every piece of this arm: each C-space obstacle reaches the joint box's
+//! border (the poses where link 2 touches a point form a curve whose ends lie at θ2 = 0° or
+//! 180°, outside the limits, and link 1's contacts are whole θ2 columns), so no piece has a
+//! hole and every piece is a disk. It is built in five steps:
+//!
+//! 1. *mesh*: the piece's 1° grid points as pixels, four triangles each; a disk with one
+//!    boundary loop (where the 1° grid sees an obstacle as an island, a chain of pixels from it
+//!    to the boundary is cut away, and counted).
+//! 2. *margin*: the boundary loop pulled into the exact free space (clearance
+//!    [`CLEARANCE`], every loop segment free by the continuous check).
+//! 3. *harmonic*: the loop laid along the square's perimeter by arc length between four
+//!    canonical corners (the loop points nearest the joint box's corners), the interior
+//!    harmonic — a Tutte embedding, which folds nothing.
+//! 4. *equalise*: a density-equalising flow of the latent square, so that each latent cell
+//!    holds about the same joint area (fingers of the piece get their share of latents).
+//! 5. *locate*: any latent is mapped through the triangle holding it (barycentric weights).
+//!
+//! On the empty scene the chart is the identity stretched by half a degree at each border
+//! (the pixels of the border points reach 0.5° past the limits and are clamped back).
+
+mod equalise;
+mod harmonic;
+mod locate;
+mod margin;
+mod mesh;
+
+use glam::DVec2;
+use web_time::Instant;
+
+use crate::collision::CollisionChecker;
+use crate::cspace::{CSpace, JointGrid, TargetPiece};
+use crate::kinematics::{self, Joints};
+use crate::latent::LatentMap;
+use crate::mask::Mask;
+
+pub use margin::CLEARANCE;
+
+/// Rounds of density equalisation (the cartogram flow of step 4).
+pub const EQUALISE_ROUNDS: usize = 6;
+
+/// Why no chart could be made.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ChartError {
+    /// The scene leaves no free grid point.
+    #[error("the scene leaves no collision-free configuration to chart")]
+    NoFreeSpace,
+    /// The piece kept holes after cutting (not seen for this arm; a bug if it happens).
+    #[error("the free piece has holes that could not be cut open")]
+    Holes,
+    /// The sparse solve failed (not seen; the system is positive definite).
+    #[error("the harmonic embedding failed: {0}")]
+    Solve(String),
+}
+
+/// What building a chart did and took.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ChartStats {
+    /// Grid points of the target piece.
+    pub piece_points: usize,
+    /// Grid points the chart's mesh holds (fewer where a hole was cut open).
+    pub mesh_points: usize,
+    /// Mesh vertices and triangles.
+    pub vertices: usize,
+    /// Mesh triangles.
+    pub triangles: usize,
+    /// Vertices on the boundary loop.
+    pub boundary_vertices: usize,
+    /// Holes cut open (islands of the 1° grid).
+    pub holes_cut: usize,
+    /// Boundary vertices pulled deeper than the first step to keep clear of obstacles.
+    pub pulled_deeper: usize,
+    /// Boundary segments still colliding after pulling (0 for a boundary that is free).
+    pub colliding_boundary_segments: usize,
+    /// Interior corners that collided and were moved.
+    pub interior_moved: usize,
+    /// Density-equalisation rounds taken.
+    pub equalise_rounds: usize,
+    /// The product of the shares of each round's motion taken (1: every round whole).
+    pub equalise_share: f64,
+    /// The largest raster cell's density after equalisation, over the mean (1 is uniform).
+    pub density_peak: f64,
+    /// Milliseconds: mesh and margin, harmonic solve, equalisation, point location.
+    pub millis: [f64; 4],
+}
+
+impl ChartStats {
+    /// Total milliseconds to build.
+    pub fn total_millis(&self) -> f64 {
+        self.millis.iter().sum()
+    }
+}
+
+/// The exact chart of one free piece: a [`LatentMap`] onto the piece.
+///
+/// # Example
+/// ```
+/// use latentplan_core::{chart::Chart, latent::LatentMap, Scene, collision::CollisionChecker};
+/// let scene = Scene::from_json(
+///     r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.3], "radius": 0.3}}]}"#,
+/// ).unwrap();
+/// let mask = scene.mask();
+/// let chart = Chart::of_mask(&mask, None).expect("free space");
+/// let checker = CollisionChecker::new(&mask);
+/// let z = latentplan_core::latent::cell_centres(20, 20);
+/// // Every latent maps to a collision-free pose.
+/// assert!(chart.map(&z).iter().all(|&q| !checker.collides(q)));
+/// ```
+#[derive(Debug, Clone)]
+pub struct Chart {
+    latent: Vec<DVec2>,
+    joints: Vec<Joints>,
+    triangles: Vec<[u32; 3]>,
+    boundary: Vec<u32>,
+    locator: locate::Locator,
+    stats: ChartStats,
+}
+
+impl Chart {
+    /// The chart of the scene's target piece (the piece holding both `query` endpoints, else
+    /// the largest; see [`CSpace::target_piece`]).
+    ///
+    /// # Errors
+    /// [`ChartError::NoFreeSpace`] when every configuration collides.
+    pub fn of_mask(mask: &Mask, query: Option<(Joints, Joints)>) -> Result<Chart, ChartError> {
+        let checker = CollisionChecker::new(mask);
+        let cspace = CSpace::compute_with(&checker, JointGrid::EVALUATION);
+        let piece = cspace.target_piece(query).ok_or(ChartError::NoFreeSpace)?;
+        Chart::new(&checker, &piece)
+    }
+
+    /// The chart of `piece` (points of the 1° evaluation grid) on the scene of `checker`.
+    ///
+    /// # Errors
+    /// [`ChartError::NoFreeSpace`] for an empty piece.
+    pub fn new(checker: &CollisionChecker, piece: &TargetPiece) -> Result<Chart, ChartError> {
+        let clock = Instant::now();
+        let mut mesh = mesh::PieceMesh::new(&piece.points).map_err(|e| match e {
+            mesh::MeshError::Empty => ChartError::NoFreeSpace,
+            mesh::MeshError::Holes => ChartError::Holes,
+        })?;
+        let pulled = margin::pull_inside(&mut mesh, checker);
+        let t_mesh = clock.elapsed().as_secs_f64() * 1e3;
+
+        let clock = Instant::now();
+        let corners = harmonic::corners(&mesh);
+        let boundary_z = harmonic::boundary_latents(&mesh, corners);
+        let mut latent = harmonic::embed(&mesh, &boundary_z).map_err(|e| ChartError::Solve(e.0))?;
+        let t_solve = clock.elapsed().as_secs_f64() * 1e3;
+
+        let clock = Instant::now();
+        let weight: Vec<f64> = mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| kinematics::normalize(mesh.joints[v as usize]));
+                ((b - a).perp_dot(c - a) / 2.0).max(0.0)
+            })
+            .collect();
+        let bridges: Vec<(u32, [u32; 4])> = mesh
+            .pixels
+            .iter()
+            .filter(|p| p.corners.iter().all(|&v| mesh.on_boundary[v as usize]))
+            .map(|p| (p.centre, p.corners))
+            .collect();
+        let equalised = equalise::equalise(
+            &mut latent,
+            &mesh.triangles,
+            &weight,
+            &bridges,
+            EQUALISE_ROUNDS,
+        );
+        let t_equalise = clock.elapsed().as_secs_f64() * 1e3;
+
+        let clock = Instant::now();
+        let locator = locate::Locator::new(&latent, &mesh.triangles);
+        let t_locate = clock.elapsed().as_secs_f64() * 1e3;
+
+        let stats = ChartStats {
+            piece_points: piece.points.len(),
+            mesh_points: mesh.points.len(),
+            vertices: mesh.len(),
+            triangles: mesh.triangles.len(),
+            boundary_vertices: mesh.boundary.len(),
+            holes_cut: mesh.holes_cut,
+            pulled_deeper: pulled.deeper,
+            colliding_boundary_segments: pulled.colliding_segments,
+            interior_moved: pulled.interior_moved,
+            equalise_rounds: equalised.rounds,
+            equalise_share: equalised.shares.iter().product(),
+            density_peak: equalised.peak,
+            millis: [t_mesh, t_solve, t_equalise, t_locate],
+        };
+        let joints = mesh
+            .joints
+            .iter()
+            .map(|&q| kinematics::clamp_to_limits(q))
+            .collect();
+        Ok(Chart {
+            latent,
+            joints,
+            triangles: mesh.triangles,
+            boundary: mesh.boundary,
+            locator,
+            stats,
+        })
+    }
+
+    /// What building the chart did and took.
+    pub fn stats(&self) -> &ChartStats {
+        &self.stats
+    }
+
+    /// The boundary loop: each vertex's latent (on the square's border) and configuration (on
+    /// the piece's boundary), counter-clockwise.
+    pub fn boundary(&self) -> impl Iterator<Item = (DVec2, Joints)> + '_ {
+        self.boundary
+            .iter()
+            .map(|&v| (self.latent[v as usize], self.joints[v as usize]))
+    }
+
+    fn map_point(&self, z: DVec2) -> Joints {
+        match self.locator.locate(&self.latent, &self.triangles, z) {
+            Some((t, w)) => {
+                let [a, b, c] = self.triangles[t as usize].map(|v| self.joints[v as usize]);
+                // The weights sum to 1 only up to rounding: keep the pose within the limits.
+                kinematics::clamp_to_limits(a * w[0] + b * w[1] + c * w[2])
+            }
+            // Only for a latent whose bucket holds no triangle (never, for a mesh that tiles
+            // the square): the nearest boundary vertex.
+            None => {
+                let z = z.clamp(DVec2::ZERO, DVec2::ONE);
+                self.boundary()
+                    .min_by(|a, b| a.0.distance(z).total_cmp(&b.0.distance(z)))
+                    .map_or(Joints::NAN, |(_, q)| q)
+            }
+        }
+    }
+}
+
+impl LatentMap for Chart {
+    fn map(&self, z: &[DVec2]) -> Vec<Joints> {
+        z.iter().map(|&z| self.map_point(z)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,387 @@
+//! Density equalisation in the latent square: the flow-based cartogram of Gastner, Seguy and
+//! More (PNAS 2018), after the diffusion cartogram of Gastner and Newman (2004).
+//!
+//! The harmonic embedding squeezes long fingers of the piece into slivers (harmonic measure
+//! decays exponentially along a finger), so few latents reach them. Here each triangle's joint
+//! area is its "population" on the latent square; the density `ρ₀` (joint area per latent
+//! area, mean 1) is rasterised, and the latent square flows by `v = ∇Φ / ρ_t` with `∇²Φ = ρ₀ − 1`
+//! (Neumann border) and `ρ_t = (1 − t) ρ₀ + t`, which carries the density to uniform at `t = 1`
+//! (the continuity equation holds exactly). The normal velocity is zero on the border, so the
+//! border slides along itself and the corners stay; the flow of a smooth field folds nothing.
+//! The flow moves the `(R + 1)²` raster nodes; the vertices follow by bilinear interpolation of
+//! the nodes' displacement; a few rounds refine what one raster could not resolve.
+
+use faer::Mat;
+use glam::DVec2;
+
+/// Raster cells per side.
+pub(crate) const RASTER: usize = 32;
+
+/// The density floor (a share of the mean), so that the flow's speed stays bounded.
+const FLOOR: f64 = 0.15;
+
+/// The most a raster node may move in one step, in raster cells.
+const STEP_CELLS: f64 = 0.25;
+
+/// The most steps of one round's flow.
+const MAX_STEPS: usize = 400;
+
+/// The fields of one round: the density and the potential's gradient on a staggered grid.
+struct Flow {
+    r: usize,
+    /// Density per cell, `rho[i * r + j]` for cell `(i, j)` (z1 index outer).
+    rho: Vec<f64>,
+    /// `∂Φ/∂z1` on the `(r + 1) × r` faces normal to z1 (zero on the border).
+    gx: Vec<f64>,
+    /// `∂Φ/∂z2` on the `r × (r + 1)` faces normal to z2 (zero on the border).
+    gy: Vec<f64>,
+}
+
+/// The orthonormal DCT-II matrix of size `r`: `c[k][n] = a_k cos(π (n + ½) k / r)`.
+fn dct_matrix(r: usize) -> Mat<f64> {
+    Mat::from_fn(r, r, |k, n| {
+        let a = if k == 0 {
+            (1.0 / r as f64).sqrt()
+        } else {
+            (2.0 / r as f64).sqrt()
+        };
+        a * (std::f64::consts::PI * (n as f64 + 0.5) * k as f64 / r as f64).cos()
+    })
+}
+
+impl Flow {
+    /// The flow for a density raster (`r × r`, mean 1).
+    fn new(r: usize, rho: Vec<f64>) -> Flow {
+        let h = 1.0 / r as f64;
+        let c = dct_matrix(r);
+        let f = Mat::from_fn(r, r, |i, j| rho[i * r + j] - 1.0);
+        let fh = &c * &f * c.transpose();
+        // The 5-point Laplacian's eigenvalues on a cell-centred grid with reflecting borders.
+        let lambda = |k: usize| 2.0 - 2.0 * (std::f64::consts::PI * k as f64 / r as f64).cos();
+        let ph = Mat::from_fn(r, r, |k, l| {
+            if k == 0 && l == 0 {
+                0.0
+            } else {
+                -fh[(k, l)] * h * h / (lambda(k) + lambda(l))
+            }
+        });
+        let phi = c.transpose() * &ph * &c;
+        let mut gx = vec![0.0; (r + 1) * r];
+        for i in 1..r {
+            for j in 0..r {
+                gx[i * r + j] = (phi[(i, j)] - phi[(i - 1, j)]) / h;
+            }
+        }
+        let mut gy = vec![0.0; r * (r + 1)];
+        for i in 0..r {
+            for j in 1..r {
+                gy[i * (r + 1) + j] = (phi[(i, j)] - phi[(i, j - 1)]) / h;
+            }
+        }
+        Flow { r, rho, gx, gy }
+    }
+
+    /// Bilinear interpolation of a field sampled at `(i + ox, j + oy) / r` on an `nx × ny` grid.
+    fn sample(values: &[f64], nx: usize, ny: usize, u: f64, v: f64) -> f64 {
+        let u = u.clamp(0.0, (nx - 1) as f64);
+        let v = v.clamp(0.0, (ny - 1) as f64);
+        let (i, j) = (
+            (u.floor() as usize).min(nx.saturating_sub(2)),
+            (v.floor() as usize).min(ny.saturating_sub(2)),
+        );
+        let (fu, fv) = (u - i as f64, v - j as f64);
+        let at = |a: usize, b: usize| values[(i + a).min(nx - 1) * ny + (j + b).min(ny - 1)];
+        at(0, 0) * (1.0 - fu) * (1.0 - fv)
+            + at(1, 0) * fu * (1.0 - fv)
+            + at(0, 1) * (1.0 - fu) * fv
+            + at(1, 1) * fu * fv
+    }
+
+    /// The velocity at latent `z` and flow time `t`.
+    fn velocity(&self, z: DVec2, t: f64) -> DVec2 {
+        let r = self.r;
+        let (u, v) = (z.x * r as f64, z.y * r as f64);
+        let gx = Self::sample(&self.gx, r + 1, r, u, v - 0.5);
+        let gy = Self::sample(&self.gy, r, r + 1, u - 0.5, v);
+        let rho = Self::sample(&self.rho, r, r, u - 0.5, v - 0.5);
+        DVec2::new(gx, gy) / ((1.0 - t) * rho + t)
+    }
+
+    /// The fastest speed over the raster at time `t` (an upper bound for the step size).
+    fn max_speed(&self, t: f64) -> f64 {
+        let r = self.r;
+        let mut top = 0.0f64;
+        for i in 0..r {
+            for j in 0..r {
+                let gx = self.gx[i * r + j].abs().max(self.gx[(i + 1) * r + j].abs());
+                let gy = self.gy[i * (r + 1) + j]
+                    .abs()
+                    .max(self.gy[i * (r + 1) + j + 1].abs());
+                let rho = (1.0 - t) * self.rho[i * r + j] + t;
+                top = top.max(gx.hypot(gy) / rho);
+            }
+        }
+        top
+    }
+}
+
+/// The density raster of triangles with latent positions `z`: each triangle's weight (its
+/// joint area) split over the four cells nearest its latent centroid (cloud in cell), then
+/// smoothed once, scaled to mean 1 and floored.
+fn density(z: &[DVec2], triangles: &[[u32; 3]], weight: &[f64], r: usize) -> Vec<f64> {
+    let mut mass = vec![0.0; r * r];
+    for (t, w) in triangles.iter().zip(weight) {
+        let c = (z[t[0] as usize] + z[t[1] as usize] + z[t[2] as usize]) / 3.0;
+        let (u, v) = (c.x * r as f64 - 0.5, c.y * r as f64 - 0.5);
+        let (i0, j0) = (u.floor(), v.floor());
+        let (fu, fv) = (u - i0, v - j0);
+        for (di, wi) in [(0, 1.0 - fu), (1, fu)] {
+            for (dj, wj) in [(0, 1.0 - fv), (1, fv)] {
+                // Reflect at the border, like the Neumann solve.
+                let i = (i0 as isize + di).clamp(0, r as isize - 1) as usize;
+                let j = (j0 as isize + dj).clamp(0, r as isize - 1) as usize;
+                mass[i * r + j] += w * wi * wj;
+            }
+        }
+    }
+    // One pass of a [1 2 1]/4 blur along each axis (reflecting borders).
+    let blur = |m: &[f64], along_i: bool| {
+        let mut out = vec![0.0; r * r];
+        for i in 0..r {
+            for j in 0..r {
+                let at = |d: isize| {
+                    let (a, b) = if along_i {
+                        ((i as isize + d).clamp(0, r as isize - 1) as usize, j)
+                    } else {
+                        (i, (j as isize + d).clamp(0, r as isize - 1) as usize)
+                    };
+                    m[a * r + b]
+                };
+                out[i * r + j] = (at(-1) + 2.0 * at(0) + at(1)) / 4.0;
+            }
+        }
+        out
+    };
+    let mass = blur(&blur(&mass, true), false);
+    let mean = mass.iter().sum::<f64>() / (r * r) as f64;
+    if mean <= 0.0 {
+        return vec![1.0; r * r];
+    }
+    let floored: Vec<f64> = mass.iter().map(|m| (m / mean).max(FLOOR)).collect();
+    let mean = floored.iter().sum::<f64>() / (r * r) as f64;
+    floored.into_iter().map(|x| x / mean).collect()
+}
+
+/// Moves the raster's `(r + 1)²` nodes along the flow from `t = 0` to 1 (midpoint steps);
+/// returns their end positions, node `(i, j)` at `i * (r + 1) + j`.
+fn flow_nodes(flow: &Flow) -> Vec<DVec2> {
+    let r = flow.r;
+    let mut nodes: Vec<DVec2> = (0..=r)
+        .flat_map(|i| (0..=r).map(move |j| DVec2::new(i as f64, j as f64) / r as f64))
+        .collect();
+    let mut t = 0.0;
+    let cell = 1.0 / r as f64;
+    for _ in 0..MAX_STEPS {
+        if t >= 1.0 {
+            break;
+        }
+        let speed = flow.max_speed(t).max(1e-12);
+        let dt = (STEP_CELLS * cell / speed).min(1.0 - t);
+        for p in &mut nodes {
+            let mid = *p + flow.velocity(*p, t) * (dt / 2.0);
+            let next = *p + flow.velocity(mid, t + dt / 2.0) * dt;
+            *p = next.clamp(DVec2::ZERO, DVec2::ONE);
+        }
+        t += dt;
+    }
+    nodes
+}
+
+/// The map of the raster's flow applied to a latent `z`: bilinear between the moved nodes of
+/// the cell holding `z`.
+fn carry(nodes: &[DVec2], r: usize, z: DVec2) -> DVec2 {
+    let (u, v) = (z.x * r as f64, z.y * r as f64);
+    let (i, j) = (
+        (u.floor().max(0.0) as usize).min(r - 1),
+        (v.floor().max(0.0) as usize).min(r - 1),
+    );
+    let (fu, fv) = (u - i as f64, v - j as f64);
+    let at = |a: usize, b: usize| nodes[(i + a) * (r + 1) + j + b];
+    at(0, 0) * ((1.0 - fu) * (1.0 - fv))
+        + at(1, 0) * (fu * (1.0 - fv))
+        + at(0, 1) * ((1.0 - fu) * fv)
+        + at(1, 1) * (fu * fv)
+}
+
+/// `moved`, with each coordinate that `from` had on the square's border put back on it exactly
+/// (the flow keeps the border, but interpolation can round 1 to 1 − 1e-16).
+fn on_border(from: DVec2, moved: DVec2) -> DVec2 {
+    let keep = |a: f64, b: f64| if a == 0.0 || a == 1.0 { a } else { b };
+    DVec2::new(keep(from.x, moved.x), keep(from.y, moved.y))
+}
+
+/// Latent areas below this count as zero (a triangle with its three corners on one side of the
+/// square has none; a real one has about 1e-5).
+const AREA_TOLERANCE: f64 = 1e-14;
+
+/// Whether no triangle has a negative latent area (beyond rounding).
+pub(crate) fn unfolded(z: &[DVec2], triangles: &[[u32; 3]]) -> bool {
+    triangles.iter().all(|t| {
+        let [a, b, c] = t.map(|v| z[v as usize]);
+        (b - a).perp_dot(c - a) >= -AREA_TOLERANCE
+    })
+}
+
+/// Rounds of reverting a round's motion around folded triangles before a share is dropped.
+const UNTANGLE_ROUNDS: usize = 10;
+
+/// Shares of a round's motion tried in turn.
+const SHARES: [f64; 5] = [1.0, 0.5, 0.25, 0.125, 0.0625];
+
+/// `z` moved toward `moved` by `share`, the border kept exactly.
+fn blend(z: &[DVec2], moved: &[DVec2], share: f64) -> Vec<DVec2> {
+    z.iter()
+        .zip(moved)
+        .map(|(p, q)| on_border(*p, p.lerp(*q, share)))
+        .collect()
+}
+
+/// Each vertex moved from `z` toward `moved` by a share of its own: 1 everywhere at first, then
+/// 0 at the corners of every folded triangle and ½ a ring around them, round by round, until
+/// nothing folds. Returns the mean share and the positions, or `None` where that takes more
+/// than [`UNTANGLE_ROUNDS`].
+fn untangle(
+    z: &[DVec2],
+    moved: &[DVec2],
+    triangles: &[[u32; 3]],
+    bridges: &[(u32, [u32; 4])],
+) -> Option<(f64, Vec<DVec2>)> {
+    let mut share = vec![1.0f64; z.len()];
+    for _ in 0..UNTANGLE_ROUNDS {
+        let mut out: Vec<DVec2> = z
+            .iter()
+            .zip(moved)
+            .zip(&share)
+            .map(|((p, q), a)| on_border(*p, p.lerp(*q, *a)))
+            .collect();
+        // A pixel whose four corners all lie on the border spans the square as a chord; its
+        // corners slide along the border, so its centre goes back to their mean.
+        for (centre, corners) in bridges {
+            out[*centre as usize] = corners.iter().map(|&v| out[v as usize]).sum::<DVec2>() / 4.0;
+        }
+        let folded: Vec<&[u32; 3]> = triangles
+            .iter()
+            .filter(|t| {
+                let [a, b, c] = t.map(|v| out[v as usize]);
+                (b - a).perp_dot(c - a) < -AREA_TOLERANCE
+            })
+            .collect();
+        if folded.is_empty() {
+            let mean = share.iter().sum::<f64>() / share.len().max(1) as f64;
+            return Some((mean, out));
+        }
+        let mut reverted = vec![false; z.len()];
+        for t in folded {
+            for &v in t {
+                reverted[v as usize] = true;
+            }
+        }
+        // One ring around what is reverted moves halfway at most.
+        for t in triangles {
+            if t.iter().any(|&v| reverted[v as usize]) {
+                for &v in t {
+                    share[v as usize] = share[v as usize].min(0.5);
+                }
+            }
+        }
+        for (v, r) in reverted.iter().enumerate() {
+            if *r {
+                share[v] = 0.0;
+            }
+        }
+    }
+    None
+}
+
+/// What equalisation did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Equalised {
+    /// Rounds whose flow was kept (all or in part).
+    pub rounds: usize,
+    /// The mean share (over vertices) of each kept round's motion that was taken.
+    pub shares: Vec<f64>,
+    /// The spread of the density over the raster after the last round (the largest cell's
+    /// over the mean; 1 is uniform).
+    pub peak: f64,
+}
+
+/// Moves the latent positions `z` (in place) so that each triangle's latent area tends to its
+/// share of the total `weight`; a round whose result would fold a triangle is not taken.
+pub(crate) fn equalise(
+    z: &mut [DVec2],
+    triangles: &[[u32; 3]],
+    weight: &[f64],
+    bridges: &[(u32, [u32; 4])],
+    rounds: usize,
+) -> Equalised {
+    let r = RASTER;
+    let mut out = Equalised::default();
+    for _ in 0..rounds {
+        let rho = density(z, triangles, weight, r);
+        out.peak = rho.iter().copied().fold(0.0, f64::max);
+        let flow = Flow::new(r, rho);
+        let nodes = flow_nodes(&flow);
+        let moved: Vec<DVec2> = z
+            .iter()
+            .map(|&p| on_border(p, carry(&nodes, r, p)))
+            .collect();
+        // The flow's map is smooth, but a thin triangle that spans a few raster cells can
+        // still flip under it: take the largest share of the round's motion that folds none.
+        // The flow's map is smooth, but the chord of a pixel that spans the square, or a thin
+        // triangle over a few raster cells, can still flip under it: take the largest share of
+        // the round's motion that folds nothing, reverting it first around folds.
+        let Some((share, moved)) = SHARES
+            .iter()
+            .find_map(|&a| untangle(z, &blend(z, &moved, a), triangles, bridges))
+        else {
+            break;
+        };
+        out.shares.push(share);
+        z.copy_from_slice(&moved);
+        out.rounds += 1;
+    }
+    out.peak = density(z, triangles, weight, r)
+        .into_iter()
+        .fold(0.0, f64::max);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_flow_keeps_the_border_and_evens_out_a_bump() {
+        let r = 32;
+        // Twice the mean density in the left half.
+        let rho: Vec<f64> = (0..r * r)
+            .map(|k| if k / r < r / 2 { 4.0 / 3.0 } else { 2.0 / 3.0 })
+            .collect();
+        let flow = Flow::new(r, rho);
+        let nodes = flow_nodes(&flow);
+        // Border nodes stay on their side, corners stay put.
+        for (k, p) in nodes.iter().enumerate() {
+            let (i, j) = (k / (r + 1), k % (r + 1));
+            if i == 0 {
+                assert!(p.x.abs() < 1e-12, "{p}");
+            }
+            if j == r {
+                assert!((p.y - 1.0).abs() < 1e-12, "{p}");
+            }
+        }
+        assert!(nodes[0].length() < 1e-12);
+        // The dense left half (2/3 of the mass) should spread to about 2/3 of the width.
+        let mid = nodes[(r / 2) * (r + 1) + r / 2];
+        assert!((mid.x - 2.0 / 3.0).abs() < 0.03, "{mid}");
+    }
+}

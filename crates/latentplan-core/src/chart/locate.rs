@@ -1,0 +1,96 @@
+//! Finding the latent triangle that holds a latent: a bucket grid over the square, each bucket
+//! listing the triangles whose latent bounding box meets it.
+
+use glam::DVec2;
+
+/// Buckets per side.
+const BUCKETS: usize = 128;
+
+/// Triangles of a latent triangulation of the square, bucketed for point location.
+#[derive(Debug, Clone)]
+pub(crate) struct Locator {
+    /// `start[b]..start[b + 1]` indexes `items` for bucket `b`.
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+fn bucket_range(lo: f64, hi: f64) -> (usize, usize) {
+    let cell = |x: f64| ((x * BUCKETS as f64).floor().max(0.0) as usize).min(BUCKETS - 1);
+    (cell(lo), cell(hi))
+}
+
+impl Locator {
+    /// Buckets `triangles` by their latent positions `z`.
+    pub fn new(z: &[DVec2], triangles: &[[u32; 3]]) -> Locator {
+        let boxes: Vec<((usize, usize), (usize, usize))> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| z[v as usize]);
+                let lo = a.min(b).min(c);
+                let hi = a.max(b).max(c);
+                (bucket_range(lo.x, hi.x), bucket_range(lo.y, hi.y))
+            })
+            .collect();
+        let mut count = vec![0u32; BUCKETS * BUCKETS + 1];
+        for &((i0, i1), (j0, j1)) in &boxes {
+            for i in i0..=i1 {
+                for j in j0..=j1 {
+                    count[i * BUCKETS + j + 1] += 1;
+                }
+            }
+        }
+        for b in 0..BUCKETS * BUCKETS {
+            count[b + 1] += count[b];
+        }
+        let mut fill = count.clone();
+        let mut items = vec![0u32; count[BUCKETS * BUCKETS] as usize];
+        for (t, &((i0, i1), (j0, j1))) in boxes.iter().enumerate() {
+            for i in i0..=i1 {
+                for j in j0..=j1 {
+                    let b = i * BUCKETS + j;
+                    items[fill[b] as usize] = t as u32;
+                    fill[b] += 1;
+                }
+            }
+        }
+        Locator {
+            start: count,
+            items,
+        }
+    }
+
+    /// The triangle holding `q` and its barycentric weights; where rounding leaves `q` in no
+    /// triangle of its bucket (on an edge, or on the square's border), the triangle of the
+    /// bucket it is least outside of, weights clamped and renormalised.
+    pub fn locate(&self, z: &[DVec2], triangles: &[[u32; 3]], q: DVec2) -> Option<(u32, [f64; 3])> {
+        let q = q.clamp(DVec2::ZERO, DVec2::ONE);
+        let (i, _) = bucket_range(q.x, q.x);
+        let (j, _) = bucket_range(q.y, q.y);
+        let b = i * BUCKETS + j;
+        let mut best: Option<(f64, u32, [f64; 3])> = None;
+        for &t in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
+            let [a, bb, c] = triangles[t as usize].map(|v| z[v as usize]);
+            let area = (bb - a).perp_dot(c - a);
+            if area <= 0.0 {
+                continue;
+            }
+            let w = [
+                (bb - q).perp_dot(c - q) / area,
+                (c - q).perp_dot(a - q) / area,
+                (a - q).perp_dot(bb - q) / area,
+            ];
+            let worst = w[0].min(w[1]).min(w[2]);
+            if worst >= 0.0 {
+                return Some((t, w));
+            }
+            if best.is_none_or(|(s, _, _)| worst > s) {
+                best = Some((worst, t, w));
+            }
+        }
+        best.map(|(_, t, w)| {
+            let w = w.map(|x| x.max(0.0));
+            let s = w[0] + w[1] + w[2];
+            (t, w.map(|x| x / s))
+        })
+    }
+}

@@ -1,0 +1,152 @@
+//! Keeping the mesh inside the exact free space: the boundary loop's vertices sit on pixel
+//! corners, up to 0.5° past the piece's last free grid points, where an obstacle may already
+//! begin; each is pulled toward the centres of its pixels until the exact check finds it free
+//! with a margin, and until every segment of the loop is free.
+
+use glam::DVec2;
+
+use super::mesh::PieceMesh;
+use crate::collision::CollisionChecker;
+use crate::kinematics;
+
+/// Shares of the way from a boundary corner to the mean of its pixels' centres, tried in turn.
+const PULLS: [f64; 6] = [0.3, 0.5, 0.65, 0.8, 0.9, 1.0];
+
+/// The workspace clearance a pulled vertex keeps from every occupied cell where it can (0.4 of
+/// a cell: at the arm's full reach about 1.4° of joint motion; chosen on the wild scenes of
+/// seed 7, not on the benchmark's).
+pub const CLEARANCE: f64 = 0.05;
+
+/// Rounds of pulling both ends of a boundary segment that the exact check finds colliding.
+const SEGMENT_ROUNDS: usize = 4;
+
+/// What pulling did.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Pulled {
+    /// Boundary vertices moved past the first pull.
+    pub deeper: usize,
+    /// Boundary segments still colliding after every round (0 for a chart whose boundary is
+    /// free).
+    pub colliding_segments: usize,
+    /// Interior corners that collided and were moved toward a pixel centre.
+    pub interior_moved: usize,
+}
+
+/// Moves the mesh's boundary (and any colliding interior corner) into the free space of
+/// `checker`; positions stay unclamped (the chart clamps them into the joint limits).
+pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pulled {
+    let n = mesh.len();
+    // The mean of the centres of the pixels around each corner.
+    let mut sum = vec![DVec2::ZERO; n];
+    let mut count = vec![0u32; n];
+    let mut centres: Vec<Vec<DVec2>> = vec![Vec::new(); n];
+    for p in &mesh.pixels {
+        let c = mesh.joints[p.centre as usize];
+        for &v in &p.corners {
+            sum[v as usize] += c;
+            count[v as usize] += 1;
+            if mesh.on_boundary[v as usize] {
+                centres[v as usize].push(c);
+            }
+        }
+    }
+    let corner: Vec<DVec2> = mesh.joints.clone();
+    let target = |v: usize| sum[v] / f64::from(count[v].max(1));
+    let at = |v: usize, rung: usize| corner[v].lerp(target(v), PULLS[rung]);
+    let free = |q: DVec2| checker.clearance(kinematics::clamp_to_limits(q)) >= CLEARANCE;
+    let mut rung = vec![0usize; n];
+    let mut pulled = Pulled::default();
+    for &v in &mesh.boundary {
+        let v = v as usize;
+        while rung[v] + 1 < PULLS.len() && !free(at(v, rung[v])) {
+            rung[v] += 1;
+        }
+        if rung[v] > 0 {
+            pulled.deeper += 1;
+        }
+        mesh.joints[v] = at(v, rung[v]);
+        if !free(mesh.joints[v]) {
+            // An obstacle's tip between the pixels' centres: onto the freest centre itself (a
+            // free grid point of the piece).
+            if let Some(&c) = centres[v].iter().max_by(|a, b| {
+                let d = |q: DVec2| checker.clearance(kinematics::clamp_to_limits(q));
+                d(**a).total_cmp(&d(**b))
+            }) {
+                mesh.joints[v] = c;
+                rung[v] = PULLS.len() - 1;
+            }
+        }
+    }
+    let loop_len = mesh.boundary.len();
+    for round in 0..=SEGMENT_ROUNDS {
+        let mut colliding = 0;
+        for k in 0..loop_len {
+            let (a, b) = (
+                mesh.boundary[k] as usize,
+                mesh.boundary[(k + 1) % loop_len] as usize,
+            );
+            let (qa, qb) = (
+                kinematics::clamp_to_limits(mesh.joints[a]),
+                kinematics::clamp_to_limits(mesh.joints[b]),
+            );
+            if checker.first_collision_on_segment(qa, qb).is_none() {
+                continue;
+            }
+            colliding += 1;
+            if round < SEGMENT_ROUNDS {
+                for v in [a, b] {
+                    if rung[v] + 1 < PULLS.len() {
+                        if rung[v] == 0 {
+                            pulled.deeper += 1;
+                        }
+                        rung[v] += 1;
+                        mesh.joints[v] = at(v, rung[v]);
+                    }
+                }
+            }
+        }
+        pulled.colliding_segments = colliding;
+        if colliding == 0 {
+            break;
+        }
+    }
+    // Interior corners: an obstacle's tip can reach between four free grid points, next to a
+    // point outside the piece.
+    let grid = crate::cspace::JointGrid::EVALUATION;
+    let mut inside = vec![false; grid.len()];
+    for &k in &mesh.points {
+        inside[k] = true;
+    }
+    let near = |k: usize| {
+        let (i, j) = ((k / grid.n2) as isize, (k % grid.n2) as isize);
+        (-1..=1).any(|di| {
+            (-1..=1).any(|dj| {
+                let (a, b) = (i + di, j + dj);
+                (0..grid.n1 as isize).contains(&a)
+                    && (0..grid.n2 as isize).contains(&b)
+                    && !inside[(a * grid.n2 as isize + b) as usize]
+            })
+        })
+    };
+    for p in mesh.pixels.iter().filter(|p| near(p.point)) {
+        for &v in &p.corners {
+            let v = v as usize;
+            if mesh.on_boundary[v] || !checker.collides(kinematics::clamp_to_limits(corner[v])) {
+                continue;
+            }
+            if mesh.joints[v] != corner[v] {
+                continue; // already moved from another pixel
+            }
+            let centre = mesh.joints[p.centre as usize];
+            if let Some(q) = PULLS
+                .iter()
+                .map(|&t| corner[v].lerp(centre, t))
+                .find(|&q| free(q))
+            {
+                mesh.joints[v] = q;
+                pulled.interior_moved += 1;
+            }
+        }
+    }
+    pulled
+}

@@ -1,0 +1,109 @@
+use super::*;
+use crate::Scene;
+use crate::latent::{self, IdentityMap};
+use crate::metrics::map::{SceneTruth, folded_share_of};
+
+fn scene(json: &str) -> Mask {
+    Scene::from_json(json).expect("valid scene").mask()
+}
+
+#[test]
+fn the_empty_scene_charts_to_the_identity_stretched_by_half_a_degree() {
+    let chart = Chart::of_mask(&Mask::EMPTY, None).expect("free space");
+    let s = chart.stats();
+    assert_eq!(
+        (s.piece_points, s.mesh_points, s.holes_cut),
+        (26_426, 26_426, 0)
+    );
+    assert_eq!(s.colliding_boundary_segments, 0);
+    let z = latent::cell_centres(37, 30);
+    for (q, id) in chart.map(&z).iter().zip(IdentityMap.map(&z)) {
+        // θ1 = -90.5 + 181 z1 against -90 + 180 z1: at most 0.5° apart (θ2 likewise).
+        assert!(
+            (q.x - id.x).abs() <= 0.5 + 1e-6 && (q.y - id.y).abs() <= 0.5 + 1e-6,
+            "{q} {id}"
+        );
+    }
+    assert_eq!(chart.map_one(DVec2::ZERO), Joints::new(-90.0, 5.0));
+    assert_eq!(chart.map_one(DVec2::ONE), Joints::new(90.0, 150.0));
+}
+
+#[test]
+fn a_chart_keeps_every_latent_off_the_obstacles_and_no_triangle_flips() {
+    let mask = scene(
+        r#"{"version": 1, "obstacles": [
+            {"circle": {"center": [1.4, 0.3], "radius": 0.3}},
+            {"rect": {"min": [0.3, -1.6], "max": [0.7, -1.2]}},
+            {"circle": {"center": [-0.4, 1.2], "radius": 0.2}}]}"#,
+    );
+    let truth = SceneTruth::new(&mask, None);
+    let chart = Chart::of_mask(&mask, None).expect("free space");
+    // An obstacle's tip can cut a segment of the pulled boundary; here a few at most.
+    assert!(
+        chart.stats().colliding_boundary_segments <= 5,
+        "{:?}",
+        chart.stats()
+    );
+    let grid = JointGrid::EVALUATION;
+    let samples = chart.map(&latent::cell_centres(grid.n1, grid.n2));
+    let colliding = samples
+        .iter()
+        .filter(|&&q| truth.checker.collides(q))
+        .count();
+    assert_eq!(colliding, 0, "sample precision 1");
+    let m = truth.evaluate(&chart);
+    assert_eq!(m.paper.precision, 1.0);
+    assert!(m.coverage > 0.75, "{m:?}");
+    assert!(m.edge_precision > 0.999, "{m:?}");
+    // The piecewise-linear map turns no triangle over, in the latent square or in joint space;
+    // the metric's folded cells (quadrilaterals of four samples) are the few latent cells that
+    // a squeezed stretch of the map crosses.
+    for pos in [&chart.latent, &chart.joints] {
+        assert!(chart.triangles.iter().all(|t| {
+            let [a, b, c] = t.map(|v| pos[v as usize]);
+            (b - a).perp_dot(c - a) >= -1e-12
+        }));
+    }
+    let thetas = chart.map(&crate::metrics::map::edge_latents());
+    assert!(folded_share_of(&thetas) < 0.01, "{m:?}");
+    // Deterministic.
+    let again = Chart::of_mask(&mask, None).expect("free space");
+    assert_eq!(
+        again.map(&latent::cell_centres(16, 16)),
+        chart.map(&latent::cell_centres(16, 16))
+    );
+}
+
+#[test]
+fn the_boundary_runs_along_the_squares_border() {
+    let mask = scene(
+        r#"{"version": 1, "obstacles": [{"circle": {"center": [1.2, 0.8], "radius": 0.35}}]}"#,
+    );
+    let chart = Chart::of_mask(&mask, None).expect("free space");
+    let checker = CollisionChecker::new(&mask);
+    let mut count = 0;
+    for (z, q) in chart.boundary() {
+        let on_border = z.x.abs() < 1e-9
+            || z.y.abs() < 1e-9
+            || (z.x - 1.0).abs() < 1e-9
+            || (z.y - 1.0).abs() < 1e-9;
+        assert!(on_border, "{z}");
+        assert!(!checker.collides(q), "{q}");
+        count += 1;
+    }
+    assert_eq!(count, chart.stats().boundary_vertices);
+}
+
+#[test]
+fn a_scene_without_free_space_is_an_error() {
+    let mut mask = Mask::EMPTY;
+    for r in 0..crate::mask::ROWS {
+        for c in 0..crate::mask::COLS {
+            mask.set(r, c, true);
+        }
+    }
+    assert_eq!(
+        Chart::of_mask(&mask, None).err(),
+        Some(ChartError::NoFreeSpace)
+    );
+}
