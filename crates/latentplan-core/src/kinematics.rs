@@ -1,6 +1,6 @@
 //! Forward and inverse kinematics of the planar 2-link arm, joint limits and normalisation.
 //!
-//! Conventions (see `CONVENTIONS.md`): base at the origin, both links 1.0 long,
+//! Conventions (see `docs/conventions.md`): base at the origin, both links 1.0 long,
 //! `elbow = (cos θ1, sin θ1)`, `tip = elbow + (cos(θ1+θ2), sin(θ1+θ2))`.
 //! Angles are degrees at every public boundary.
 

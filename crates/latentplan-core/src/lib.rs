@@ -1,7 +1,7 @@
 //! latentplan: collision-free path planning in the latent space of a conditional GAN
 //! (Ando et al., CoRL 2020) for a planar 2-link arm.
 //!
-//! The geometry follows `CONVENTIONS.md`: [`kinematics`] (the arm), [`scene`] (the JSON scene
+//! The geometry follows `docs/conventions.md`: [`kinematics`] (the arm), [`scene`] (the JSON scene
 //! format), [`mask`] (the 32 × 24 obstacle mask), [`collision`] (exact and continuous checks),
 //! [`cspace`] (labels on joint grids) and [`dataset`] (the paper's random environments).
 #![warn(missing_docs)]

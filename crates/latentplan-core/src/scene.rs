@@ -1,5 +1,5 @@
 //! Scenes: obstacle shapes, painted cells and an optional start/goal, in the JSON format of
-//! `CONVENTIONS.md`.
+//! `docs/conventions.md`.
 //!
 //! ```json
 //! {"version": 1,

@@ -112,7 +112,7 @@ impl CSpace {
         }
     }
 
-    /// The target piece of a map on this scene (`CONVENTIONS.md`, "Metrics for a map on one
+    /// The target piece of a map on this scene (`docs/conventions.md`, "Metrics for a map on one
     /// scene"): the free piece ([`CSpace::free_components`]) holding both `query` endpoints
     /// (each at its nearest grid point) when they lie in one, else the largest piece; `None`
     /// without free space.
