@@ -35,7 +35,7 @@ struct Cli {
 enum Command {
     /// Print a scene's 32 × 24 obstacle mask: 32 lines of 24 characters, `#` occupied, `.` free.
     Mask {
-        /// Scene file (JSON, see CONVENTIONS.md).
+        /// Scene file (JSON, see docs/conventions.md).
         #[arg(long)]
         scene: PathBuf,
     },

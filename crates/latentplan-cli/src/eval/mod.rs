@@ -1,4 +1,4 @@
-//! `latentplan eval`: the paper's metrics (CONVENTIONS.md) of a generator on one scene, or on a
+//! `latentplan eval`: the paper's metrics (docs/conventions.md) of a generator on one scene, or on a
 //! fold's training and test environments (mean / std / min / max like the paper's Table 1, and
 //! IoU histograms like its Fig. 7).
 
@@ -18,7 +18,7 @@ pub use fold::{FoldEval, csv_name, evaluate_fold, write_csv, write_histograms};
 #[derive(clap::Args, Debug, Clone)]
 pub struct EvalCli {
     /// Score one scene file: iou, precision, sample_precision, tp, fp, fn, and the map's
-    /// coverage of the target piece and edge precision (CONVENTIONS.md).
+    /// coverage of the target piece and edge precision (docs/conventions.md).
     #[arg(long, conflicts_with_all = ["fold", "scenes"], required_unless_present_any = ["fold", "scenes"])]
     pub scene: Option<PathBuf>,
     /// Score every scene file (`*.json`) in a folder: one row per scene.

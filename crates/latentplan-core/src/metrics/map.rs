@@ -1,4 +1,4 @@
-//! Metrics for a map on one scene, beyond the paper's (`CONVENTIONS.md`): coverage of the
+//! Metrics for a map on one scene, beyond the paper's (`docs/conventions.md`): coverage of the
 //! target piece, edge precision, and the planning value of latent A* without repair.
 
 use glam::DVec2;

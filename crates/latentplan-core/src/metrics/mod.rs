@@ -1,4 +1,4 @@
-//! The paper's metrics (eq. 4–5) under the protocol of `CONVENTIONS.md`.
+//! The paper's metrics (eq. 4–5) under the protocol of `docs/conventions.md`.
 //!
 //! Latents at the centres of a 181 × 146 grid are mapped to θ; each θ is rounded to the nearest
 //! point of the 1° grid. `Gen` = grid points hit at least once, `Free` = collision-free grid
