@@ -1,5 +1,6 @@
 // End-to-end test of the built app in headless Chromium (run by scripts/e2e.sh, part of
-// ./check.sh). Fails (exit 1) on: no first frame, a console error or page error, a panic, an
+// ./check.sh). Fails (exit 1) on: no first frame, a console error or page error, a panic, a
+// web manifest or manifest icon that does not resolve, an
 // obstacle drawn or a start dragged that does not change the URL fragment, a reload that does
 // not restore the scene, a malformed link or dropped file without its message (or that loses
 // the link, or changes the scene), a valid dropped file that is not imported. Prints
@@ -64,6 +65,24 @@ const blank = await page.evaluate(() => {
   return !c || c.width < 100 || c.height < 100;
 });
 if (blank) fail("no app canvas on the page");
+
+// The web manifest and every icon it names resolve on the served dist/ (Trunk renames the files
+// it hashes, so the manifest's icon is copied under its own name by index.html).
+const manifestMisses = await page.evaluate(async () => {
+  const link = document.querySelector('link[rel="manifest"]');
+  if (!link) return ["the page links no manifest"];
+  const r = await fetch(link.href);
+  if (!r.ok) return [`${link.href}: HTTP ${r.status}`];
+  const icons = (await r.json()).icons ?? [];
+  const misses = icons.length ? [] : ["the manifest names no icon"];
+  for (const icon of icons) {
+    const u = new URL(icon.src, link.href);
+    const ir = await fetch(u);
+    if (!ir.ok) misses.push(`icon ${u}: HTTP ${ir.status}`);
+  }
+  return misses;
+});
+for (const m of manifestMisses) fail(`web manifest: ${m}`);
 
 const views = layout(lines);
 if (!views) fail("the app printed no layout (LP_LAYOUT)");
