@@ -9,18 +9,31 @@
 //! * `p`, `c`: planner and criterion ids (see [`crate::plan`]);
 //! * `r=1`: open the replay of the planner's search once the map is ready (a lesson link).
 //!
-//! Numbers are written in Rust's shortest round-trip form, so a link loads back bit for bit.
+//! Numbers are rounded to what the scene can hold: workspace coordinates and sizes to
+//! [`WORKSPACE_DECIMALS`] decimals, start and goal to [`ANGLE_DECIMALS`], unless rounding would
+//! change what the scene means (a shape's cells, a shape's validity, whether the start or goal
+//! collides); that number is then written exactly, in Rust's shortest round-trip form. A link
+//! written from a loaded link is the same link, and its numbers load back bit for bit.
 //! Decoding validates through [`Scene::from_value`], so a bad link gives the same messages as
 //! a bad scene file.
 
-use latentplan_core::Scene;
+use latentplan_core::collision::CollisionChecker;
+use latentplan_core::mask::Mask;
 use latentplan_core::scene::Shape;
+use latentplan_core::{Joints, Scene, kinematics};
 use serde_json::{Value, json};
 
 use crate::plan::{Criterion, PlannerKind};
 
 /// The format version written into every link.
 pub const VERSION: u32 = 1;
+
+/// Decimals a link keeps of a workspace coordinate or size: 1e-4, a 1,250th of a mask cell.
+pub const WORKSPACE_DECIMALS: usize = 4;
+
+/// Decimals a link keeps of a joint angle in degrees: 0.01°, which moves the tip by at most
+/// 3.5e-4.
+pub const ANGLE_DECIMALS: usize = 2;
 
 /// What a share link carries.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,9 +70,12 @@ pub fn encode(shared: &Shared) -> String {
         .scene
         .obstacles
         .iter()
-        .map(|s| match *s {
-            Shape::Circle { center, radius } => format!("c{},{},{}", center.x, center.y, radius),
-            Shape::Rect { min, max } => format!("r{},{},{},{}", min.x, min.y, max.x, max.y),
+        .map(|s| {
+            let kind = match s {
+                Shape::Circle { .. } => 'c',
+                Shape::Rect { .. } => 'r',
+            };
+            format!("{kind}{}", shape_numbers(s).join(","))
         })
         .collect();
     if !obstacles.is_empty() {
@@ -74,11 +90,13 @@ pub fn encode(shared: &Shared) -> String {
             .collect();
         parts.push(format!("k={}", cells.join(";")));
     }
-    if let Some(q) = shared.scene.start {
-        parts.push(format!("s={},{}", q.x, q.y));
+    let checker = (shared.scene.start.is_some() || shared.scene.goal.is_some())
+        .then(|| CollisionChecker::new(&shared.scene.mask()));
+    if let (Some(q), Some(checker)) = (shared.scene.start, &checker) {
+        parts.push(format!("s={}", angles(q, checker)));
     }
-    if let Some(q) = shared.scene.goal {
-        parts.push(format!("g={},{}", q.x, q.y));
+    if let (Some(q), Some(checker)) = (shared.scene.goal, &checker) {
+        parts.push(format!("g={}", angles(q, checker)));
     }
     parts.push(format!("p={}", shared.planner));
     parts.push(format!("c={}", shared.criterion));
@@ -86,6 +104,79 @@ pub fn encode(shared: &Shared) -> String {
         parts.push("r=1".to_owned());
     }
     parts.join("&")
+}
+
+/// `x` with at most `decimals` decimals and no trailing zeros (`-0` is written `0`).
+fn fixed(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    if s == "-0" {
+        "0".to_owned()
+    } else {
+        s.to_owned()
+    }
+}
+
+/// `x` as [`fixed`] writes it, and the number that text reads back as.
+fn rounded(x: f64, decimals: usize) -> (String, f64) {
+    let text = fixed(x, decimals);
+    let back = text.parse().unwrap_or(f64::NAN);
+    (text, back)
+}
+
+/// A shape's numbers as the link writes them: rounded to [`WORKSPACE_DECIMALS`] when the rounded
+/// shape is still valid and occupies the same cells, else exact.
+fn shape_numbers(shape: &Shape) -> Vec<String> {
+    let values = match *shape {
+        Shape::Circle { center, radius } => vec![center.x, center.y, radius],
+        Shape::Rect { min, max } => vec![min.x, min.y, max.x, max.y],
+    };
+    let (texts, backs): (Vec<String>, Vec<f64>) = values
+        .iter()
+        .map(|&x| rounded(x, WORKSPACE_DECIMALS))
+        .unzip();
+    let same = match (*shape, backs.as_slice()) {
+        (Shape::Circle { .. }, &[x, y, r]) => {
+            let c = Shape::Circle {
+                center: glam::DVec2::new(x, y),
+                radius: r,
+            };
+            r > 0.0 && x.is_finite() && y.is_finite() && Mask::of_shape(&c) == Mask::of_shape(shape)
+        }
+        (Shape::Rect { .. }, &[x0, y0, x1, y1]) => {
+            let r = Shape::Rect {
+                min: glam::DVec2::new(x0, y0),
+                max: glam::DVec2::new(x1, y1),
+            };
+            x0 < x1 && y0 < y1 && Mask::of_shape(&r) == Mask::of_shape(shape)
+        }
+        _ => false,
+    };
+    if same {
+        texts
+    } else {
+        values.iter().map(f64::to_string).collect()
+    }
+}
+
+/// A start or goal as the link writes it: rounded to [`ANGLE_DECIMALS`] when the rounded
+/// configuration collides exactly when `q` does (and keeps its side of the joint limits), else
+/// exact.
+fn angles(q: Joints, checker: &CollisionChecker) -> String {
+    let ((t1, a), (t2, b)) = (rounded(q.x, ANGLE_DECIMALS), rounded(q.y, ANGLE_DECIMALS));
+    let r = Joints::new(a, b);
+    if r.is_finite()
+        && kinematics::within_limits(r) == kinematics::within_limits(q)
+        && checker.collides(r) == checker.collides(q)
+    {
+        format!("{t1},{t2}")
+    } else {
+        format!("{},{}", q.x, q.y)
+    }
 }
 
 /// Reads a fragment written by [`encode`] (a leading `#` and percent-escapes are accepted).
@@ -258,12 +349,12 @@ mod tests {
                         radius: 0.3,
                     },
                     Shape::Rect {
-                        min: DVec2::new(0.1 + 0.2, -1.5),
-                        max: DVec2::new(0.9, -1.0 / 3.0),
+                        min: DVec2::new(0.3, -1.5),
+                        max: DVec2::new(0.9, -0.3333),
                     },
                 ],
                 cells: vec![(3, 17), (4, 17), (31, 23)],
-                start: Some(DVec2::new(-30.0, 40.123_456_789_012_34)),
+                start: Some(DVec2::new(-30.0, 40.12)),
                 goal: Some(DVec2::new(60.0, 90.0)),
             },
             planner: PlannerKind::Straight,
@@ -273,20 +364,165 @@ mod tests {
     }
 
     #[test]
-    fn round_trip_is_exact() {
+    fn round_trip_is_exact_at_link_precision() {
         let s = sample();
         let text = encode(&s);
+        assert!(text.contains("r0.3,-1.5,0.9,-0.3333") && text.contains("s=-30,40.12"));
         let back = decode(&format!("#{text}"))
             .expect("should decode")
             .expect("not empty");
         assert_eq!(back, s, "{text}");
         // Bit-exact, not just approximately equal.
-        let (Shape::Rect { min, .. }, Shape::Rect { min: m2, .. }) =
+        let (Shape::Rect { max, .. }, Shape::Rect { max: m2, .. }) =
             (s.scene.obstacles[1], back.scene.obstacles[1])
         else {
             panic!("shape kinds changed")
         };
-        assert_eq!(min.x.to_bits(), m2.x.to_bits());
+        assert_eq!(max.y.to_bits(), m2.y.to_bits());
+    }
+
+    /// The numbers of a scene's shapes and start/goal, in link order.
+    fn numbers_of(scene: &Scene) -> Vec<f64> {
+        let mut v = Vec::new();
+        for s in &scene.obstacles {
+            match *s {
+                Shape::Circle { center, radius } => v.extend([center.x, center.y, radius]),
+                Shape::Rect { min, max } => v.extend([min.x, min.y, max.x, max.y]),
+            }
+        }
+        for q in scene.start.iter().chain(&scene.goal) {
+            v.extend([q.x, q.y]);
+        }
+        v
+    }
+
+    #[test]
+    fn long_floats_are_rounded_to_what_the_scene_holds() {
+        let mut s = sample();
+        s.scene.obstacles = vec![
+            Shape::Circle {
+                center: DVec2::new(0.896_593_034_267_425_5, -1.234_567_890_123),
+                radius: 0.300_000_000_000_000_04,
+            },
+            Shape::Rect {
+                min: DVec2::new(0.1 + 0.2, -1.5),
+                max: DVec2::new(0.9, -1.0 / 3.0),
+            },
+        ];
+        s.scene.start = Some(DVec2::new(-30.000_000_000_000_004, 40.123_456_789_012_34));
+        s.scene.goal = Some(DVec2::new(60.987_654_321, 90.0));
+        let text = encode(&s);
+        assert!(
+            text.contains("o=c0.8966,-1.2346,0.3;r0.3,-1.5,0.9,-0.3333")
+                && text.contains("s=-30,40.12&g=60.99,90"),
+            "{text}"
+        );
+        let back = decode(&text).expect("decodes").expect("not empty");
+        assert_eq!(back.scene.mask(), s.scene.mask(), "{text}");
+        assert_eq!(back.scene.cells, s.scene.cells);
+        let (a, b) = (numbers_of(&s.scene), numbers_of(&back.scene));
+        assert_eq!(a.len(), b.len());
+        for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+            // Workspace numbers first (7), then the four angles.
+            let half_unit = if k < 7 { 0.5e-4 } else { 0.5e-2 };
+            assert!((x - y).abs() <= half_unit * (1.0 + 1e-9), "{k}: {x} → {y}");
+        }
+        // A link written from a loaded link is the same link, and loads back bit for bit.
+        assert_eq!(encode(&back), text);
+        assert_eq!(decode(&encode(&back)).expect("decodes"), Some(back));
+    }
+
+    #[test]
+    fn rounding_that_would_change_the_cells_keeps_the_number_exact() {
+        // The rect reaches 2e-5 past the grid line x = 0.125 into column 9; rounded to 0.125 it
+        // would only touch that column and leave its cells free.
+        let edge = 0.125_02;
+        let shape = Shape::Rect {
+            min: DVec2::new(-0.3, 0.6),
+            max: DVec2::new(edge, 0.8),
+        };
+        let naive = Shape::Rect {
+            min: DVec2::new(-0.3, 0.6),
+            max: DVec2::new(0.125, 0.8),
+        };
+        assert_ne!(
+            Mask::of_shape(&shape),
+            Mask::of_shape(&naive),
+            "the case bites"
+        );
+        // Shapes that rounding would make invalid (zero width, zero radius) also stay exact,
+        // even where they occupy no cell at all (outside the workspace).
+        let thin = Shape::Rect {
+            min: DVec2::new(5.000_01, 5.0),
+            max: DVec2::new(5.000_03, 6.0),
+        };
+        let dot = Shape::Circle {
+            center: DVec2::new(-5.0, 5.0),
+            radius: 0.000_01,
+        };
+        let mut s = sample();
+        s.scene.obstacles = vec![shape, thin, dot];
+        let text = encode(&s);
+        assert!(
+            text.contains("r-0.3,0.6,0.12502,0.8;r5.00001,5,5.00003,6;c-5,5,0.00001"),
+            "{text}"
+        );
+        let back = decode(&text).expect("decodes").expect("not empty");
+        assert_eq!(back.scene.mask(), s.scene.mask());
+        assert_eq!(back.scene.obstacles, s.scene.obstacles);
+        assert_eq!(encode(&back), text);
+    }
+
+    #[test]
+    fn rounding_never_moves_a_start_or_goal_into_or_out_of_collision() {
+        let obstacle = Shape::Rect {
+            min: DVec2::new(1.2, 0.8),
+            max: DVec2::new(1.6, 1.2),
+        };
+        let scene = Scene {
+            obstacles: vec![obstacle],
+            ..Scene::default()
+        };
+        let checker = CollisionChecker::new(&scene.mask());
+        // θ1 = 10°: find where the swinging link 2 first meets the obstacle.
+        let at = |t2: f64| checker.collides(Joints::new(10.0, t2));
+        let first = (5..150)
+            .map(f64::from)
+            .find(|&t| at(t) != at(5.0))
+            .expect("the obstacle lies on link 2's circle at θ1 = 10°");
+        let (mut lo, mut hi) = (first - 1.0, first);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if at(mid) == at(lo) {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        let mut flips = 0;
+        for k in (-60..=60).filter(|k| *k != 0) {
+            let q = Joints::new(10.0, lo + f64::from(k) * 1e-4);
+            let naive: f64 = fixed(q.y, ANGLE_DECIMALS).parse().expect("a number");
+            if at(naive) != at(q.y) {
+                flips += 1;
+            }
+            let mut s = sample();
+            s.scene = Scene {
+                start: Some(q),
+                goal: Some(q),
+                ..scene.clone()
+            };
+            let back = decode(&encode(&s)).expect("decodes").expect("not empty");
+            for r in [back.scene.start, back.scene.goal] {
+                let r = r.expect("kept");
+                assert_eq!(checker.collides(r), checker.collides(q), "{q} → {r}");
+                assert!((r - q).abs().max_element() <= 0.005 + 1e-9, "{q} → {r}");
+            }
+        }
+        assert!(
+            flips > 0,
+            "plain rounding flips some of these configurations"
+        );
     }
 
     #[test]
@@ -345,6 +581,7 @@ mod tests {
 
     mod arbitrary_fragments {
         use super::super::{decode, encode};
+        use latentplan_core::CollisionChecker;
         use proptest::prelude::*;
 
         /// Fragments built from the link's own alphabet (keys, separators, shape letters,
@@ -378,8 +615,29 @@ mod tests {
             fn decoding_never_panics_and_errors_say_why(text in fragment()) {
                 match decode(&text) {
                     Ok(Some(shared)) => {
-                        // What decodes, re-encodes to a link that decodes to the same.
-                        prop_assert_eq!(decode(&encode(&shared)).ok().flatten(), Some(shared));
+                        // What decodes, re-encodes to a link that decodes to the same cells,
+                        // planner and keys; that link is a fixed point and loads bit for bit.
+                        let link = encode(&shared);
+                        let once = decode(&link).ok().flatten();
+                        prop_assert!(once.is_some(), "{} does not decode", link);
+                        let once = once.expect("checked");
+                        prop_assert_eq!(once.scene.mask(), shared.scene.mask());
+                        prop_assert_eq!(&once.scene.cells, &shared.scene.cells);
+                        prop_assert_eq!(
+                            (once.planner, once.criterion, once.replay),
+                            (shared.planner, shared.criterion, shared.replay)
+                        );
+                        let checker = CollisionChecker::new(&shared.scene.mask());
+                        for (q, r) in [
+                            (shared.scene.start, once.scene.start),
+                            (shared.scene.goal, once.scene.goal),
+                        ] {
+                            prop_assert_eq!(q.is_some(), r.is_some());
+                            if let (Some(q), Some(r)) = (q, r) {
+                                prop_assert_eq!(checker.collides(q), checker.collides(r));
+                            }
+                        }
+                        prop_assert_eq!(&encode(&once), &link);
                     }
                     Ok(None) => {}
                     Err(e) => prop_assert!(!e.to_string().is_empty()),
