@@ -9,10 +9,10 @@
 
 use std::hint::black_box;
 
-use latentplan_core::dataset;
 use latentplan_core::latent::{self, LatentMap};
 use latentplan_core::model::yardstick::{self, median_ms};
 use latentplan_core::model::{self, GeneratorConfig, SceneGenerator};
+use latentplan_core::{dataset, kinematics};
 
 const RUNS: usize = 50;
 const GOAL: f64 = 1.5;
@@ -45,6 +45,43 @@ fn sgemm(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     }
 }
 
+/// The quick run's checks that the timed computations compute what the figures say: the
+/// reference GEMM multiplies the layers' row-major shapes as the timed loop calls it, and G's
+/// fast map agrees with burn's graph.
+fn smoke(
+    sg: &SceneGenerator,
+    z: &[glam::DVec2],
+    n: usize,
+    operands: (&[[usize; 2]], &[f32], &[Vec<f32>]),
+) {
+    let (shapes, input, weights) = operands;
+    for ([k, m], w) in shapes.iter().zip(weights) {
+        let (k, m) = (*k, *m);
+        let mut c = vec![0.0; n * m];
+        sgemm(n, k, m, input, w, &mut c);
+        for i in [0, n / 2, n - 1] {
+            for j in 0..m {
+                let want: f32 = (0..k).map(|l| input[i * k + l] * w[l * m + j]).sum();
+                let got = c[i * m + j];
+                assert!(
+                    (got - want).abs() <= 1e-3 * want.abs().max(1.0),
+                    "layer [{k}, {m}], row {i} col {j}: {got} != {want}"
+                );
+            }
+        }
+    }
+    let fast = sg.map_normalized(z);
+    let burn = sg.map_normalized_burn(z);
+    assert_eq!((fast.len(), burn.len()), (z.len(), z.len()));
+    for (a, b) in fast.iter().zip(&burn) {
+        assert!(
+            a.is_finite() && (*a - *b).abs().max_element() < 1e-5,
+            "{a} vs burn's {b}"
+        );
+    }
+    assert!(sg.map(z).iter().all(|q| kinematics::within_limits(*q)));
+}
+
 fn main() {
     // `cargo bench` passes `--bench`; `cargo test --benches` runs this once with no flag.
     let quick = !std::env::args().any(|a| a == "--bench");
@@ -70,9 +107,8 @@ fn main() {
     };
     if quick {
         products();
-        black_box(sg.map(&z[..64]));
-        black_box(sg.map_normalized_burn(&z[..64]));
-        println!("ratio: smoke run (use `cargo bench` for figures)");
+        smoke(&sg, &z[..64], n, (&shapes, &input, &weights));
+        println!("ratio: smoke run passed (use `cargo bench` for figures)");
         return;
     }
     let gemm_ms = median_ms(RUNS, &mut products);

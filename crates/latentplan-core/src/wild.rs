@@ -281,10 +281,9 @@ mod tests {
             let m = s.mask();
             let cs = CSpace::compute(&m, JointGrid::EVALUATION);
             assert!(cs.free_count() as f64 >= MIN_FREE_SHARE * cs.collides.len() as f64);
-            // Scene JSON round trip (to the last bit or so: serde_json's default float parsing):
-            // the files under examples/wild are these scenes, with the same masks.
+            // Scene JSON round trip, to the last bit (serde_json's float_roundtrip).
             let back = Scene::from_json(&s.to_json()).expect("valid");
-            assert_eq!(back.mask(), m, "scene {i}");
+            assert_eq!(&back, s, "scene {i}");
             let many = s.obstacles.len() > crate::dataset::MAX_OBSTACLES || !s.cells.is_empty();
             if many || !crate::dataset::respects_keep_out(&m) {
                 outside_training += 1;
@@ -292,5 +291,34 @@ mod tests {
         }
         assert!(outside_training >= 8, "{outside_training} of 10");
         assert_eq!(file_name(4), "04-pieces.scene.json");
+    }
+
+    /// `examples/wild/` holds exactly `wild::scenes(2020, 30)`, as
+    /// `latentplan dataset --family wild --seed 2020` writes them.
+    #[test]
+    fn the_example_files_are_the_wild_scenes_of_seed_2020() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/wild");
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .expect("examples/wild exists")
+            .map(|e| {
+                e.expect("a directory entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        names.sort();
+        let expected: Vec<String> = (0..30).map(file_name).collect();
+        assert_eq!(names, expected);
+        for (i, s) in scenes(2020, 30).iter().enumerate() {
+            let text = std::fs::read_to_string(dir.join(file_name(i))).expect("readable");
+            assert_eq!(Scene::from_json(&text).as_ref(), Ok(s), "{}", file_name(i));
+            assert_eq!(
+                text,
+                s.to_json() + "\n",
+                "{} as the CLI writes it",
+                file_name(i)
+            );
+        }
     }
 }

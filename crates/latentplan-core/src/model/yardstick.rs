@@ -138,5 +138,31 @@ mod tests {
             "{y:?}"
         );
         assert!(y.line().contains("ratio="), "{}", y.line());
+        // The line says exactly these three times and their ratios.
+        let expected = format!(
+            "latents=256 products={:.2}ms map={:.2}ms burn={:.2}ms ratio={:.2}x burn_ratio={:.2}x",
+            y.products_ms,
+            y.map_ms,
+            y.burn_ms,
+            y.map_ms / y.products_ms,
+            y.burn_ms / y.products_ms
+        );
+        assert_eq!(y.line(), expected);
+        assert_eq!(y.ratio(), y.map_ms / y.products_ms);
+    }
+
+    #[test]
+    fn median_ms_warms_up_then_takes_the_median_of_the_timed_runs() {
+        // 5 timed runs after 5 / 5 + 1 = 2 warm-up calls; timed call k sleeps k ms.
+        let mut calls = 0u64;
+        let median = median_ms(5, || {
+            calls += 1;
+            if calls > 2 {
+                std::thread::sleep(std::time::Duration::from_millis(calls - 2));
+            }
+        });
+        assert_eq!(calls, 7);
+        // At most two of the five timed runs (1 and 2 ms) can be shorter than 3 ms.
+        assert!(median >= 3.0, "{median}");
     }
 }

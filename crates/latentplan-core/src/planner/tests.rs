@@ -397,15 +397,28 @@ proptest! {
         let ctx = PlanContext::new(&scene.mask(), &Leaky).with_grid_size(48);
         let grid = JointGrid::EVALUATION;
         let free = |k: usize| (0..grid.len()).map(|d| (k + d * 7_919) % grid.len()).find(|&k| !ctx.checker().collides(grid.point(k)));
-        let (Some(s), Some(g)) = (free(k1), free(k2)) else { return Ok(()) };
+        // A random scene keeps the keep-out disk free, so it always has free configurations.
+        let (Some(s), Some(g)) = (free(k1), free(k2)) else {
+            return Err(TestCaseError::fail(format!("scene {seed} has no free configuration")));
+        };
         let (a, b) = (grid.point(s), grid.point(g));
-        for p in all_planners() {
-            for repair in [Repair::none(), Repair::default()] {
+        let (mut checked, mut unrepaired_latent) = (0, 0);
+        for id in PlannerId::ALL {
+            let p = id.build(0);
+            for (repaired, repair) in [(false, Repair::none()), (true, Repair::default())] {
                 if let Ok(plan) = plan(p.as_ref(), &ctx, a, b, &repair) {
                     check_claim(&ctx, &plan, a, b);
+                    checked += 1;
+                    if id.is_latent() && !repaired {
+                        unrepaired_latent += 1;
+                    }
                 }
             }
         }
+        // Every latent planner returns a path between free endpoints when nothing repairs it
+        // (valid or not: its search sees no obstacles), so every case checks some claims.
+        let latent = PlannerId::ALL.iter().filter(|id| id.is_latent()).count();
+        prop_assert_eq!(unrepaired_latent, latent, "scene {}: {} plans checked", seed, checked);
     }
 }
 

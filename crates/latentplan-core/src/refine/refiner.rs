@@ -168,11 +168,42 @@ mod tests {
     #[test]
     fn the_identity_start_is_the_identity_and_shipped_is_unchanged() {
         let mask = obstacle_scene();
-        let g = small_generator(&mask).identity_like();
+        let truth = SceneTruth::new(&mask, None);
+        let target = || Target::new(&truth.cspace, None).expect("free space");
+        // A fresh generator starts near the identity; an offset makes "shipped" a map of its
+        // own, so that the two starts are told apart.
+        let shipped = small_generator(&mask).with_constant_offset([1.0, -1.0]);
         let z = crate::latent::cell_centres(9, 7);
-        for (q, z) in g.map(&z).iter().zip(&z) {
-            assert!((*q - kinematics::denormalize(*z)).length() < 1e-3, "{q}");
-        }
+        let shipped_before = shipped.map(&z);
+        let identity = |g: &SceneGenerator| {
+            for (q, z) in g.map(&z).iter().zip(&z) {
+                assert!((*q - kinematics::denormalize(*z)).length() < 1e-3, "{q}");
+            }
+        };
+        // The shipped map is not the identity, so the two starts differ.
+        assert!(
+            shipped_before
+                .iter()
+                .zip(&z)
+                .any(|(q, z)| (*q - kinematics::denormalize(*z)).length() > 1.0),
+            "the shipped map should not be the identity"
+        );
+        identity(&shipped.identity_like());
+
+        // Start::Identity: before any step the refiner's map is the identity.
+        let config = |start| RefineConfig { start, ..quick() };
+        let r = Refiner::new(&shipped, target(), config(Start::Identity));
+        assert_eq!(r.started_from(), Start::Identity);
+        identity(&r.map());
+
+        // Start::Shipped: before any step the refiner's map is the shipped one.
+        let mut r = Refiner::new(&shipped, target(), config(Start::Shipped));
+        assert_eq!(r.started_from(), Start::Shipped);
+        assert_eq!(r.map().map(&z), shipped_before);
+        // Steps change the refiner's copy, never the generator it was given.
+        assert_eq!(r.run(5, None), 5);
+        assert_ne!(r.map().map(&z), shipped_before, "the steps moved the copy");
+        assert_eq!(shipped.map(&z), shipped_before);
     }
 
     #[test]
