@@ -1,18 +1,37 @@
-//! `--refine` / `--refine-steps N`: adapt the generator to the scene before using its map
-//! (`latentplan_core::refine`), shared by `eval --scene`, `generate` and `plan`.
+//! `--map shipped|adapted|chart`, `--refine` / `--refine-steps N`: which latent map a command
+//! uses on a scene — the generator's own, the generator adapted to the scene
+//! (`latentplan_core::refine`), or the exact chart of the scene's target piece
+//! (`latentplan_core::chart`); shared by `eval --scene`, `generate`, `plan` and `bench success`.
 
 use latentplan_core::Joints;
+use latentplan_core::chart::{Chart, ChartStats};
 use latentplan_core::collision::CollisionChecker;
 use latentplan_core::cspace::{CSpace, JointGrid};
+use latentplan_core::latent::LatentMap;
 use latentplan_core::mask::Mask;
 use latentplan_core::model::{Generator, SceneGenerator};
 use latentplan_core::refine::{self, Choice, RefineConfig, Refiner, Target};
 
 use crate::UserError;
 
-/// The refinement options of a command.
+/// Which latent map a command plans and scores on.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MapKind {
+    /// The generator's own map (the shipped weights, or `--weights`).
+    Shipped,
+    /// The generator adapted to the scene (as `--refine`; `--refine-steps` sets the budget).
+    Adapted,
+    /// The exact chart of the scene's target piece (no generator).
+    Chart,
+}
+
+/// The map options of a command.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct RefineArgs {
+    /// Which latent map: `shipped` (the generator's own), `adapted` (the generator adapted to
+    /// the scene, as --refine) or `chart` (the exact chart of the scene's target piece).
+    #[arg(long, value_enum, value_name = "MAP")]
+    pub map: Option<MapKind>,
     /// Adapt the generator to the scene first, with the app's default budget
     /// (300 steps of `latentplan_core::refine`).
     #[arg(long)]
@@ -23,11 +42,72 @@ pub struct RefineArgs {
 }
 
 impl RefineArgs {
-    /// The steps asked for, if any.
+    /// The adaptation steps asked for, if any (`--map adapted` alone: the default budget).
     pub fn steps(&self) -> Option<usize> {
         self.refine_steps
             .map(|n| n as usize)
-            .or(self.refine.then_some(refine::DEFAULT_STEPS))
+            .or((self.refine || self.map == Some(MapKind::Adapted))
+                .then_some(refine::DEFAULT_STEPS))
+    }
+
+    /// The map asked for.
+    ///
+    /// # Errors
+    /// When `--map shipped` or `--map chart` comes with `--refine` or `--refine-steps`.
+    pub fn kind(&self) -> Result<MapKind, UserError> {
+        let adapting = self.refine || self.refine_steps.is_some();
+        match self.map {
+            Some(k @ (MapKind::Shipped | MapKind::Chart)) if adapting => Err(UserError(format!(
+                "--refine adapts the generator: it goes with --map adapted, not --map {}",
+                if k == MapKind::Chart {
+                    "chart"
+                } else {
+                    "shipped"
+                }
+            ))),
+            Some(k) => Ok(k),
+            None if adapting => Ok(MapKind::Adapted),
+            None => Ok(MapKind::Shipped),
+        }
+    }
+}
+
+/// A scene's latent map, as a command chose it.
+pub struct SceneMap {
+    /// The map.
+    pub map: Box<dyn LatentMap>,
+    /// What adaptation did (`--map adapted`).
+    pub adapted: Option<Adapted>,
+    /// What building the chart did and took (`--map chart`).
+    pub chart: Option<ChartStats>,
+}
+
+/// The map `args` ask for on `mask`, with `g` as the generator (the target piece chosen for
+/// `query`).
+pub fn chosen_map(
+    g: &Generator,
+    mask: &Mask,
+    query: Option<(Joints, Joints)>,
+    args: &RefineArgs,
+) -> Result<SceneMap, UserError> {
+    match args.kind()? {
+        MapKind::Chart => {
+            let chart = Chart::of_mask(mask, query)
+                .map_err(|e| UserError(format!("cannot chart the scene: {e}")))?;
+            Ok(SceneMap {
+                chart: Some(*chart.stats()),
+                map: Box::new(chart),
+                adapted: None,
+            })
+        }
+        MapKind::Shipped | MapKind::Adapted => {
+            let (map, adapted) = scene_map(g, mask, query, args.steps())?;
+            Ok(SceneMap {
+                map: Box::new(map),
+                adapted,
+                chart: None,
+            })
+        }
     }
 }
 

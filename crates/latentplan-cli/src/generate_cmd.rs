@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use latentplan_core::latent::{self, LatentMap};
+use latentplan_core::latent;
 use serde::Serialize;
 
 use crate::{UserError, csv_out, load_scene, weights};
@@ -32,7 +32,7 @@ impl GenerateCli {
             &self.scene,
             self.grid,
             self.weights.as_deref(),
-            self.refine.steps(),
+            &self.refine,
         )
     }
 }
@@ -66,12 +66,12 @@ pub fn run(
     scene: &Path,
     grid: (usize, usize),
     weights_path: Option<&Path>,
-    refine_steps: Option<usize>,
+    args: &crate::adapt::RefineArgs,
 ) -> Result<(), UserError> {
     let scene = load_scene(scene)?;
     let g = weights::load(weights_path)?;
     let query = scene.start.zip(scene.goal);
-    let (map, _) = crate::adapt::scene_map(&g, &scene.mask(), query, refine_steps)?;
+    let map = crate::adapt::chosen_map(&g, &scene.mask(), query, args)?.map;
     let z = latent::cell_centres(grid.0, grid.1);
     let thetas = map.map(&z);
     let rows = z.iter().zip(&thetas).map(|(z, q)| Line {

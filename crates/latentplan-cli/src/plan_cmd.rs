@@ -83,25 +83,29 @@ impl PlanCli {
             ))
         })?;
         let mask = scene.mask();
-        let (map, generator): (Box<dyn LatentMap>, String) = match self.refine.steps() {
-            Some(steps) => {
+        let (map, generator): (Box<dyn LatentMap>, String) = match self.refine.kind()? {
+            crate::adapt::MapKind::Shipped => {
+                let source = map_source(self.weights.as_deref())?;
+                (source.for_scene(&mask), source.name().to_owned())
+            }
+            kind => {
                 let g = crate::weights::load(self.weights.as_deref())?;
-                let (map, adapted) =
-                    crate::adapt::scene_map(&g, &mask, Some((start, goal)), Some(steps))
-                        .map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
+                let chosen = crate::adapt::chosen_map(&g, &mask, Some((start, goal)), &self.refine)
+                    .map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
                 let name = crate::weights::name(self.weights.as_deref());
-                let name = match adapted {
-                    Some(a) => format!(
+                let name = match (kind, chosen.adapted, chosen.chart) {
+                    (_, Some(a), _) => format!(
                         "{name}, adapted to the scene ({} steps, {:.2} s)",
                         a.steps, a.seconds
                     ),
-                    None => name,
+                    (_, _, Some(c)) => format!(
+                        "the exact chart of the piece holding start and goal ({} points, {:.1} ms)",
+                        c.mesh_points,
+                        c.total_millis()
+                    ),
+                    _ => name,
                 };
-                (Box::new(map), name)
-            }
-            None => {
-                let source = map_source(self.weights.as_deref())?;
-                (source.for_scene(&mask), source.name().to_owned())
+                (chosen.map, name)
             }
         };
         let ctx = PlanContext::new(&mask, map.as_ref());

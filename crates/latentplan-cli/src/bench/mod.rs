@@ -14,6 +14,7 @@ use crate::UserError;
 use crate::plan_cmd::map_source;
 
 pub mod adapt;
+pub mod chart;
 mod naive;
 pub mod scalability;
 pub mod success;
@@ -61,7 +62,8 @@ pub enum Bench {
         /// on the shipped map, and with `--refine` on the map adapted to the scene too).
         #[arg(long, value_name = "FILE")]
         scene: Option<PathBuf>,
-        /// With `--scene`: adapt the map to the scene as the app does.
+        /// With `--scene`: adapt the map to the scene as the app does (`--refine`, `--map
+        /// adapted`), or add the exact chart of its target piece (`--map chart`).
         #[command(flatten)]
         refine: crate::adapt::RefineArgs,
         /// Test environments of fold 0 to use (the first N).
@@ -77,6 +79,10 @@ pub enum Bench {
     /// The shipped map against the map adapted to each scene (wild scenes and fold 0's test
     /// scenes): precision, coverage, edge precision, latent A* without repair, time.
     Adapt(adapt::AdaptArgs),
+    /// The shipped map against the exact chart of each scene's target piece (wild scenes and
+    /// fold 0's test scenes): precision, coverage, edge precision, folded cells, latent A*
+    /// without repair, build time.
+    Chart(chart::ChartArgs),
 }
 
 impl BenchCli {
@@ -112,8 +118,7 @@ impl BenchCli {
             } => {
                 let g = crate::weights::load(self.weights.as_deref())?;
                 let scene = crate::load_scene(scene)?;
-                let arena =
-                    success::arena_on_scene(&g, &scene, *pairs as usize, *seed, refine.steps())?;
+                let arena = success::arena_on_scene(&g, &scene, *pairs as usize, *seed, refine)?;
                 crate::emit(&success::arena_table(
                     &arena,
                     &crate::weights::name(self.weights.as_deref()),
@@ -125,8 +130,14 @@ impl BenchCli {
                 envs,
                 seed,
                 out,
+                refine,
                 ..
             } => {
+                if refine.map.is_some() || refine.steps().is_some() {
+                    return Err(UserError(
+                        "--map and --refine apply to `bench success --scene FILE`".into(),
+                    ));
+                }
                 let source = source()?;
                 let result = success::success(
                     &source,
@@ -138,6 +149,10 @@ impl BenchCli {
                 success::write_success(&result, out)
             }
             Bench::Adapt(args) => {
+                let g = crate::weights::load(self.weights.as_deref())?;
+                args.run(&g, &crate::weights::name(self.weights.as_deref()))
+            }
+            Bench::Chart(args) => {
                 let g = crate::weights::load(self.weights.as_deref())?;
                 args.run(&g, &crate::weights::name(self.weights.as_deref()))
             }

@@ -10,6 +10,7 @@ use std::time::Duration;
 use latentplan_core::Scene;
 use latentplan_core::arena::{self, Arena};
 use latentplan_core::dataset::Dataset;
+use latentplan_core::latent::LatentMap;
 use latentplan_core::metrics::median;
 use latentplan_core::model::{Generator, MapSource};
 use latentplan_core::planner::{self, PlanContext, Planner, PlannerId, Repair, Repaired};
@@ -254,25 +255,35 @@ pub(super) fn write_success(r: &SuccessResult, out: &Path) -> Result<(), UserErr
 }
 
 /// The app's arena on `scene` (`latentplan_core::arena`): `pairs` seeded connected queries,
-/// every planner of the app's menu on the shipped map and, with `refine` steps, on the map
-/// adapted to the scene (kept only where it beats the shipped one, as in the app).
+/// every planner of the app's menu on the shipped map and, as `args` ask, on the map adapted
+/// to the scene (kept only where it beats the shipped one, as in the app) or on the exact
+/// chart of the scene's target piece.
 pub fn arena_on_scene(
     g: &Generator,
     scene: &Scene,
     pairs: usize,
     seed: u64,
-    refine: Option<usize>,
+    args: &crate::adapt::RefineArgs,
 ) -> Result<Arena, UserError> {
     let mask = scene.mask();
-    let mut maps = vec![("shipped".to_owned(), g.scene(&mask))];
-    if let Some(steps) = refine.filter(|s| *s > 0) {
-        let query = scene.start.zip(scene.goal);
-        let (adapted, _) = crate::adapt::scene_map(g, &mask, query, Some(steps))?;
-        maps.push(("adapted".to_owned(), adapted));
+    let query = scene.start.zip(scene.goal);
+    let mut maps: Vec<(String, Box<dyn LatentMap>)> =
+        vec![("shipped".to_owned(), Box::new(g.scene(&mask)))];
+    match args.kind()? {
+        crate::adapt::MapKind::Shipped => {}
+        crate::adapt::MapKind::Adapted if args.steps() == Some(0) => {}
+        crate::adapt::MapKind::Adapted => {
+            let chosen = crate::adapt::chosen_map(g, &mask, query, args)?;
+            maps.push(("adapted".to_owned(), chosen.map));
+        }
+        crate::adapt::MapKind::Chart => {
+            let chosen = crate::adapt::chosen_map(g, &mask, query, args)?;
+            maps.push(("chart".to_owned(), chosen.map));
+        }
     }
     let contexts: Vec<PlanContext<'_>> = maps
         .iter()
-        .map(|(_, m)| PlanContext::new(&mask, m))
+        .map(|(_, m)| PlanContext::new(&mask, m.as_ref()))
         .collect();
     let names = maps.iter().map(|(n, _)| n.clone()).collect();
     let mut arena = Arena::new(&contexts[0], pairs.min(arena::MAX_QUERIES), seed, names)

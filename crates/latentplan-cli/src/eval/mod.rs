@@ -52,9 +52,9 @@ pub struct EvalCli {
 impl EvalCli {
     /// Runs the command.
     pub fn run(&self) -> Result<(), UserError> {
-        if self.fold.is_some() && self.refine.steps().is_some() {
+        if self.fold.is_some() && (self.refine.steps().is_some() || self.refine.map.is_some()) {
             return Err(UserError(
-                "--refine applies to --scene and --scenes, not to --fold".into(),
+                "--refine and --map apply to --scene and --scenes, not to --fold".into(),
             ));
         }
         match (&self.scene, &self.scenes, self.fold) {
@@ -95,8 +95,8 @@ fn score_scene(
 ) -> Result<MapMetrics, UserError> {
     let mask = scene.mask();
     let query = scene.start.zip(scene.goal);
-    let (map, _) = crate::adapt::scene_map(g, &mask, query, cli.refine.steps())?;
-    Ok(SceneTruth::new(&mask, query).evaluate(&map))
+    let chosen = crate::adapt::chosen_map(g, &mask, query, &cli.refine)?;
+    Ok(SceneTruth::new(&mask, query).evaluate(chosen.map.as_ref()))
 }
 
 /// `latentplan eval --scene FILE`.
@@ -110,8 +110,16 @@ pub fn run_scene(path: &Path, cli: &EvalCli) -> Result<(), UserError> {
     } else {
         let p = &m.paper;
         crate::emit(&format!(
-            "iou {:.4}\nprecision {:.4}\nsample_precision {:.4}\ntp {}\nfp {}\nfn {}\ncoverage {:.4}\nedge_precision {:.4}\n",
-            p.iou, p.precision, p.sample_precision, p.tp, p.fp, p.fn_, m.coverage, m.edge_precision
+            "iou {:.4}\nprecision {:.4}\nsample_precision {:.4}\ntp {}\nfp {}\nfn {}\ncoverage {:.4}\nedge_precision {:.4}\nfolded {:.4}\n",
+            p.iou,
+            p.precision,
+            p.sample_precision,
+            p.tp,
+            p.fp,
+            p.fn_,
+            m.coverage,
+            m.edge_precision,
+            m.folded
         ))?;
     }
     Ok(())
@@ -155,17 +163,18 @@ fn run_scenes(dir: &Path, cli: &EvalCli) -> Result<(), UserError> {
         crate::emit(&(serde_json::to_string_pretty(&list).expect("rows should serialise") + "\n"))
     } else {
         let mut s = format!(
-            "{:<32} {:>6} {:>9} {:>7} {:>8} {:>6}\n",
-            "scene", "iou", "precision", "samples", "coverage", "edges"
+            "{:<32} {:>6} {:>9} {:>7} {:>8} {:>6} {:>6}\n",
+            "scene", "iou", "precision", "samples", "coverage", "edges", "folded"
         );
         for (name, m) in &rows {
             s.push_str(&format!(
-                "{name:<32} {:>6.4} {:>9.4} {:>7.4} {:>8.4} {:>6.4}\n",
+                "{name:<32} {:>6.4} {:>9.4} {:>7.4} {:>8.4} {:>6.4} {:>6.4}\n",
                 m.paper.iou,
                 m.paper.precision,
                 m.paper.sample_precision,
                 m.coverage,
-                m.edge_precision
+                m.edge_precision,
+                m.folded
             ));
         }
         crate::emit(&s)

@@ -224,14 +224,6 @@ fn on_border(from: DVec2, moved: DVec2) -> DVec2 {
 /// square has none; a real one has about 1e-5).
 const AREA_TOLERANCE: f64 = 1e-14;
 
-/// Whether no triangle has a negative latent area (beyond rounding).
-pub(crate) fn unfolded(z: &[DVec2], triangles: &[[u32; 3]]) -> bool {
-    triangles.iter().all(|t| {
-        let [a, b, c] = t.map(|v| z[v as usize]);
-        (b - a).perp_dot(c - a) >= -AREA_TOLERANCE
-    })
-}
-
 /// Rounds of reverting a round's motion around folded triangles before a share is dropped.
 const UNTANGLE_ROUNDS: usize = 10;
 
