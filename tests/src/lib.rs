@@ -17,6 +17,7 @@ use egui::{Pos2, Rect, pos2};
 use egui_kittest::{Harness, SnapshotOptions, kittest::Queryable as _};
 use image::{Rgba, RgbaImage};
 use latentplan_app::app::{AppState, Theme};
+use latentplan_app::pipeline::MapChoice;
 use latentplan_app::plan::PlannerKind;
 use latentplan_app::{LatentPlanApp, views};
 use latentplan_core::Scene;
@@ -70,7 +71,9 @@ pub fn open_with(
         planner,
         theme,
         teach_open: false,
-        // The snapshots show the shipped generator's own map; `open_state` can adapt it.
+        // The snapshots show the shipped generator's own map; `open_state` can adapt it or
+        // chart the scene.
+        map: MapChoice::Generator,
         adapt: false,
         ..AppState::default()
     };
@@ -120,6 +123,7 @@ pub fn settled_doc(scene: &Scene, planner: PlannerKind) -> latentplan_app::doc::
     let mut doc = latentplan_app::doc::Doc::new(latentplan_app::pipeline::Pipeline::new(source));
     doc.open(scene.clone());
     doc.set_planner(planner);
+    doc.map = MapChoice::Generator;
     doc.adapt = false;
     for _ in 0..MAX_SETTLE_FRAMES {
         doc.pipe.update(&doc.inputs(), false, 1e9);

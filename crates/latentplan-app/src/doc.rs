@@ -6,7 +6,7 @@ use latentplan_core::Scene;
 use latentplan_core::kinematics::{self, Joints};
 use latentplan_core::scene::Shape;
 
-use crate::pipeline::{Inputs, Pipeline};
+use crate::pipeline::{Inputs, MapChoice, Pipeline};
 use crate::plan::{Criterion, PlannerKind};
 use crate::share::Shared;
 
@@ -117,7 +117,9 @@ pub struct Doc {
     pub region_hover_next: Option<usize>,
     /// Whether anything is being dragged this frame.
     pub interacting: bool,
-    /// Adapt the map to the scene (the *Adapt to this scene* toggle).
+    /// Which map the scene is planned on: the exact chart or the generator.
+    pub map: MapChoice,
+    /// Adapt the generator's map to the scene (the *Adapt to this scene* toggle).
     pub adapt: bool,
     /// Where the latent path collides, replan in the latent square around it.
     pub replan: bool,
@@ -158,6 +160,7 @@ impl Doc {
             region_hover: None,
             region_hover_next: None,
             interacting: false,
+            map: MapChoice::default(),
             adapt: true,
             replan: false,
             seed: 0,
@@ -255,6 +258,7 @@ impl Doc {
             goal: self.goal,
             planner: self.planner,
             criterion: self.criterion,
+            map: self.map,
             adapt: self.adapt,
             replan: self.replan,
             seed: self.seed,

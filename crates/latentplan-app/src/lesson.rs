@@ -7,7 +7,7 @@
 //! * `hide`: `,`-separated [`Panel`] ids (`tools`, `planning`, `replay`, `metrics`, `adapt`,
 //!   `gallery`, `share`, `teach`, `mesh`, `arena`, or `panel` for the whole side panel);
 //! * `tour`: the [`TourStep`] to open the tour at, by name (`workspace`, `predict`, `cspace`,
-//!   `latent`, `mapping`, `plan`, `failure`, `adapt`) or number (1–8);
+//!   `latent`, `mapping`, `plan`, `failure`, `adapt`, `chart`) or number (1–9);
 //! * `seed`: the seed of RRT-Connect, of the arena's queries and of random scenes (a whole
 //!   number);
 //! * `arena`: run the planner arena with this many queries (1–1000) once the map is ready;
@@ -122,11 +122,13 @@ pub enum TourStep {
     Failure,
     /// The adaptation that fixes it.
     Adapt,
+    /// Why the generator's map must cover every obstacle, and the chart that does not.
+    Chart,
 }
 
 impl TourStep {
     /// The steps in order.
-    pub const ALL: [TourStep; 8] = [
+    pub const ALL: [TourStep; 9] = [
         TourStep::Workspace,
         TourStep::Predict,
         TourStep::CSpace,
@@ -135,6 +137,7 @@ impl TourStep {
         TourStep::Plan,
         TourStep::Failure,
         TourStep::Adapt,
+        TourStep::Chart,
     ];
 
     /// The id used in links.
@@ -148,6 +151,7 @@ impl TourStep {
             TourStep::Plan => "plan",
             TourStep::Failure => "failure",
             TourStep::Adapt => "adapt",
+            TourStep::Chart => "chart",
         }
     }
 
@@ -172,6 +176,7 @@ impl TourStep {
             TourStep::Plan => "A plan, without collision checks",
             TourStep::Failure => "Where the learned map fails",
             TourStep::Adapt => "Adapting the map to the scene",
+            TourStep::Chart => "A chart of the free piece",
         }
     }
 
@@ -219,6 +224,15 @@ impl TourStep {
                  few steps a frame: watch the darkened latents give way and the metrics climb. \
                  Untick \"Adapt to this scene\" to compare with the shipped map."
             }
+            TourStep::Chart => {
+                "Why some latents always land in obstacles: the generator's output squash keeps \
+                 the square's border on the joint box's border, so its map wraps the whole box, \
+                 obstacles included; training can only thin that cover. Yet each C-space \
+                 obstacle of this arm reaches the box's border, so every free piece is a disk, \
+                 and a chart of it exists: the square's border laid along the piece's own \
+                 boundary. This is that chart (Map: exact chart): no latent darkens, and every \
+                 latent path is a free motion."
+            }
         }
     }
 
@@ -227,7 +241,9 @@ impl TourStep {
         match self {
             TourStep::Workspace => Some(ViewId::Workspace),
             TourStep::Predict | TourStep::CSpace | TourStep::Mapping => Some(ViewId::Joint),
-            TourStep::Latent | TourStep::Plan | TourStep::Failure => Some(ViewId::Latent),
+            TourStep::Latent | TourStep::Plan | TourStep::Failure | TourStep::Chart => {
+                Some(ViewId::Latent)
+            }
             TourStep::Adapt => None,
         }
     }
@@ -471,7 +487,7 @@ mod tests {
 
     #[test]
     fn bad_lesson_keys_are_messages_and_defaults() {
-        let (l, w) = decode("v=1&hide=metrics,toolbar&tour=9&seed=-1&arena=0");
+        let (l, w) = decode("v=1&hide=metrics,toolbar&tour=10&seed=-1&arena=0");
         assert_eq!(l.hide, [Panel::Metrics].into_iter().collect());
         assert_eq!(
             l.tour,
@@ -482,7 +498,7 @@ mod tests {
         assert_eq!(l.arena, Some(100), "the arena runs its default");
         assert_eq!(w.len(), 4, "{w:?}");
         assert!(w[0].contains("no panel \"toolbar\"") && w[0].contains("tools, planning"));
-        assert!(w[1].contains("tour step 9 is out of range 1–8"));
+        assert!(w[1].contains("tour step 10 is out of range 1–9"));
         assert!(w[2].contains("seed=\"-1\""));
         assert!(w[3].contains("arena=\"0\" is not a number of queries from 1 to 1000"));
         let (l, w) = decode("show=mesh,grid");

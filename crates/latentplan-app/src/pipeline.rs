@@ -6,7 +6,11 @@
 //! change. While a drag is in progress, the latent grid is first mapped coarsely (64 × 64) when
 //! the full 128 × 128 grid would not fit the frame budget, and refined on later frames.
 //!
-//! Once an edit ends, the generator adapts to the scene ([`latentplan_core::refine`]): a few
+//! With the exact chart chosen ([`MapChoice::Chart`], the default), the map is the chart of the
+//! free piece holding start and goal ([`latentplan_core::chart`]), built when an edit ends (or
+//! during a drag where it fits the frame): every latent maps to a free pose.
+//!
+//! With the generator chosen, once an edit ends, the generator adapts to the scene ([`latentplan_core::refine`]): a few
 //! refinement steps a frame, each frame's result mapped, planned and validated, until the
 //! default budget is spent. A new edit restarts it from the shipped generator.
 
@@ -29,9 +33,11 @@ use crate::plan::{self, Criterion, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
 
 mod adapt;
+mod chart;
 
 pub use adapt::Adaptation;
 use adapt::Adapting;
+pub use chart::{ChartState, MapChoice};
 
 /// Nodes per side of the paper's A* grid.
 pub const FULL: usize = 128;
@@ -59,7 +65,9 @@ pub struct Inputs {
     pub planner: PlannerKind,
     /// Its criterion.
     pub criterion: Criterion,
-    /// Adapt the map to the scene.
+    /// Which map: the exact chart or the generator.
+    pub map: MapChoice,
+    /// Adapt the generator's map to the scene.
     pub adapt: bool,
     /// Where the latent path collides, replan in the latent square around what collided.
     pub replan: bool,
@@ -114,6 +122,8 @@ pub struct Timings {
     pub adapt: f64,
     /// Scoring the shipped and the adapted map at the end of adaptation (ms).
     pub choose: f64,
+    /// Building the exact chart (ms), the last time it was built.
+    pub chart: f64,
 }
 
 /// The derived state of one scene.
@@ -129,6 +139,15 @@ pub struct Pipeline {
     pub adapt_budget: usize,
     /// How far adaptation got.
     pub adaptation: Adaptation,
+    /// How far the exact chart got.
+    pub chart: ChartState,
+    /// The chart's border while it is shown: latents around the square, each with whether its
+    /// pose lies against an obstacle (else against a joint limit).
+    pub chart_border: Vec<(DVec2, bool)>,
+    /// The mask and target piece (its first grid point) of the chart built last.
+    chart_key: Option<(Mask, usize)>,
+    /// What building the chart cost last (ms), for scheduling it during a drag.
+    chart_ms: Option<f64>,
     mask: Option<Mask>,
     /// The scene's planning context: its exact checker and C-space, and the current map's
     /// latent grid once mapped (the core planners plan on it).
@@ -136,6 +155,8 @@ pub struct Pipeline {
     /// Sizes (grid points) of the free space's connected pieces, largest first
     /// ([`CSpace::free_components`]).
     pub free_pieces: Vec<usize>,
+    /// Their grid points.
+    pieces: Vec<Vec<usize>>,
     /// The piece of each 1° grid point (its index in `free_pieces`; `u32::MAX`: occupied).
     piece_of: Vec<u32>,
     /// The 181 × 146 metric samples' configurations, once computed.
@@ -179,6 +200,11 @@ impl Pipeline {
         let free_pieces = vec![grid.len()];
         let piece_of = vec![0; grid.len()];
         Pipeline {
+            pieces: vec![(0..grid.len()).collect()],
+            chart: ChartState::Off,
+            chart_border: Vec::new(),
+            chart_key: None,
+            chart_ms: None,
             piece_of,
             map,
             shipped,
@@ -307,6 +333,7 @@ impl Pipeline {
                 self.adaptation,
                 Adaptation::Running { .. } | Adaptation::Choosing { .. } | Adaptation::Waiting
             )
+            || self.chart == ChartState::Waiting
     }
 
     /// Brings everything up to date with `inputs`, spending about `budget_ms` on optional
@@ -319,6 +346,7 @@ impl Pipeline {
             self.set_mask(inputs.mask);
             worked = true;
         }
+        worked |= self.update_chart(inputs, interacting, budget_ms - (now_ms() - t0));
         if self.grid().is_none() {
             // The full grid only where it fits what the new mask's C-space left of the budget.
             let left = budget_ms - (now_ms() - t0);
@@ -337,6 +365,7 @@ impl Pipeline {
             );
         let inputs = &Inputs {
             replan: inputs.replan && settled,
+            adapt: inputs.adapt && inputs.map == MapChoice::Generator,
             ..*inputs
         };
         worked |= self.update_path(inputs);
@@ -381,8 +410,9 @@ impl Pipeline {
         let t_pieces = now_ms();
         let pieces = self.ctx.cspace().free_components();
         self.free_pieces = pieces.iter().map(Vec::len).collect();
+        self.pieces = pieces;
         self.piece_of = vec![u32::MAX; self.ctx.cspace().grid.len()];
-        for (i, piece) in pieces.iter().enumerate() {
+        for (i, piece) in self.pieces.iter().enumerate() {
             for &k in piece {
                 self.piece_of[k] = u32::try_from(i).unwrap_or(u32::MAX);
             }
@@ -391,6 +421,11 @@ impl Pipeline {
         self.timings.cspace = now_ms() - t;
         self.adapting = None;
         self.adapted_shown = false;
+        self.chart_key = None;
+        self.chart_border.clear();
+        if self.chart_shown() {
+            self.chart = ChartState::Waiting;
+        }
         self.adaptation = if self.shipped.is_some() {
             Adaptation::Waiting
         } else {
@@ -519,6 +554,7 @@ mod tests {
             goal: Joints::new(60.0, 30.0),
             planner: PlannerKind::Straight,
             criterion: Criterion::Joint,
+            map: MapChoice::Generator,
             adapt: true,
             replan: false,
             seed: 0,
@@ -558,6 +594,7 @@ mod tests {
             goal: Joints::new(60.0, 30.0),
             planner: PlannerKind::LatentAstar,
             criterion: Criterion::Joint,
+            map: MapChoice::Generator,
             adapt: false,
             replan: false,
             seed: 0,
@@ -595,6 +632,7 @@ mod tests {
             goal: Joints::new(60.0, 30.0),
             planner: PlannerKind::GridAstar,
             criterion: Criterion::Joint,
+            map: MapChoice::Generator,
             adapt: false,
             replan: false,
             seed: 0,
@@ -623,6 +661,7 @@ mod tests {
             goal: Joints::new(60.0, 30.0),
             planner: PlannerKind::LatentAstar,
             criterion: Criterion::Joint,
+            map: MapChoice::Generator,
             adapt: true,
             replan: false,
             seed: 0,

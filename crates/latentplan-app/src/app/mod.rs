@@ -131,6 +131,7 @@ impl LatentPlanApp {
             }
         }
         doc.adapt = state.adapt;
+        doc.map = state.map;
         doc.replan = state.replan;
         let doc_revision = doc.revision();
         let mut workspace = WorkspaceView::default();
@@ -222,6 +223,7 @@ impl LatentPlanApp {
         self.state.show_failures = self.latent.show_failures;
         self.state.show_grid = self.latent.show_grid;
         self.state.adapt = self.doc.adapt;
+        self.state.map = self.doc.map;
         self.state.replan = self.doc.replan;
     }
 

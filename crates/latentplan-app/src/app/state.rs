@@ -43,7 +43,9 @@ pub struct AppState {
     pub theme: Theme,
     /// Seed of the next random scene.
     pub seed: u64,
-    /// Adapt the map to the scene in front of the user.
+    /// Which map: the exact chart of the free piece, or the generator.
+    pub map: crate::pipeline::MapChoice,
+    /// Adapt the generator's map to the scene in front of the user.
     pub adapt: bool,
     /// Replan in the latent square where the latent path collides.
     pub replan: bool,
@@ -63,6 +65,7 @@ impl Default for AppState {
             teach_open: true,
             theme: Theme::System,
             seed: 1,
+            map: crate::pipeline::MapChoice::default(),
             adapt: true,
             replan: false,
         }

@@ -1,6 +1,6 @@
 //! The guided tour ([`TourStep`]): a bar under the views with the step's text and Back/Next,
 //! the view it is about outlined, and what each step sets up (the prediction sketch, the mesh,
-//! the replay, the failure scene, adaptation).
+//! the replay, the failure scene, adaptation, the chart).
 
 use egui::{RichText, Stroke, Ui};
 
@@ -17,7 +17,9 @@ impl LatentPlanApp {
         self.tour = Some(step);
         let doc = &mut self.doc;
         match step {
-            TourStep::Workspace | TourStep::Latent => {}
+            TourStep::Workspace => {}
+            // The tour shows the generator's map first, and the chart at its end.
+            TourStep::Latent => doc.map = crate::pipeline::MapChoice::Generator,
             TourStep::Predict => {
                 let p = self.joint.predict.get_or_insert_with(Prediction::default);
                 p.revealed = false;
@@ -42,9 +44,14 @@ impl LatentPlanApp {
                 if let Some(scene) = crate::views::gallery::failure_scene() {
                     doc.load(scene);
                 }
+                doc.map = crate::pipeline::MapChoice::Generator;
                 doc.adapt = false;
             }
-            TourStep::Adapt => doc.adapt = true,
+            TourStep::Adapt => {
+                doc.map = crate::pipeline::MapChoice::Generator;
+                doc.adapt = true;
+            }
+            TourStep::Chart => doc.map = crate::pipeline::MapChoice::Chart,
         }
     }
 

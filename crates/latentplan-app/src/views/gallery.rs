@@ -117,6 +117,8 @@ impl GalleryView {
         match wild::with_query(wild::scene(SEED, index), SEED) {
             Some(scene) => {
                 doc.load(scene);
+                // The gallery shows where the generator's map fails, and what adapting does.
+                doc.map = crate::pipeline::MapChoice::Generator;
                 doc.adapt = true;
                 self.loaded = Some((index, doc.full_scene()));
                 doc.notify(

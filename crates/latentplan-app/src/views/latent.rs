@@ -156,6 +156,41 @@ impl LatentView {
         }
     }
 
+    /// The chart's border, where it is shown: the stretches that run along an obstacle in the
+    /// obstacle colour, thick; those along a joint limit thin. And a badge where the map shown
+    /// is not the full one the user asked for.
+    fn paint_chart_border(c: &Canvas, doc: &Doc, pal: &Palette) {
+        let p = &c.painter;
+        let border = &doc.pipe.chart_border;
+        for k in 0..border.len() {
+            let ((a, along_obstacle), (b, next)) = (border[k], border[(k + 1) % border.len()]);
+            let stroke = if along_obstacle && next {
+                Stroke::new(3.0, pal.collision)
+            } else {
+                Stroke::new(1.0, pal.outline)
+            };
+            p.line_segment([c.pos(a), c.pos(b)], stroke);
+        }
+        let badge = match (&doc.pipe.chart, doc.pipe.grid_n()) {
+            (crate::pipeline::ChartState::Waiting, _) => {
+                Some("generator's map: the chart follows when the edit ends".to_owned())
+            }
+            (_, n) if n > 0 && n < crate::pipeline::FULL => {
+                Some(format!("coarse map {n} × {n}: the full one follows"))
+            }
+            _ => None,
+        };
+        if let Some(text) = badge {
+            super::plate_text(
+                p,
+                c.response.rect.left_top() + egui::vec2(4.0, 4.0),
+                egui::Align2::LEFT_TOP,
+                &text,
+                11.0,
+            );
+        }
+    }
+
     fn paint(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
         let p = &c.painter;
         let rect = c.response.rect;
@@ -174,6 +209,7 @@ impl LatentView {
                 p.line_segment([c.pos(DVec2::new(0.0, f)), c.pos(DVec2::new(1.0, f))], s);
             }
         }
+        Self::paint_chart_border(c, doc, pal);
         Self::paint_replay(c, doc, pal);
         if let (Some(_), Some(i)) = (&doc.manifold, doc.manifold_hover) {
             let (lo, hi) = super::manifold::Manifold::latent_box(i);

@@ -4,7 +4,7 @@
 use egui::Ui;
 
 use crate::doc::Doc;
-use crate::pipeline::Adaptation;
+use crate::pipeline::{Adaptation, ChartState, MapChoice};
 
 /// The metrics panel.
 #[derive(Debug, Default)]
@@ -18,6 +18,41 @@ impl MetricsView {
                     between neighbouring latents out of the obstacles, spreads the map over the \
                     free piece holding start and goal, and keeps it smooth. Off: the shipped \
                     generator as trained, which is what the paper evaluates.";
+        ui.horizontal(|ui| {
+            ui.label("Map:");
+            ui.radio_value(&mut doc.map, MapChoice::Chart, "exact chart")
+                .on_hover_text(
+                    "The chart of the free piece holding start and goal: the latent square's \
+                     border runs along the piece's own boundary, so every latent maps to a \
+                     collision-free pose and every latent path is a free joint path.",
+                );
+            ui.radio_value(&mut doc.map, MapChoice::Generator, "generator")
+                .on_hover_text(
+                    "The paper's cGAN G(z, c): its output squash keeps the square's border on \
+                     the joint box's border, so its map must cover every C-space obstacle too.",
+                );
+        });
+        match &doc.pipe.chart {
+            ChartState::Waiting => {
+                ui.weak(
+                    "the chart follows once the edit ends; the generator's map is shown meanwhile",
+                );
+            }
+            ChartState::Shown(stats) => {
+                ui.weak(format!(
+                    "chart of {} grid points, built in {:.0} ms",
+                    stats.mesh_points,
+                    stats.total_millis()
+                ));
+            }
+            ChartState::Failed(why) => {
+                ui.colored_label(ui.visuals().warn_fg_color, format!("no chart: {why}"));
+            }
+            ChartState::Off => {}
+        }
+        if doc.map != MapChoice::Generator {
+            return;
+        }
         ui.checkbox(&mut doc.adapt, "Adapt to this scene")
             .on_hover_text(hint);
         match doc.pipe.adaptation {
@@ -70,7 +105,11 @@ impl MetricsView {
             (false, Adaptation::Done { .. }) => ", kept after adapting",
             (false, _) => "",
         };
-        ui.weak(format!("Mapping: {}{adapted}", pipe.source_name()));
+        if pipe.chart_shown() {
+            ui.weak("Mapping: the exact chart of the free piece holding start and goal");
+        } else {
+            ui.weak(format!("Mapping: {}{adapted}", pipe.source_name()));
+        }
         egui::Grid::new("metrics-grid").num_columns(2).striped(true).show(ui, |ui| {
             match &pipe.metrics {
                 Some(m) => {
