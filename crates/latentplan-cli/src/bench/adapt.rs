@@ -437,28 +437,56 @@ mod tests {
     use super::*;
     use latentplan_core::model::GeneratorConfig;
 
-    #[test]
-    fn a_tiny_comparison_scores_both_maps() {
-        let g = GeneratorConfig::new()
+    fn tiny_generator() -> Generator {
+        GeneratorConfig::new()
             .with_width(8)
             .with_depth(1)
             .with_cond_dim(8)
             .with_channels([2, 2, 2])
-            .init(0, &latentplan_core::model::device());
+            .init(0, &latentplan_core::model::device())
+    }
+
+    /// A map row's figures as text (NaN equals NaN there).
+    fn figures(m: &MapRow) -> String {
+        format!("{:?} {:?}", m.metrics, m.planning)
+    }
+
+    #[test]
+    fn a_tiny_comparison_scores_both_maps() {
+        let g = tiny_generator();
         let scene = wild::scene(1, 0);
-        let row = compare(
-            &g,
-            "wild",
-            "x".into(),
-            &scene,
-            3,
-            4,
-            1,
-            &RefineConfig::default(),
-        )
-        .expect("free space");
+        let config = RefineConfig::default();
+        let row = compare(&g, "wild", "x".into(), &scene, 3, 4, 1, &config).expect("free space");
         assert_eq!(row.steps, 3);
         assert_eq!(row.shipped.planning.pairs, row.adapted.planning.pairs);
+
+        // The same scores, computed here independently: the shipped map, the map adapted for
+        // three steps (refinement is seeded), and the choice between them.
+        let mask = scene.mask();
+        let truth = SceneTruth::new(&mask, None);
+        let shipped = g.scene(&mask);
+        let ctx = PlanContext::new(&mask, &shipped);
+        let pairs = PlanningPairs::draw(&ctx, truth.piece.as_ref().expect("free space"), 4, 1);
+        assert_eq!(
+            figures(&row.shipped),
+            figures(&map_row(&truth, &ctx, &pairs))
+        );
+        let target = Target::new(&truth.cspace, None).expect("free space");
+        let mut r = Refiner::new(&shipped, target, RefineConfig { steps: 3, ..config });
+        r.run(3, None);
+        let adapted = r.map();
+        let ctx = PlanContext::new(&mask, &adapted);
+        assert_eq!(
+            figures(&row.adapted),
+            figures(&map_row(&truth, &ctx, &pairs))
+        );
+        assert_eq!(row.started_from, r.started_from());
+        let kept = Choice::between(&shipped, &adapted, &truth.checker, r.target()).keeps_adapted();
+        assert_eq!(row.kept_adapted, kept);
+        let chosen = if kept { &row.adapted } else { &row.shipped };
+        assert_eq!(figures(&row.chosen), figures(chosen));
+        assert_eq!(row.pieces, truth.cspace.free_components().len());
+
         let args = AdaptArgs {
             wild: 1,
             fold0: 0,
@@ -471,5 +499,95 @@ mod tests {
         let text = table(std::slice::from_ref(&row), "test", &args);
         assert!(text.contains("wild: 1 scenes"), "{text}");
         assert_eq!(csv(&[row]).lines().count(), 4);
+    }
+
+    /// A row whose maps score `shipped` and `adapted` on every figure.
+    fn synthetic(name: &str, shipped: f64, adapted: f64, kept_adapted: bool) -> AdaptRow {
+        let map = |x: f64| {
+            let paper = latentplan_core::metrics::Metrics {
+                iou: x,
+                precision: x,
+                sample_precision: x,
+                tp: 1,
+                fp: 0,
+                fn_: 0,
+            };
+            MapRow {
+                metrics: MapMetrics {
+                    paper,
+                    coverage: x,
+                    edge_precision: x,
+                    target_share: 1.0,
+                },
+                planning: PlanningValue {
+                    pairs: 4,
+                    valid_without_repair: x,
+                    median_length_ratio: 1.0 + x,
+                },
+            }
+        };
+        AdaptRow {
+            set: "wild",
+            name: name.into(),
+            pieces: 1,
+            shipped: map(shipped),
+            adapted: map(adapted),
+            chosen: map(if kept_adapted { adapted } else { shipped }),
+            kept_adapted,
+            steps: 3,
+            seconds: 1.0,
+            started_from: refine::Start::Shipped,
+        }
+    }
+
+    #[test]
+    fn the_table_and_csv_report_the_chosen_map_and_how_often_it_is_kept() {
+        // Scene a keeps the adapted map (0.9 over 0.5), scene b keeps the shipped one (0.7
+        // over 0.3): the chosen column's mean is (0.9 + 0.7) / 2 = 0.800, its worst 0.700.
+        let rows = [
+            synthetic("a", 0.5, 0.9, true),
+            synthetic("b", 0.7, 0.3, false),
+        ];
+        let args = AdaptArgs {
+            wild: 2,
+            fold0: 0,
+            steps: 3,
+            pairs: 4,
+            seed: 1,
+            out: PathBuf::from("."),
+            config: None,
+        };
+        let text = table(&rows, "test", &args);
+        assert!(text.contains("wild: 2 scenes"), "{text}");
+        let precision = text
+            .lines()
+            .find(|l| l.trim_start().starts_with("precision"))
+            .expect("a precision line");
+        let numbers: Vec<&str> = precision
+            .split_whitespace()
+            .filter(|w| w.parse::<f64>().is_ok())
+            .collect();
+        // shipped mean / worst, adapted mean / worst, chosen mean / worst.
+        assert_eq!(
+            numbers,
+            ["0.600", "0.500", "0.600", "0.300", "0.800", "0.700"],
+            "{precision}"
+        );
+        assert!(text.contains("adapted map kept on 1 of 2"), "{text}");
+
+        let csv = csv(&rows);
+        let chosen: Vec<&str> = csv.lines().filter(|l| l.contains(",chosen,")).collect();
+        assert_eq!(chosen.len(), 2, "{csv}");
+        assert!(
+            chosen[0].starts_with("wild,a,") && chosen[0].contains(",0.90000,"),
+            "{csv}"
+        );
+        assert!(chosen[0].contains(",true"), "{csv}");
+        assert!(
+            chosen[1].starts_with("wild,b,") && chosen[1].contains(",0.70000,"),
+            "{csv}"
+        );
+        assert!(chosen[1].contains(",false"), "{csv}");
+        assert_eq!(csv.lines().count(), 1 + 3 * rows.len());
     }
 }
