@@ -9,7 +9,7 @@ use latentplan_core::kinematics::{THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN
 use latentplan_core::latent;
 
 use super::predict::Prediction;
-use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
+use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, handle_rects, latent_color};
 use crate::doc::{Doc, End, Hover, ViewId};
 
 /// What the raster depends on: the C-space, map and samples revisions, the *generated* toggle,
@@ -247,7 +247,21 @@ impl JointView {
                 (c.scale() * 0.5 + 0.3).max(1.2),
             );
         }
-        paint_ticks(c, pal);
+        let ends = [End::Start, End::Goal].map(|end| {
+            let at = c.pos(doc.end(end));
+            let hot = self.drag == Some(end)
+                || c.response
+                    .hover_pos()
+                    .is_some_and(|h| h.distance(at) < HANDLE_HIT);
+            (end, at, hot)
+        });
+        // An axis label gives way to a start or goal handle and its label (a phone's small
+        // view puts them on top of each other).
+        let taken: Vec<egui::Rect> = ends
+            .iter()
+            .flat_map(|&(end, at, hot)| handle_rects(p, at, hot, end_label(end)))
+            .collect();
+        paint_ticks(c, pal, &taken);
         super::plate_text(
             p,
             rect.right_top() + egui::vec2(-4.0, 4.0),
@@ -262,19 +276,8 @@ impl JointView {
         if let Some(col) = doc.pipe.collision.filter(|_| !doc.path_hidden()) {
             cross(p, c.pos(col.theta), 6.0, Stroke::new(2.5, pal.collision));
         }
-        for end in [End::Start, End::Goal] {
-            let at = c.pos(doc.end(end));
-            let hot = self.drag == Some(end)
-                || c.response
-                    .hover_pos()
-                    .is_some_and(|h| h.distance(at) < HANDLE_HIT);
-            handle(
-                p,
-                at,
-                pal.end(end),
-                hot,
-                if end == End::Start { "start" } else { "goal" },
-            );
+        for (end, at, hot) in ends {
+            handle(p, at, pal.end(end), hot, end_label(end));
         }
         if let Some((q, _)) = doc.animated() {
             p.circle_filled(c.pos(q), 5.0, pal.arm);
@@ -299,8 +302,22 @@ impl JointView {
     }
 }
 
-/// The θ1 and θ2 ticks along the bottom and left edges.
-fn paint_ticks(c: &Canvas, pal: &Palette) {
+/// The label of a start or goal handle.
+fn end_label(end: End) -> &'static str {
+    if end == End::Start { "start" } else { "goal" }
+}
+
+/// A tick's label, unless it would overlap one of the `taken` areas.
+fn tick_label(p: &egui::Painter, at: Pos2, align: egui::Align2, text: &str, taken: &[egui::Rect]) {
+    let plate = super::plate_rect(p, at, align, text, 11.0);
+    if !taken.iter().any(|t| t.intersects(plate)) {
+        super::plate_text(p, at, align, text, 11.0);
+    }
+}
+
+/// The θ1 and θ2 ticks along the bottom and left edges; a label that would overlap a `taken`
+/// area is left out (the tick stays).
+fn paint_ticks(c: &Canvas, pal: &Palette, taken: &[egui::Rect]) {
     let p = &c.painter;
     for t1 in [-90.0, -45.0, 0.0, 45.0, 90.0] {
         let at = c.pos(DVec2::new(t1, WORLD_Y.0));
@@ -312,12 +329,12 @@ fn paint_ticks(c: &Canvas, pal: &Palette) {
         } else {
             egui::Align2::CENTER_BOTTOM
         };
-        super::plate_text(
+        tick_label(
             p,
             at - egui::vec2(0.0, 6.0),
             align,
             &format!("{t1:.0}°"),
-            11.0,
+            taken,
         );
     }
     for t2 in [5.0, 50.0, 100.0, 150.0] {
@@ -331,12 +348,62 @@ fn paint_ticks(c: &Canvas, pal: &Palette) {
         } else {
             (egui::Align2::LEFT_CENTER, 0.0)
         };
-        super::plate_text(
+        tick_label(
             p,
             at + egui::vec2(7.0, dy),
             align,
             &format!("{t2:.0}°"),
-            11.0,
+            taken,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// How many shapes `paint` adds to a 200 × 200 view (the fonts take effect on the second
+    /// pass, so the second pass counts).
+    fn painted(paint: impl Fn(&egui::Painter)) -> usize {
+        let ctx = egui::Context::default();
+        crate::fonts::install(&ctx);
+        let view = egui::Rect::from_min_size(Pos2::ZERO, egui::vec2(200.0, 200.0));
+        let count = |paint: &dyn Fn(&egui::Painter)| {
+            let out = ctx.run_ui(egui::RawInput::default(), |ui| {
+                paint(
+                    &ui.ctx()
+                        .layer_painter(egui::LayerId::background())
+                        .with_clip_rect(view),
+                );
+            });
+            let n = out.shapes.len();
+            out.drop_without_applying_deltas();
+            n
+        };
+        count(&|_| {});
+        count(&paint) - count(&|_| {})
+    }
+
+    #[test]
+    fn an_axis_label_gives_way_to_a_handle_and_its_label() {
+        let (at, align) = (pos2(8.0, 100.0), egui::Align2::LEFT_CENTER);
+        assert_eq!(
+            painted(|p| tick_label(p, at, align, "50°", &[])),
+            2,
+            "plate and text"
+        );
+        // A start handle well clear of the label: the label stays.
+        let clear = painted(|p| {
+            let taken = handle_rects(p, pos2(120.0, 100.0), false, "start");
+            tick_label(p, at, align, "50°", &taken);
+        });
+        assert_eq!(clear, 2);
+        // The start's label right on top of it (the handle just below and left of its plate):
+        // the axis label is left out.
+        let over = painted(|p| {
+            let taken = handle_rects(p, pos2(12.0, 112.0), false, "start");
+            tick_label(p, at, align, "50°", &taken);
+        });
+        assert_eq!(over, 0);
     }
 }

@@ -202,40 +202,68 @@ pub fn latent_color(z: DVec2) -> Color32 {
 
 /// A draggable round handle: filled disk with a ring, bigger when hovered or dragged.
 pub fn handle(painter: &egui::Painter, at: Pos2, color: Color32, hot: bool, label: &str) {
-    let r = if hot { HANDLE_R * 1.35 } else { HANDLE_R };
+    let r = handle_radius(hot);
     painter.circle_filled(at, r, color);
     painter.circle_stroke(at, r, Stroke::new(1.5, Color32::WHITE));
     if !label.is_empty() {
-        // Up and to the right of the handle; mirrored where that would leave the view.
-        let size = painter
-            .layout_no_wrap(
-                label.to_owned(),
-                egui::FontId::proportional(12.0),
-                Color32::WHITE,
-            )
-            .size()
-            + vec2(4.0, 4.0);
-        let clip = painter.clip_rect();
-        let left = at.x + r + 3.0 + size.x > clip.max.x;
-        let below = at.y - r - 3.0 - size.y < clip.min.y;
-        let offset = vec2(
-            if left { -r - 3.0 } else { r + 3.0 },
-            if below { r + 3.0 } else { -r - 3.0 },
-        );
-        let align = egui::Align2([
-            if left {
-                egui::Align::Max
-            } else {
-                egui::Align::Min
-            },
-            if below {
-                egui::Align::Min
-            } else {
-                egui::Align::Max
-            },
-        ]);
-        plate_text(painter, at + offset, align, label, 12.0);
+        let (label_at, align) = handle_label_anchor(painter, at, hot, label);
+        plate_text(painter, label_at, align, label, 12.0);
     }
+}
+
+fn handle_radius(hot: bool) -> f32 {
+    if hot { HANDLE_R * 1.35 } else { HANDLE_R }
+}
+
+/// Where [`handle`] anchors its label: up and to the right of the handle; mirrored where that
+/// would leave the view.
+fn handle_label_anchor(
+    painter: &egui::Painter,
+    at: Pos2,
+    hot: bool,
+    label: &str,
+) -> (Pos2, egui::Align2) {
+    let r = handle_radius(hot);
+    let size = painter
+        .layout_no_wrap(
+            label.to_owned(),
+            egui::FontId::proportional(12.0),
+            Color32::WHITE,
+        )
+        .size()
+        + vec2(4.0, 4.0);
+    let clip = painter.clip_rect();
+    let left = at.x + r + 3.0 + size.x > clip.max.x;
+    let below = at.y - r - 3.0 - size.y < clip.min.y;
+    let offset = vec2(
+        if left { -r - 3.0 } else { r + 3.0 },
+        if below { r + 3.0 } else { -r - 3.0 },
+    );
+    let align = egui::Align2([
+        if left {
+            egui::Align::Max
+        } else {
+            egui::Align::Min
+        },
+        if below {
+            egui::Align::Min
+        } else {
+            egui::Align::Max
+        },
+    ]);
+    (at + offset, align)
+}
+
+/// The area [`handle`] paints: its disk and its label's plate.
+pub fn handle_rects(painter: &egui::Painter, at: Pos2, hot: bool, label: &str) -> [egui::Rect; 2] {
+    let disk = egui::Rect::from_center_size(at, Vec2::splat(2.0 * handle_radius(hot) + 1.5));
+    let plate = if label.is_empty() {
+        disk
+    } else {
+        let (label_at, align) = handle_label_anchor(painter, at, hot, label);
+        plate_rect(painter, label_at, align, label, 12.0)
+    };
+    [disk, plate]
 }
 
 /// A small × marker.
@@ -257,14 +285,34 @@ pub fn plate_text(painter: &egui::Painter, at: Pos2, align: egui::Align2, text: 
         egui::FontId::proportional(size),
         Color32::WHITE,
     );
-    let rect = align.anchor_size(at, galley.size()).expand(2.0);
-    // Kept inside the view.
+    let rect = plate_of(painter, at, align, galley.size());
+    painter.rect_filled(rect, 3.0, Color32::from_black_alpha(150));
+    painter.galley(rect.min + vec2(2.0, 2.0), galley, Color32::WHITE);
+}
+
+/// The plate [`plate_text`] paints for `text`.
+pub fn plate_rect(
+    painter: &egui::Painter,
+    at: Pos2,
+    align: egui::Align2,
+    text: &str,
+    size: f32,
+) -> egui::Rect {
+    let galley = painter.layout_no_wrap(
+        text.to_owned(),
+        egui::FontId::proportional(size),
+        Color32::WHITE,
+    );
+    plate_of(painter, at, align, galley.size())
+}
+
+/// A text plate of `text_size` anchored at `at`, kept inside the view.
+fn plate_of(painter: &egui::Painter, at: Pos2, align: egui::Align2, text_size: Vec2) -> egui::Rect {
+    let rect = align.anchor_size(at, text_size).expand(2.0);
     let clip = painter.clip_rect();
     let shift = vec2(
         (clip.min.x - rect.min.x).max(0.0) + (clip.max.x - rect.max.x).min(0.0),
         (clip.min.y - rect.min.y).max(0.0) + (clip.max.y - rect.max.y).min(0.0),
     );
-    let rect = rect.translate(shift);
-    painter.rect_filled(rect, 3.0, Color32::from_black_alpha(150));
-    painter.galley(rect.min + vec2(2.0, 2.0), galley, Color32::WHITE);
+    rect.translate(shift)
 }
