@@ -517,6 +517,7 @@ mod tests {
                     paper,
                     coverage: x,
                     edge_precision: x,
+                    folded: 0.0,
                     target_share: 1.0,
                 },
                 planning: PlanningValue {

@@ -110,8 +110,20 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
             break;
         }
     }
-    // Interior corners: an obstacle's tip can reach between four free grid points, next to a
-    // point outside the piece.
+    pulled.interior_moved = free_interior_corners(mesh, &corner, &free, checker);
+    pulled
+}
+
+/// Moves each interior corner that collides (an obstacle's tip can reach between four free grid
+/// points, next to a point outside the piece) toward a pixel centre until it is free; returns
+/// how many moved. `corner` holds the corners' positions before any pull.
+fn free_interior_corners(
+    mesh: &mut PieceMesh,
+    corner: &[DVec2],
+    free: &dyn Fn(DVec2) -> bool,
+    checker: &CollisionChecker,
+) -> usize {
+    let mut moved = 0;
     let grid = crate::cspace::JointGrid::EVALUATION;
     let mut inside = vec![false; grid.len()];
     for &k in &mesh.points {
@@ -144,9 +156,9 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
                 .find(|&q| free(q))
             {
                 mesh.joints[v] = q;
-                pulled.interior_moved += 1;
+                moved += 1;
             }
         }
     }
-    pulled
+    moved
 }

@@ -66,9 +66,8 @@ impl PieceMesh {
             inside[k] = true;
         }
         keep_largest_piece(&mut inside);
-        let mut holes_cut = 0;
         // Each cut joins one hole to the outside; a piece of n points has fewer than n holes.
-        for _ in 0..=points.len() {
+        for holes_cut in 0..=points.len() {
             let draft = Draft::new(&inside);
             if draft.loops.is_empty() {
                 return Err(MeshError::Empty);
@@ -81,7 +80,6 @@ impl PieceMesh {
                 return Err(MeshError::Holes);
             }
             keep_largest_piece(&mut inside);
-            holes_cut += 1;
         }
         Err(MeshError::Holes)
     }
