@@ -232,6 +232,14 @@ pub fn views(harness: &mut Harness<'_, LatentPlanApp>) -> Vec<(&'static str, Rgb
         .collect()
 }
 
+/// Fails with every snapshot difference at once (the messages of [`snapshot_views`]).
+///
+/// # Panics
+/// When `failed` is not empty.
+pub fn failed_if_any(failed: Vec<String>) {
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
 /// The file-name part of a view's snapshot.
 pub fn short_name(label: &str) -> &'static str {
     match label {

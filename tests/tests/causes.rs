@@ -111,7 +111,3 @@ fn each_obstacle_colours_its_c_space_and_hover_links_the_views() {
     hover(&mut h, jv.pos(q.x, q.y));
     assert_eq!(h.state().doc.region_hover, Some(0));
 }
-
-fn failed_if_any(failed: Vec<String>) {
-    assert!(failed.is_empty(), "{failed:#?}");
-}

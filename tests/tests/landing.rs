@@ -16,7 +16,7 @@ fn the_landing_pages_first_path_is_valid_without_repair() {
         teach_open: false,
         ..defaults
     };
-    let h = open_state(state, WINDOW);
+    let mut h = open_state(state, WINDOW);
     let pipe = &h.state().doc.pipe;
     assert!(
         matches!(pipe.chart, ChartState::Shown(_)),
@@ -39,4 +39,27 @@ fn the_landing_pages_first_path_is_valid_without_repair() {
     // Every node of the latent grid maps to a free pose.
     let nodes = pipe.grid_collides().expect("mapped");
     assert!(nodes.iter().all(|c| !c));
+    failed_if_any(snapshot_views(&mut h, "landing_chart"));
+}
+
+#[test]
+fn the_chart_of_a_cluttered_scene_keeps_every_latent_free() {
+    // A dozen small obstacles, one beside the base: a scene unlike the training set.
+    let state = AppState {
+        scene_json: scene("clutter-wild").to_json(),
+        teach_open: false,
+        ..AppState::default()
+    };
+    let mut h = open_state(state, WINDOW);
+    let pipe = &h.state().doc.pipe;
+    assert!(pipe.chart_shown(), "{:?}", pipe.chart);
+    let nodes = pipe.grid_collides().expect("mapped");
+    let colliding = nodes.iter().filter(|c| **c).count();
+    assert_eq!(
+        colliding,
+        0,
+        "{colliding} of {} latent nodes collide",
+        nodes.len()
+    );
+    failed_if_any(snapshot_views(&mut h, "clutter_chart"));
 }

@@ -205,7 +205,3 @@ fn the_plan_step_replays_the_search_and_the_failure_step_loads_a_failing_scene()
     click(&mut h, "Finish");
     assert!(h.state().tour.is_none());
 }
-
-fn failed_if_any(failed: Vec<String>) {
-    assert!(failed.is_empty(), "{failed:#?}");
-}

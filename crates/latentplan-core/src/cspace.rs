@@ -87,6 +87,17 @@ impl JointGrid {
         Joints::new(self.theta1(k / self.n2), self.theta2(k % self.n2))
     }
 
+    /// The grid points next to point `k` along one joint (its 4-neighbours), where they exist.
+    pub fn neighbours4(&self, k: usize) -> [Option<usize>; 4] {
+        let (i, j) = (k / self.n2, k % self.n2);
+        [
+            (i > 0).then(|| k - self.n2),
+            (i + 1 < self.n1).then(|| k + self.n2),
+            (j > 0).then(|| k - 1),
+            (j + 1 < self.n2).then(|| k + 1),
+        ]
+    }
+
     /// The flat index of the grid point nearest to `q` (clamped into the grid).
     pub fn nearest_index(&self, q: Joints) -> usize {
         let i = ((q.x - THETA1_MIN) / self.step)

@@ -10,13 +10,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use latentplan_core::dataset::Dataset;
 use latentplan_core::metrics::{MapMetrics, PlanningPairs, PlanningValue, SceneTruth};
 use latentplan_core::model::Generator;
 use latentplan_core::planner::PlanContext;
 use latentplan_core::refine::{self, Choice, RefineConfig, Refiner, Target};
 use latentplan_core::scene::Scene;
-use latentplan_core::wild;
 
 use serde::Serialize;
 
@@ -133,10 +131,6 @@ impl AdaptArgs {
     /// Runs the benchmark on one thread and writes `adapt.csv`, `adapt-wild.png`,
     /// `adapt-fold0.png`.
     pub fn run(&self, g: &Generator, generator: &str) -> Result<(), UserError> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .map_err(|e| UserError(format!("thread pool: {e}")))?;
         let config = match &self.config {
             None => RefineConfig::default(),
             Some(p) => {
@@ -146,25 +140,13 @@ impl AdaptArgs {
                     .map_err(|e| UserError(format!("{}: {e}", p.display())))?
             }
         };
-        let rows = pool.install(|| self.rows(g, &config));
+        let rows = super::on_one_thread(|| self.rows(g, &config))?;
         crate::emit(&table(&rows, generator, self))?;
         write(&rows, &self.out)
     }
 
     fn rows(&self, g: &Generator, config: &RefineConfig) -> Vec<AdaptRow> {
-        let mut scenes: Vec<(&'static str, String, Scene)> =
-            wild::scenes(self.seed, self.wild as usize)
-                .into_iter()
-                .enumerate()
-                .map(|(i, s)| ("wild", wild::file_name(i).replace(".scene.json", ""), s))
-                .collect();
-        if self.fold0 > 0 {
-            let data = Dataset::generate(2020, |_, _| {});
-            let fold = Dataset::fold(0).expect("fold 0 exists");
-            for &e in fold.test.iter().take(self.fold0 as usize) {
-                scenes.push(("fold0", format!("env{e}"), data.environments[e].scene()));
-            }
-        }
+        let scenes = super::wild_and_fold0(self.seed, self.wild as usize, self.fold0 as usize);
         let bar = crate::progress::bar(scenes.len(), "adapt", "");
         let rows = scenes
             .iter()
@@ -436,6 +418,7 @@ fn write(rows: &[AdaptRow], out: &Path) -> Result<(), UserError> {
 mod tests {
     use super::*;
     use latentplan_core::model::GeneratorConfig;
+    use latentplan_core::wild;
 
     fn tiny_generator() -> Generator {
         GeneratorConfig::new()

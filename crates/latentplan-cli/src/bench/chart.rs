@@ -13,14 +13,12 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use latentplan_core::chart::Chart;
-use latentplan_core::dataset::Dataset;
 use latentplan_core::latent::LatentMap;
 use latentplan_core::metrics::map::EdgeTally;
 use latentplan_core::metrics::{MapMetrics, PlanningPairs, PlanningValue, SceneTruth, median};
 use latentplan_core::model::Generator;
 use latentplan_core::planner::{LatentGrid, PlanContext};
 use latentplan_core::scene::Scene;
-use latentplan_core::wild;
 use serde::Serialize;
 
 use crate::UserError;
@@ -126,11 +124,7 @@ pub fn compare(
 impl ChartArgs {
     /// Runs the benchmark on one thread and writes `chart.csv`.
     pub fn run(&self, g: &Generator, generator: &str) -> Result<(), UserError> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .map_err(|e| UserError(format!("thread pool: {e}")))?;
-        let rows = pool.install(|| self.rows(g));
+        let rows = super::on_one_thread(|| self.rows(g))?;
         crate::emit(&table(&rows, generator, self))?;
         std::fs::create_dir_all(&self.out)
             .map_err(|e| UserError(format!("{}: {e}", self.out.display())))?;
@@ -142,19 +136,7 @@ impl ChartArgs {
     }
 
     fn rows(&self, g: &Generator) -> Vec<ChartRow> {
-        let mut scenes: Vec<(&'static str, String, Scene)> =
-            wild::scenes(self.seed, self.wild as usize)
-                .into_iter()
-                .enumerate()
-                .map(|(i, s)| ("wild", wild::file_name(i).replace(".scene.json", ""), s))
-                .collect();
-        if self.fold0 > 0 {
-            let data = Dataset::generate(2020, |_, _| {});
-            let fold = Dataset::fold(0).expect("fold 0 exists");
-            for &e in fold.test.iter().take(self.fold0 as usize) {
-                scenes.push(("fold0", format!("env{e}"), data.environments[e].scene()));
-            }
-        }
+        let scenes = super::wild_and_fold0(self.seed, self.wild as usize, self.fold0 as usize);
         let bar = crate::progress::bar(scenes.len(), "chart", "");
         let rows = scenes
             .iter()
@@ -364,6 +346,7 @@ fn csv(rows: &[ChartRow]) -> String {
 mod tests {
     use super::*;
     use latentplan_core::model::GeneratorConfig;
+    use latentplan_core::wild;
 
     #[test]
     fn the_chart_beats_a_tiny_generator_where_it_must() {

@@ -175,6 +175,42 @@ fn obstacle_count(s: &str) -> Result<usize, String> {
     Ok(n)
 }
 
+/// The scenes of `bench adapt` and `bench chart`: the first `wild` scenes of the wild family of
+/// `seed` (named by their files, `NN-kind`), then the first `fold0` test scenes of fold 0 of
+/// the data set of seed 2020, built in memory (`envK`).
+pub fn wild_and_fold0(
+    seed: u64,
+    wild: usize,
+    fold0: usize,
+) -> Vec<(&'static str, String, latentplan_core::Scene)> {
+    let mut scenes: Vec<(&'static str, String, latentplan_core::Scene)> =
+        latentplan_core::wild::scenes(seed, wild)
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let name = latentplan_core::wild::file_name(i).replace(".scene.json", "");
+                ("wild", name, s)
+            })
+            .collect();
+    if fold0 > 0 {
+        let data = dataset::Dataset::generate(2020, |_, _| {});
+        let fold = dataset::Dataset::fold(0).expect("fold 0 exists");
+        for &e in fold.test.iter().take(fold0) {
+            scenes.push(("fold0", format!("env{e}"), data.environments[e].scene()));
+        }
+    }
+    scenes
+}
+
+/// Runs `f` on a rayon pool of one thread (the benches time one core, as the browser has).
+pub fn on_one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T, UserError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| UserError(format!("thread pool: {e}")))?;
+    Ok(pool.install(f))
+}
+
 /// Milliseconds since `t`.
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3

@@ -195,7 +195,6 @@ impl Draft {
     /// loop to the pixels on the outer loop. Returns whether a chain was found.
     fn cut_one_hole(&self, inside: &mut [bool]) -> bool {
         let grid = JointGrid::EVALUATION;
-        let (n1, n2) = (grid.n1, grid.n2);
         let mut on_outer = vec![false; grid.len()];
         for &v in &self.loops[0] {
             on_outer[self.pixel_of[v as usize]] = true;
@@ -223,14 +222,7 @@ impl Draft {
                     m = parent[m];
                 }
             }
-            let (i, j) = (k / n2, k % n2);
-            let neighbours = [
-                (i > 0).then(|| k - n2),
-                (i + 1 < n1).then(|| k + n2),
-                (j > 0).then(|| k - 1),
-                (j + 1 < n2).then(|| k + 1),
-            ];
-            for m in neighbours.into_iter().flatten() {
+            for m in grid.neighbours4(k).into_iter().flatten() {
                 if inside[m] && parent[m] == usize::MAX {
                     parent[m] = k;
                     queue.push_back(m);

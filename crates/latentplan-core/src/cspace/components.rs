@@ -15,7 +15,6 @@ impl CSpace {
         // and sorting each piece, took 2.5 ms on the empty scene, a tenth of a drag update in
         // the browser.)
         const NONE: u32 = u32::MAX;
-        let (n1, n2) = (self.grid.n1, self.grid.n2);
         let mut label = vec![NONE; self.collides.len()];
         let mut sizes: Vec<usize> = Vec::new();
         let mut stack = Vec::new();
@@ -29,14 +28,7 @@ impl CSpace {
             stack.push(start);
             while let Some(k) = stack.pop() {
                 size += 1;
-                let (i, j) = (k / n2, k % n2);
-                let neighbours = [
-                    (i > 0).then(|| k - n2),
-                    (i + 1 < n1).then(|| k + n2),
-                    (j > 0).then(|| k - 1),
-                    (j + 1 < n2).then(|| k + 1),
-                ];
-                for m in neighbours.into_iter().flatten() {
+                for m in self.grid.neighbours4(k).into_iter().flatten() {
                     if label[m] == NONE && !self.collides[m] {
                         label[m] = id;
                         stack.push(m);
