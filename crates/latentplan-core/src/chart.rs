@@ -11,7 +11,9 @@
 //!
 //! 1. *mesh*: the piece's 1° grid points as pixels, four triangles each; a disk with one
 //!    boundary loop (where the 1° grid sees an obstacle as an island, a chain of pixels from it
-//!    to the boundary is cut away, and counted).
+//!    to the boundary is cut away, and counted). The rim's points that an obstacle nearly
+//!    touches (clearance below [`TRIM`]) are left out first, where that does not cut the piece
+//!    apart: an obstacle's tip or thin ridge between them would otherwise lie under latents.
 //! 2. *margin*: the boundary loop pulled into the exact free space (clearance
 //!    [`CLEARANCE`], every loop segment free by the continuous check).
 //! 3. *harmonic*: the loop laid along the square's perimeter by arc length between four
@@ -29,6 +31,7 @@ mod harmonic;
 mod locate;
 mod margin;
 mod mesh;
+mod trim;
 
 use glam::DVec2;
 use web_time::Instant;
@@ -40,6 +43,7 @@ use crate::latent::LatentMap;
 use crate::mask::Mask;
 
 pub use margin::CLEARANCE;
+pub use trim::TRIM;
 
 /// Rounds of density equalisation (the cartogram flow of step 4).
 pub const EQUALISE_ROUNDS: usize = 6;
@@ -79,6 +83,10 @@ pub struct ChartStats {
     pub colliding_boundary_segments: usize,
     /// Interior corners that collided and were moved.
     pub interior_moved: usize,
+    /// Piece points left out of the mesh because an obstacle nearly touches them ([`TRIM`]).
+    pub trimmed: usize,
+    /// Whether the trim was undone because it would have cut off part of the piece.
+    pub trim_undone: bool,
     /// Density-equalisation rounds taken.
     pub equalise_rounds: usize,
     /// The product of the shares of each round's motion taken (1: every round whole).
@@ -140,7 +148,8 @@ impl Chart {
     /// [`ChartError::NoFreeSpace`] for an empty piece.
     pub fn new(checker: &CollisionChecker, piece: &TargetPiece) -> Result<Chart, ChartError> {
         let clock = Instant::now();
-        let mut mesh = mesh::PieceMesh::new(&piece.points).map_err(|e| match e {
+        let (points, trimmed) = trim::trim(&piece.points, checker);
+        let mut mesh = mesh::PieceMesh::new(&points).map_err(|e| match e {
             mesh::MeshError::Empty => ChartError::NoFreeSpace,
             mesh::MeshError::Holes => ChartError::Holes,
         })?;
@@ -191,6 +200,8 @@ impl Chart {
             pulled_deeper: pulled.deeper,
             colliding_boundary_segments: pulled.colliding_segments,
             interior_moved: pulled.interior_moved,
+            trimmed: trimmed.dropped,
+            trim_undone: trimmed.undone,
             equalise_rounds: equalised.rounds,
             equalise_share: equalised.shares.iter().product(),
             density_peak: equalised.peak,

@@ -107,3 +107,48 @@ fn a_scene_without_free_space_is_an_error() {
         Some(ChartError::NoFreeSpace)
     );
 }
+
+
+#[test]
+fn the_trim_drops_only_nearly_touched_rim_points_and_keeps_the_piece_in_one_part() {
+    use crate::cspace::JointGrid;
+    let grid = JointGrid::EVALUATION;
+    // Wild scenes of the tuning seed (7). A trim that would cut off a corridor and what lies
+    // behind it is undone and keeps the piece as it is.
+    let mut kept = 0;
+    for index in [1, 2] {
+        let mask = crate::wild::scene(7, index).mask();
+        let checker = CollisionChecker::new(&mask);
+        let cspace = crate::CSpace::compute_with(&checker, grid);
+        let piece = cspace.target_piece(None).expect("free space");
+        let (points, trimmed) = super::trim::trim(&piece.points, &checker);
+        assert_eq!(points.len() + trimmed.dropped, piece.points.len());
+        if trimmed.undone {
+            assert_eq!(points, piece.points);
+            continue;
+        }
+        kept += 1;
+        assert!(trimmed.dropped > 0, "scene {index}");
+        // Every point left out is gone for a reason: nearly touched, or cut off by those.
+        let set: std::collections::HashSet<usize> = points.iter().copied().collect();
+        let touched = piece
+            .points
+            .iter()
+            .filter(|k| !set.contains(k))
+            .filter(|&&k| checker.clearance(grid.point(k)) < super::TRIM)
+            .count();
+        assert!(touched * 2 >= trimmed.dropped, "scene {index}: {touched} of {trimmed:?}");
+        // What is kept is one 4-connected part.
+        let mut seen = std::collections::HashSet::from([points[0]]);
+        let mut stack = vec![points[0]];
+        while let Some(k) = stack.pop() {
+            for m in grid.neighbours4(k).into_iter().flatten() {
+                if set.contains(&m) && seen.insert(m) {
+                    stack.push(m);
+                }
+            }
+        }
+        assert_eq!(seen.len(), points.len(), "scene {index}");
+    }
+    assert_eq!(kept, 2);
+}

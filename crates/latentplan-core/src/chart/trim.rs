@@ -1,0 +1,106 @@
+//! Leaving out of the mesh the piece's points that an obstacle almost touches: a C-space
+//! obstacle's tip can reach up to half a degree past the last free grid points, and a thin
+//! ridge of one can pass between two of them, where the pixels around those points would
+//! carry latents and latent edges into it. A point next to the piece's outside whose exact
+//! workspace clearance is below [`TRIM`] is dropped, and the largest 4-connected part of what
+//! is left is kept, so a corridor the trim would cut off is kept whole instead.
+
+use crate::collision::CollisionChecker;
+use crate::cspace::JointGrid;
+
+/// Workspace clearance below which a point next to the piece's outside is left out (a little
+/// more than one degree of the elbow moves the tip, 0.017). Chosen on the wild scenes of seed 7:
+/// the planner graph's colliding edges there fell from 1,707 (no trim) to 826 (0.012) and 713
+/// (0.02), and the landing scene's first path turned valid.
+pub const TRIM: f64 = 0.02;
+
+/// What trimming did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Trimmed {
+    /// Points dropped (nearly touched, or cut off from the kept part).
+    pub dropped: usize,
+    /// Whether the trim was undone because it would have cut the piece in parts.
+    pub undone: bool,
+}
+
+/// The piece's `points` (sorted grid indices) less those an obstacle nearly touches.
+pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>, Trimmed) {
+    let grid = JointGrid::EVALUATION;
+    let mut inside = vec![false; grid.len()];
+    for &k in points {
+        inside[k] = true;
+    }
+    let next_to_outside = |k: usize| {
+        let (i, j) = ((k / grid.n2) as isize, (k % grid.n2) as isize);
+        (-1..=1).any(|di| {
+            (-1..=1).any(|dj| {
+                let (a, b) = (i + di, j + dj);
+                (0..grid.n1 as isize).contains(&a)
+                    && (0..grid.n2 as isize).contains(&b)
+                    && !inside[(a * grid.n2 as isize + b) as usize]
+            })
+        })
+    };
+    let dropped: Vec<usize> = points
+        .iter()
+        .copied()
+        .filter(|&k| next_to_outside(k) && checker.clearance(grid.point(k)) < TRIM)
+        .collect();
+    if dropped.is_empty() {
+        return (points.to_vec(), Trimmed::default());
+    }
+    let mut kept = inside.clone();
+    for &k in &dropped {
+        kept[k] = false;
+    }
+    // The largest 4-connected part of what is left.
+    let mut label = vec![u32::MAX; grid.len()];
+    let mut best: (usize, u32) = (0, u32::MAX);
+    let mut stack = Vec::new();
+    let mut next = 0u32;
+    for &start in points {
+        if !kept[start] || label[start] != u32::MAX {
+            continue;
+        }
+        let mut size = 0;
+        label[start] = next;
+        stack.push(start);
+        while let Some(k) = stack.pop() {
+            size += 1;
+            for m in grid.neighbours4(k).into_iter().flatten() {
+                if kept[m] && label[m] == u32::MAX {
+                    label[m] = next;
+                    stack.push(m);
+                }
+            }
+        }
+        if size > best.0 {
+            best = (size, next);
+        }
+        next += 1;
+    }
+    // A trim that splits the piece would lose a corridor and what lies behind it: keep the
+    // piece whole instead where the parts cut off are more than the trimmed rim itself.
+    let part: Vec<usize> = points
+        .iter()
+        .copied()
+        .filter(|&k| label[k] == best.1)
+        .collect();
+    let lost = points.len() - part.len();
+    if lost > 2 * dropped.len() {
+        return (
+            points.to_vec(),
+            Trimmed {
+                dropped: 0,
+                undone: true,
+            },
+        );
+    }
+    (
+        part,
+        Trimmed {
+            dropped: lost,
+            undone: false,
+        },
+    )
+}
