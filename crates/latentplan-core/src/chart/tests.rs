@@ -108,7 +108,6 @@ fn a_scene_without_free_space_is_an_error() {
     );
 }
 
-
 #[test]
 fn the_trim_drops_only_nearly_touched_rim_points_and_keeps_the_piece_in_one_part() {
     use crate::cspace::JointGrid;
@@ -137,7 +136,10 @@ fn the_trim_drops_only_nearly_touched_rim_points_and_keeps_the_piece_in_one_part
             .filter(|k| !set.contains(k))
             .filter(|&&k| checker.clearance(grid.point(k)) < super::TRIM)
             .count();
-        assert!(touched * 2 >= trimmed.dropped, "scene {index}: {touched} of {trimmed:?}");
+        assert!(
+            touched * 2 >= trimmed.dropped,
+            "scene {index}: {touched} of {trimmed:?}"
+        );
         // What is kept is one 4-connected part.
         let mut seen = std::collections::HashSet::from([points[0]]);
         let mut stack = vec![points[0]];
