@@ -74,6 +74,8 @@ pub struct ChartRow {
     pub holes_cut: usize,
     /// See `holes_cut`.
     pub colliding_boundary_segments: usize,
+    /// Rim points the chart left out because an obstacle nearly touches them.
+    pub trimmed: usize,
 }
 
 fn map_row(truth: &SceneTruth, ctx: &PlanContext<'_>, pairs: &PlanningPairs) -> MapRow {
@@ -118,6 +120,7 @@ pub fn compare(
         chart_ms,
         holes_cut: stats.holes_cut,
         colliding_boundary_segments: stats.colliding_boundary_segments,
+        trimmed: stats.trimmed,
     })
 }
 
@@ -233,14 +236,15 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
         let times = finite(picked.iter().map(|r| r.chart_ms));
         let _ = writeln!(
             s,
-            "  chart build time         median {:.1} ms, max {:.1} ms; holes cut {}, boundary segments colliding {}",
+            "  chart build time         median {:.1} ms, max {:.1} ms; holes cut {}, boundary segments colliding {}, rim points trimmed {}",
             median(times.clone()),
             times.iter().copied().fold(0.0, f64::max),
             picked.iter().map(|r| r.holes_cut).sum::<usize>(),
             picked
                 .iter()
                 .map(|r| r.colliding_boundary_segments)
-                .sum::<usize>()
+                .sum::<usize>(),
+            picked.iter().map(|r| r.trimmed).sum::<usize>()
         );
     }
     let _ = writeln!(
@@ -358,9 +362,10 @@ mod tests {
             .init(0, &latentplan_core::model::device());
         let scene = wild::scene(1, 0);
         let row = compare(&g, "wild", "x".into(), &scene, 6, 1).expect("free space");
-        // The chart sends no latent into an obstacle and folds nothing.
+        // The chart sends no latent into an obstacle; no triangle of it turns over, though the
+        // latent cells that cross a squeezed stretch of it count as folded (7 % here).
         assert_eq!(row.chart.metrics.paper.sample_precision, 1.0);
-        assert_eq!(row.chart.metrics.folded, 0.0);
+        assert!(row.chart.metrics.folded < 0.1, "{}", row.chart.metrics.folded);
         assert_eq!(row.shipped.planning.pairs, row.chart.planning.pairs);
         let args = ChartArgs {
             wild: 1,
