@@ -24,20 +24,22 @@ use latentplan_core::latent::{self, IdentityMap, LatentMap};
 use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
 use latentplan_core::model::{MapSource, SceneGenerator};
-use latentplan_core::planner::{
-    self, LatentGrid, PlanContext, PlanError, Request, Trace, Violation,
-};
+use latentplan_core::planner::{LatentGrid, PlanContext, PlanError};
 use latentplan_core::refine::{self};
 
-use crate::plan::{self, Criterion, PlannedPath, PlannerKind};
+use crate::plan::{Criterion, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
 
 mod adapt;
 mod chart;
+mod path;
+mod timings;
 
 pub use adapt::Adaptation;
 use adapt::Adapting;
 pub use chart::{ChartState, MapChoice};
+pub use path::Collision;
+pub use timings::Timings;
 
 /// Nodes per side of the paper's A* grid.
 pub const FULL: usize = 128;
@@ -73,57 +75,6 @@ pub struct Inputs {
     pub replan: bool,
     /// The seed of RRT-Connect.
     pub seed: u64,
-}
-
-/// Where a path first collides (or otherwise fails the exact check).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Collision {
-    /// The colliding configuration.
-    pub theta: Joints,
-    /// Index of the joint-path segment it lies on.
-    pub segment: usize,
-    /// Position along that segment, in `[0, 1]`.
-    pub fraction: f64,
-}
-
-/// Costs of the last run of each stage, in milliseconds.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Timings {
-    /// Everything a new mask costs before mapping: the condition folded into the shipped
-    /// generator, the checker, the exact C-space and its free pieces.
-    pub cspace: f64,
-    /// Of which the condition folded into the shipped generator.
-    pub condition: f64,
-    /// Of which the free pieces.
-    pub pieces: f64,
-    /// Generator on the latent grid.
-    pub inference: f64,
-    /// Latents in that run.
-    pub inference_count: usize,
-    /// The exact check of each of those latents' configurations.
-    pub node_checks: f64,
-    /// Planning: endpoint checks, inversion, search and validation.
-    pub plan: f64,
-    /// The search alone.
-    pub search: f64,
-    /// Exact validation of the path.
-    pub validate: f64,
-    /// Metrics (inference of 26,426 samples and scoring).
-    pub metrics: f64,
-    /// The whole update of the last frame in which the mask changed.
-    pub mask_update: f64,
-    /// The whole update of the last frame that did any work.
-    pub last_update: f64,
-    /// Grid size in use when the path was planned.
-    pub plan_grid: usize,
-    /// Adaptation steps in the last frame that ran any, and their time.
-    pub adapt_steps: usize,
-    /// Their time (ms).
-    pub adapt: f64,
-    /// Scoring the shipped and the adapted map at the end of adaptation (ms).
-    pub choose: f64,
-    /// Building the exact chart (ms), the last time it was built.
-    pub chart: f64,
 }
 
 /// The derived state of one scene.
@@ -465,74 +416,6 @@ impl Pipeline {
         self.samples = Some(samples);
         self.timings.metrics = now_ms() - t;
         self.samples_rev += 1;
-    }
-
-    /// Records the search `inputs`' planner makes on the current scene and map (its first
-    /// search, no replanning), for a replay.
-    ///
-    /// # Errors
-    /// The endpoints' errors ([`PlanError`]: out of limits, in collision), or the planner's
-    /// own (no path).
-    pub fn record_search(&self, inputs: &Inputs) -> Result<Trace, PlanError> {
-        planner::check_endpoints(self.ctx.checker(), inputs.start, inputs.goal)?;
-        let planner = inputs.planner.planner(inputs.criterion).build(inputs.seed);
-        let mut trace = Trace::recording();
-        planner.search_traced(
-            &self.ctx,
-            &Request::new(inputs.start, inputs.goal),
-            &mut trace,
-        )?;
-        Ok(trace)
-    }
-
-    /// Replans and validates if anything changed; places the start and goal in the latent
-    /// square (the latent planner's own inversion, else the nearest grid latent).
-    fn update_path(&mut self, inputs: &Inputs) -> bool {
-        let key = (*inputs, self.map_rev);
-        if self.plan_key == Some(key) {
-            return false;
-        }
-        let Some(grid) = self.ctx.latent_grid_if_mapped() else {
-            return false;
-        };
-        let t = now_ms();
-        let path = plan::plan(
-            (inputs.planner, inputs.criterion, inputs.replan, inputs.seed),
-            &self.ctx,
-            inputs.start,
-            inputs.goal,
-        );
-        self.timings.plan = now_ms() - t;
-        self.timings.plan_grid = grid.n();
-        if let Ok(p) = &path {
-            self.timings.search = p.search_ms;
-            self.timings.validate = p.validate_ms;
-        }
-        match &path {
-            Ok(p) if p.latent_is_plan => {
-                self.z_start = p.latent.first().copied().unwrap_or(self.z_start);
-                self.z_goal = p.latent.last().copied().unwrap_or(self.z_goal);
-            }
-            _ => {
-                self.z_start = grid.nearest_latent(inputs.start);
-                self.z_goal = grid.nearest_latent(inputs.goal);
-            }
-        }
-        self.collision = path.as_ref().ok().and_then(|p| match p.violation {
-            Some(Violation::Collision(q) | Violation::OutOfLimits(q)) => {
-                let (segment, fraction) = plan::locate(&p.joints, q);
-                Some(Collision {
-                    theta: q,
-                    segment,
-                    fraction,
-                })
-            }
-            _ => None,
-        });
-        self.path = path;
-        self.plan_key = Some(key);
-        self.path_rev += 1;
-        true
     }
 }
 
