@@ -14,7 +14,7 @@ const [url = "http://127.0.0.1:8099/", scenePath = "examples/clutter-wild.scene.
   process.argv.slice(2);
 mkdirSync(out, { recursive: true });
 
-/** The share-link fragment of a scene file (see crates/latentplan-app/src/share.rs). */
+/** The share-link fragment of a scene file (see crates/latentplan-app/src/link/share.rs). */
 function fragment(scene) {
   const o = (scene.obstacles ?? []).map((s) =>
     s.circle

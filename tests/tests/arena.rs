@@ -5,8 +5,8 @@
 
 use egui_kittest::kittest::Queryable as _;
 use latentplan_app::app::{AppState, Theme};
+use latentplan_app::link::{self, lesson::Lesson, share::Shared};
 use latentplan_app::plan::{Criterion, PlannerKind};
-use latentplan_app::share::{self, Shared};
 use latentplan_core::arena::Arena;
 use latentplan_core::planner::PlanContext;
 use latentplan_harness::*;
@@ -20,7 +20,10 @@ fn the_arena_of_a_lesson_link_runs_to_the_cores_table() {
         criterion: Criterion::Joint,
         replay: false,
     };
-    let fragment = format!("{}&arena=8&seed=5", share::encode(&shared));
+    let fragment = format!(
+        "{}&arena=8&seed=5",
+        link::encode(&shared, &Lesson::default())
+    );
     let state = AppState {
         theme: Theme::Light,
         adapt: false,

@@ -7,7 +7,7 @@ use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use latentplan_app::LatentPlanApp;
 use latentplan_app::app::{AppState, Theme};
 use latentplan_app::plan::{Criterion, PlannerKind};
-use latentplan_app::share::{self, Shared};
+use latentplan_app::link::{self, lesson::Lesson, share::Shared};
 use latentplan_app::views::Palette;
 use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_harness::*;
@@ -25,7 +25,7 @@ fn lesson_link(keys: &str) -> String {
         criterion: Criterion::Joint,
         replay: false,
     };
-    format!("{}&{keys}", share::encode(&shared))
+    format!("{}&{keys}", link::encode(&shared, &Lesson::default()))
 }
 
 fn open_link(fragment: &str) -> H {

@@ -8,7 +8,7 @@ use latentplan_core::scene::Shape;
 
 use crate::pipeline::{Inputs, MapChoice, Pipeline};
 use crate::plan::{Criterion, PlannerKind};
-use crate::share::Shared;
+use crate::link::share::Shared;
 
 mod edit;
 mod message;

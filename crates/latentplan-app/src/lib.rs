@@ -10,11 +10,10 @@
 pub mod app;
 pub mod doc;
 pub mod fonts;
-pub mod lesson;
+pub mod link;
 pub mod pipeline;
 pub mod plan;
 pub mod platform;
-pub mod share;
 pub mod views;
 
 pub use app::LatentPlanApp;

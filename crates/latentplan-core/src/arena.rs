@@ -42,6 +42,14 @@ pub const PLANNERS: [PlannerId; 4] = [
     PlannerId::RrtConnect,
 ];
 
+/// Queries of an arena unless chosen otherwise: the page's arena panel and a lesson link's
+/// `arena=` where it cannot be read.
+pub const DEFAULT_QUERIES: usize = 100;
+
+/// The most queries the page's arena runs (it plans a few jobs a frame, so that the page keeps
+/// drawing): the panel's range and a lesson link's `arena=`.
+pub const PAGE_MAX_QUERIES: usize = 1_000;
+
 /// The most queries an arena runs.
 pub const MAX_QUERIES: usize = 10_000;
 

@@ -3,7 +3,7 @@
 
 use crate::doc::Level;
 use crate::platform::{self};
-use crate::share;
+use crate::link;
 
 use super::LatentPlanApp;
 
@@ -15,9 +15,9 @@ impl LatentPlanApp {
             return;
         }
         self.fragment_written = fragment.clone();
-        let (lesson, warnings) = crate::lesson::decode(&fragment);
-        let tour = self.apply_lesson(lesson, warnings);
-        match share::decode(&fragment) {
+        let link = link::decode(&fragment);
+        let tour = self.apply_lesson(link.lesson, link.warnings);
+        match link.shared {
             Ok(Some(shared)) => {
                 self.doc.load_shared(shared);
                 self.fragment_rev = self.doc.revision();
@@ -29,7 +29,7 @@ impl LatentPlanApp {
             Err(e) => self.doc.notify_with_copy(
                 Level::Error,
                 format!("{e} — the scene is unchanged"),
-                Some(link(&fragment)),
+                Some(full_link(&fragment)),
             ),
         }
     }
@@ -39,10 +39,7 @@ impl LatentPlanApp {
             return;
         }
         self.fragment_rev = self.doc.revision();
-        let mut fragment = share::encode(&self.doc.shared());
-        if !self.lesson_keys.is_empty() {
-            fragment = format!("{fragment}&{}", self.lesson_keys);
-        }
+        let fragment = link::encode(&self.doc.shared(), &self.lesson);
         if fragment != self.fragment_written {
             platform::set_fragment(&fragment);
             self.fragment_written = fragment;
@@ -51,7 +48,7 @@ impl LatentPlanApp {
 }
 
 /// The full link of a fragment, as the visitor was sent it.
-pub(super) fn link(fragment: &str) -> String {
+pub(super) fn full_link(fragment: &str) -> String {
     format!(
         "{}#{}",
         platform::base_url(),

@@ -3,7 +3,7 @@
 
 use egui::{Rect, RichText, Ui, Vec2, vec2};
 
-use crate::lesson::Panel;
+use crate::link::lesson::Panel;
 use crate::views::export::ExportAction;
 
 use super::LatentPlanApp;

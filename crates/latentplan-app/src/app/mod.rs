@@ -15,10 +15,10 @@ use egui::{Rect, Ui};
 use latentplan_core::Scene;
 
 use crate::doc::{Doc, Level};
-use crate::lesson::{self, Lesson, TourStep};
+use crate::link::lesson::{self, Lesson, LessonWarning, TourStep};
+use crate::link;
 use crate::pipeline::Pipeline;
 use crate::platform::{self, now_ms};
-use crate::share;
 use crate::views::arena::ArenaView;
 use crate::views::export::{ExportAction, ExportView};
 use crate::views::gallery::GalleryView;
@@ -29,7 +29,7 @@ use crate::views::planning::PlanningView;
 use crate::views::teach::TeachView;
 use crate::views::workspace::WorkspaceView;
 
-use fragment::link;
+use fragment::full_link;
 pub use state::{AppState, Theme};
 
 /// The key under which [`AppState`] is stored.
@@ -75,10 +75,9 @@ pub struct LatentPlanApp {
     /// The app's frame times while the mesh is shown.
     mesh_frames: Vec<f64>,
     layout_log: String,
-    /// What a lesson link asked for (hidden panels, seed, tour).
+    /// What a lesson link asked for (hidden panels, seed, tour); its keys stay in the address
+    /// bar after the scene's.
     pub lesson: Lesson,
-    /// The lesson link's keys, kept in the address bar after the scene's.
-    lesson_keys: String,
     /// The tour's current step, while it is open.
     pub tour: Option<TourStep>,
 }
@@ -114,7 +113,8 @@ impl LatentPlanApp {
             }
         }
         let mut kept_link = false;
-        match share::decode(fragment) {
+        let opened = link::decode(fragment);
+        match opened.shared {
             Ok(Some(shared)) => doc.open_shared(shared),
             Ok(None) => {}
             Err(e) => {
@@ -125,7 +125,7 @@ impl LatentPlanApp {
                         "{e} — showing the default scene instead. The link stays in the address \
                          bar until you edit the scene."
                     ),
-                    Some(link(fragment)),
+                    Some(full_link(fragment)),
                 );
                 kept_link = true;
             }
@@ -170,11 +170,10 @@ impl LatentPlanApp {
             arena_frames: Vec::new(),
             mesh_frames: Vec::new(),
             layout_log: String::new(),
-            lesson_keys: String::new(),
             tour: None,
             lesson: Lesson::default(),
         };
-        let (lesson, warnings) = lesson::decode(fragment);
+        let (lesson, warnings) = (opened.lesson, opened.warnings);
         if !lesson.is_empty() {
             // For the browser test: what the page understood of a lesson link.
             log::info!("LP_LESSON {}", lesson.describe(warnings.len()));
@@ -188,12 +187,11 @@ impl LatentPlanApp {
     /// Takes what a lesson link asks for (its warnings as messages): its keys for the address
     /// bar, the seed, a requested arena, the hidden panels and the view options; returns the
     /// tour step it opens at, for the caller to enter once the scene is loaded.
-    fn apply_lesson(&mut self, lesson: Lesson, warnings: Vec<String>) -> Option<TourStep> {
-        use crate::lesson::Show;
+    fn apply_lesson(&mut self, lesson: Lesson, warnings: Vec<LessonWarning>) -> Option<TourStep> {
+        use crate::link::lesson::Show;
         for w in warnings {
-            self.doc.notify(Level::Warning, w);
+            self.doc.notify(Level::Warning, w.to_string());
         }
-        self.lesson_keys = lesson::encode(&lesson);
         if let Some(seed) = lesson.seed {
             self.state.seed = seed;
             self.doc.seed = seed;
@@ -392,13 +390,13 @@ mod tests {
     fn a_good_link_loads_and_posts_nothing() {
         let mut doc_scene = crate::doc::default_scene();
         doc_scene.obstacles.truncate(1);
-        let shared = share::Shared {
+        let shared = crate::link::share::Shared {
             scene: doc_scene.clone(),
             planner: Default::default(),
             criterion: Default::default(),
             replay: false,
         };
-        let app = LatentPlanApp::with_state(AppState::default(), &share::encode(&shared));
+        let app = LatentPlanApp::with_state(AppState::default(), &link::encode(&shared, &Lesson::default()));
         assert_eq!(app.doc.scene().obstacles, doc_scene.obstacles);
         assert!(app.doc.messages.is_empty());
     }

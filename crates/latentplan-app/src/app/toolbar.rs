@@ -4,7 +4,7 @@ use egui::{Key, Modifiers, RichText, Ui};
 use latentplan_core::dataset;
 
 use crate::doc::Level;
-use crate::lesson::{Panel, TourStep};
+use crate::link::lesson::{Panel, TourStep};
 use crate::plan::PlannerKind;
 use crate::views::planning::toggle_play;
 use crate::views::workspace::Tool;

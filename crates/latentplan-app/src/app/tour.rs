@@ -1,13 +1,13 @@
 //! The guided tour ([`TourStep`]): a bar under the views with the step's text and Back/Next,
 //! the view it is about outlined, and what each step sets up (the prediction sketch, the mesh,
 //! the replay, the failure scene, adaptation, the chart). The steps' names and numbers in a
-//! lesson link are the link's ([`crate::lesson`]); what each step says and shows is here.
+//! lesson link are the link's ([`crate::link::lesson`]); what each step says and shows is here.
 
 use egui::{RichText, Stroke, Ui};
 
 use super::LatentPlanApp;
 use crate::doc::ViewId;
-use crate::lesson::TourStep;
+use crate::link::lesson::TourStep;
 use crate::plan::PlannerKind;
 use crate::views::Palette;
 use crate::views::predict::Prediction;

@@ -7,15 +7,12 @@ use std::sync::Arc;
 
 use egui::{RichText, Ui};
 use egui_plot::{BoxElem, BoxPlot, BoxSpread, Legend, Plot};
-use latentplan_core::arena::{Arena, Summary};
+use latentplan_core::arena::{Arena, DEFAULT_QUERIES, PAGE_MAX_QUERIES, Summary};
 use latentplan_core::latent::LatentMap;
 use latentplan_core::planner::PlanContext;
 
 use crate::doc::{Doc, Level};
 use crate::platform::{self, now_ms};
-
-/// Queries of an arena unless chosen otherwise.
-pub const DEFAULT_QUERIES: usize = 100;
 
 /// An arena being run or done, with the contexts it plans on (its own, so that edits of the
 /// scene do not change it half-way).
@@ -150,7 +147,7 @@ impl ArenaView {
         let ready = !doc.pipe.pending();
         ui.horizontal(|ui| {
             let label = ui.label("Queries");
-            ui.add(egui::DragValue::new(&mut self.n).range(1..=crate::lesson::ARENA_MAX))
+            ui.add(egui::DragValue::new(&mut self.n).range(1..=PAGE_MAX_QUERIES))
                 .labelled_by(label.id);
             if self.running() {
                 if ui.button("Stop").clicked() {

@@ -7,7 +7,7 @@ use latentplan_core::kinematics;
 
 use crate::doc::{Doc, End, Level};
 use crate::platform;
-use crate::share;
+use crate::link::{self, lesson::Lesson};
 
 /// What the export panel asks the app to do after the frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,7 +24,7 @@ pub struct ExportView {
     /// Native: a path to import from.
     path: String,
     /// The lesson link being put together.
-    lesson: crate::lesson::Lesson,
+    lesson: Lesson,
     /// The last lesson link written.
     lesson_link: String,
 }
@@ -52,7 +52,7 @@ fn toggles<T: Ord + Copy, const N: usize>(
 impl ExportView {
     /// The lesson-link builder: what to hide, where the tour starts, the seed; then the link.
     fn lesson_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
-        use crate::lesson::{Panel, TourStep};
+        use crate::link::lesson::{Panel, Show, TourStep};
         ui.weak(
             "A share link for a class: the scene as it is now, with the controls you tick \
              hidden, the tour open at a step, and a fixed seed.",
@@ -67,7 +67,7 @@ impl ExportView {
         toggles(
             ui,
             &mut self.lesson.show,
-            crate::lesson::Show::ALL.map(|s| (s, s.label())),
+            Show::ALL.map(|s| (s, s.label())),
         );
         ui.horizontal(|ui| {
             let label = ui.label("Tour:");
@@ -98,11 +98,7 @@ impl ExportView {
             .on_hover_text("Copy the link; it opens the page as set here")
             .clicked()
         {
-            let keys = crate::lesson::encode(&self.lesson);
-            let mut fragment = share::encode(&doc.shared());
-            if !keys.is_empty() {
-                fragment = format!("{fragment}&{keys}");
-            }
+            let fragment = link::encode(&doc.shared(), &self.lesson);
             self.lesson_link = format!("{}#{fragment}", platform::base_url());
             ui.ctx().copy_text(self.lesson_link.clone());
             doc.notify(Level::Info, "lesson link copied to the clipboard");
@@ -123,7 +119,7 @@ impl ExportView {
         let mut action = None;
         ui.horizontal_wrapped(|ui| {
             if ui.button("Copy share link").on_hover_text("The link holds the scene, start, goal and planner; opening it restores them exactly.").clicked() {
-                let link = format!("{}#{}", platform::base_url(), share::encode(&doc.shared()));
+                let link = format!("{}#{}", platform::base_url(), link::encode(&doc.shared(), &Lesson::default()));
                 ui.ctx().copy_text(link);
                 doc.notify(Level::Info, "share link copied to the clipboard");
             }

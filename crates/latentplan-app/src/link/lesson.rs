@@ -1,5 +1,6 @@
-//! Lesson links: the keys a teacher adds to a share link (after TensorFlow Playground's "use it
-//! in the classroom" links) to hide controls, fix the seed and open the guided tour.
+//! The lesson's half of the fragment ([`super`]): the keys a teacher adds to a share link
+//! (after TensorFlow Playground's "use it in the classroom" links) to hide controls, fix the seed
+//! and open the guided tour.
 //!
 //! ```text
 //! #v=1&o=c1.5,0.2,0.3&s=-60,60&g=60,60&p=astar&c=joint&hide=tools,metrics&tour=predict&seed=7
@@ -10,14 +11,19 @@
 //!   `latent`, `mapping`, `plan`, `failure`, `adapt`, `chart`) or number (1–9);
 //! * `seed`: the seed of RRT-Connect, of the arena's queries and of random scenes (a whole
 //!   number);
-//! * `arena`: run the planner arena with this many queries (1–1000) once the map is ready;
+//! * `arena`: run the planner arena with this many queries (1 to [`PAGE_MAX_QUERIES`]) once the
+//!   map is ready;
 //! * `show`: view options to turn on, `,`-separated: `mesh`, `obstacles` (colour by obstacle).
 //!
 //! A lesson key that cannot be read is a warning, never a blank page: the rest of the link
-//! still loads, and the key falls back to its default ([`decode`]).
+//! still loads, and the key falls back to its default ([`LessonWarning`]).
 
 use std::collections::BTreeSet;
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
+
+use latentplan_core::arena::{DEFAULT_QUERIES, PAGE_MAX_QUERIES};
+
+use super::{Fragment, Piece};
 
 /// A control or panel a lesson link can hide.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -163,21 +169,14 @@ impl TourStep {
         TourStep::ALL.get(index).copied()
     }
 
-    fn parse(s: &str) -> Result<TourStep, String> {
+    fn parse(s: &str) -> Result<TourStep, LessonWarning> {
         if let Some(step) = TourStep::ALL.into_iter().find(|t| t.id() == s) {
             return Ok(step);
         }
-        let names: Vec<&str> = TourStep::ALL.iter().map(|t| t.id()).collect();
         match s.parse::<usize>() {
             Ok(n) if (1..=TourStep::ALL.len()).contains(&n) => Ok(TourStep::ALL[n - 1]),
-            Ok(n) => Err(format!(
-                "tour step {n} is out of range 1–{}",
-                TourStep::ALL.len()
-            )),
-            Err(_) => Err(format!(
-                "unknown tour step {s:?} (the steps: {})",
-                names.join(", ")
-            )),
+            Ok(n) => Err(LessonWarning::TourOutOfRange(n)),
+            Err(_) => Err(LessonWarning::UnknownTour(s.to_owned())),
         }
     }
 }
@@ -265,20 +264,84 @@ impl Lesson {
     }
 }
 
-/// The keys of a lesson link that the share link ([`crate::share::decode`]) leaves to it.
+/// The keys of a lesson link: the link ([`super::decode`]) hands these to the lesson, every
+/// other key to the share link.
 pub const KEYS: [&str; 5] = ["hide", "tour", "seed", "arena", "show"];
 
-/// The most queries an arena link may ask for.
-pub const ARENA_MAX: usize = 1000;
+/// A lesson key that could not be read. Each falls back to its default ([`read`]); the message
+/// says which.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LessonWarning {
+    /// `hide=` names no panel: ignored.
+    UnknownPanel(String),
+    /// `tour=` names no step: the tour opens at its start.
+    UnknownTour(String),
+    /// `tour=` numbers no step: the tour opens at its start.
+    TourOutOfRange(usize),
+    /// `seed=` is not a whole number: the default seed.
+    BadSeed(String),
+    /// `show=` names no view option: ignored.
+    UnknownShow(String),
+    /// `arena=` is not a number of queries the page runs: [`DEFAULT_QUERIES`].
+    BadArena(String),
+}
 
-/// Reads the lesson keys of a fragment (a leading `#` accepted); every key that cannot be read
-/// is a message, and falls back to its default.
-pub fn decode(fragment: &str) -> (Lesson, Vec<String>) {
+impl fmt::Display for LessonWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let steps = TourStep::ALL.len();
+        match self {
+            LessonWarning::UnknownPanel(id) => write!(
+                f,
+                "lesson link: there is no panel {id:?} to hide (the panels: {})",
+                Panel::ALL.map(Panel::id).join(", ")
+            ),
+            LessonWarning::UnknownTour(s) => write!(
+                f,
+                "lesson link: unknown tour step {s:?} (the steps: {}); the tour starts at its \
+                 first step",
+                TourStep::ALL.map(TourStep::id).join(", ")
+            ),
+            LessonWarning::TourOutOfRange(n) => write!(
+                f,
+                "lesson link: tour step {n} is out of range 1–{steps}; the tour starts at its \
+                 first step"
+            ),
+            LessonWarning::BadSeed(value) => write!(
+                f,
+                "lesson link: seed={value:?} is not a whole number from 0 to {}; the default \
+                 seed is used",
+                u64::MAX
+            ),
+            LessonWarning::UnknownShow(id) => write!(
+                f,
+                "lesson link: there is no view option {id:?} to show (the options: {})",
+                Show::ALL.map(Show::id).join(", ")
+            ),
+            LessonWarning::BadArena(value) => write!(
+                f,
+                "lesson link: arena={value:?} is not a number of queries from 1 to \
+                 {PAGE_MAX_QUERIES}; the arena runs its default {DEFAULT_QUERIES}"
+            ),
+        }
+    }
+}
+
+/// Reads the lesson's pieces of a fragment ([`super::decode`]); every key that cannot be read
+/// is a warning, and falls back to its default. A piece whose escapes cannot be undone is read
+/// as written.
+pub(super) fn read(fragment: &Fragment) -> (Lesson, Vec<LessonWarning>) {
     let mut lesson = Lesson::default();
     let mut warnings = Vec::new();
-    let text = fragment.trim().trim_start_matches('#');
-    for (key, value) in text.split('&').filter_map(|kv| kv.split_once('=')) {
-        let value = crate::share::percent_decode(value).unwrap_or_else(|_| value.to_owned());
+    let (mut bad_tour, mut bad_arena) = (false, false);
+    for piece in &fragment.pieces {
+        let (key, value) = match piece {
+            Piece::Pair(key, value) => (key.as_str(), value.as_str()),
+            Piece::Undecodable(raw, _) => match raw.split_once('=') {
+                Some(pair) => pair,
+                None => continue,
+            },
+            Piece::Bare(_) => continue,
+        };
         match key {
             "hide" => {
                 for id in value.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -286,23 +349,20 @@ pub fn decode(fragment: &str) -> (Lesson, Vec<String>) {
                         Some(p) => {
                             lesson.hide.insert(p);
                         }
-                        None => warnings.push(format!(
-                            "lesson link: there is no panel {id:?} to hide (the panels: {})",
-                            Panel::ALL.map(Panel::id).join(", ")
-                        )),
+                        None => warnings.push(LessonWarning::UnknownPanel(id.to_owned())),
                     }
                 }
             }
             "tour" => match TourStep::parse(value.trim()) {
                 Ok(step) => lesson.tour = Some(step),
-                Err(e) => warnings.push(format!("lesson link: {e}; the tour starts at its first step")),
+                Err(w) => {
+                    bad_tour = true;
+                    warnings.push(w);
+                }
             },
             "seed" => match value.trim().parse::<u64>() {
                 Ok(seed) => lesson.seed = Some(seed),
-                Err(_) => warnings.push(format!(
-                    "lesson link: seed={value:?} is not a whole number from 0 to {}; the default seed is used",
-                    u64::MAX
-                )),
+                Err(_) => warnings.push(LessonWarning::BadSeed(value.to_owned())),
             },
             "show" => {
                 for id in value.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -310,34 +370,34 @@ pub fn decode(fragment: &str) -> (Lesson, Vec<String>) {
                         Some(s) => {
                             lesson.show.insert(s);
                         }
-                        None => warnings.push(format!(
-                            "lesson link: there is no view option {id:?} to show (the options: {})",
-                            Show::ALL.map(Show::id).join(", ")
-                        )),
+                        None => warnings.push(LessonWarning::UnknownShow(id.to_owned())),
                     }
                 }
             }
             "arena" => match value.trim().parse::<usize>() {
-                Ok(n) if (1..=ARENA_MAX).contains(&n) => lesson.arena = Some(n),
-                _ => warnings.push(format!(
-                    "lesson link: arena={value:?} is not a number of queries from 1 to \
-                     {ARENA_MAX}; the arena runs its default 100"
-                )),
+                Ok(n) if (1..=PAGE_MAX_QUERIES).contains(&n) => lesson.arena = Some(n),
+                _ => {
+                    bad_arena = true;
+                    warnings.push(LessonWarning::BadArena(value.to_owned()));
+                }
             },
             _ => {}
         }
     }
-    if warnings.iter().any(|w| w.contains("arena=")) && lesson.arena.is_none() {
-        lesson.arena = Some(crate::views::arena::DEFAULT_QUERIES);
+    // A key that cannot be read still asks for its feature, at the default (unless the same key
+    // was given again and read).
+    if bad_arena && lesson.arena.is_none() {
+        lesson.arena = Some(DEFAULT_QUERIES);
     }
-    if warnings.iter().any(|w| w.contains("tour step")) && lesson.tour.is_none() {
+    if bad_tour && lesson.tour.is_none() {
         lesson.tour = Some(TourStep::Workspace);
     }
     (lesson, warnings)
 }
 
-/// Writes the lesson keys (`&`-joined, without a leading `&`; empty for an empty lesson).
-pub fn encode(lesson: &Lesson) -> String {
+/// The lesson's keys, `&`-joined (empty for an empty lesson; [`super::encode`] writes the whole
+/// fragment).
+pub(super) fn keys(lesson: &Lesson) -> String {
     let mut out = String::new();
     let sep = |out: &mut String| {
         if !out.is_empty() {
@@ -373,6 +433,12 @@ pub fn encode(lesson: &Lesson) -> String {
 mod tests {
     use super::*;
 
+    /// The lesson's half of a link.
+    fn decode(fragment: &str) -> (Lesson, Vec<LessonWarning>) {
+        let link = crate::link::decode(fragment);
+        (link.lesson, link.warnings)
+    }
+
     #[test]
     fn a_lesson_round_trips_and_leaves_the_share_keys_alone() {
         let lesson = Lesson {
@@ -382,7 +448,7 @@ mod tests {
             arena: Some(40),
             show: [Show::Obstacles, Show::Mesh].into_iter().collect(),
         };
-        let keys = encode(&lesson);
+        let keys = super::keys(&lesson);
         assert_eq!(
             keys,
             "hide=tools,metrics&tour=predict&seed=7&arena=40&show=mesh,obstacles"
@@ -390,10 +456,10 @@ mod tests {
         let fragment = format!("#v=1&p=astar&c=joint&{keys}");
         assert_eq!(decode(&fragment), (lesson, Vec::new()));
         assert!(
-            crate::share::decode(&fragment).is_ok(),
+            crate::link::decode(&fragment).shared.is_ok(),
             "the share link ignores lesson keys"
         );
-        assert_eq!(encode(&Lesson::default()), "");
+        assert_eq!(super::keys(&Lesson::default()), "");
         for (n, step) in TourStep::ALL.iter().enumerate() {
             assert_eq!(TourStep::parse(&(n + 1).to_string()), Ok(*step));
             assert_eq!(TourStep::at(step.index()), Some(*step));
@@ -412,15 +478,32 @@ mod tests {
         assert_eq!(l.seed, None);
         assert_eq!(l.arena, Some(100), "the arena runs its default");
         assert_eq!(w.len(), 4, "{w:?}");
-        assert!(w[0].contains("no panel \"toolbar\"") && w[0].contains("tools, planning"));
-        assert!(w[1].contains("tour step 10 is out of range 1–9"));
-        assert!(w[2].contains("seed=\"-1\""));
-        assert!(w[3].contains("arena=\"0\" is not a number of queries from 1 to 1000"));
+        assert!(
+            w[0].to_string().contains("no panel \"toolbar\"")
+                && w[0].to_string().contains("tools, planning")
+        );
+        assert_eq!(w[1], LessonWarning::TourOutOfRange(10));
+        assert_eq!(w[3], LessonWarning::BadArena("0".to_owned()));
+        assert!(
+            w[1].to_string()
+                .contains("tour step 10 is out of range 1–9")
+        );
+        assert!(w[2].to_string().contains("seed=\"-1\""));
+        assert!(
+            w[3].to_string()
+                .contains("arena=\"0\" is not a number of queries from 1 to 1000")
+        );
         let (l, w) = decode("show=mesh,grid");
         assert_eq!(l.show, [Show::Mesh].into_iter().collect());
-        assert!(w[0].contains("no view option \"grid\""), "{w:?}");
+        assert!(
+            w[0].to_string().contains("no view option \"grid\""),
+            "{w:?}"
+        );
         let (_, w) = decode("tour=nowhere");
-        assert!(w[0].contains("unknown tour step \"nowhere\""), "{w:?}");
+        assert!(
+            w[0].to_string().contains("unknown tour step \"nowhere\""),
+            "{w:?}"
+        );
     }
 
     #[test]

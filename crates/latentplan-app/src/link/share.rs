@@ -1,4 +1,4 @@
-//! The share link: scene, start, goal and planner packed into a URL fragment.
+//! The share link's half of the fragment ([`super`]): scene, start, goal and planner.
 //!
 //! ```text
 //! #v=1&o=c1.5,0.2,0.3;r0.5,-1.5,0.9,-1&k=3.17;4.17&s=-30,40&g=60,90&p=astar&c=joint
@@ -15,7 +15,8 @@
 //! collides); that number is then written exactly, in Rust's shortest round-trip form. A link
 //! written from a loaded link is the same link, and its numbers load back bit for bit.
 //! Decoding validates through [`Scene::from_value`], so a bad link gives the same messages as
-//! a bad scene file.
+//! a bad scene file. Every key but the lesson's ([`super::lesson::KEYS`], which the link hands
+//! to the lesson) is read here, and one this half does not know is an error.
 
 use latentplan_core::collision::CollisionChecker;
 use latentplan_core::mask::Mask;
@@ -23,6 +24,7 @@ use latentplan_core::scene::Shape;
 use latentplan_core::{Joints, Scene, kinematics};
 use serde_json::{Value, json};
 
+use super::{Fragment, Piece};
 use crate::plan::{Criterion, PlannerKind};
 
 /// The format version written into every link.
@@ -63,8 +65,8 @@ fn syntax(msg: impl Into<String>) -> ShareError {
     ShareError::Syntax(msg.into())
 }
 
-/// Writes the fragment (without the leading `#`).
-pub fn encode(shared: &Shared) -> String {
+/// The share link's keys, `&`-joined ([`super::encode`] writes the whole fragment).
+pub(super) fn keys(shared: &Shared) -> String {
     let mut parts = vec![format!("v={VERSION}")];
     let obstacles: Vec<String> = shared
         .scene
@@ -179,12 +181,18 @@ fn angles(q: Joints, checker: &CollisionChecker) -> String {
     }
 }
 
-/// Reads a fragment written by [`encode`] (a leading `#` and percent-escapes are accepted).
+/// Reads the share link's pieces of a fragment ([`super::decode`]): a piece whose escapes
+/// cannot be undone is an error before anything else is read.
 ///
 /// Returns `Ok(None)` for an empty fragment: nothing was shared.
-pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
-    let text = percent_decode(fragment.trim().trim_start_matches('#'))?;
-    if text.trim().is_empty() {
+pub(super) fn read(fragment: &Fragment) -> Result<Option<Shared>, ShareError> {
+    if let Some(why) = fragment.pieces.iter().find_map(|p| match p {
+        Piece::Undecodable(_, why) => Some(why),
+        _ => None,
+    }) {
+        return Err(syntax(why.clone()));
+    }
+    if fragment.blank {
         return Ok(None);
     }
     let mut version = None;
@@ -192,10 +200,14 @@ pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
     let mut planner = PlannerKind::default();
     let mut criterion = Criterion::default();
     let mut replay = false;
-    for pair in text.split('&').filter(|p| !p.is_empty()) {
-        let (key, value) = pair
-            .split_once('=')
-            .ok_or_else(|| syntax(format!("{pair:?} is not key=value")))?;
+    for piece in &fragment.pieces {
+        let (key, value) = match piece {
+            Piece::Pair(key, value) => (key.as_str(), value.as_str()),
+            Piece::Bare(text) if text.is_empty() => continue,
+            Piece::Bare(text) | Piece::Undecodable(text, _) => {
+                return Err(syntax(format!("{text:?} is not key=value")));
+            }
+        };
         match key {
             "v" => version = Some(value),
             "o" => {
@@ -243,8 +255,6 @@ pub fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
                     _ => return Err(syntax(format!("r={value:?}: expected r=1 or r=0"))),
                 }
             }
-            // A lesson link's keys (crate::lesson), read there.
-            k if crate::lesson::KEYS.contains(&k) => {}
             other => return Err(syntax(format!("unknown key {other:?}"))),
         }
     }
@@ -310,35 +320,21 @@ fn numbers(s: &str, n: usize, path: &str) -> Result<Vec<Value>, ShareError> {
         .collect()
 }
 
-/// Undoes `%XX` escapes (a browser or a chat client may add them).
-///
-/// # Errors
-/// A `%` not followed by two hex digits, or escapes that are not UTF-8.
-pub fn percent_decode(s: &str) -> Result<String, ShareError> {
-    let bytes = s.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = s
-                .get(i + 1..i + 3)
-                .ok_or_else(|| syntax("truncated %-escape"))?;
-            let b =
-                u8::from_str_radix(hex, 16).map_err(|_| syntax(format!("bad %-escape %{hex}")))?;
-            out.push(b);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).map_err(|_| syntax("not UTF-8"))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::link::lesson::Lesson;
     use glam::DVec2;
+
+    /// The whole link of `shared`, without lesson keys.
+    fn encode(shared: &Shared) -> String {
+        crate::link::encode(shared, &Lesson::default())
+    }
+
+    /// The share half of a link.
+    fn decode(fragment: &str) -> Result<Option<Shared>, ShareError> {
+        crate::link::decode(fragment).shared
+    }
 
     fn sample() -> Shared {
         Shared {
@@ -580,7 +576,7 @@ mod tests {
     }
 
     mod arbitrary_fragments {
-        use super::super::{decode, encode};
+        use super::{decode, encode};
         use latentplan_core::CollisionChecker;
         use proptest::prelude::*;
 
