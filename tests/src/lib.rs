@@ -123,8 +123,8 @@ pub fn settled_doc(scene: &Scene, planner: PlannerKind) -> latentplan_app::doc::
     let mut doc = latentplan_app::doc::Doc::new(latentplan_app::pipeline::Pipeline::new(source));
     doc.open(scene.clone());
     doc.set_planner(planner);
-    doc.map = MapChoice::Generator;
-    doc.adapt = false;
+    doc.set_map(MapChoice::Generator);
+    doc.set_adapt(false);
     for _ in 0..MAX_SETTLE_FRAMES {
         doc.pipe.update(&doc.inputs(), false, 1e9);
         if !doc.pipe.pending() {

@@ -55,7 +55,7 @@ fn each_obstacle_colours_its_c_space_and_hover_links_the_views() {
             break;
         }
     }
-    assert!(h.state().doc.colour_by_obstacle, "the toggle is on");
+    assert!(h.state().doc.colour_by_obstacle(), "the toggle is on");
     let colours = h.state().doc.obstacle_colours.clone().expect("computed");
     assert_eq!(
         colours.causes.regions.len(),
@@ -79,7 +79,7 @@ fn each_obstacle_colours_its_c_space_and_hover_links_the_views() {
     // Hovering the rectangle in the workspace lights its region in joint space.
     let ws = ViewMap::of(&h, WORKSPACE);
     hover(&mut h, ws.pos(0.6, -1.3));
-    assert_eq!(h.state().doc.region_hover, Some(1));
+    assert_eq!(h.state().doc.region_hover(), Some(1));
     let lit = views(&mut h).remove(1).1;
     assert!(
         count(&lit, rgb(colour(1))) > 100,
@@ -109,5 +109,5 @@ fn each_obstacle_colours_its_c_space_and_hover_links_the_views() {
     let q = JointGrid::EVALUATION.point(k);
     let jv = ViewMap::of(&h, JOINT);
     hover(&mut h, jv.pos(q.x, q.y));
-    assert_eq!(h.state().doc.region_hover, Some(0));
+    assert_eq!(h.state().doc.region_hover(), Some(0));
 }

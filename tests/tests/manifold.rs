@@ -5,9 +5,9 @@
 use egui::Event;
 use egui_kittest::kittest::Queryable as _;
 use glam::DVec2;
+use latentplan_app::pipeline::manifold::Manifold;
 use latentplan_app::plan::PlannerKind;
 use latentplan_app::views::Palette;
-use latentplan_app::views::manifold::Manifold;
 use latentplan_harness::*;
 
 const fn rgb(c: egui::Color32) -> [u8; 3] {
@@ -28,7 +28,7 @@ fn a_mesh_cell_hovered_in_the_latent_square_lights_in_every_view() {
     h.step();
     h.step();
     let cell = Manifold::cell_of_latent(z);
-    assert_eq!(h.state().doc.manifold_hover, Some(cell));
+    assert_eq!(h.state().doc.manifold_hover(), Some(cell));
     let after = views(&mut h);
     let goal = rgb(Palette::LIGHT.goal);
     for ((label, a), (_, b)) in after.iter().zip(&before) {

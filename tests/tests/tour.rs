@@ -6,8 +6,8 @@ use egui::{Event, PointerButton, Pos2, pos2};
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use latentplan_app::LatentPlanApp;
 use latentplan_app::app::{AppState, Theme};
-use latentplan_app::plan::{Criterion, PlannerKind};
 use latentplan_app::link::{self, lesson::Lesson, share::Shared};
+use latentplan_app::plan::{Criterion, PlannerKind};
 use latentplan_app::views::Palette;
 use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_harness::*;
@@ -87,13 +87,13 @@ fn a_lesson_link_hides_what_it_names_and_fixes_the_seed() {
         "hide=tools,gallery,metrics&seed=7&show=mesh,obstacles",
     ));
     let app = h.state();
-    assert_eq!(app.doc.seed, 7);
+    assert_eq!(app.doc.seed(), 7);
     assert!(app.doc.manifold.is_some(), "show=mesh turns the mesh on");
     assert!(
-        app.doc.colour_by_obstacle,
+        app.doc.colour_by_obstacle(),
         "show=obstacles colours by obstacle"
     );
-    assert!(app.doc.messages.is_empty(), "{:?}", app.doc.messages);
+    assert!(app.doc.messages().is_empty(), "{:?}", app.doc.messages());
     assert!(
         h.query_by_label("Random scene").is_none(),
         "the tools are hidden"
@@ -109,7 +109,7 @@ fn a_bad_lesson_link_says_why_and_keeps_the_scene() {
     let h = open_link(&lesson_link("hide=toolbar&tour=99"));
     let app = h.state();
     assert_eq!(app.doc.scene().obstacles, scene("one-obstacle").obstacles);
-    let texts: Vec<&str> = app.doc.messages.iter().map(|m| m.text.as_str()).collect();
+    let texts: Vec<&str> = app.doc.messages().iter().map(|m| m.text.as_str()).collect();
     assert!(
         texts.iter().any(|t| t.contains("no panel \"toolbar\"")),
         "{texts:?}"
@@ -194,14 +194,14 @@ fn the_plan_step_replays_the_search_and_the_failure_step_loads_a_failing_scene()
     settle(&mut h);
     text_of(&h, "Tour 7 of 8: Where the learned map fails");
     let doc = &h.state().doc;
-    assert!(doc.replay.is_none() && !doc.adapt);
+    assert!(doc.replay.is_none() && !doc.adapt());
     let metrics = doc.pipe.metrics.expect("scored");
     assert!(
         metrics.precision < 0.6,
         "the shipped map fails here: {metrics:?}"
     );
     click(&mut h, "Next ▶");
-    assert!(h.state().doc.adapt, "the last step adapts the map");
+    assert!(h.state().doc.adapt(), "the last step adapts the map");
     click(&mut h, "Finish");
     assert!(h.state().tour.is_none());
 }

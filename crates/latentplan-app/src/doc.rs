@@ -6,13 +6,15 @@ use latentplan_core::Scene;
 use latentplan_core::kinematics::{self, Joints};
 use latentplan_core::scene::Shape;
 
+use crate::link::share::Shared;
 use crate::pipeline::{Inputs, MapChoice, Pipeline};
 use crate::plan::{Criterion, PlannerKind};
-use crate::link::share::Shared;
 
 mod edit;
 mod message;
+mod options;
 mod playback;
+mod pointer;
 mod replay;
 
 pub use message::{Level, Message};
@@ -76,8 +78,10 @@ pub enum ViewId {
 }
 
 /// The document: what a share link carries (the scene, start and goal, the planner), edited
-/// only through its commands, which record undo steps and mark the edit themselves; and the
-/// state the views share (the derived [`Pipeline`], hover, playback, messages).
+/// only through its commands, which record undo steps and mark the edit themselves; the
+/// options the scene is planned and shown with, the pointer and the messages, set through
+/// theirs; and the state the views share (the derived [`Pipeline`], playback, the replay and
+/// the views' derived overlays).
 ///
 /// A command outside a gesture is one undo step. Between [`Doc::begin_gesture`] and
 /// [`Doc::end_gesture`] (a drag), every command together is one undo step, recorded at the
@@ -92,41 +96,41 @@ pub struct Doc {
     /// Derived state.
     pub pipe: Pipeline,
     /// Hover of the previous frame, which every view draws.
-    pub hover: Option<Hover>,
+    hover: Option<Hover>,
     /// Hover being collected this frame.
-    pub hover_next: Option<Hover>,
+    hover_next: Option<Hover>,
     /// Playback.
     pub anim: Animation,
     /// A search being replayed ([`Doc::start_replay`]).
     pub replay: Option<Replay>,
     /// A link asked for the replay: it opens once the map is ready.
-    pub replay_requested: bool,
+    replay_requested: bool,
     /// The latent square's grid bent through the map, while the mesh is shown.
-    pub manifold: Option<crate::views::manifold::Manifold>,
+    pub manifold: Option<crate::pipeline::manifold::Manifold>,
     /// The mesh cell under the pointer in the previous frame (any view).
-    pub manifold_hover: Option<usize>,
+    manifold_hover: Option<usize>,
     /// The mesh cell under the pointer this frame.
-    pub manifold_hover_next: Option<usize>,
+    manifold_hover_next: Option<usize>,
     /// Colour the C-space obstacles by the obstacle that causes them.
-    pub colour_by_obstacle: bool,
+    colour_by_obstacle: bool,
     /// Their causes, while colouring by obstacle.
-    pub obstacle_colours: Option<crate::views::causes::ObstacleColours>,
+    pub obstacle_colours: Option<crate::pipeline::causes::ObstacleColours>,
     /// The obstacle region under the pointer in the previous frame (workspace or joint view).
-    pub region_hover: Option<usize>,
+    region_hover: Option<usize>,
     /// The region under the pointer this frame.
-    pub region_hover_next: Option<usize>,
+    region_hover_next: Option<usize>,
     /// Whether anything is being dragged this frame.
-    pub interacting: bool,
+    interacting: bool,
     /// Which map the scene is planned on: the exact chart or the generator.
-    pub map: MapChoice,
+    map: MapChoice,
     /// Adapt the generator's map to the scene (the *Adapt to this scene* toggle).
-    pub adapt: bool,
+    adapt: bool,
     /// Where the latent path collides, replan in the latent square around it.
-    pub replan: bool,
+    replan: bool,
     /// The seed of RRT-Connect (a lesson link's `seed`).
-    pub seed: u64,
+    seed: u64,
     /// Messages to show.
-    pub messages: Vec<Message>,
+    messages: Vec<Message>,
     /// Bumped on every edit of what a share link carries.
     revision: u64,
     undo: Vec<(Scene, Joints, Joints)>,
@@ -134,7 +138,7 @@ pub struct Doc {
     /// In a gesture: whether its undo step has been recorded.
     gesture: Option<bool>,
     /// Current `egui` time, for message stamps.
-    pub time: f64,
+    time: f64,
 }
 
 impl Doc {
@@ -273,17 +277,12 @@ impl Doc {
             self.obstacle_colours = None;
             return false;
         }
-        crate::views::causes::ObstacleColours::update(
+        crate::pipeline::causes::ObstacleColours::update(
             &mut self.obstacle_colours,
             &self.scene,
             self.pipe.cspace_rev,
             budget_ms,
         )
-    }
-
-    /// Offers a hover for the next frame.
-    pub fn set_hover(&mut self, hover: Hover) {
-        self.hover_next = Some(hover);
     }
 }
 

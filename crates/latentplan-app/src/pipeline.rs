@@ -13,6 +13,10 @@
 //! With the generator chosen, once an edit ends, the generator adapts to the scene ([`latentplan_core::refine`]): a few
 //! refinement steps a frame, each frame's result mapped, planned and validated, until the
 //! default budget is spent. A new edit restarts it from the shipped generator.
+//!
+//! Two overlays derived from the scene are computed on request, for the views to draw: the
+//! latent grid bent through the map ([`manifold`]) and the causes of the C-space obstacles
+//! ([`causes`]).
 
 use std::sync::Arc;
 
@@ -31,7 +35,9 @@ use crate::plan::{Criterion, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
 
 mod adapt;
+pub mod causes;
 mod chart;
+pub mod manifold;
 mod path;
 mod timings;
 

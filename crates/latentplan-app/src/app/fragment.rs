@@ -2,8 +2,8 @@
 //! writing it after each edit.
 
 use crate::doc::Level;
-use crate::platform::{self};
 use crate::link;
+use crate::platform::{self};
 
 use super::LatentPlanApp;
 
@@ -35,7 +35,7 @@ impl LatentPlanApp {
     }
 
     pub(super) fn write_fragment(&mut self) {
-        if self.doc.revision() == self.fragment_rev || self.doc.interacting {
+        if self.doc.revision() == self.fragment_rev || self.doc.interacting() {
             return;
         }
         self.fragment_rev = self.doc.revision();

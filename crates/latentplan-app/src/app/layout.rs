@@ -113,16 +113,17 @@ impl LatentPlanApp {
                              (a short latent step, a long joint move); cells outlined red fold over \
                              (their image turned the other way round), faint red ones land in \
                              collision.",
-                            n = crate::views::manifold::CELLS
+                            n = crate::pipeline::manifold::CELLS
                         ));
                 }
                 if !narrow {
-                    ui.checkbox(&mut self.doc.colour_by_obstacle, "by obstacle")
-                        .on_hover_text(
-                            "Colour each C-space obstacle by the obstacle that causes it (each shape, \
+                    let mut on = self.doc.colour_by_obstacle();
+                    ui.checkbox(&mut on, "by obstacle").on_hover_text(
+                        "Colour each C-space obstacle by the obstacle that causes it (each shape, \
                              and each group of painted cells, computed alone); hover one in either \
                              view to light up the other",
-                        );
+                    );
+                    self.doc.set_colour_by_obstacle(on);
                 }
                 ui.checkbox(&mut joint.show_generated, "generated")
                     .on_hover_text("Colour the configurations the generator makes by their latent");
@@ -163,7 +164,9 @@ impl LatentPlanApp {
                 if !self.lesson.hides(Panel::Mesh) {
                     ui.checkbox(&mut self.joint.show_manifold, "mesh");
                 }
-                ui.checkbox(&mut self.doc.colour_by_obstacle, "by obstacle");
+                let mut on = self.doc.colour_by_obstacle();
+                ui.checkbox(&mut on, "by obstacle");
+                self.doc.set_colour_by_obstacle(on);
                 ui.checkbox(&mut self.latent.show_grid, "grid");
             });
         }
@@ -190,7 +193,7 @@ impl LatentPlanApp {
                     if adapt {
                         self.metrics.adapt_ui(ui, &mut self.doc);
                     }
-                    self.metrics.ui(ui, &self.doc, self.frame_ms);
+                    self.metrics.ui(ui, &self.doc, self.telemetry.frame_ms);
                 });
         } else if adapt {
             self.metrics.adapt_ui(ui, &mut self.doc);

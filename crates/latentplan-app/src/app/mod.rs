@@ -15,8 +15,8 @@ use egui::{Rect, Ui};
 use latentplan_core::Scene;
 
 use crate::doc::{Doc, Level};
-use crate::link::lesson::{self, Lesson, LessonWarning, TourStep};
 use crate::link;
+use crate::link::lesson::{self, Lesson, LessonWarning, TourStep};
 use crate::pipeline::Pipeline;
 use crate::platform::{self, now_ms};
 use crate::views::arena::ArenaView;
@@ -31,6 +31,7 @@ use crate::views::workspace::WorkspaceView;
 
 use fragment::full_link;
 pub use state::{AppState, Theme};
+use telemetry::Telemetry;
 
 /// The key under which [`AppState`] is stored.
 pub const APP_KEY: &str = "latentplan";
@@ -53,28 +54,14 @@ pub struct LatentPlanApp {
     gallery: GalleryView,
     /// The planner arena (public for tests that drive the app).
     pub arena: ArenaView,
-    frame_ms: f64,
     fragment_written: String,
     fragment_rev: u64,
     views_rect: Rect,
     /// The arrangement the views got this frame, and the room it was chosen for.
     view_layout: (layout::Layout, egui::Vec2),
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
-    frames: u64,
-    drag_updates: Vec<f64>,
-    timing_log: Option<String>,
-    ready: bool,
-    /// Whether the current adaptation's end was logged.
-    adapted_logged: bool,
-    /// The app's frame times while adaptation runs (logged when it ends).
-    adapt_frames: Vec<f64>,
-    /// The app's frame times while a replay plays (logged when it stops).
-    replay_frames: Vec<f64>,
-    /// The app's frame times while the arena runs (logged when it ends).
-    arena_frames: Vec<f64>,
-    /// The app's frame times while the mesh is shown.
-    mesh_frames: Vec<f64>,
-    layout_log: String,
+    /// Frame counts and times, and what the console lines have said.
+    telemetry: Telemetry,
     /// What a lesson link asked for (hidden panels, seed, tour); its keys stay in the address
     /// bar after the scene's.
     pub lesson: Lesson,
@@ -130,9 +117,9 @@ impl LatentPlanApp {
                 kept_link = true;
             }
         }
-        doc.adapt = state.adapt;
-        doc.map = state.map;
-        doc.replan = state.replan;
+        doc.set_adapt(state.adapt);
+        doc.set_map(state.map);
+        doc.set_replan(state.replan);
         let doc_revision = doc.revision();
         let mut workspace = WorkspaceView::default();
         workspace.tool = state.tool;
@@ -153,23 +140,13 @@ impl LatentPlanApp {
             export: ExportView::default(),
             gallery: GalleryView::default(),
             arena: ArenaView::default(),
-            frame_ms: 0.0,
             fragment_written: fragment.trim_start_matches('#').to_owned(),
             // A link that could not be read stays in the address bar until the first edit.
             fragment_rev: if kept_link { doc_revision } else { u64::MAX },
             views_rect: Rect::NOTHING,
             view_layout: (layout::Layout::Stacked, egui::Vec2::ZERO),
             screenshot: Arc::default(),
-            frames: 0,
-            drag_updates: Vec::new(),
-            timing_log: None,
-            ready: false,
-            adapted_logged: false,
-            adapt_frames: Vec::new(),
-            replay_frames: Vec::new(),
-            arena_frames: Vec::new(),
-            mesh_frames: Vec::new(),
-            layout_log: String::new(),
+            telemetry: Telemetry::default(),
             tour: None,
             lesson: Lesson::default(),
         };
@@ -194,7 +171,7 @@ impl LatentPlanApp {
         }
         if let Some(seed) = lesson.seed {
             self.state.seed = seed;
-            self.doc.seed = seed;
+            self.doc.set_seed(seed);
         }
         if let Some(n) = lesson.arena {
             self.arena.n = n;
@@ -204,7 +181,7 @@ impl LatentPlanApp {
             self.joint.show_manifold = true;
         }
         if lesson.show.contains(&Show::Obstacles) {
-            self.doc.colour_by_obstacle = true;
+            self.doc.set_colour_by_obstacle(true);
         }
         let tour = lesson.tour;
         self.lesson = lesson;
@@ -220,9 +197,9 @@ impl LatentPlanApp {
         self.state.show_generated = self.joint.show_generated;
         self.state.show_failures = self.latent.show_failures;
         self.state.show_grid = self.latent.show_grid;
-        self.state.adapt = self.doc.adapt;
-        self.state.map = self.doc.map;
-        self.state.replan = self.doc.replan;
+        self.state.adapt = self.doc.adapt();
+        self.state.map = self.doc.map();
+        self.state.replan = self.doc.replan();
     }
 
     fn apply_theme(&self, ctx: &egui::Context) {
@@ -289,7 +266,7 @@ impl LatentPlanApp {
     pub fn show(&mut self, ui: &mut Ui) {
         let t0 = now_ms();
         let ctx = ui.ctx().clone();
-        if self.frames == 0 {
+        if self.telemetry.frames == 0 {
             self.apply_theme(&ctx);
             // egui turns a touch held for `max_click_duration` (0.8 s) without moving
             // `max_click_dist` (6 points) into a long-press click, which cancels the drag: a
@@ -297,16 +274,13 @@ impl LatentPlanApp {
             // app has no long-press menus, so a press stays a click or a drag until it moves.
             ctx.options_mut(|o| o.input_options.max_click_duration = f64::INFINITY);
         }
-        self.doc.time = ctx.input(|i| i.time);
-        self.doc.hover = self.doc.hover_next.take();
-        self.doc.region_hover = self.doc.region_hover_next.take();
-        self.doc.manifold_hover = self.doc.manifold_hover_next.take();
+        self.doc.begin_frame(ctx.input(|i| i.time));
         self.shortcuts(&ctx);
         self.export.take_files(&ctx, &mut self.doc);
-        if cfg!(target_arch = "wasm32") && !self.doc.interacting {
+        if cfg!(target_arch = "wasm32") && !self.doc.interacting() {
             self.follow_fragment();
         }
-        if self.frames == 0 {
+        if self.telemetry.frames == 0 {
             // Paint the first frame before the first (slowest) pipeline run, so the page shows
             // the app at once; the views fill in on the next frames.
             ctx.request_repaint();
@@ -318,7 +292,7 @@ impl LatentPlanApp {
 
         let narrow = ctx.content_rect().width() < NARROW;
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui, narrow));
-        if !self.doc.messages.is_empty() {
+        if !self.doc.messages().is_empty() {
             egui::Panel::bottom("messages").show(ui, |ui| self.messages(ui));
         }
         if self.tour.is_some() {
@@ -350,16 +324,16 @@ impl LatentPlanApp {
         }
 
         let dragging = self.workspace.dragging() || self.joint.dragging() || self.latent.dragging();
-        self.doc.interacting = dragging;
-        if self.doc.hover_next.is_some() || self.doc.hover.is_some() {
+        self.doc.set_interacting(dragging);
+        if self.doc.hovering() {
             ctx.request_repaint();
         }
         if self.doc.revision() != self.fragment_rev {
             ctx.request_repaint();
         }
         self.write_fragment();
-        self.frames += 1;
-        self.frame_ms = now_ms() - t0;
+        self.telemetry.frames += 1;
+        self.telemetry.frame_ms = now_ms() - t0;
         self.log_frame();
     }
 }
@@ -373,7 +347,7 @@ mod tests {
         let sent = "v=1&o=cNaN,0,1&zz";
         let app = LatentPlanApp::with_state(AppState::default(), sent);
         assert_eq!(app.doc.full_scene(), crate::doc::default_scene());
-        let m = app.doc.messages.last().expect("a message");
+        let m = app.doc.messages().last().expect("a message");
         assert_eq!(m.level, Level::Error);
         assert!(
             m.text.contains("share link") && m.text.contains("default scene"),
@@ -396,8 +370,11 @@ mod tests {
             criterion: Default::default(),
             replay: false,
         };
-        let app = LatentPlanApp::with_state(AppState::default(), &link::encode(&shared, &Lesson::default()));
+        let app = LatentPlanApp::with_state(
+            AppState::default(),
+            &link::encode(&shared, &Lesson::default()),
+        );
         assert_eq!(app.doc.scene().obstacles, doc_scene.obstacles);
-        assert!(app.doc.messages.is_empty());
+        assert!(app.doc.messages().is_empty());
     }
 }

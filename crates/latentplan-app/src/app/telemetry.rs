@@ -8,25 +8,56 @@ use crate::platform::now_ms;
 
 use super::LatentPlanApp;
 
+/// What the app measures of its own frames, and what its console lines (`LP_…`, read by the
+/// browser checks) have said so far.
+#[derive(Default)]
+pub(super) struct Telemetry {
+    /// Frames shown so far.
+    pub(super) frames: u64,
+    /// The last frame's time (ms).
+    pub(super) frame_ms: f64,
+    /// The mask updates of the current drag (ms), logged when it ends.
+    drag_updates: Vec<f64>,
+    /// The last obstacle edit's `LP_TIMING` line, logged with its frame's time.
+    timing_log: Option<String>,
+    /// Whether `LP_READY` was logged.
+    ready: bool,
+    /// Whether the current adaptation's end was logged.
+    adapted_logged: bool,
+    /// The app's frame times while adaptation runs (logged when it ends).
+    adapt_frames: Vec<f64>,
+    /// The app's frame times while a replay plays (logged when it stops).
+    replay_frames: Vec<f64>,
+    /// The app's frame times while the arena runs (logged when it ends).
+    arena_frames: Vec<f64>,
+    /// The app's frame times while the mesh is shown.
+    mesh_frames: Vec<f64>,
+    /// The last `LP_LAYOUT` line, logged again only when it changes.
+    layout_log: String,
+}
+
 impl LatentPlanApp {
     /// Runs the pipeline for this frame and logs the timing of obstacle edits.
     pub(super) fn update_pipeline(&mut self, ctx: &egui::Context) {
         // A drag's update within two 60 Hz frames in the browser (the coarse grid first where
         // the full one would not fit), one natively.
-        let budget = match (cfg!(target_arch = "wasm32"), self.doc.interacting) {
+        let budget = match (cfg!(target_arch = "wasm32"), self.doc.interacting()) {
             (true, true) => 30.0,
             (true, false) => 40.0,
             (false, _) => 12.0,
         };
         let inputs = self.doc.inputs();
         let before = self.doc.pipe.cspace_rev;
-        let worked = self.doc.pipe.update(&inputs, self.doc.interacting, budget);
+        let worked = self
+            .doc
+            .pipe
+            .update(&inputs, self.doc.interacting(), budget);
         if worked && self.doc.pipe.cspace_rev != before {
             let t = self.doc.pipe.timings;
-            if self.doc.interacting {
-                self.drag_updates.push(t.mask_update);
+            if self.doc.interacting() {
+                self.telemetry.drag_updates.push(t.mask_update);
             }
-            self.timing_log = Some(format!(
+            self.telemetry.timing_log = Some(format!(
                 "LP_TIMING mask_update={:.2}ms cspace={:.2}ms condition={:.2}ms pieces={:.2}ms inference={:.2}ms/{} nodes={:.2}ms plan={:.2}ms validate={:.2}ms dragging={}",
                 t.mask_update,
                 t.cspace,
@@ -37,11 +68,11 @@ impl LatentPlanApp {
                 t.node_checks,
                 t.plan,
                 t.validate,
-                self.doc.interacting
+                self.doc.interacting()
             ));
         }
-        if !self.doc.interacting {
-            log_times("LP_DRAG updates", &mut self.drag_updates);
+        if !self.doc.interacting() {
+            log_times("LP_DRAG updates", &mut self.telemetry.drag_updates);
         }
         if self.doc.pipe.pending() {
             ctx.request_repaint();
@@ -51,19 +82,19 @@ impl LatentPlanApp {
     /// Console lines a browser test reads: first frame, readiness, obstacle-edit timings and
     /// where the views are (CSS pixels), so a script can drag things.
     pub(super) fn log_frame(&mut self) {
-        if self.frames == 1 {
+        if self.telemetry.frames == 1 {
             log::info!(
                 "LP_FIRST_FRAME at={:.1}ms frame={:.1}ms",
                 now_ms(),
-                self.frame_ms
+                self.telemetry.frame_ms
             );
         }
-        if !self.ready && self.doc.pipe.shipped_ready() {
-            self.ready = true;
+        if !self.telemetry.ready && self.doc.pipe.shipped_ready() {
+            self.telemetry.ready = true;
             log::info!(
                 "LP_READY at={:.1}ms frame={:.1}ms obstacles={} cells={}",
                 now_ms(),
-                self.frame_ms,
+                self.telemetry.frame_ms,
                 self.doc.scene().obstacles.len(),
                 self.doc.scene().cells.len()
             );
@@ -78,47 +109,47 @@ impl LatentPlanApp {
             Adaptation::Done { steps, ms, choice } => Some((steps, ms, choice.keeps_adapted())),
             _ => None,
         };
-        if let (Some((steps, ms, kept)), false) = (done, self.adapted_logged) {
+        if let (Some((steps, ms, kept)), false) = (done, self.telemetry.adapted_logged) {
             log::info!(
                 "LP_ADAPTED at={:.1}ms steps={steps} refine={ms:.1}ms choose={:.1}ms kept_adapted={kept} frame={:.1}ms",
                 now_ms(),
                 self.doc.pipe.timings.choose,
-                self.frame_ms
+                self.telemetry.frame_ms
             );
         }
-        self.adapted_logged = done.is_some();
+        self.telemetry.adapted_logged = done.is_some();
         if matches!(
             self.doc.pipe.adaptation,
             Adaptation::Running { .. } | Adaptation::Choosing { .. }
         ) {
-            self.adapt_frames.push(self.frame_ms);
+            self.telemetry.adapt_frames.push(self.telemetry.frame_ms);
         } else {
-            log_times("LP_ADAPT_FRAMES frames", &mut self.adapt_frames);
+            log_times("LP_ADAPT_FRAMES frames", &mut self.telemetry.adapt_frames);
         }
         // A replay's frames, from the one that records it to the end of its play.
         if self.doc.replay.as_ref().is_some_and(|r| r.playing) {
-            self.replay_frames.push(self.frame_ms);
+            self.telemetry.replay_frames.push(self.telemetry.frame_ms);
         } else {
-            log_times("LP_REPLAY_FRAMES frames", &mut self.replay_frames);
+            log_times("LP_REPLAY_FRAMES frames", &mut self.telemetry.replay_frames);
         }
         // The arena's frames, and its time once it is done.
         if self.arena.running() {
-            self.arena_frames.push(self.frame_ms);
-        } else if !self.arena_frames.is_empty() {
+            self.telemetry.arena_frames.push(self.telemetry.frame_ms);
+        } else if !self.telemetry.arena_frames.is_empty() {
             if let Some((n, wall, planning)) = self.arena.finished() {
                 log::info!("LP_ARENA queries={n} wall={wall:.0}ms planning={planning:.0}ms");
             }
-            log_times("LP_ARENA_FRAMES frames", &mut self.arena_frames);
+            log_times("LP_ARENA_FRAMES frames", &mut self.telemetry.arena_frames);
         }
         // Frames with the mesh shown, sixty at a time.
         if self.doc.manifold.is_some() {
-            self.mesh_frames.push(self.frame_ms);
-            if self.mesh_frames.len() >= 60 {
-                log_times("LP_MESH_FRAMES frames", &mut self.mesh_frames);
+            self.telemetry.mesh_frames.push(self.telemetry.frame_ms);
+            if self.telemetry.mesh_frames.len() >= 60 {
+                log_times("LP_MESH_FRAMES frames", &mut self.telemetry.mesh_frames);
             }
         }
-        if let Some(line) = self.timing_log.take() {
-            log::info!("{line} frame={:.2}ms", self.frame_ms);
+        if let Some(line) = self.telemetry.timing_log.take() {
+            log::info!("{line} frame={:.2}ms", self.telemetry.frame_ms);
         }
         let r = |r: Option<Rect>| {
             let r = r.unwrap_or(Rect::NOTHING);
@@ -136,9 +167,9 @@ impl LatentPlanApp {
             room.x,
             room.y
         );
-        if layout != self.layout_log {
+        if layout != self.telemetry.layout_log {
             log::info!("{layout}");
-            self.layout_log = layout;
+            self.telemetry.layout_log = layout;
         }
     }
 }

@@ -201,12 +201,9 @@ impl LatentPlanApp {
     }
 
     pub(super) fn messages(&mut self, ui: &mut Ui) {
-        let now = self.doc.time;
-        self.doc
-            .messages
-            .retain(|m| m.level != Level::Info || now - m.time < 6.0);
+        self.doc.expire_info(6.0);
         let mut dismiss = None;
-        for (i, m) in self.doc.messages.iter().enumerate() {
+        for (i, m) in self.doc.messages().iter().enumerate() {
             let (icon, color) = match m.level {
                 Level::Info => ("ℹ", ui.visuals().text_color()),
                 Level::Warning => ("⚠", ui.visuals().warn_fg_color),
@@ -228,7 +225,7 @@ impl LatentPlanApp {
             });
         }
         if let Some(i) = dismiss {
-            self.doc.messages.remove(i);
+            self.doc.dismiss(i);
         }
     }
 }

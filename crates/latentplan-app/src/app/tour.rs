@@ -105,7 +105,7 @@ impl LatentPlanApp {
         match step {
             TourStep::Workspace => {}
             // The tour shows the generator's map first, and the chart at its end.
-            TourStep::Latent => doc.map = crate::pipeline::MapChoice::Generator,
+            TourStep::Latent => doc.set_map(crate::pipeline::MapChoice::Generator),
             TourStep::Predict => {
                 let p = self.joint.predict.get_or_insert_with(Prediction::default);
                 p.revealed = false;
@@ -121,23 +121,21 @@ impl LatentPlanApp {
             TourStep::Plan => {
                 self.joint.show_manifold = false;
                 doc.set_planner(PlannerKind::LatentAstar);
-                doc.replay = None;
-                doc.replay_requested = true;
+                doc.request_replay(true);
             }
             TourStep::Failure => {
-                doc.replay = None;
-                doc.replay_requested = false;
+                doc.request_replay(false);
                 if let Some(scene) = crate::views::gallery::failure_scene() {
                     doc.load(scene);
                 }
-                doc.map = crate::pipeline::MapChoice::Generator;
-                doc.adapt = false;
+                doc.set_map(crate::pipeline::MapChoice::Generator);
+                doc.set_adapt(false);
             }
             TourStep::Adapt => {
-                doc.map = crate::pipeline::MapChoice::Generator;
-                doc.adapt = true;
+                doc.set_map(crate::pipeline::MapChoice::Generator);
+                doc.set_adapt(true);
             }
-            TourStep::Chart => doc.map = crate::pipeline::MapChoice::Chart,
+            TourStep::Chart => doc.set_map(crate::pipeline::MapChoice::Chart),
         }
     }
 

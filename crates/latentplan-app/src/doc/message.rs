@@ -28,6 +28,25 @@ pub struct Message {
 }
 
 impl Doc {
+    /// The messages shown, oldest first.
+    pub fn messages(&self) -> &[Message] {
+        &self.messages
+    }
+
+    /// Drops the info messages older than `seconds` (warnings and errors stay until dismissed).
+    pub fn expire_info(&mut self, seconds: f64) {
+        let now = self.time;
+        self.messages
+            .retain(|m| m.level != Level::Info || now - m.time < seconds);
+    }
+
+    /// Dismisses the message at `index` (in [`Doc::messages`]).
+    pub fn dismiss(&mut self, index: usize) {
+        if index < self.messages.len() {
+            self.messages.remove(index);
+        }
+    }
+
     /// Posts a message.
     pub fn notify(&mut self, level: Level, text: impl Into<String>) {
         self.notify_with_copy(level, text, None);

@@ -202,6 +202,13 @@ impl Doc {
         }
     }
 
+    /// Closes any open replay and asks for (or withdraws the request for) the replay of the
+    /// search, opened once the map has settled ([`Doc::follow_replay`]).
+    pub fn request_replay(&mut self, requested: bool) {
+        self.replay = None;
+        self.replay_requested = requested;
+    }
+
     /// The path's and the scene's revisions.
     fn revs(&self) -> (u64, u64) {
         (self.pipe.path_rev, self.pipe.cspace_rev)

@@ -91,7 +91,7 @@ impl ArenaView {
             .collect();
         let names = maps.into_iter().map(|(n, _)| n).collect();
         let t = now_ms();
-        match Arena::new(&contexts[0], self.n, doc.seed, names) {
+        match Arena::new(&contexts[0], self.n, doc.seed(), names) {
             Ok(arena) => {
                 log::info!(
                     "LP_ARENA_START queries={} prepare={:.1}ms",
@@ -113,7 +113,7 @@ impl ArenaView {
     /// Runs jobs for about `budget_ms` (one at least) and starts a requested run once the map
     /// is settled; returns whether more frames have work.
     pub fn advance(&mut self, doc: &mut Doc, budget_ms: f64) -> bool {
-        if self.requested && !doc.pipe.pending() && !doc.interacting {
+        if self.requested && !doc.pipe.pending() && !doc.interacting() {
             self.requested = false;
             // The queries are drawn in this frame, the planning starts in the next.
             self.start(doc);
@@ -156,7 +156,7 @@ impl ArenaView {
             } else if ui
                 .add_enabled(ready, egui::Button::new("Run the arena"))
                 .on_disabled_hover_text("Wait for the map to settle")
-                .on_hover_text(format!("Seed {} (a lesson link's seed=)", doc.seed))
+                .on_hover_text(format!("Seed {} (a lesson link's seed=)", doc.seed()))
                 .clicked()
             {
                 self.start(doc);

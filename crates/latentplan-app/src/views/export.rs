@@ -6,8 +6,8 @@ use latentplan_core::Scene;
 use latentplan_core::kinematics;
 
 use crate::doc::{Doc, End, Level};
-use crate::platform;
 use crate::link::{self, lesson::Lesson};
+use crate::platform;
 
 /// What the export panel asks the app to do after the frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,11 +64,7 @@ impl ExportView {
             Panel::ALL.map(|p| (p, p.label())),
         );
         ui.label("Show:");
-        toggles(
-            ui,
-            &mut self.lesson.show,
-            Show::ALL.map(|s| (s, s.label())),
-        );
+        toggles(ui, &mut self.lesson.show, Show::ALL.map(|s| (s, s.label())));
         ui.horizontal(|ui| {
             let label = ui.label("Tour:");
             let text = self.lesson.tour.map_or("no tour", TourStep::title);
@@ -87,7 +83,7 @@ impl ExportView {
             let mut fixed = self.lesson.seed.is_some();
             ui.checkbox(&mut fixed, "Fix the seed")
                 .on_hover_text("RRT-Connect's seed and the next random scene's");
-            let mut seed = self.lesson.seed.unwrap_or(doc.seed);
+            let mut seed = self.lesson.seed.unwrap_or(doc.seed());
             if fixed {
                 ui.add(egui::DragValue::new(&mut seed));
             }

@@ -30,7 +30,7 @@ type TextureKey = (
 pub struct JointView {
     /// Colour the generated configurations (off: C-space only).
     pub show_generated: bool,
-    /// Draw the latent square's grid bent through the map ([`Manifold`](super::manifold::Manifold)).
+    /// Draw the latent square's grid bent through the map ([`Manifold`](crate::pipeline::manifold::Manifold)).
     pub show_manifold: bool,
     /// *Predict first*: the learner's sketch, the C-space hidden until it is revealed.
     pub predict: Option<Prediction>,
@@ -84,7 +84,8 @@ impl JointView {
                 view: ViewId::Joint,
             });
             if let Some(c) = &doc.obstacle_colours {
-                doc.region_hover_next = c.causes.cause(JointGrid::EVALUATION.nearest_index(q));
+                let region = c.causes.cause(JointGrid::EVALUATION.nearest_index(q));
+                doc.set_region_hover(region);
             }
         }
         if ui.is_rect_visible(c.response.rect) {
@@ -97,7 +98,8 @@ impl JointView {
                     (pipe.map_rev, pipe.cspace_rev),
                 );
                 if let (Some(m), Some(p)) = (&doc.manifold, c.hover_world()) {
-                    doc.manifold_hover_next = m.cell_at(p, |q| q);
+                    let cell = m.cell_at(p, |q| q);
+                    doc.set_manifold_hover(cell);
                 }
             } else {
                 doc.manifold = None;
@@ -215,11 +217,11 @@ impl JointView {
         super::paint_texture(p, self.texture.as_ref(), rect);
         if let Some(m) = doc.manifold.as_ref().filter(|_| !self.predicting()) {
             m.paint(c, pal, |q| q, true);
-            if let Some(i) = doc.manifold_hover {
+            if let Some(i) = doc.manifold_hover() {
                 m.paint_cell(c, i, pal.goal, |q| q);
             }
         }
-        if let (Some(colours), Some(r)) = (&doc.obstacle_colours, doc.region_hover) {
+        if let (Some(colours), Some(r)) = (&doc.obstacle_colours, doc.region_hover()) {
             colours.paint_region(c, r);
             super::plate_text(
                 p,
@@ -282,7 +284,7 @@ impl JointView {
         if let Some((q, _)) = doc.animated() {
             p.circle_filled(c.pos(q), 5.0, pal.arm);
         }
-        if let Some(h) = doc.hover {
+        if let Some(h) = doc.hover() {
             let at = c.pos(h.theta);
             if h.view == ViewId::Joint {
                 let s = Stroke::new(1.0, pal.ghost);

@@ -53,7 +53,9 @@ impl LatentView {
                 view: ViewId::Latent,
             });
             if doc.manifold.is_some() {
-                doc.manifold_hover_next = Some(super::manifold::Manifold::cell_of_latent(z));
+                doc.set_manifold_hover(Some(crate::pipeline::manifold::Manifold::cell_of_latent(
+                    z,
+                )));
             }
         }
         if ui.is_rect_visible(c.response.rect) {
@@ -211,8 +213,8 @@ impl LatentView {
         }
         Self::paint_chart_border(c, doc, pal);
         Self::paint_replay(c, doc, pal);
-        if let (Some(_), Some(i)) = (&doc.manifold, doc.manifold_hover) {
-            let (lo, hi) = super::manifold::Manifold::latent_box(i);
+        if let (Some(_), Some(i)) = (&doc.manifold, doc.manifold_hover()) {
+            let (lo, hi) = crate::pipeline::manifold::Manifold::latent_box(i);
             p.rect_stroke(
                 c.rect(lo, hi),
                 0.0,
@@ -277,7 +279,7 @@ impl LatentView {
             p.circle_filled(c.pos(z), 5.0, Color32::WHITE);
             p.circle_stroke(c.pos(z), 5.0, Stroke::new(1.5, Color32::BLACK));
         }
-        if let Some(h) = doc.hover {
+        if let Some(h) = doc.hover() {
             let at = c.pos(h.z);
             if h.view == ViewId::Latent {
                 let s = Stroke::new(1.0, Color32::from_white_alpha(120));

@@ -18,15 +18,16 @@ impl MetricsView {
                     between neighbouring latents out of the obstacles, spreads the map over the \
                     free piece holding start and goal, and keeps it smooth. Off: the shipped \
                     generator as trained, which is what the paper evaluates.";
+        let mut map = doc.map();
         ui.horizontal(|ui| {
             ui.label("Map:");
-            ui.radio_value(&mut doc.map, MapChoice::Chart, "exact chart")
+            ui.radio_value(&mut map, MapChoice::Chart, "exact chart")
                 .on_hover_text(
                     "The chart of the free piece holding start and goal: the latent square's \
                      border runs along the piece's own boundary, so every latent maps to a \
                      collision-free pose and every latent path is a free joint path.",
                 );
-            ui.radio_value(&mut doc.map, MapChoice::Generator, "generator")
+            ui.radio_value(&mut map, MapChoice::Generator, "generator")
                 .on_hover_text(
                     "The paper's cGAN G(z, c): its output squash keeps the square's border on \
                      the joint box's border, so its map must cover every C-space obstacle too.",
@@ -50,11 +51,13 @@ impl MetricsView {
             }
             ChartState::Off => {}
         }
-        if doc.map != MapChoice::Generator {
+        if map != MapChoice::Generator {
             return;
         }
-        ui.checkbox(&mut doc.adapt, "Adapt to this scene")
+        let mut adapt = doc.adapt();
+        ui.checkbox(&mut adapt, "Adapt to this scene")
             .on_hover_text(hint);
+        doc.set_adapt(adapt);
         match doc.pipe.adaptation {
             Adaptation::Running { steps, of } => {
                 ui.add(

@@ -102,13 +102,7 @@ impl PlanningView {
                 }
             });
         if doc.planner() == PlannerKind::LatentAstar {
-            ui.checkbox(&mut doc.replan, "Replan around collisions")
-                .on_hover_text(
-                    "Where the latent path crosses an obstacle, search the latent square again \
-                     without the latents and grid edges the exact check found colliding (up to \
-                     32 rounds). Still a latent path: it never falls back to joint space. Off: \
-                     the planner's own first path, leaks and all.",
-                );
+            replan_ui(ui, doc);
         }
         ui.add_space(4.0);
         self.status_ui(ui, doc, &pal);
@@ -257,4 +251,17 @@ pub fn toggle_play(doc: &mut Doc) {
     if doc.anim.playing && doc.anim.t >= 1.0 {
         doc.anim.t = 0.0;
     }
+}
+
+/// The *Replan around collisions* toggle (latent A* only).
+fn replan_ui(ui: &mut Ui, doc: &mut Doc) {
+    let mut replan = doc.replan();
+    ui.checkbox(&mut replan, "Replan around collisions")
+        .on_hover_text(
+            "Where the latent path crosses an obstacle, search the latent square again \
+             without the latents and grid edges the exact check found colliding (up to \
+             32 rounds). Still a latent path: it never falls back to joint space. Off: \
+             the planner's own first path, leaks and all.",
+        );
+    doc.set_replan(replan);
 }

@@ -136,12 +136,14 @@ impl WorkspaceView {
         }
         self.interact(&c, doc);
         if let (Some(p), Some(m)) = (c.hover_world(), &doc.manifold) {
-            doc.manifold_hover_next = m.cell_at(p, |q| kinematics::forward(q).tip);
+            let cell = m.cell_at(p, |q| kinematics::forward(q).tip);
+            doc.set_manifold_hover(cell);
         }
         if let (Some(p), Some(colours)) = (c.hover_world(), &doc.obstacle_colours) {
-            doc.region_hover_next = shape_at(&doc.scene().obstacles, p)
+            let region = shape_at(&doc.scene().obstacles, p)
                 .and_then(|i| colours.region_of_shape(i))
                 .or_else(|| mask::cell_at(p).and_then(|cell| colours.region_of_cell(cell)));
+            doc.set_region_hover(region);
         }
         if let Some(p) = c.hover_world()
             && self.drag.is_none()

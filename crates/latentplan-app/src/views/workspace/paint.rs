@@ -66,7 +66,7 @@ impl WorkspaceView {
             let selected = self.selected == Some(i);
             let region = colours.and_then(|c| c.region_of_shape(i));
             let colour = region.map_or(pal.outline, super::super::causes::colour);
-            let hot = region.is_some() && region == doc.region_hover;
+            let hot = region.is_some() && region == doc.region_hover();
             let stroke = Stroke::new(if selected || hot { 2.5 } else { 1.5 }, colour);
             if hot {
                 let fill = colour.gamma_multiply(0.35);
@@ -110,7 +110,7 @@ impl WorkspaceView {
         if let Some(m) = &doc.manifold {
             let tip = |q: Joints| kinematics::forward(q).tip;
             m.paint(c, pal, tip, false);
-            if let Some(i) = doc.manifold_hover {
+            if let Some(i) = doc.manifold_hover() {
                 m.paint_cell(c, i, pal.goal, tip);
             }
         }
@@ -163,7 +163,7 @@ impl WorkspaceView {
             arm(p, c, q, Stroke::new(5.0, pal.arm));
         }
         if let Some(h) = doc
-            .hover
+            .hover()
             .filter(|h| h.view != ViewId::Workspace || self.drag.is_none())
         {
             arm(p, c, h.theta, Stroke::new(5.0, pal.ghost));
