@@ -268,8 +268,8 @@ impl Lesson {
 /// other key to the share link.
 pub const KEYS: [&str; 5] = ["hide", "tour", "seed", "arena", "show"];
 
-/// A lesson key that could not be read. Each falls back to its default ([`read`]); the message
-/// says which.
+/// A lesson key that could not be read. Each falls back to its default
+/// ([`super::decode`]); the message says which.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum LessonWarning {
     /// `hide=` names no panel: ignored.
