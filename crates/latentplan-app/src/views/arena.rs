@@ -7,15 +7,12 @@ use std::sync::Arc;
 
 use egui::{RichText, Ui};
 use egui_plot::{BoxElem, BoxPlot, BoxSpread, Legend, Plot};
-use latentplan_core::arena::{Arena, Summary};
+use latentplan_core::arena::{Arena, DEFAULT_QUERIES, PAGE_MAX_QUERIES, Summary};
 use latentplan_core::latent::LatentMap;
 use latentplan_core::planner::PlanContext;
 
 use crate::doc::{Doc, Level};
 use crate::platform::{self, now_ms};
-
-/// Queries of an arena unless chosen otherwise.
-pub const DEFAULT_QUERIES: usize = 100;
 
 /// An arena being run or done, with the contexts it plans on (its own, so that edits of the
 /// scene do not change it half-way).
@@ -94,7 +91,7 @@ impl ArenaView {
             .collect();
         let names = maps.into_iter().map(|(n, _)| n).collect();
         let t = now_ms();
-        match Arena::new(&contexts[0], self.n, doc.seed, names) {
+        match Arena::new(&contexts[0], self.n, doc.seed(), names) {
             Ok(arena) => {
                 log::info!(
                     "LP_ARENA_START queries={} prepare={:.1}ms",
@@ -116,7 +113,7 @@ impl ArenaView {
     /// Runs jobs for about `budget_ms` (one at least) and starts a requested run once the map
     /// is settled; returns whether more frames have work.
     pub fn advance(&mut self, doc: &mut Doc, budget_ms: f64) -> bool {
-        if self.requested && !doc.pipe.pending() && !doc.interacting {
+        if self.requested && !doc.pipe.pending() && !doc.interacting() {
             self.requested = false;
             // The queries are drawn in this frame, the planning starts in the next.
             self.start(doc);
@@ -150,7 +147,7 @@ impl ArenaView {
         let ready = !doc.pipe.pending();
         ui.horizontal(|ui| {
             let label = ui.label("Queries");
-            ui.add(egui::DragValue::new(&mut self.n).range(1..=crate::lesson::ARENA_MAX))
+            ui.add(egui::DragValue::new(&mut self.n).range(1..=PAGE_MAX_QUERIES))
                 .labelled_by(label.id);
             if self.running() {
                 if ui.button("Stop").clicked() {
@@ -159,7 +156,7 @@ impl ArenaView {
             } else if ui
                 .add_enabled(ready, egui::Button::new("Run the arena"))
                 .on_disabled_hover_text("Wait for the map to settle")
-                .on_hover_text(format!("Seed {} (a lesson link's seed=)", doc.seed))
+                .on_hover_text(format!("Seed {} (a lesson link's seed=)", doc.seed()))
                 .clicked()
             {
                 self.start(doc);
