@@ -4,7 +4,7 @@
 
 use egui_kittest::kittest::Queryable as _;
 use latentplan_app::app::{AppState, Theme};
-use latentplan_app::pipeline::Adaptation;
+use latentplan_app::pipeline::{Adaptation, MapChoice};
 use latentplan_app::plan::PlannerKind;
 use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_core::refine;
@@ -26,6 +26,8 @@ fn the_map_adapts_to_a_wild_scene_and_the_toggle_shows_the_shipped_one() {
         planner: PlannerKind::LatentAstar,
         theme: Theme::Light,
         teach_open: false,
+        // Adaptation fine-tunes the generator's map (the page's default is the exact chart).
+        map: MapChoice::Generator,
         adapt: true,
         ..AppState::default()
     };

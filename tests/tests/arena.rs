@@ -6,6 +6,7 @@
 use egui_kittest::kittest::Queryable as _;
 use latentplan_app::app::{AppState, Theme};
 use latentplan_app::link::{self, lesson::Lesson, share::Shared};
+use latentplan_app::pipeline::MapChoice;
 use latentplan_app::plan::{Criterion, PlannerKind};
 use latentplan_core::arena::Arena;
 use latentplan_core::planner::PlanContext;
@@ -24,9 +25,12 @@ fn the_arena_of_a_lesson_link_runs_to_the_cores_table() {
         "{}&arena=8&seed=5",
         link::encode(&shared, &Lesson::default())
     );
+    // On the generator's map (the page's default is the exact chart, which the arena runs
+    // beside the shipped map as its own row).
     let state = AppState {
         theme: Theme::Light,
         adapt: false,
+        map: MapChoice::Generator,
         ..AppState::default()
     };
     let mut h = open_fragment(state, &fragment);

@@ -120,13 +120,13 @@ fn a_bad_lesson_link_says_why_and_keeps_the_scene() {
             .any(|t| t.contains("tour step 99 is out of range"))
     );
     // The default for a bad step: the tour from its start.
-    text_of(&h, "Tour 1 of 8");
+    text_of(&h, "Tour 1 of 9");
 }
 
 #[test]
 fn the_tour_steps_through_a_prediction_and_back() {
     let mut h = open_link(&lesson_link("tour=workspace"));
-    text_of(&h, "Tour 1 of 8: The arm and its world");
+    text_of(&h, "Tour 1 of 9: The arm and its world");
     // The workspace view is outlined.
     let image = frame(&mut h);
     let ws = view_rect(&h, WORKSPACE);
@@ -142,7 +142,7 @@ fn the_tour_steps_through_a_prediction_and_back() {
     assert!(before > 1000, "the C-space shows: {before} gray pixels");
 
     click(&mut h, "Next ▶");
-    text_of(&h, "Tour 2 of 8: Predict first");
+    text_of(&h, "Tour 2 of 9: Predict first");
     let hidden = gray_pixels(&mut h);
     assert!(
         hidden < before / 10,
@@ -170,12 +170,12 @@ fn the_tour_steps_through_a_prediction_and_back() {
     failed_if_any(snapshot_views(&mut h, "tour_predict"));
 
     click(&mut h, "Next ▶");
-    text_of(&h, "Tour 3 of 8: Its C-space");
+    text_of(&h, "Tour 3 of 9: Its C-space");
     click(&mut h, "◀ Back");
-    text_of(&h, "Tour 2 of 8");
+    text_of(&h, "Tour 2 of 9");
     click(&mut h, "End tour");
     assert!(h.state().tour.is_none());
-    assert!(h.query_by_label_contains("Tour 2 of 8").is_none());
+    assert!(h.query_by_label_contains("Tour 2 of 9").is_none());
 }
 
 #[test]
@@ -192,7 +192,7 @@ fn the_plan_step_replays_the_search_and_the_failure_step_loads_a_failing_scene()
     assert!(replay.planner.is_latent());
     click(&mut h, "Next ▶");
     settle(&mut h);
-    text_of(&h, "Tour 7 of 8: Where the learned map fails");
+    text_of(&h, "Tour 7 of 9: Where the learned map fails");
     let doc = &h.state().doc;
     assert!(doc.replay.is_none() && !doc.adapt());
     let metrics = doc.pipe.metrics.expect("scored");
@@ -201,7 +201,15 @@ fn the_plan_step_replays_the_search_and_the_failure_step_loads_a_failing_scene()
         "the shipped map fails here: {metrics:?}"
     );
     click(&mut h, "Next ▶");
-    assert!(h.state().doc.adapt(), "the last step adapts the map");
+    assert!(h.state().doc.adapt(), "the adapt step adapts the map");
+    click(&mut h, "Next ▶");
+    settle(&mut h);
+    // The last step: the exact chart of the free piece, with no latent in an obstacle.
+    text_of(&h, "Tour 9 of 9: ");
+    let pipe = &h.state().doc.pipe;
+    assert!(pipe.chart_shown(), "{:?}", pipe.chart);
+    let metrics = pipe.metrics.expect("scored");
+    assert_eq!(metrics.precision, 1.0, "{metrics:?}");
     click(&mut h, "Finish");
     assert!(h.state().tour.is_none());
 }

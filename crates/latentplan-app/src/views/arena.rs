@@ -63,19 +63,29 @@ impl ArenaView {
         self.run.as_ref().map(|r| r.arena.summary())
     }
 
-    /// Starts an arena on the scene and maps of `doc` (shipped, and adapted where shown).
+    /// Starts an arena on the scene and maps of `doc` (shipped, and the adapted map or the
+    /// exact chart where shown).
     pub fn start(&mut self, doc: &mut Doc) {
         let pipe = &doc.pipe;
         let mask = doc.scene().mask();
         let cspace = pipe.cspace().clone();
         let mut maps: Vec<(String, Arc<dyn LatentMap>)> = Vec::new();
-        if pipe.adapted_shown() {
-            if let Some(shipped) = pipe.shipped_scene() {
-                maps.push(("shipped".into(), Arc::new(shipped.clone())));
-            }
-            maps.push(("adapted".into(), pipe.map_shared()));
+        // The map shown, by its own name, beside the shipped generator's where it is another.
+        let shown = if pipe.chart_shown() {
+            Some("chart")
+        } else if pipe.adapted_shown() {
+            Some("adapted")
         } else {
-            maps.push(("shipped".into(), pipe.map_shared()));
+            None
+        };
+        match shown {
+            Some(name) => {
+                if let Some(shipped) = pipe.shipped_scene() {
+                    maps.push(("shipped".into(), Arc::new(shipped.clone())));
+                }
+                maps.push((name.into(), pipe.map_shared()));
+            }
+            None => maps.push(("shipped".into(), pipe.map_shared())),
         }
         let contexts: Vec<PlanContext<'static>> = maps
             .iter()
