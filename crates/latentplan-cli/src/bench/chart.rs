@@ -183,6 +183,20 @@ fn finite(v: impl Iterator<Item = f64>) -> Vec<f64> {
     v.filter(|x| x.is_finite()).collect()
 }
 
+/// The summary's line on building the charts of one set: times and what the steps did.
+fn build_line(picked: &[&ChartRow]) -> String {
+    let times = finite(picked.iter().map(|r| r.chart_ms));
+    let sum = |f: fn(&ChartRow) -> usize| picked.iter().map(|r| f(r)).sum::<usize>();
+    format!(
+        "  chart build time         median {:.1} ms, max {:.1} ms; holes cut {}, boundary segments colliding {}, rim points trimmed {}\n",
+        median(times.clone()),
+        times.iter().copied().fold(0.0, f64::max),
+        sum(|r| r.holes_cut),
+        sum(|r| r.colliding_boundary_segments),
+        sum(|r| r.trimmed)
+    )
+}
+
 /// The summary per set (mean and worst per figure, the pooled share of valid pairs, the
 /// median length ratio over scenes, build times) and one line per scene.
 pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
@@ -233,19 +247,7 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
             pooled(|r| &r.shipped),
             pooled(|r| &r.chart)
         );
-        let times = finite(picked.iter().map(|r| r.chart_ms));
-        let _ = writeln!(
-            s,
-            "  chart build time         median {:.1} ms, max {:.1} ms; holes cut {}, boundary segments colliding {}, rim points trimmed {}",
-            median(times.clone()),
-            times.iter().copied().fold(0.0, f64::max),
-            picked.iter().map(|r| r.holes_cut).sum::<usize>(),
-            picked
-                .iter()
-                .map(|r| r.colliding_boundary_segments)
-                .sum::<usize>(),
-            picked.iter().map(|r| r.trimmed).sum::<usize>()
-        );
+        s.push_str(&build_line(&picked));
     }
     let _ = writeln!(
         s,
@@ -365,7 +367,11 @@ mod tests {
         // The chart sends no latent into an obstacle; no triangle of it turns over, though the
         // latent cells that cross a squeezed stretch of it count as folded (7 % here).
         assert_eq!(row.chart.metrics.paper.sample_precision, 1.0);
-        assert!(row.chart.metrics.folded < 0.1, "{}", row.chart.metrics.folded);
+        assert!(
+            row.chart.metrics.folded < 0.1,
+            "{}",
+            row.chart.metrics.folded
+        );
         assert_eq!(row.shipped.planning.pairs, row.chart.planning.pairs);
         let args = ChartArgs {
             wild: 1,
