@@ -124,22 +124,8 @@ fn free_interior_corners(
     checker: &CollisionChecker,
 ) -> usize {
     let mut moved = 0;
-    let grid = crate::cspace::JointGrid::EVALUATION;
-    let mut inside = vec![false; grid.len()];
-    for &k in &mesh.points {
-        inside[k] = true;
-    }
-    let near = |k: usize| {
-        let (i, j) = ((k / grid.n2) as isize, (k % grid.n2) as isize);
-        (-1..=1).any(|di| {
-            (-1..=1).any(|dj| {
-                let (a, b) = (i + di, j + dj);
-                (0..grid.n1 as isize).contains(&a)
-                    && (0..grid.n2 as isize).contains(&b)
-                    && !inside[(a * grid.n2 as isize + b) as usize]
-            })
-        })
-    };
+    let inside = super::trim::membership(&mesh.points);
+    let near = |k: usize| super::trim::next_to_outside(&inside, k);
     for p in mesh.pixels.iter().filter(|p| near(p.point)) {
         for &v in &p.corners {
             let v = v as usize;

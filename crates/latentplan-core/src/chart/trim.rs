@@ -23,28 +23,37 @@ pub(crate) struct Trimmed {
     pub undone: bool,
 }
 
-/// The piece's `points` (sorted grid indices) less those an obstacle nearly touches.
-pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>, Trimmed) {
-    let grid = JointGrid::EVALUATION;
-    let mut inside = vec![false; grid.len()];
+/// Which points of the 1° evaluation grid are among `points`.
+pub(super) fn membership(points: &[usize]) -> Vec<bool> {
+    let mut inside = vec![false; JointGrid::EVALUATION.len()];
     for &k in points {
         inside[k] = true;
     }
-    let next_to_outside = |k: usize| {
-        let (i, j) = ((k / grid.n2) as isize, (k % grid.n2) as isize);
-        (-1..=1).any(|di| {
-            (-1..=1).any(|dj| {
-                let (a, b) = (i + di, j + dj);
-                (0..grid.n1 as isize).contains(&a)
-                    && (0..grid.n2 as isize).contains(&b)
-                    && !inside[(a * grid.n2 as isize + b) as usize]
-            })
+    inside
+}
+
+/// Whether grid point `k` has an 8-neighbour (inside the grid) that is not `inside`.
+pub(super) fn next_to_outside(inside: &[bool], k: usize) -> bool {
+    let grid = JointGrid::EVALUATION;
+    let (i, j) = ((k / grid.n2) as isize, (k % grid.n2) as isize);
+    (-1..=1).any(|di| {
+        (-1..=1).any(|dj| {
+            let (a, b) = (i + di, j + dj);
+            (0..grid.n1 as isize).contains(&a)
+                && (0..grid.n2 as isize).contains(&b)
+                && !inside[(a * grid.n2 as isize + b) as usize]
         })
-    };
+    })
+}
+
+/// The piece's `points` (sorted grid indices) less those an obstacle nearly touches.
+pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>, Trimmed) {
+    let grid = JointGrid::EVALUATION;
+    let inside = membership(points);
     let dropped: Vec<usize> = points
         .iter()
         .copied()
-        .filter(|&k| next_to_outside(k) && checker.clearance(grid.point(k)) < TRIM)
+        .filter(|&k| next_to_outside(&inside, k) && checker.clearance(grid.point(k)) < TRIM)
         .collect();
     if dropped.is_empty() {
         return (points.to_vec(), Trimmed::default());
