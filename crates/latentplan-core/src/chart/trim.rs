@@ -6,7 +6,7 @@
 //! is left is kept, so a corridor the trim would cut off is kept whole instead.
 
 use crate::collision::CollisionChecker;
-use crate::cspace::JointGrid;
+use crate::cspace::{CSpace, JointGrid};
 
 /// Workspace clearance below which a point next to the piece's outside is left out (a little
 /// more than one degree of the elbow moves the tip, 0.017). Chosen on the wild scenes of seed 7:
@@ -58,45 +58,26 @@ pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>,
     if dropped.is_empty() {
         return (points.to_vec(), Trimmed::default());
     }
-    let mut kept = inside.clone();
+    // The largest 4-connected part of what is left (the free pieces of a C-space whose
+    // colliding points are the ones not kept).
+    let mut outside: Vec<bool> = inside.iter().map(|&k| !k).collect();
     for &k in &dropped {
-        kept[k] = false;
+        outside[k] = true;
     }
-    // The largest 4-connected part of what is left.
-    let mut label = vec![u32::MAX; grid.len()];
-    let mut best: (usize, u32) = (0, u32::MAX);
-    let mut stack = Vec::new();
-    let mut next = 0u32;
-    for &start in points {
-        if !kept[start] || label[start] != u32::MAX {
-            continue;
-        }
-        let mut size = 0;
-        label[start] = next;
-        stack.push(start);
-        while let Some(k) = stack.pop() {
-            size += 1;
-            for m in grid.neighbours4(k).into_iter().flatten() {
-                if kept[m] && label[m] == u32::MAX {
-                    label[m] = next;
-                    stack.push(m);
-                }
-            }
-        }
-        if size > best.0 {
-            best = (size, next);
-        }
-        next += 1;
-    }
+    let left = CSpace {
+        grid,
+        collides: outside,
+    };
+    let part = left
+        .free_components()
+        .into_iter()
+        .next()
+        .unwrap_or_default();
     // A trim that splits the piece would lose a corridor and what lies behind it: keep the
-    // piece whole instead where the parts cut off are more than the trimmed rim itself.
-    let part: Vec<usize> = points
-        .iter()
-        .copied()
-        .filter(|&k| label[k] == best.1)
-        .collect();
+    // piece whole instead where the parts cut off are more than the trimmed rim itself, or
+    // where nothing would be left (a piece that is all rim).
     let lost = points.len() - part.len();
-    if lost > 2 * dropped.len() {
+    if part.is_empty() || lost > 2 * dropped.len() {
         return (
             points.to_vec(),
             Trimmed {
