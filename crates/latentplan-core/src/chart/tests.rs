@@ -154,3 +154,23 @@ fn the_trim_drops_only_nearly_touched_rim_points_and_keeps_the_piece_in_one_part
     }
     assert_eq!(kept, 2);
 }
+
+#[test]
+fn a_piece_along_a_joint_limit_that_an_obstacle_nearly_touches_keeps_its_border_free() {
+    // Wild scene 15 of the tuning seed: its target piece runs along θ1 = -90° where link 1
+    // nearly touches an obstacle, so poses between the limit's free grid points collide. Its
+    // rim points on the limit are trimmed like those next to an obstacle; before, 127 chords
+    // of the planner's border nodes along that side collided.
+    let mask = crate::wild::scene(7, 15).mask();
+    let checker = CollisionChecker::new(&mask);
+    let chart = Chart::of_mask(&mask, None).expect("free space");
+    assert_eq!(chart.stats().colliding_boundary_segments, 0);
+    let border: Vec<Joints> = (0..=127)
+        .map(|i| chart.map_one(DVec2::new(0.0, f64::from(i) / 127.0)))
+        .collect();
+    let colliding = border
+        .windows(2)
+        .filter(|w| checker.first_collision_on_segment(w[0], w[1]).is_some())
+        .count();
+    assert_eq!(colliding, 0);
+}

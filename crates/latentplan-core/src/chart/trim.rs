@@ -1,18 +1,21 @@
 //! Leaving out of the mesh the piece's points that an obstacle almost touches: a C-space
 //! obstacle's tip can reach up to half a degree past the last free grid points, and a thin
 //! ridge of one can pass between two of them, where the pixels around those points would
-//! carry latents and latent edges into it. A point next to the piece's outside whose exact
+//! carry latents and latent edges into it. A point next to the piece's outside (or on a joint
+//! limit, where the piece's boundary runs along the limit) whose exact
 //! workspace clearance is below [`TRIM`] is dropped, and the largest 4-connected part of what
 //! is left is kept, so a corridor the trim would cut off is kept whole instead.
 
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid};
 
-/// Workspace clearance below which a point next to the piece's outside is left out (a little
-/// more than one degree of the elbow moves the tip, 0.017). Chosen on the wild scenes of seed 7:
+/// Workspace clearance below which a point next to the piece's outside (or on a joint limit) is
+/// left out (one degree of the elbow moves the tip 0.017). Chosen on the wild scenes of seed 7:
 /// the planner graph's colliding edges there fell from 1,707 (no trim) to 826 (0.012) and 713
-/// (0.02), and the landing scene's first path turned valid.
-pub const TRIM: f64 = 0.02;
+/// (0.02), and the landing scene's first path turned valid; with the limits trimmed too, latent
+/// A* found valid paths without repair for 98.1 % of the pairs at 0.02, 98.9 % at 0.03 and
+/// 0.04 (worst scene 72 %, 90 %, 90 %), at the same coverage.
+pub const TRIM: f64 = 0.03;
 
 /// What trimming did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -46,6 +49,15 @@ pub(super) fn next_to_outside(inside: &[bool], k: usize) -> bool {
     })
 }
 
+/// Whether grid point `k` lies on a joint limit (the grid's border): the piece's boundary runs
+/// along the limit there, and an obstacle that nearly touches link 1 at the limit would lie
+/// between the border's points.
+fn on_limit(k: usize) -> bool {
+    let grid = JointGrid::EVALUATION;
+    let (i, j) = (k / grid.n2, k % grid.n2);
+    i == 0 || j == 0 || i + 1 == grid.n1 || j + 1 == grid.n2
+}
+
 /// The piece's `points` (sorted grid indices) less those an obstacle nearly touches.
 pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>, Trimmed) {
     let grid = JointGrid::EVALUATION;
@@ -53,7 +65,9 @@ pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>,
     let dropped: Vec<usize> = points
         .iter()
         .copied()
-        .filter(|&k| next_to_outside(&inside, k) && checker.clearance(grid.point(k)) < TRIM)
+        .filter(|&k| {
+            (next_to_outside(&inside, k) || on_limit(k)) && checker.clearance(grid.point(k)) < TRIM
+        })
         .collect();
     if dropped.is_empty() {
         return (points.to_vec(), Trimmed::default());
