@@ -76,6 +76,9 @@ pub struct ChartRow {
     pub colliding_boundary_segments: usize,
     /// Rim points the chart left out because an obstacle nearly touches them.
     pub trimmed: usize,
+    /// Milliseconds per step of the build: mesh (with trim and margin), harmonic solve,
+    /// equalisation, point location.
+    pub stage_ms: [f64; 4],
 }
 
 fn map_row(truth: &SceneTruth, ctx: &PlanContext<'_>, pairs: &PlanningPairs) -> MapRow {
@@ -121,6 +124,7 @@ pub fn compare(
         holes_cut: stats.holes_cut,
         colliding_boundary_segments: stats.colliding_boundary_segments,
         trimmed: stats.trimmed,
+        stage_ms: stats.millis,
     })
 }
 
@@ -187,13 +191,19 @@ fn finite(v: impl Iterator<Item = f64>) -> Vec<f64> {
 fn build_line(picked: &[&ChartRow]) -> String {
     let times = finite(picked.iter().map(|r| r.chart_ms));
     let sum = |f: fn(&ChartRow) -> usize| picked.iter().map(|r| f(r)).sum::<usize>();
+    let stage = |k: usize| median(finite(picked.iter().map(|r| r.stage_ms[k])));
     format!(
-        "  chart build time         median {:.1} ms, max {:.1} ms; holes cut {}, boundary segments colliding {}, rim points trimmed {}\n",
+        "  chart build time         median {:.1} ms, max {:.1} ms; holes cut {}, boundary segments colliding {}, rim points trimmed {}\n  \
+         build steps (median ms)  mesh {:.1}, solve {:.1}, equalise {:.1}, locate {:.1}\n",
         median(times.clone()),
         times.iter().copied().fold(0.0, f64::max),
         sum(|r| r.holes_cut),
         sum(|r| r.colliding_boundary_segments),
-        sum(|r| r.trimmed)
+        sum(|r| r.trimmed),
+        stage(0),
+        stage(1),
+        stage(2),
+        stage(3)
     )
 }
 
