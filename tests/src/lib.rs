@@ -17,6 +17,7 @@ use egui::{Pos2, Rect, pos2};
 use egui_kittest::{Harness, SnapshotOptions, kittest::Queryable as _};
 use image::{Rgba, RgbaImage};
 use latentplan_app::app::{AppState, Theme};
+use latentplan_app::doc::Options;
 use latentplan_app::pipeline::MapChoice;
 use latentplan_app::plan::PlannerKind;
 use latentplan_app::{LatentPlanApp, views};
@@ -73,8 +74,11 @@ pub fn open_with(
         teach_open: false,
         // The snapshots show the shipped generator's own map; `open_state` can adapt it or
         // chart the scene.
-        map: MapChoice::Generator,
-        adapt: false,
+        options: Options {
+            map: MapChoice::Generator,
+            adapt: false,
+            replan: false,
+        },
         ..AppState::default()
     };
     open_state(state, size)
@@ -123,8 +127,9 @@ pub fn settled_doc(scene: &Scene, planner: PlannerKind) -> latentplan_app::doc::
     let mut doc = latentplan_app::doc::Doc::new(latentplan_app::pipeline::Pipeline::new(source));
     doc.open(scene.clone());
     doc.set_planner(planner);
-    doc.set_map(MapChoice::Generator);
-    doc.set_adapt(false);
+    let options = doc.options_mut();
+    options.map = MapChoice::Generator;
+    options.adapt = false;
     for _ in 0..MAX_SETTLE_FRAMES {
         doc.pipe.update(&doc.inputs(), false, 1e9);
         if !doc.pipe.pending() {

@@ -4,6 +4,7 @@
 
 use egui_kittest::kittest::Queryable as _;
 use latentplan_app::app::{AppState, Theme};
+use latentplan_app::doc::Options;
 use latentplan_app::pipeline::{Adaptation, MapChoice};
 use latentplan_app::plan::PlannerKind;
 use latentplan_core::cspace::{CSpace, JointGrid};
@@ -27,8 +28,11 @@ fn the_map_adapts_to_a_wild_scene_and_the_toggle_shows_the_shipped_one() {
         theme: Theme::Light,
         teach_open: false,
         // Adaptation fine-tunes the generator's map (the page's default is the exact chart).
-        map: MapChoice::Generator,
-        adapt: true,
+        options: Options {
+            map: MapChoice::Generator,
+            adapt: true,
+            ..Options::default()
+        },
         ..AppState::default()
     };
     let mut h = open_state(state, WINDOW);

@@ -5,6 +5,7 @@
 
 use egui_kittest::kittest::Queryable as _;
 use latentplan_app::app::{AppState, Theme};
+use latentplan_app::doc::Options;
 use latentplan_app::link::{self, lesson::Lesson, share::Shared};
 use latentplan_app::pipeline::MapChoice;
 use latentplan_app::plan::{Criterion, PlannerKind};
@@ -29,8 +30,11 @@ fn the_arena_of_a_lesson_link_runs_to_the_cores_table() {
     // beside the shipped map as its own row).
     let state = AppState {
         theme: Theme::Light,
-        adapt: false,
-        map: MapChoice::Generator,
+        options: Options {
+            adapt: false,
+            map: MapChoice::Generator,
+            ..Options::default()
+        },
         ..AppState::default()
     };
     let mut h = open_fragment(state, &fragment);

@@ -10,7 +10,7 @@ use latentplan_harness::*;
 #[test]
 fn the_landing_pages_first_path_is_valid_without_repair() {
     let defaults = AppState::default();
-    assert_eq!(defaults.map, MapChoice::Chart);
+    assert_eq!(defaults.options.map, MapChoice::Chart);
     assert_eq!(defaults.planner, PlannerKind::LatentAstar);
     let state = AppState {
         teach_open: false,

@@ -6,6 +6,7 @@ use egui::{Event, PointerButton, Pos2, pos2};
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use latentplan_app::LatentPlanApp;
 use latentplan_app::app::{AppState, Theme};
+use latentplan_app::doc::Options;
 use latentplan_app::link::{self, lesson::Lesson, share::Shared};
 use latentplan_app::plan::{Criterion, PlannerKind};
 use latentplan_app::views::Palette;
@@ -31,7 +32,10 @@ fn lesson_link(keys: &str) -> String {
 fn open_link(fragment: &str) -> H {
     let state = AppState {
         theme: Theme::Light,
-        adapt: false,
+        options: Options {
+            adapt: false,
+            ..Options::default()
+        },
         ..AppState::default()
     };
     open_fragment(state, fragment)
@@ -194,14 +198,17 @@ fn the_plan_step_replays_the_search_and_the_failure_step_loads_a_failing_scene()
     settle(&mut h);
     text_of(&h, "Tour 7 of 9: Where the learned map fails");
     let doc = &h.state().doc;
-    assert!(doc.replay.is_none() && !doc.adapt());
+    assert!(doc.replay.is_none() && !doc.options().adapt);
     let metrics = doc.pipe.metrics.expect("scored");
     assert!(
         metrics.precision < 0.6,
         "the shipped map fails here: {metrics:?}"
     );
     click(&mut h, "Next ▶");
-    assert!(h.state().doc.adapt(), "the adapt step adapts the map");
+    assert!(
+        h.state().doc.options().adapt,
+        "the adapt step adapts the map"
+    );
     click(&mut h, "Next ▶");
     settle(&mut h);
     // The last step: the exact chart of the free piece, with no latent in an obstacle.

@@ -7,7 +7,7 @@ use latentplan_core::kinematics::{self, Joints};
 use latentplan_core::scene::Shape;
 
 use crate::link::share::Shared;
-use crate::pipeline::{Inputs, MapChoice, Pipeline};
+use crate::pipeline::{Inputs, Pipeline};
 use crate::plan::{Criterion, PlannerKind};
 
 mod edit;
@@ -18,6 +18,7 @@ mod pointer;
 mod replay;
 
 pub use message::{Level, Message};
+pub use options::Options;
 pub use playback::{Animation, path_fraction, path_point};
 pub use replay::{REPLAY_SECONDS, Replay};
 
@@ -121,12 +122,8 @@ pub struct Doc {
     region_hover_next: Option<usize>,
     /// Whether anything is being dragged this frame.
     interacting: bool,
-    /// Which map the scene is planned on: the exact chart or the generator.
-    map: MapChoice,
-    /// Adapt the generator's map to the scene (the *Adapt to this scene* toggle).
-    adapt: bool,
-    /// Where the latent path collides, replan in the latent square around it.
-    replan: bool,
+    /// The map, adaptation and replanning choices.
+    options: Options,
     /// The seed of RRT-Connect (a lesson link's `seed`).
     seed: u64,
     /// Messages to show.
@@ -164,9 +161,7 @@ impl Doc {
             region_hover: None,
             region_hover_next: None,
             interacting: false,
-            map: MapChoice::default(),
-            adapt: true,
-            replan: false,
+            options: Options::default(),
             seed: 0,
             messages: Vec::new(),
             revision: 0,
@@ -262,9 +257,9 @@ impl Doc {
             goal: self.goal,
             planner: self.planner,
             criterion: self.criterion,
-            map: self.map,
-            adapt: self.adapt,
-            replan: self.replan,
+            map: self.options.map,
+            adapt: self.options.adapt,
+            replan: self.options.replan,
             seed: self.seed,
         }
     }

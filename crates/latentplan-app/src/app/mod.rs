@@ -117,9 +117,7 @@ impl LatentPlanApp {
                 kept_link = true;
             }
         }
-        doc.set_adapt(state.adapt);
-        doc.set_map(state.map);
-        doc.set_replan(state.replan);
+        *doc.options_mut() = state.options;
         let doc_revision = doc.revision();
         let mut workspace = WorkspaceView::default();
         workspace.tool = state.tool;
@@ -197,9 +195,7 @@ impl LatentPlanApp {
         self.state.show_generated = self.joint.show_generated;
         self.state.show_failures = self.latent.show_failures;
         self.state.show_grid = self.latent.show_grid;
-        self.state.adapt = self.doc.adapt();
-        self.state.map = self.doc.map();
-        self.state.replan = self.doc.replan();
+        self.state.options = self.doc.options();
     }
 
     fn apply_theme(&self, ctx: &egui::Context) {

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::doc::Options;
 use crate::plan::{Criterion, PlannerKind};
 use crate::views::workspace::Tool;
 
@@ -43,12 +44,8 @@ pub struct AppState {
     pub theme: Theme,
     /// Seed of the next random scene.
     pub seed: u64,
-    /// Which map: the exact chart of the free piece, or the generator.
-    pub map: crate::pipeline::MapChoice,
-    /// Adapt the generator's map to the scene in front of the user.
-    pub adapt: bool,
-    /// Replan in the latent square where the latent path collides.
-    pub replan: bool,
+    /// The map, adaptation and replanning choices (the document's [`Options`]).
+    pub options: Options,
 }
 
 impl Default for AppState {
@@ -65,9 +62,39 @@ impl Default for AppState {
             teach_open: true,
             theme: Theme::System,
             seed: 1,
-            map: crate::pipeline::MapChoice::default(),
-            adapt: true,
-            replan: false,
+            options: Options::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::MapChoice;
+
+    #[test]
+    fn the_options_survive_a_reload_and_missing_ones_take_their_defaults() {
+        let state = AppState {
+            options: Options {
+                map: MapChoice::Generator,
+                adapt: false,
+                replan: true,
+            },
+            ..AppState::default()
+        };
+        let text = serde_json::to_string(&state).expect("serialisable");
+        let back: AppState = serde_json::from_str(&text).expect("readable");
+        assert_eq!(back.options, state.options);
+        // Settings stored before a field existed keep the rest and default the new one.
+        let old: AppState =
+            serde_json::from_str(r#"{"seed": 9, "options": {"replan": true}}"#).expect("readable");
+        assert_eq!(old.seed, 9);
+        assert_eq!(
+            old.options,
+            Options {
+                replan: true,
+                ..Options::default()
+            }
+        );
     }
 }

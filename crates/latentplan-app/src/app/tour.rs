@@ -105,7 +105,7 @@ impl LatentPlanApp {
         match step {
             TourStep::Workspace => {}
             // The tour shows the generator's map first, and the chart at its end.
-            TourStep::Latent => doc.set_map(crate::pipeline::MapChoice::Generator),
+            TourStep::Latent => doc.options_mut().map = crate::pipeline::MapChoice::Generator,
             TourStep::Predict => {
                 let p = self.joint.predict.get_or_insert_with(Prediction::default);
                 p.revealed = false;
@@ -128,14 +128,16 @@ impl LatentPlanApp {
                 if let Some(scene) = crate::views::gallery::failure_scene() {
                     doc.load(scene);
                 }
-                doc.set_map(crate::pipeline::MapChoice::Generator);
-                doc.set_adapt(false);
+                let options = doc.options_mut();
+                options.map = crate::pipeline::MapChoice::Generator;
+                options.adapt = false;
             }
             TourStep::Adapt => {
-                doc.set_map(crate::pipeline::MapChoice::Generator);
-                doc.set_adapt(true);
+                let options = doc.options_mut();
+                options.map = crate::pipeline::MapChoice::Generator;
+                options.adapt = true;
             }
-            TourStep::Chart => doc.set_map(crate::pipeline::MapChoice::Chart),
+            TourStep::Chart => doc.options_mut().map = crate::pipeline::MapChoice::Chart,
         }
     }
 

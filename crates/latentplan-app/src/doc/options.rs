@@ -1,39 +1,46 @@
 //! The options the scene is planned and shown with, outside what a share link carries: the map,
-//! adaptation, replanning, the seed and colouring by obstacle. The pipeline reads them through
-//! [`Doc::inputs`]; settings and lesson links set them here.
+//! adaptation and replanning ([`Options`], stored with the app's settings), the seed and
+//! colouring by obstacle. The pipeline reads them through [`Doc::inputs`]; the panels, settings
+//! and lesson links set them here.
+
+use serde::{Deserialize, Serialize};
 
 use super::Doc;
 use crate::pipeline::MapChoice;
 
-impl Doc {
+/// How the scene is planned: plain settings with no invariant between them, kept with the app's
+/// stored settings ([`crate::app::AppState`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Options {
     /// Which map the scene is planned on: the exact chart or the generator.
-    pub fn map(&self) -> MapChoice {
-        self.map
+    pub map: MapChoice,
+    /// Adapt the generator's map to the scene (the *Adapt to this scene* toggle).
+    pub adapt: bool,
+    /// Where the latent path collides, replan in the latent square around it.
+    pub replan: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            map: MapChoice::default(),
+            adapt: true,
+            replan: false,
+        }
+    }
+}
+
+impl Doc {
+    /// The map, adaptation and replanning choices.
+    pub fn options(&self) -> Options {
+        self.options
     }
 
-    /// Chooses the map.
-    pub fn set_map(&mut self, map: MapChoice) {
-        self.map = map;
-    }
-
-    /// Whether the generator's map adapts to the scene (the *Adapt to this scene* toggle).
-    pub fn adapt(&self) -> bool {
-        self.adapt
-    }
-
-    /// Turns adaptation on or off.
-    pub fn set_adapt(&mut self, adapt: bool) {
-        self.adapt = adapt;
-    }
-
-    /// Whether latent A* replans around what its path collides with.
-    pub fn replan(&self) -> bool {
-        self.replan
-    }
-
-    /// Turns replanning around collisions on or off.
-    pub fn set_replan(&mut self, replan: bool) {
-        self.replan = replan;
+    /// The map, adaptation and replanning choices, to change (the pipeline sees the change on
+    /// its next update).
+    pub fn options_mut(&mut self) -> &mut Options {
+        &mut self.options
     }
 
     /// The seed of RRT-Connect, of the arena's queries and of random scenes.

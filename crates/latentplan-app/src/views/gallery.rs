@@ -118,8 +118,11 @@ impl GalleryView {
             Some(scene) => {
                 doc.load(scene);
                 // The gallery shows where the generator's map fails, and what adapting does.
-                doc.set_map(crate::pipeline::MapChoice::Generator);
-                doc.set_adapt(true);
+                *doc.options_mut() = crate::doc::Options {
+                    map: crate::pipeline::MapChoice::Generator,
+                    adapt: true,
+                    ..doc.options()
+                };
                 self.loaded = Some((index, doc.full_scene()));
                 doc.notify(
                     Level::Info,
@@ -146,14 +149,14 @@ mod tests {
         let mut doc = Doc::new(crate::pipeline::Pipeline::new(
             latentplan_core::model::MapSource::Identity,
         ));
-        doc.set_adapt(false);
+        doc.options_mut().adapt = false;
         let mut gallery = GalleryView::default();
         for index in ENTRIES {
             gallery.load(index, &mut doc);
             let scene = doc.full_scene();
             assert_eq!(scene.obstacles, wild::scene(SEED, index).obstacles);
             assert!(scene.start.is_some() && scene.goal.is_some());
-            assert!(doc.adapt(), "loading turns adaptation on");
+            assert!(doc.options().adapt, "loading turns adaptation on");
             assert_eq!(gallery.loaded.as_ref().map(|(i, _)| *i), Some(index));
         }
         assert!(doc.messages().iter().all(|m| m.level == Level::Info));

@@ -18,7 +18,7 @@ impl MetricsView {
                     between neighbouring latents out of the obstacles, spreads the map over the \
                     free piece holding start and goal, and keeps it smooth. Off: the shipped \
                     generator as trained, which is what the paper evaluates.";
-        let mut map = doc.map();
+        let mut map = doc.options().map;
         ui.horizontal(|ui| {
             ui.label("Map:");
             ui.radio_value(&mut map, MapChoice::Chart, "exact chart")
@@ -54,10 +54,10 @@ impl MetricsView {
         if map != MapChoice::Generator {
             return;
         }
-        let mut adapt = doc.adapt();
+        let mut adapt = doc.options().adapt;
         ui.checkbox(&mut adapt, "Adapt to this scene")
             .on_hover_text(hint);
-        doc.set_adapt(adapt);
+        doc.options_mut().adapt = adapt;
         match doc.pipe.adaptation {
             Adaptation::Running { steps, of } => {
                 ui.add(

@@ -255,7 +255,7 @@ pub fn toggle_play(doc: &mut Doc) {
 
 /// The *Replan around collisions* toggle (latent A* only).
 fn replan_ui(ui: &mut Ui, doc: &mut Doc) {
-    let mut replan = doc.replan();
+    let mut replan = doc.options().replan;
     ui.checkbox(&mut replan, "Replan around collisions")
         .on_hover_text(
             "Where the latent path crosses an obstacle, search the latent square again \
@@ -263,5 +263,5 @@ fn replan_ui(ui: &mut Ui, doc: &mut Doc) {
              32 rounds). Still a latent path: it never falls back to joint space. Off: \
              the planner's own first path, leaks and all.",
         );
-    doc.set_replan(replan);
+    doc.options_mut().replan = replan;
 }
