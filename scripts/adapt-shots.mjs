@@ -8,7 +8,7 @@
 // Needs npm's playwright-core (NODE_PATH) and Chromium, like scripts/e2e.mjs.
 import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-import { field, launch, PHONE } from "./browser-lib.mjs";
+import { launch, lpLine, PHONE } from "./browser-lib.mjs";
 
 const [url = "http://127.0.0.1:8099/", scenePath = "examples/clutter-wild.scene.json", out = "out/adapt"] =
   process.argv.slice(2);
@@ -38,11 +38,13 @@ for (const [name, options] of [
   const context = await browser.newContext(options);
   const page = await context.newPage();
   const lines = [];
-  page.on("console", (m) => lines.push(m.text()));
+  page.on("console", (m) => lines.push({ text: m.text(), ...lpLine(m.text()) }));
+  // The body of the first line tagged `tag` (LP_…).
+  const line = (tag) => lines.find((l) => l.tag === tag)?.body ?? null;
   const waitFor = async (tag, ms) => {
     const end = Date.now() + ms;
     while (Date.now() < end) {
-      const l = lines.find((t) => t.includes(tag));
+      const l = line(tag);
       if (l) return l;
       await page.waitForTimeout(20);
     }
@@ -52,29 +54,29 @@ for (const [name, options] of [
   const ready = await waitFor("LP_READY", 90_000);
   await page.screenshot({ path: join(out, `${name}-shipped.png`) });
   const adapted = await waitFor("LP_ADAPTED", 120_000);
-  const setup = lines.find((t) => t.includes("LP_ADAPT_START"));
-  const firstSteps = lines.find((t) => t.includes("LP_ADAPT_FIRST"));
+  const setup = line("LP_ADAPT_START");
+  const firstSteps = line("LP_ADAPT_FIRST");
   const frames = await waitFor("LP_ADAPT_FRAMES", 5_000);
   await page.waitForTimeout(1500);
   await page.screenshot({ path: join(out, `${name}-adapted.png`) });
   report[name] = {
-    ready_at_ms: ready && field(ready, "at"),
-    adapted_at_ms: adapted && field(adapted, "at"),
-    refine_ms: adapted && field(adapted, "refine"),
-    choose_ms: adapted && field(adapted, "choose"),
-    adapt_start_at_ms: setup && field(setup, "at"),
-    setup_ms: setup && field(setup, "setup"),
+    ready_at_ms: ready && ready.at,
+    adapted_at_ms: adapted && adapted.at,
+    refine_ms: adapted && adapted.refine,
+    choose_ms: adapted && adapted.choose,
+    adapt_start_at_ms: setup && setup.at,
+    setup_ms: setup && setup.setup,
     // The first adapted map is drawn on the frame of the first steps.
-    first_steps: firstSteps && { at_ms: field(firstSteps, "at"), steps: field(firstSteps, "steps"), ms: field(firstSteps, "ms") },
+    first_steps: firstSteps && { at_ms: firstSteps.at, steps: firstSteps.steps, ms: firstSteps.ms },
     adapt_frames: frames && {
-      n: field(frames, "frames"),
-      median_ms: field(frames, "median"),
-      p90_ms: field(frames, "p90"),
-      max_ms: field(frames, "max"),
-      slowest: field(frames, "slowest"),
-      first_ms: field(frames, "first"),
+      n: frames.frames,
+      median_ms: frames.median,
+      p90_ms: frames.p90,
+      max_ms: frames.max,
+      slowest: frames.slowest,
+      first_ms: frames.first,
     },
-    errors: lines.filter((t) => /panicked|error/i.test(t) && !/LP_/.test(t)),
+    errors: lines.filter((l) => !l.tag && /panicked|error/i.test(l.text)).map((l) => l.text),
   };
   await context.close();
 }

@@ -8,7 +8,7 @@
 // Needs npm's playwright-core and a Chromium (CHROMIUM, default /usr/bin/chromium).
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-import { field, launch, layout as layoutOf, stats, wsToScreen } from "./browser-lib.mjs";
+import { launch, layout as layoutOf, lpLine, stats, wsToScreen } from "./browser-lib.mjs";
 
 const url = process.argv[2] ?? "http://127.0.0.1:8099/";
 const out = process.argv[3] ?? "out";
@@ -18,7 +18,7 @@ const browser = await launch();
 
 const report = {};
 
-/** Opens `url` at a viewport size; collects LP_ console lines. */
+/** Opens `url` at a viewport size; collects LP_ console lines as `{ t, text, tag, body }`. */
 async function open(name, width, height, { hash = "", scheme = "dark", query = "" } = {}) {
   const context = await browser.newContext({ viewport: { width, height }, colorScheme: scheme });
   const page = await context.newPage();
@@ -26,7 +26,8 @@ async function open(name, width, height, { hash = "", scheme = "dark", query = "
   const errors = [];
   page.on("console", (m) => {
     const t = m.text();
-    if (t.includes("LP_")) lines.push({ t: Date.now(), text: t });
+    const l = lpLine(t);
+    if (l) lines.push({ t: Date.now(), text: t, ...l });
     if (m.type() === "error") errors.push(t);
   });
   page.on("pageerror", (e) => errors.push(String(e)));
@@ -40,10 +41,11 @@ async function open(name, width, height, { hash = "", scheme = "dark", query = "
   return { page, context, lines, errors, loadMs: Date.now() - t0 };
 }
 
-async function waitFor(lines, tag, ms) {
+/** Whether a line tagged `tag` came (from the `from`-th line on) within `ms`. */
+async function waitFor(lines, tag, ms, from = 0) {
   const end = Date.now() + ms;
   while (Date.now() < end) {
-    if (lines.some((l) => l.text.includes(tag))) return true;
+    if (lines.slice(from).some((l) => l.tag === tag)) return true;
     await new Promise((r) => setTimeout(r, 50));
   }
   return false;
@@ -54,13 +56,13 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
 // 1. Wide, dark: start-up figures and an obstacle drag.
 {
   const { page, context, lines, errors, loadMs } = await open("wide-dark", 1440, 860);
-  const first = lines.find((l) => l.text.includes("LP_FIRST_FRAME"));
-  const ready = lines.find((l) => l.text.includes("LP_READY"));
+  const first = lines.find((l) => l.tag === "LP_FIRST_FRAME");
+  const ready = lines.find((l) => l.tag === "LP_READY");
   report.startup = {
     loadMs,
-    firstFrameAtMs: first ? field(first.text, "at") : null,
-    firstFrameMs: first ? field(first.text, "frame") : null,
-    readyAtMs: ready ? field(ready.text, "at") : null,
+    firstFrameAtMs: first ? first.body.at : null,
+    firstFrameMs: first ? first.body.frame : null,
+    readyAtMs: ready ? ready.body.at : null,
   };
   const lay = layout(lines);
   report.layout = lay;
@@ -81,27 +83,28 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
     await page.screenshot({ path: join(out, "during-drag.png") });
     await page.mouse.up();
     await page.waitForTimeout(500);
-    const timing = lines.slice(before).filter((l) => l.text.includes("LP_TIMING") && l.text.includes("dragging=true"));
+    const timing = lines
+      .slice(before)
+      .filter((l) => l.tag === "LP_TIMING" && l.body.dragging === true)
+      .map((l) => l.body);
     report.drag = {
       updates: timing.length,
-      pipelineMs: stats(timing.map((l) => field(l.text, "mask_update"))),
-      frameMs: stats(timing.map((l) => field(l.text, "frame"))),
-      cspaceMs: stats(timing.map((l) => field(l.text, "cspace"))),
-      conditionMs: stats(timing.map((l) => field(l.text, "condition"))),
-      piecesMs: stats(timing.map((l) => field(l.text, "pieces"))),
-      nodesMs: stats(timing.map((l) => field(l.text, "nodes"))),
-      planMs: stats(timing.map((l) => field(l.text, "plan"))),
-      inferenceMs: stats(timing.map((l) => field(l.text, "inference"))),
+      pipelineMs: stats(timing.map((b) => b.mask_update)),
+      frameMs: stats(timing.map((b) => b.frame)),
+      cspaceMs: stats(timing.map((b) => b.cspace)),
+      conditionMs: stats(timing.map((b) => b.condition)),
+      piecesMs: stats(timing.map((b) => b.pieces)),
+      nodesMs: stats(timing.map((b) => b.nodes)),
+      planMs: stats(timing.map((b) => b.plan)),
+      inferenceMs: stats(timing.map((b) => b.inference)),
       // How many drag updates mapped each grid size (latents): the coarse grid goes first
       // where the full one would not fit the frame budget.
-      latentsMapped: timing.reduce((n, l) => {
-        const m = l.text.match(/inference=[-0-9.]+ms\/([0-9]+)/);
-        const k = m ? m[1] : "?";
-        n[k] = (n[k] ?? 0) + 1;
+      latentsMapped: timing.reduce((n, b) => {
+        n[b.latents] = (n[b.latents] ?? 0) + 1;
         return n;
       }, {}),
       moveToSecondRafMs: stats(frameWall),
-      sample: timing.slice(0, 3).map((l) => l.text),
+      sample: timing.slice(0, 3),
     };
     await page.screenshot({ path: join(out, "after-drag.png") });
     // Hover the joint view's centre: ghost arm in the workspace.
@@ -120,9 +123,9 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
 {
   const { context, lines, errors } = await open("ratio", 1280, 800, { query: "?bench=ratio" });
   await waitFor(lines, "LP_RATIO", 120_000);
-  const l = lines.find((x) => x.text.includes("LP_RATIO"));
+  const l = lines.find((x) => x.tag === "LP_RATIO");
   report.wasmRatio = l
-    ? { productsMs: field(l.text, "products"), mapMs: field(l.text, "map"), burnMs: field(l.text, "burn"), ratio: field(l.text, "ratio"), burnRatio: field(l.text, "burn_ratio") }
+    ? { productsMs: l.body.products, mapMs: l.body.map, burnMs: l.body.burn, ratio: l.body.ratio, burnRatio: l.body.burn_ratio }
     : null;
   report.errorsRatio = errors;
   await context.close();
@@ -146,7 +149,7 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
 }
 {
   const { context, lines, errors } = await open("malformed", 1280, 800, { hash: "#v=1&o=cNaN,0,1&zz" });
-  report.malformed = { errors, ready: lines.some((l) => l.text.includes("LP_READY")) };
+  report.malformed = { errors, ready: lines.some((l) => l.tag === "LP_READY") };
   await context.close();
 }
 

@@ -1,5 +1,6 @@
-// Shared by scripts/e2e.mjs (the CI test) and scripts/browser-check.mjs (the figures): launching
-// headless Chromium, the app's console lines (LP_*) and the workspace's pixel mapping.
+// Shared by scripts/e2e.mjs (the CI test), browser-check.mjs, teach-check.mjs and
+// adapt-shots.mjs (the figures): launching headless Chromium, the one parser of the app's
+// console lines (`LP_TAG {json}`) and the workspace's pixel mapping.
 import { createRequire } from "node:module";
 
 const require = createRequire(import.meta.url);
@@ -26,18 +27,38 @@ export function launch() {
  */
 export const PHONE = { viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 1 };
 
-/** The number after `key=` in an LP_ line (NaN when absent). */
-export function field(line, key) {
-  const m = line.match(new RegExp(`${key}=([-0-9.]+)`));
-  return m ? Number(m[1]) : NaN;
+/**
+ * The app's console line `text` as `{ tag, body }`, or null when it is not one. Every such line
+ * is `LP_TAG {json object}` (written by crates/latentplan-app/src/console.rs; the browser's
+ * console puts the logger's `[module] file:line: ` before it). A tagged line whose body is not
+ * a JSON object throws: the format is a contract, and a broken line must not read as absent.
+ */
+export function lpLine(text) {
+  const m = /(?:^|\s)(LP_[A-Z_]+) (\{.*\})\s*$/.exec(text);
+  if (!m) {
+    if (/(?:^|\s)LP_[A-Z_]+ /.test(text)) throw new Error(`an LP_ line without a JSON object: ${text}`);
+    return null;
+  }
+  let body;
+  try {
+    body = JSON.parse(m[2]);
+  } catch (e) {
+    throw new Error(`an ${m[1]} line whose body is not JSON (${e.message}): ${text}`);
+  }
+  if (body === null || typeof body !== "object" || Array.isArray(body))
+    throw new Error(`an ${m[1]} line whose body is not a JSON object: ${text}`);
+  return { tag: m[1], body };
+}
+
+/** The bodies of the console lines `texts` tagged `tag` (exactly), oldest first. */
+export function lpBodies(texts, tag) {
+  return texts.map(lpLine).filter((l) => l && l.tag === tag).map((l) => l.body);
 }
 
 /** The views' rectangles (CSS pixels) from the newest LP_LAYOUT line of `texts`, or null. */
 export function layout(texts) {
-  const l = [...texts].reverse().find((t) => t.includes("LP_LAYOUT"));
-  if (!l) return null;
-  const rect = (k) => l.match(new RegExp(`${k}=([-0-9.,]+)`))[1].split(",").map(Number);
-  return { workspace: rect("workspace"), joint: rect("joint"), latent: rect("latent") };
+  const l = lpBodies(texts, "LP_LAYOUT").at(-1);
+  return l ? { workspace: l.workspace, joint: l.joint, latent: l.latent } : null;
 }
 
 /** Workspace world (x ∈ [-1, 2], y ∈ [-2, 2]) → CSS pixels of the workspace rectangle `r`. */

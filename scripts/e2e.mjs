@@ -11,7 +11,7 @@
 // Needs npm's playwright-core (NODE_PATH) and Chromium (CHROMIUM, default /usr/bin/chromium).
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-import { field, launch, layout, stats, wsToScreen, PHONE } from "./browser-lib.mjs";
+import { launch, layout, lpBodies, lpLine, stats, wsToScreen, PHONE } from "./browser-lib.mjs";
 
 const url = process.argv[2] ?? "http://127.0.0.1:8099/";
 const out = process.argv[3] ?? "out/e2e";
@@ -27,16 +27,30 @@ const browser = await launch();
 const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
 const page = await context.newPage();
 
-/** The console lines of `p` (an error or a panic fails the test), and waiting for an LP_ tag. */
+/**
+ * The console lines of `p` (an error or a panic fails the test); `since(n, what)`: the lines
+ * from the n-th on that are tagged `what` (an LP_ tag, exactly) or contain it (other text);
+ * `bodies(n, tag)`: those LP_ lines' JSON bodies; `waitFor(what, n, ms)`: whether one came.
+ */
 function watch(p, name) {
   const lines = [];
   p.on("console", (m) => {
     const t = m.text();
-    lines.push(t);
+    try {
+      lpLine(t);
+      lines.push(t);
+    } catch (e) {
+      fail(`${name}console: ${e.message}`); // an LP_ line out of format
+      lines.push("");
+    }
     if (m.type() === "error" || /panicked/.test(t)) fail(`${name}console: ${t}`);
   });
   p.on("pageerror", (e) => fail(`${name}page error: ${e}`));
-  const since = (n, tag) => lines.slice(n).filter((t) => t.includes(tag));
+  const since = (n, what) =>
+    what.startsWith("LP_")
+      ? lines.slice(n).filter((t) => lpBodies([t], what).length)
+      : lines.slice(n).filter((t) => t.includes(what));
+  const bodies = (n, tag) => lpBodies(lines.slice(n), tag);
   async function waitFor(tag, from, ms) {
     const end = Date.now() + ms;
     while (Date.now() < end) {
@@ -45,9 +59,9 @@ function watch(p, name) {
     }
     return false;
   }
-  return { lines, since, waitFor };
+  return { lines, since, bodies, waitFor };
 }
-const { lines, since, waitFor } = watch(page, "");
+const { lines, since, bodies, waitFor } = watch(page, "");
 const frames = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 const hash = () => page.evaluate(() => location.hash);
 
@@ -56,8 +70,8 @@ const t0 = Date.now();
 await page.goto(url, { waitUntil: "load" });
 if (!(await waitFor("LP_FIRST_FRAME", 0, 90_000))) fail("no first frame within 90 s");
 if (!(await waitFor("LP_READY", 0, 90_000))) fail("the app never became ready (LP_READY)");
-const first = lines.find((t) => t.includes("LP_FIRST_FRAME"));
-const figures = { loadToReadyMs: Date.now() - t0, firstFrameAtMs: first ? field(first, "at") : null };
+const first = bodies(0, "LP_FIRST_FRAME")[0];
+const figures = { loadToReadyMs: Date.now() - t0, firstFrameAtMs: first ? first.at : null };
 await page.waitForTimeout(300);
 await page.screenshot({ path: join(out, "loaded.png") });
 const blank = await page.evaluate(() => {
@@ -121,9 +135,11 @@ await page.waitForTimeout(800);
 const h2 = await hash();
 const start = (h) => (h.match(/[#&]s=([^&]*)/) ?? [])[1];
 if (start(h2) === start(h1)) fail(`dragging the start left s= unchanged (${h2})`);
-const edits = since(nEdit, "LP_TIMING");
-const timing = edits.map((t) => field(t, "mask_update")).filter(Number.isFinite);
-const frameMs = edits.map((t) => field(t, "frame")).filter(Number.isFinite);
+const edits = bodies(nEdit, "LP_TIMING");
+const timing = edits.map((b) => b.mask_update).filter(Number.isFinite);
+const frameMs = edits.map((b) => b.frame).filter(Number.isFinite);
+if (!edits.length || timing.length !== edits.length || frameMs.length !== edits.length)
+  fail(`the edits' LP_TIMING lines lack mask_update or frame: ${JSON.stringify(edits.slice(0, 2))}`);
 await page.screenshot({ path: join(out, "edited.png") });
 
 // 4. Reload: the fragment, and so the scene, start and planner, must come back as they were.
@@ -137,17 +153,18 @@ await page.screenshot({ path: join(out, "reloaded.png") });
 
 // 5. A malformed fragment: the message, the default scene (as the first load showed it), and
 // the link left in the address bar so that the visitor keeps what they were sent.
-const readyAt = (from) => since(from, "LP_READY")[0] ?? "";
-const defaults = { obstacles: field(readyAt(0), "obstacles"), cells: field(readyAt(0), "cells") };
-if (!Number.isFinite(defaults.obstacles)) fail(`LP_READY gave no scene size: ${readyAt(0)}`);
+const readyAt = (from) => bodies(from, "LP_READY")[0] ?? {};
+const defaults = { obstacles: readyAt(0).obstacles, cells: readyAt(0).cells };
+if (!Number.isFinite(defaults.obstacles) || !Number.isFinite(defaults.cells))
+  fail(`LP_READY gave no scene size: ${JSON.stringify(readyAt(0))}`);
 await page.goto("about:blank");
 const n2 = lines.length;
 const bad = "#v=1&o=cNaN,0,1&zz";
 await page.goto(url + bad, { waitUntil: "load" });
 if (!(await waitFor("LP_READY", n2, 90_000))) fail("not ready on a malformed fragment");
 const r2 = readyAt(n2);
-if (field(r2, "obstacles") !== defaults.obstacles || field(r2, "cells") !== defaults.cells)
-  fail(`a malformed link did not give the default scene: ${r2} (default ${JSON.stringify(defaults)})`);
+if (r2.obstacles !== defaults.obstacles || r2.cells !== defaults.cells)
+  fail(`a malformed link did not give the default scene: ${JSON.stringify(r2)} (default ${JSON.stringify(defaults)})`);
 const said = since(n2, "share link:");
 if (!said.some((t) => t.includes("not a finite number") && t.includes("showing the default scene")))
   fail(`no message for the malformed link (got ${JSON.stringify(said)})`);
@@ -195,9 +212,9 @@ await page.goto("about:blank");
 const n5 = lines.length;
 await page.goto(url + lesson + "&hide=tools,metrics&tour=predict&seed=3", { waitUntil: "load" });
 if (!(await waitFor("LP_READY", n5, 90_000))) fail("not ready on a lesson link");
-const l5 = since(n5, "LP_LESSON")[0] ?? "";
-if (!l5.includes("hide=tools,metrics tour=predict seed=3") || !l5.includes("warnings=0"))
-  fail(`the lesson link was not understood: ${l5 || "no LP_LESSON line"}`);
+const l5 = bodies(n5, "LP_LESSON")[0];
+if (!l5 || l5.hide.join(",") !== "tools,metrics" || l5.tour !== "predict" || l5.seed !== 3 || l5.warnings !== 0)
+  fail(`the lesson link was not understood: ${l5 ? JSON.stringify(l5) : "no LP_LESSON line"}`);
 await page.waitForTimeout(500);
 if (!(await hash()).includes("&hide=tools,metrics&tour=predict&seed=3"))
   fail(`the lesson keys left the address bar: ${await hash()}`);
@@ -206,14 +223,14 @@ await page.goto("about:blank");
 const n6 = lines.length;
 await page.goto(url + lesson + "&tour=99&hide=toolbar", { waitUntil: "load" });
 if (!(await waitFor("LP_READY", n6, 90_000))) fail("not ready on a bad lesson link");
-const l6 = since(n6, "LP_LESSON")[0] ?? "";
-if (!l6.includes("tour=workspace") || !l6.includes("warnings=2"))
-  fail(`a bad lesson link did not fall back to the tour's start with two warnings: ${l6}`);
+const l6 = bodies(n6, "LP_LESSON")[0];
+if (!l6 || l6.tour !== "workspace" || l6.warnings !== 2)
+  fail(`a bad lesson link did not fall back to the tour's start with two warnings: ${JSON.stringify(l6)}`);
 if (!since(n6, "lesson link:").some((t) => t.includes("tour step 99 is out of range")))
   fail(`no message for the bad tour step (got ${JSON.stringify(since(n6, "lesson link:"))})`);
 if (!since(n6, "lesson link:").some((t) => t.includes('no panel "toolbar"')))
   fail("no message for the panel that does not exist");
-if (field(readyAt(n6), "obstacles") !== 2) fail(`the bad lesson link lost its scene: ${readyAt(n6)}`);
+if (readyAt(n6).obstacles !== 2) fail(`the bad lesson link lost its scene: ${JSON.stringify(readyAt(n6))}`);
 await page.screenshot({ path: join(out, "lesson-bad.png") });
 
 // 8. A phone (390 × 844, touch): all three views lie on the screen (the workspace and the

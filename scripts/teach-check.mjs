@@ -10,7 +10,7 @@
 // Needs npm's playwright-core and a Chromium (CHROMIUM, default /usr/bin/chromium).
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-import { PHONE, field, launch } from "./browser-lib.mjs";
+import { PHONE, launch, lpLine } from "./browser-lib.mjs";
 
 const url = process.argv[2] ?? "http://127.0.0.1:8099/";
 const out = process.argv[3] ?? "out";
@@ -29,7 +29,8 @@ async function open(name, hash, context = { viewport: { width: 1400, height: 900
   const errors = [];
   page.on("console", (m) => {
     const t = m.text();
-    if (t.includes("LP_")) lines.push(t);
+    const l = lpLine(t);
+    if (l) lines.push(l);
     if (m.type() === "error") errors.push(t);
   });
   page.on("pageerror", (e) => errors.push(String(e)));
@@ -37,11 +38,12 @@ async function open(name, hash, context = { viewport: { width: 1400, height: 900
   return { name, page, ctx, lines, errors };
 }
 
+/** The body of the first line tagged `tag` (LP_…) within `ms`, or null. */
 async function waitFor(lines, tag, ms) {
   const end = Date.now() + ms;
   while (Date.now() < end) {
-    const l = lines.find((t) => t.includes(tag));
-    if (l) return l;
+    const l = lines.find((x) => x.tag === tag);
+    if (l) return l.body;
     await new Promise((r) => setTimeout(r, 100));
   }
   return null;
@@ -52,7 +54,7 @@ async function waitFor(lines, tag, ms) {
   const s = await open("replay", `${LANDING}&r=1`);
   const line = await waitFor(s.lines, "LP_REPLAY_FRAMES", 60_000);
   await s.page.screenshot({ path: join(out, "replay-end.png") });
-  report.replay = { line, median: field(line ?? "", "median"), max: field(line ?? "", "max"), errors: s.errors };
+  report.replay = { line, median: line?.median ?? null, max: line?.max ?? null, errors: s.errors };
   await s.ctx.close();
 }
 // Half-way through a replay, for the eye.
@@ -67,7 +69,7 @@ async function waitFor(lines, tag, ms) {
 {
   const s = await open("arena", `${LANDING}&arena=100&seed=0`);
   const ready = await waitFor(s.lines, "LP_READY", 60_000);
-  const line = await waitFor(s.lines, "LP_ARENA queries", 120_000);
+  const line = await waitFor(s.lines, "LP_ARENA", 120_000);
   const frames = await waitFor(s.lines, "LP_ARENA_FRAMES", 5_000);
   await s.page.waitForTimeout(300);
   await s.page.screenshot({ path: join(out, "arena.png") });
@@ -79,11 +81,11 @@ async function waitFor(lines, tag, ms) {
   report.arena = {
     ready: ready !== null,
     line,
-    wallMs: field(line ?? "", "wall"),
-    planningMs: field(line ?? "", "planning"),
+    wallMs: line?.wall ?? null,
+    planningMs: line?.planning ?? null,
     frames,
-    frameMedian: field(frames ?? "", "median"),
-    frameMax: field(frames ?? "", "max"),
+    frameMedian: frames?.median ?? null,
+    frameMax: frames?.max ?? null,
     errors: s.errors,
   };
   await s.ctx.close();
@@ -94,14 +96,13 @@ async function waitFor(lines, tag, ms) {
   const s = await open("mesh", `${LANDING}&show=mesh,obstacles`);
   await waitFor(s.lines, "LP_READY", 60_000);
   await waitFor(s.lines, "LP_ADAPTED", 60_000);
-  const layout = [...s.lines].reverse().find((t) => t.includes("LP_LAYOUT")) ?? "";
-  const joint = (layout.match(/joint=([-0-9.,]+)/) ?? [, "0,0,0,0"])[1].split(",").map(Number);
+  const joint = [...s.lines].reverse().find((l) => l.tag === "LP_LAYOUT")?.body.joint ?? [0, 0, 0, 0];
   for (let i = 0; i < 130; i++) {
     const f = (i % 65) / 64;
     await s.page.mouse.move(joint[0] + 10 + f * (joint[2] - joint[0] - 20), (joint[1] + joint[3]) / 2 + 30 * Math.sin(i / 5));
     await s.page.waitForTimeout(30);
   }
-  const lines = s.lines.filter((t) => t.includes("LP_MESH_FRAMES"));
+  const lines = s.lines.filter((l) => l.tag === "LP_MESH_FRAMES").map((l) => l.body);
   await s.page.screenshot({ path: join(out, "mesh.png") });
   report.mesh = { lines, errors: s.errors };
   await s.ctx.close();

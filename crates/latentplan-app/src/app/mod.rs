@@ -153,7 +153,7 @@ impl LatentPlanApp {
         let (lesson, warnings) = (opened.lesson, opened.warnings);
         if !lesson.is_empty() {
             // For the browser test: what the page understood of a lesson link.
-            log::info!("LP_LESSON {}", lesson.describe(warnings.len()));
+            crate::console::emit("LP_LESSON", lesson.describe(warnings.len()));
         }
         if let Some(step) = app.apply_lesson(lesson, warnings) {
             app.enter_step(step);

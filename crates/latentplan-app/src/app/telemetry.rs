@@ -1,8 +1,10 @@
-//! The per-frame pipeline update within a frame budget, and the timing lines the browser
-//! checks read from the console.
+//! The per-frame pipeline update within a frame budget, and the console lines the browser
+//! checks read (`LP_…`, each written by [`console::emit`] as a tag and one JSON object).
 
 use egui::Rect;
+use serde_json::{Value, json};
 
+use crate::console;
 use crate::pipeline::Adaptation;
 use crate::platform::now_ms;
 
@@ -18,8 +20,8 @@ pub(super) struct Telemetry {
     pub(super) frame_ms: f64,
     /// The mask updates of the current drag (ms), logged when it ends.
     drag_updates: Vec<f64>,
-    /// The last obstacle edit's `LP_TIMING` line, logged with its frame's time.
-    timing_log: Option<String>,
+    /// The last obstacle edit's `LP_TIMING` body, logged with its frame's time.
+    timing_log: Option<serde_json::Map<String, Value>>,
     /// Whether `LP_READY` was logged.
     ready: bool,
     /// Whether the current adaptation's end was logged.
@@ -57,22 +59,24 @@ impl LatentPlanApp {
             if self.doc.interacting() {
                 self.telemetry.drag_updates.push(t.mask_update);
             }
-            self.telemetry.timing_log = Some(format!(
-                "LP_TIMING mask_update={:.2}ms cspace={:.2}ms condition={:.2}ms pieces={:.2}ms inference={:.2}ms/{} nodes={:.2}ms plan={:.2}ms validate={:.2}ms dragging={}",
-                t.mask_update,
-                t.cspace,
-                t.condition,
-                t.pieces,
-                t.inference,
-                t.inference_count,
-                t.node_checks,
-                t.plan,
-                t.validate,
-                self.doc.interacting()
-            ));
+            let body = json!({
+                "mask_update": t.mask_update,
+                "cspace": t.cspace,
+                "condition": t.condition,
+                "pieces": t.pieces,
+                "inference": t.inference,
+                "latents": t.inference_count,
+                "nodes": t.node_checks,
+                "plan": t.plan,
+                "validate": t.validate,
+                "dragging": self.doc.interacting(),
+            });
+            if let Value::Object(body) = body {
+                self.telemetry.timing_log = Some(body);
+            }
         }
         if !self.doc.interacting() {
-            log_times("LP_DRAG updates", &mut self.telemetry.drag_updates);
+            log_times("LP_DRAG", "updates", &mut self.telemetry.drag_updates);
         }
         if self.doc.pipe.pending() {
             ctx.request_repaint();
@@ -83,20 +87,21 @@ impl LatentPlanApp {
     /// where the views are (CSS pixels), so a script can drag things.
     pub(super) fn log_frame(&mut self) {
         if self.telemetry.frames == 1 {
-            log::info!(
-                "LP_FIRST_FRAME at={:.1}ms frame={:.1}ms",
-                now_ms(),
-                self.telemetry.frame_ms
+            console::emit(
+                "LP_FIRST_FRAME",
+                json!({"at": now_ms(), "frame": self.telemetry.frame_ms}),
             );
         }
         if !self.telemetry.ready && self.doc.pipe.shipped_ready() {
             self.telemetry.ready = true;
-            log::info!(
-                "LP_READY at={:.1}ms frame={:.1}ms obstacles={} cells={}",
-                now_ms(),
-                self.telemetry.frame_ms,
-                self.doc.scene().obstacles.len(),
-                self.doc.scene().cells.len()
+            console::emit(
+                "LP_READY",
+                json!({
+                    "at": now_ms(),
+                    "frame": self.telemetry.frame_ms,
+                    "obstacles": self.doc.scene().obstacles.len(),
+                    "cells": self.doc.scene().cells.len(),
+                }),
             );
             if crate::platform::query()
                 .split('&')
@@ -110,11 +115,16 @@ impl LatentPlanApp {
             _ => None,
         };
         if let (Some((steps, ms, kept)), false) = (done, self.telemetry.adapted_logged) {
-            log::info!(
-                "LP_ADAPTED at={:.1}ms steps={steps} refine={ms:.1}ms choose={:.1}ms kept_adapted={kept} frame={:.1}ms",
-                now_ms(),
-                self.doc.pipe.timings.choose,
-                self.telemetry.frame_ms
+            console::emit(
+                "LP_ADAPTED",
+                json!({
+                    "at": now_ms(),
+                    "steps": steps,
+                    "refine": ms,
+                    "choose": self.doc.pipe.timings.choose,
+                    "kept_adapted": kept,
+                    "frame": self.telemetry.frame_ms,
+                }),
             );
         }
         self.telemetry.adapted_logged = done.is_some();
@@ -124,86 +134,136 @@ impl LatentPlanApp {
         ) {
             self.telemetry.adapt_frames.push(self.telemetry.frame_ms);
         } else {
-            log_times("LP_ADAPT_FRAMES frames", &mut self.telemetry.adapt_frames);
+            log_times(
+                "LP_ADAPT_FRAMES",
+                "frames",
+                &mut self.telemetry.adapt_frames,
+            );
         }
         // A replay's frames, from the one that records it to the end of its play.
         if self.doc.replay.as_ref().is_some_and(|r| r.playing) {
             self.telemetry.replay_frames.push(self.telemetry.frame_ms);
         } else {
-            log_times("LP_REPLAY_FRAMES frames", &mut self.telemetry.replay_frames);
+            log_times(
+                "LP_REPLAY_FRAMES",
+                "frames",
+                &mut self.telemetry.replay_frames,
+            );
         }
         // The arena's frames, and its time once it is done.
         if self.arena.running() {
             self.telemetry.arena_frames.push(self.telemetry.frame_ms);
         } else if !self.telemetry.arena_frames.is_empty() {
             if let Some((n, wall, planning)) = self.arena.finished() {
-                log::info!("LP_ARENA queries={n} wall={wall:.0}ms planning={planning:.0}ms");
+                console::emit(
+                    "LP_ARENA",
+                    json!({"queries": n, "wall": wall, "planning": planning}),
+                );
             }
-            log_times("LP_ARENA_FRAMES frames", &mut self.telemetry.arena_frames);
+            log_times(
+                "LP_ARENA_FRAMES",
+                "frames",
+                &mut self.telemetry.arena_frames,
+            );
         }
         // Frames with the mesh shown, sixty at a time.
         if self.doc.manifold.is_some() {
             self.telemetry.mesh_frames.push(self.telemetry.frame_ms);
             if self.telemetry.mesh_frames.len() >= 60 {
-                log_times("LP_MESH_FRAMES frames", &mut self.telemetry.mesh_frames);
+                log_times("LP_MESH_FRAMES", "frames", &mut self.telemetry.mesh_frames);
             }
         }
-        if let Some(line) = self.telemetry.timing_log.take() {
-            log::info!("{line} frame={:.2}ms", self.telemetry.frame_ms);
+        if let Some(mut body) = self.telemetry.timing_log.take() {
+            body.insert("frame".to_owned(), json!(self.telemetry.frame_ms));
+            console::emit("LP_TIMING", body);
         }
+        self.log_layout();
+    }
+
+    /// `LP_LAYOUT`, where the views are (CSS pixels), whenever it changes.
+    fn log_layout(&mut self) {
         let r = |r: Option<Rect>| {
             let r = r.unwrap_or(Rect::NOTHING);
-            format!(
-                "{:.1},{:.1},{:.1},{:.1}",
-                r.min.x, r.min.y, r.max.x, r.max.y
-            )
+            [r.min.x, r.min.y, r.max.x, r.max.y]
         };
         let (arrangement, room) = self.view_layout;
-        let layout = format!(
-            "LP_LAYOUT workspace={} joint={} latent={} arrangement={arrangement:?} room={:.0}x{:.0}",
-            r(self.workspace.last_rect),
-            r(self.joint.last_rect),
-            r(self.latent.last_rect),
-            room.x,
-            room.y
+        console::emit_if_changed(
+            "LP_LAYOUT",
+            json!({
+                "workspace": r(self.workspace.last_rect),
+                "joint": r(self.joint.last_rect),
+                "latent": r(self.latent.last_rect),
+                "arrangement": format!("{arrangement:?}"),
+                "room": [room.x.round(), room.y.round()],
+            }),
+            &mut self.telemetry.layout_log,
         );
-        if layout != self.telemetry.layout_log {
-            log::info!("{layout}");
-            self.telemetry.layout_log = layout;
-        }
     }
 }
 
 /// Logs G's map of the 128 × 128 planning latents against its own matrix products
-/// (`LP_RATIO …`, [`yardstick`](latentplan_core::model::yardstick)), for the browser check.
+/// (`LP_RATIO`, [`yardstick`](latentplan_core::model::yardstick)), for the browser check.
 fn log_yardstick(pipe: &crate::pipeline::Pipeline) {
     let Some(sg) = pipe.shipped_scene() else {
-        log::info!("LP_RATIO none (no generator)");
+        console::emit("LP_RATIO", json!({"error": "no generator"}));
         return;
     };
     let z = latentplan_core::latent::cell_centres(128, 128);
     let y = latentplan_core::model::yardstick::measure(sg, &z, 20);
-    log::info!("LP_RATIO {}", y.line());
+    console::emit(
+        "LP_RATIO",
+        json!({
+            "latents": y.latents,
+            "products": y.products_ms,
+            "map": y.map_ms,
+            "burn": y.burn_ms,
+            "ratio": y.ratio(),
+            "burn_ratio": y.burn_ms / y.products_ms,
+        }),
+    );
 }
 
-/// Logs `"{what}=N median=…ms max=…ms"` for the times collected in `times` and empties it;
-/// nothing when it is empty.
-pub(super) fn log_times(what: &str, times: &mut Vec<f64>) {
+/// Logs `tag {"<count>": N, "median": …, "p90": …, "max": …, "slowest": …, "first": …}` for
+/// the times (ms) collected in `times` and empties it; nothing when it is empty.
+pub(super) fn log_times(tag: &str, count: &str, times: &mut Vec<f64>) {
     if times.is_empty() {
         return;
     }
-    let mut v = std::mem::take(times);
-    // Which frame was the slowest (0: the first), before sorting loses the order.
+    console::emit(tag, times_body(count, std::mem::take(times)));
+}
+
+/// The count (under `count`), median, p90, max, the slowest's index (0: the first) and the
+/// first of the times `v` (not empty).
+fn times_body(count: &str, mut v: Vec<f64>) -> serde_json::Map<String, Value> {
+    let mut body = serde_json::Map::new();
+    body.insert(count.to_owned(), json!(v.len()));
+    if v.is_empty() {
+        return body;
+    }
+    // Which time was the slowest (0: the first), before sorting loses the order.
     let slowest = (0..v.len())
         .max_by(|&a, &b| v[a].total_cmp(&v[b]))
         .unwrap_or(0);
     let first = v[0];
     v.sort_by(f64::total_cmp);
-    log::info!(
-        "{what}={} median={:.2}ms p90={:.2}ms max={:.2}ms slowest={slowest} first={first:.2}ms",
-        v.len(),
-        v[v.len() / 2],
-        v[v.len() * 9 / 10],
-        v[v.len() - 1]
-    );
+    body.insert("median".to_owned(), json!(v[v.len() / 2]));
+    body.insert("p90".to_owned(), json!(v[v.len() * 9 / 10]));
+    body.insert("max".to_owned(), json!(v[v.len() - 1]));
+    body.insert("slowest".to_owned(), json!(slowest));
+    body.insert("first".to_owned(), json!(first));
+    body
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_body_counts_ranks_and_finds_the_slowest_before_sorting() {
+        let b = times_body("frames", vec![5.0, 1.0, 9.0, 3.0]);
+        assert_eq!(
+            Value::Object(b),
+            json!({"frames": 4, "median": 5.0, "p90": 9.0, "max": 9.0, "slowest": 2, "first": 5.0})
+        );
+    }
 }

@@ -233,25 +233,18 @@ impl Lesson {
             || (panel != Panel::Tools && panel != Panel::Mesh && self.hide.contains(&Panel::Panel))
     }
 
-    /// `hide=… tour=… seed=… arena=… warnings=N`, as the page logs what it understood.
-    pub fn describe(&self, warnings: usize) -> String {
-        let or_none = |x: Option<String>| x.unwrap_or_else(|| "none".to_owned());
-        format!(
-            "hide={} tour={} seed={} arena={} show={} warnings={warnings}",
-            self.hide
-                .iter()
-                .map(|p| p.id())
-                .collect::<Vec<_>>()
-                .join(","),
-            self.tour.map_or("none", TourStep::id),
-            or_none(self.seed.map(|s| s.to_string())),
-            or_none(self.arena.map(|n| n.to_string())),
-            self.show
-                .iter()
-                .map(|s| s.id())
-                .collect::<Vec<_>>()
-                .join(","),
-        )
+    /// What the page understood, as it logs it (`LP_LESSON`): `hide` and `show` (their ids),
+    /// `tour` (the step's id), `seed` and `arena` (`null` where the link sets none) and the
+    /// number of `warnings`.
+    pub fn describe(&self, warnings: usize) -> serde_json::Value {
+        serde_json::json!({
+            "hide": self.hide.iter().map(|p| p.id()).collect::<Vec<_>>(),
+            "tour": self.tour.map(TourStep::id),
+            "seed": self.seed,
+            "arena": self.arena,
+            "show": self.show.iter().map(|s| s.id()).collect::<Vec<_>>(),
+            "warnings": warnings,
+        })
     }
 
     /// Whether the link asks for anything.
@@ -464,6 +457,24 @@ mod tests {
             assert_eq!(TourStep::parse(&(n + 1).to_string()), Ok(*step));
             assert_eq!(TourStep::at(step.index()), Some(*step));
         }
+    }
+
+    #[test]
+    fn describe_says_what_the_page_understood_as_json() {
+        let (l, w) = decode("v=1&hide=tools,metrics&tour=predict&seed=3&show=mesh");
+        assert_eq!(
+            l.describe(w.len()),
+            serde_json::json!({
+                "hide": ["tools", "metrics"], "tour": "predict", "seed": 3, "arena": null,
+                "show": ["mesh"], "warnings": 0,
+            })
+        );
+        let (l, w) = decode("v=1&tour=99&hide=toolbar");
+        let d = l.describe(w.len());
+        assert_eq!(
+            (&d["tour"], &d["warnings"]),
+            (&serde_json::json!("workspace"), &serde_json::json!(2))
+        );
     }
 
     #[test]

@@ -146,10 +146,9 @@ impl Pipeline {
             self.timings.adapt_steps = steps;
             self.timings.adapt = now_ms() - t;
             if done == 0 {
-                log::info!(
-                    "LP_ADAPT_FIRST at={:.1}ms steps={steps} ms={:.1}",
-                    now_ms(),
-                    self.timings.adapt
+                crate::console::emit(
+                    "LP_ADAPT_FIRST",
+                    serde_json::json!({"at": now_ms(), "steps": steps, "ms": self.timings.adapt}),
                 );
             }
         }
@@ -211,7 +210,10 @@ impl Pipeline {
             final_shown: false,
         });
         let now = now_ms();
-        log::info!("LP_ADAPT_START at={now:.1}ms setup={:.1}ms", now - t);
+        crate::console::emit(
+            "LP_ADAPT_START",
+            serde_json::json!({"at": now, "setup": now - t}),
+        );
         self.adaptation = Adaptation::Running {
             steps: 0,
             of: self.adapt_budget,

@@ -102,11 +102,13 @@ impl Pipeline {
                         || q.y >= hi.y - 1e-9
                 };
                 self.chart_border = chart.boundary().map(|(z, q)| (z, !at_limit(q))).collect();
-                log::info!(
-                    "LP_CHART at={:.1}ms ms={:.1} points={}",
-                    now_ms(),
-                    self.timings.chart,
-                    piece.points.len()
+                crate::console::emit(
+                    "LP_CHART",
+                    serde_json::json!({
+                        "at": now_ms(),
+                        "ms": self.timings.chart,
+                        "points": piece.points.len(),
+                    }),
                 );
                 self.show_map(Arc::new(chart), false);
                 true

@@ -103,10 +103,9 @@ impl ArenaView {
         let t = now_ms();
         match Arena::new(&contexts[0], self.n, doc.seed(), names) {
             Ok(arena) => {
-                log::info!(
-                    "LP_ARENA_START queries={} prepare={:.1}ms",
-                    arena.queries.len(),
-                    now_ms() - t
+                crate::console::emit(
+                    "LP_ARENA_START",
+                    serde_json::json!({"queries": arena.queries.len(), "prepare": now_ms() - t}),
                 );
                 self.run = Some(Run {
                     arena,
