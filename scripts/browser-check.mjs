@@ -1,5 +1,7 @@
 // Opens the built app (dist/ served on 127.0.0.1) in headless Chromium, takes screenshots and
-// measures start-up and obstacle-drag timings from the app's own console lines (LP_*).
+// measures start-up and obstacle-drag timings from the app's own console lines (LP_*): the
+// drag's updates apart by the grid they mapped (4,096 latents for the coarse 64 × 64 grid,
+// 16,384 for the full 128 × 128 one), and the time from the drag's end to the full map shown.
 //
 //   python3 -m http.server 8099 --bind 127.0.0.1 --directory dist &
 //   NODE_PATH=~/.cache/latentplan-tools/node/node_modules node scripts/browser-check.mjs \
@@ -82,27 +84,39 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
     }
     await page.screenshot({ path: join(out, "during-drag.png") });
     await page.mouse.up();
+    // The drag's summary comes once the full map of its last scene is shown.
+    const ended = await waitFor(lines, "LP_DRAG", 10_000, before);
     await page.waitForTimeout(500);
     const timing = lines
       .slice(before)
       .filter((l) => l.tag === "LP_TIMING" && l.body.dragging === true)
       .map((l) => l.body);
+    const figures = (ts) => ({
+      updates: ts.length,
+      pipelineMs: stats(ts.map((b) => b.mask_update)),
+      frameMs: stats(ts.map((b) => b.frame)),
+      cspaceMs: stats(ts.map((b) => b.cspace)),
+      conditionMs: stats(ts.map((b) => b.condition)),
+      piecesMs: stats(ts.map((b) => b.pieces)),
+      inferenceMs: stats(ts.map((b) => b.inference)),
+      nodesMs: stats(ts.map((b) => b.nodes)),
+      planMs: stats(ts.map((b) => b.plan)),
+    });
+    const summary = ended ? lines.slice(before).find((l) => l.tag === "LP_DRAG").body : null;
     report.drag = {
-      updates: timing.length,
-      pipelineMs: stats(timing.map((b) => b.mask_update)),
-      frameMs: stats(timing.map((b) => b.frame)),
-      cspaceMs: stats(timing.map((b) => b.cspace)),
-      conditionMs: stats(timing.map((b) => b.condition)),
-      piecesMs: stats(timing.map((b) => b.pieces)),
-      nodesMs: stats(timing.map((b) => b.nodes)),
-      planMs: stats(timing.map((b) => b.plan)),
-      inferenceMs: stats(timing.map((b) => b.inference)),
-      // How many drag updates mapped each grid size (latents): the coarse grid goes first
-      // where the full one would not fit the frame budget.
+      // Every update, then apart by the grid it mapped: the coarse grid goes first where the
+      // full one would not fit the frame budget.
+      all: figures(timing),
+      coarse: figures(timing.filter((b) => b.latents === 64 * 64)),
+      full: figures(timing.filter((b) => b.latents === 128 * 128)),
       latentsMapped: timing.reduce((n, b) => {
         n[b.latents] = (n[b.latents] ?? 0) + 1;
         return n;
       }, {}),
+      // From the start of the frame that saw the mouse let go to the end of the frame that
+      // shows the full 128 × 128 map of the last scene (the exact chart's, once built).
+      fullShownAfterDragMs: summary ? summary.full_shown_after : null,
+      summary,
       moveToSecondRafMs: stats(frameWall),
       sample: timing.slice(0, 3),
     };

@@ -324,6 +324,7 @@ impl LatentPlanApp {
         }
 
         let dragging = self.workspace.dragging() || self.joint.dragging() || self.latent.dragging();
+        let was_dragging = self.doc.interacting();
         self.doc.set_interacting(dragging);
         if self.doc.hovering() {
             ctx.request_repaint();
@@ -334,6 +335,7 @@ impl LatentPlanApp {
         self.write_fragment();
         self.telemetry.frames += 1;
         self.telemetry.frame_ms = now_ms() - t0;
+        self.telemetry.track_drag(t0, was_dragging, dragging);
         self.log_frame();
     }
 }

@@ -5,7 +5,7 @@ use egui::Rect;
 use serde_json::{Value, json};
 
 use crate::console;
-use crate::pipeline::Adaptation;
+use crate::pipeline::{Adaptation, ChartState, FULL};
 use crate::platform::now_ms;
 
 use super::LatentPlanApp;
@@ -18,8 +18,10 @@ pub(super) struct Telemetry {
     pub(super) frames: u64,
     /// The last frame's time (ms).
     pub(super) frame_ms: f64,
-    /// The mask updates of the current drag (ms), logged when it ends.
-    drag_updates: Vec<f64>,
+    /// The mask updates of the current drag: their time (ms) and the latents each mapped.
+    drag_updates: Vec<(f64, usize)>,
+    /// A drag that has ended, logged (`LP_DRAG`) once the full map of its last scene is shown.
+    drag_ended: Option<EndedDrag>,
     /// The last obstacle edit's `LP_TIMING` body, logged with its frame's time.
     timing_log: Option<serde_json::Map<String, Value>>,
     /// Whether `LP_READY` was logged.
@@ -36,6 +38,27 @@ pub(super) struct Telemetry {
     mesh_frames: Vec<f64>,
     /// The last `LP_LAYOUT` line, logged again only when it changes.
     layout_log: String,
+}
+
+/// A drag whose updates changed the mask, after its end.
+struct EndedDrag {
+    /// The start of the frame that saw the pointer let go (ms).
+    at: f64,
+    /// Its mask updates: time (ms) and latents mapped.
+    updates: Vec<(f64, usize)>,
+}
+
+impl Telemetry {
+    /// Called at the end of each frame that began at `frame_start` with whether a drag was
+    /// in progress before it and whether one is now.
+    pub(super) fn track_drag(&mut self, frame_start: f64, was: bool, now: bool) {
+        if was && !now && !self.drag_updates.is_empty() {
+            self.drag_ended = Some(EndedDrag {
+                at: frame_start,
+                updates: std::mem::take(&mut self.drag_updates),
+            });
+        }
+    }
 }
 
 impl LatentPlanApp {
@@ -57,7 +80,9 @@ impl LatentPlanApp {
         if worked && self.doc.pipe.cspace_rev != before {
             let t = self.doc.pipe.timings;
             if self.doc.interacting() {
-                self.telemetry.drag_updates.push(t.mask_update);
+                self.telemetry
+                    .drag_updates
+                    .push((t.mask_update, t.inference_count));
             }
             let body = json!({
                 "mask_update": t.mask_update,
@@ -74,9 +99,6 @@ impl LatentPlanApp {
             if let Value::Object(body) = body {
                 self.telemetry.timing_log = Some(body);
             }
-        }
-        if !self.doc.interacting() {
-            log_times("LP_DRAG", "updates", &mut self.telemetry.drag_updates);
         }
         if self.doc.pipe.pending() {
             ctx.request_repaint();
@@ -177,6 +199,7 @@ impl LatentPlanApp {
             body.insert("frame".to_owned(), json!(self.telemetry.frame_ms));
             console::emit("LP_TIMING", body);
         }
+        self.log_drag();
         self.log_layout();
     }
 
@@ -198,6 +221,30 @@ impl LatentPlanApp {
             }),
             &mut self.telemetry.layout_log,
         );
+    }
+
+    /// `LP_DRAG`, once per drag that changed the mask, when the full 128 × 128 map of its last
+    /// scene is shown (the exact chart's, where it is chosen, once built): its updates' times
+    /// (`updates`, `median`, … as [`log_times`]), how many mapped the coarse and the full grid,
+    /// and `full_shown_after`, the time from the start of the frame that saw the pointer let
+    /// go to the end of the frame that shows that map (`null` when another drag began first).
+    fn log_drag(&mut self) {
+        let pipe = &self.doc.pipe;
+        let shown = pipe.grid_n() == FULL && pipe.chart != ChartState::Waiting;
+        let again = !self.telemetry.drag_updates.is_empty();
+        if !(shown || again) {
+            return;
+        }
+        let Some(drag) = self.telemetry.drag_ended.take() else {
+            return;
+        };
+        let full = drag.updates.iter().filter(|u| u.1 == FULL * FULL).count();
+        let mut body = times_body("updates", drag.updates.iter().map(|u| u.0).collect());
+        body.insert("coarse".to_owned(), json!(drag.updates.len() - full));
+        body.insert("full".to_owned(), json!(full));
+        let after = (shown && !again).then(|| now_ms() - drag.at);
+        body.insert("full_shown_after".to_owned(), json!(after));
+        console::emit("LP_DRAG", body);
     }
 }
 
@@ -265,5 +312,20 @@ mod tests {
             Value::Object(b),
             json!({"frames": 4, "median": 5.0, "p90": 9.0, "max": 9.0, "slowest": 2, "first": 5.0})
         );
+    }
+
+    #[test]
+    fn a_drag_is_kept_for_its_summary_only_once_it_ends_and_if_it_changed_the_mask() {
+        let mut t = Telemetry::default();
+        // A drag that changed no mask (a start tip): nothing to summarise.
+        t.track_drag(10.0, true, false);
+        assert!(t.drag_ended.is_none());
+        t.drag_updates = vec![(20.0, 64 * 64), (40.0, FULL * FULL)];
+        t.track_drag(11.0, true, true);
+        assert!(t.drag_ended.is_none(), "still dragging");
+        t.track_drag(12.0, true, false);
+        let d = t.drag_ended.as_ref().expect("the ended drag");
+        assert_eq!((d.at, d.updates.len()), (12.0, 2));
+        assert!(t.drag_updates.is_empty());
     }
 }
