@@ -137,10 +137,10 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
 {
   const { context, lines, errors } = await open("ratio", 1280, 800, { query: "?bench=ratio" });
   await waitFor(lines, "LP_RATIO", 120_000);
+  // Medians (p10–p90) over rounds: the map against its own products (chunked, heads fused,
+  // like with like) and against the whole batch's products (a call a layer, heads apart).
   const l = lines.find((x) => x.tag === "LP_RATIO");
-  report.wasmRatio = l
-    ? { productsMs: l.body.products, mapMs: l.body.map, burnMs: l.body.burn, ratio: l.body.ratio, burnRatio: l.body.burn_ratio }
-    : null;
+  report.wasmRatio = l ? l.body : null;
   report.errorsRatio = errors;
   await context.close();
 }

@@ -1,16 +1,19 @@
 //! How close G's map comes to the machine's limit: the 16,384 latents of one scene (the 128 ×
-//! 128 planning grid) against the same shapes' matrix products done by a reference GEMM
-//! (matrixmultiply's `sgemm`, one thread), in one run. Goal ≤ 1.5×, aim ≤ 1.2×.
+//! 128 planning grid) against the same shapes' matrix products, like with like: the products
+//! as the map runs them (256-latent chunks through every layer, both heads fused into one
+//! product), by two reference GEMMs on one thread (matrixmultiply's `sgemm` and the gemm
+//! crate's kernels, which the map itself calls), and beside them the products over the whole
+//! batch at once (a call a layer, the heads apart), as the figure was taken before. Goal ≤ 1.5×
+//! against the faster reference, aim ≤ 1.2×.
 //!
-//! `cargo bench -p latentplan-core --bench ratio` prints the medians of 50 timed runs (after
-//! 11 warm-up runs) and the ratio; both run single-threaded (the core's default features have
-//! no rayon, so flex runs on one thread).
+//! `cargo bench --workspace --bench ratio` prints each figure as the median of 50 timed rounds
+//! (after 11 untimed ones) with its 10th and 90th percentiles, and the ratio the goal is
+//! judged by; it runs single-threaded (the core's default features have no rayon, so flex
+//! runs on one thread). `bash scripts/bench.sh` keeps its output in `bench/ratio.txt`.
 #![allow(missing_docs)]
 
-use std::hint::black_box;
-
 use latentplan_core::latent::{self, LatentMap};
-use latentplan_core::model::yardstick::{self, median_ms};
+use latentplan_core::model::yardstick::{self, Operands};
 use latentplan_core::model::{self, GeneratorConfig, SceneGenerator};
 use latentplan_core::{dataset, kinematics};
 
@@ -46,28 +49,21 @@ fn sgemm(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
 }
 
 /// The quick run's checks that the timed computations compute what the figures say: the
-/// reference GEMM multiplies the layers' row-major shapes as the timed loop calls it, and G's
-/// fast map agrees with burn's graph.
-fn smoke(
-    sg: &SceneGenerator,
-    z: &[glam::DVec2],
-    n: usize,
-    operands: (&[[usize; 2]], &[f32], &[Vec<f32>]),
-) {
-    let (shapes, input, weights) = operands;
-    for ([k, m], w) in shapes.iter().zip(weights) {
-        let (k, m) = (*k, *m);
-        let mut c = vec![0.0; n * m];
-        sgemm(n, k, m, input, w, &mut c);
-        for i in [0, n / 2, n - 1] {
-            for j in 0..m {
-                let want: f32 = (0..k).map(|l| input[i * k + l] * w[l * m + j]).sum();
-                let got = c[i * m + j];
-                assert!(
-                    (got - want).abs() <= 1e-3 * want.abs().max(1.0),
-                    "layer [{k}, {m}], row {i} col {j}: {got} != {want}"
-                );
-            }
+/// reference GEMM multiplies the products' row-major shapes as the timed rounds call it, chunk
+/// by chunk, and G's fast map agrees with burn's graph.
+fn smoke(sg: &SceneGenerator, z: &[glam::DVec2]) {
+    for (shapes, rows) in [
+        (sg.map_shapes(), SceneGenerator::MAP_CHUNK),
+        (sg.layer_shapes(), z.len()),
+    ] {
+        let mut o = Operands::new(shapes.clone(), rows);
+        let want = o.first_row();
+        let got = o.run(z.len(), sgemm).to_vec();
+        for (j, (g, want)) in got.iter().zip(&want).enumerate() {
+            assert!(
+                (g - want).abs() <= 1e-3 * want.abs().max(1.0),
+                "shapes {shapes:?}, chunks of {rows}, column {j}: {g} != {want}"
+            );
         }
     }
     let fast = sg.map_normalized(z);
@@ -91,52 +87,41 @@ fn main() {
     });
     let mask = dataset::random_scene(7).mask();
     let sg = SceneGenerator::new(&g, &mask);
-    let z = latent::cell_centres(128, 128);
-    let n = z.len();
-    let yardstick::Operands {
-        shapes,
-        input,
-        weights,
-        mut out,
-    } = yardstick::Operands::new(&sg, n);
-    let mut products = || {
-        for ([k, m], w) in shapes.iter().zip(&weights) {
-            sgemm(n, *k, *m, &input, w, &mut out);
-        }
-        black_box(&out);
-    };
     if quick {
-        products();
-        smoke(&sg, &z[..64], n, (&shapes, &input, &weights));
+        // 300 latents: a full chunk and a part one.
+        smoke(&sg, &latent::cell_centres(20, 15));
         println!("ratio: smoke run passed (use `cargo bench` for figures)");
         return;
     }
-    let gemm_ms = median_ms(RUNS, &mut products);
-    let map_ms = median_ms(RUNS, || {
-        black_box(sg.map(black_box(&z)));
-    });
-    let burn_ms = median_ms(RUNS, || {
-        black_box(sg.map_normalized_burn(black_box(&z)));
-    });
-    let flops: usize = shapes.iter().map(|[k, m]| 2 * n * k * m).sum();
-    let ratio = map_ms / gemm_ms;
-    println!("G's map of {n} latents through layers {shapes:?} (input x output), one thread:");
+    let z = latent::cell_centres(128, 128);
+    let n = z.len();
+    let flops: usize = sg.map_shapes().iter().map(|[k, m]| 2 * n * k * m).sum();
     println!(
-        "  reference GEMM (matrixmultiply sgemm), the same products: {gemm_ms:8.2} ms ({:.1} GFLOP/s)",
-        flops as f64 / gemm_ms / 1e6
+        "G's map of {n} latents; its products {:?} (input x output) on {}-latent chunks; the whole batch's {:?}; one thread",
+        sg.map_shapes(),
+        SceneGenerator::MAP_CHUNK,
+        sg.layer_shapes()
     );
+    let mm = yardstick::measure_with(&sg, &z, RUNS, sgemm);
+    let gc = yardstick::measure(&sg, &z, RUNS);
+    for (name, y) in [
+        ("matrixmultiply sgemm", &mm),
+        (
+            "the gemm crate (the map's own kernels, as in the browser)",
+            &gc,
+        ),
+    ] {
+        println!("\nreference: {name}");
+        println!("{}", y.lines());
+        println!(
+            "  chunked products at {:.1} GFLOP/s",
+            flops as f64 / y.products.median / 1e6
+        );
+    }
+    // Judged against the faster reference (the larger ratio).
+    let ratio = mm.ratio.median.max(gc.ratio.median);
     println!(
-        "  G's map through burn's graph (map_normalized_burn):     {burn_ms:8.2} ms ({:.2}x)",
-        burn_ms / gemm_ms
-    );
-    println!("  G's map (SceneGenerator::map, the folded fast path):    {map_ms:8.2} ms");
-    println!(
-        "  ratio {ratio:.2}x (goal <= {GOAL}x): {}",
+        "\nratio {ratio:.2}x (goal <= {GOAL}x): {}, map / the faster reference's chunked products (medians over rounds)",
         if ratio <= GOAL { "met" } else { "MISSED" }
-    );
-    // The same yardstick the browser app logs in wasm (products by the gemm crate).
-    println!(
-        "  yardstick (gemm crate as reference, as in the browser): {}",
-        yardstick::measure(&sg, &z, RUNS).line()
     );
 }

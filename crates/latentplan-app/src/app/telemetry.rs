@@ -257,17 +257,7 @@ fn log_yardstick(pipe: &crate::pipeline::Pipeline) {
     };
     let z = latentplan_core::latent::cell_centres(128, 128);
     let y = latentplan_core::model::yardstick::measure(sg, &z, 20);
-    console::emit(
-        "LP_RATIO",
-        json!({
-            "latents": y.latents,
-            "products": y.products_ms,
-            "map": y.map_ms,
-            "burn": y.burn_ms,
-            "ratio": y.ratio(),
-            "burn_ratio": y.burn_ms / y.products_ms,
-        }),
-    );
+    console::emit("LP_RATIO", y);
 }
 
 /// Logs `tag {"<count>": N, "median": …, "p90": …, "max": …, "slowest": …, "first": …}` for

@@ -21,7 +21,7 @@ use crate::model::layers::GRID;
 
 /// Latents per chunk: small enough that a chunk's activations (`CHUNK × 64` floats, twice)
 /// stay in the L1/L2 cache, large enough that gemm's packing is amortised.
-const CHUNK: usize = 256;
+pub(super) const CHUNK: usize = 256;
 
 /// A dense layer as a row-major `[d_in, d_out]` matrix and its bias.
 #[derive(Clone)]
@@ -113,14 +113,8 @@ pub(super) struct FoldedMlp {
 
 impl std::fmt::Debug for FoldedMlp {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let layers: Vec<[usize; 2]> = self
-            .hidden
-            .iter()
-            .chain([&self.heads])
-            .map(|d| [d.d_in, d.d_out])
-            .collect();
         f.debug_struct("FoldedMlp")
-            .field("layers", &layers)
+            .field("layers", &self.shapes())
             .field("grid_channels", &self.grid_channels)
             .field("bands", &self.bands)
             .finish_non_exhaustive()
@@ -141,6 +135,16 @@ impl FoldedMlp {
             slope: net.slope as f32,
             gate: net.gate,
         }
+    }
+
+    /// The `[inputs, outputs]` of each product [`FoldedMlp::map`] runs on a chunk: the hidden
+    /// layers, then both heads as one.
+    pub(super) fn shapes(&self) -> Vec<[usize; 2]> {
+        self.hidden
+            .iter()
+            .chain([&self.heads])
+            .map(|d| [d.d_in, d.d_out])
+            .collect()
     }
 
     /// Inputs per latent: the Fourier features and the grid samples.

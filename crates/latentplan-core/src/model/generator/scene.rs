@@ -97,9 +97,21 @@ impl SceneGenerator {
         }
     }
 
+    /// Latents per chunk of [`SceneGenerator::map_normalized`]: each chunk goes through the
+    /// whole network before the next (`model::yardstick` times products chunked the same way).
+    pub const MAP_CHUNK: usize = super::folded::CHUNK;
+
+    /// The `[inputs, outputs]` of each matrix product [`SceneGenerator::map_normalized`] runs on
+    /// a chunk of [`SceneGenerator::MAP_CHUNK`] latents: the hidden layers, then the output and
+    /// offset heads fused into one product.
+    pub fn map_shapes(&self) -> Vec<[usize; 2]> {
+        self.folded.shapes()
+    }
+
     /// The `[inputs, outputs]` of each dense layer a batch of latents passes through, in
-    /// order (the hidden layers, then the output and offset heads): the matrix products of a
-    /// map, for comparing it with a plain GEMM of the same shapes (`benches/ratio.rs`).
+    /// order (the hidden layers, then the output and offset heads as two layers): the network's
+    /// layers, as burn's graph multiplies them; [`SceneGenerator::map_shapes`] are the fast
+    /// path's products.
     pub fn layer_shapes(&self) -> Vec<[usize; 2]> {
         let net = &self.net;
         net.layers
