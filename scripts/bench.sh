@@ -17,10 +17,15 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/latentplan-target}"
 
 cargo bench --workspace --bench cspace -- --exact cspace_1deg_40_obstacles
 cargo bench --workspace --bench generator -- --exact generator_scene_and_map_16384
-machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(date -u +%Y-%m-%d)"
+# The machine and how busy it was (timings on a shared machine are noisy), for the kept outputs.
+machine() { echo "$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), no GPU used, $(date -u '+%Y-%m-%d %H:%M UTC'), load average $(cut -d' ' -f1-3 /proc/loadavg)"; }
+cargo bench --workspace --bench pipeline --no-run
+machine="$(machine)"
 pipeline_out="$(cargo bench --workspace --bench pipeline)"
 printf '%s\n' "$pipeline_out"
 printf '# cargo bench --workspace --bench pipeline (bash scripts/bench.sh), %s\n%s\n' "$machine" "$pipeline_out" >bench/pipeline.txt
+cargo bench --workspace --bench ratio --no-run
+machine="$(machine)"
 ratio_out="$(cargo bench --workspace --bench ratio)"
 printf '%s\n' "$ratio_out"
 printf '# cargo bench --workspace --bench ratio (bash scripts/bench.sh), %s\n%s\n' "$machine" "$ratio_out" >bench/ratio.txt
