@@ -117,6 +117,9 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
       // shows the full 128 × 128 map of the last scene (the exact chart's, once built).
       fullShownAfterDragMs: summary ? summary.full_shown_after : null,
       summary,
+      // The exact charts built meanwhile (the default map; built once the drag ends, or during
+      // it where one fits the frame): part of the wait for the full map.
+      charts: lines.slice(before).filter((l) => l.tag === "LP_CHART").map((l) => l.body),
       moveToSecondRafMs: stats(frameWall),
       sample: timing.slice(0, 3),
     };
