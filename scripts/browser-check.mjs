@@ -1,5 +1,7 @@
 // Opens the built app (dist/ served on 127.0.0.1) in headless Chromium, takes screenshots and
-// measures start-up and obstacle-drag timings from the app's own console lines (LP_*).
+// measures start-up and obstacle-drag timings from the app's own console lines (LP_*): the
+// drag's updates apart by the grid they mapped (4,096 latents for the coarse 64 × 64 grid,
+// 16,384 for the full 128 × 128 one), and the time from the drag's end to the full map shown.
 //
 //   python3 -m http.server 8099 --bind 127.0.0.1 --directory dist &
 //   NODE_PATH=~/.cache/latentplan-tools/node/node_modules node scripts/browser-check.mjs \
@@ -8,7 +10,7 @@
 // Needs npm's playwright-core and a Chromium (CHROMIUM, default /usr/bin/chromium).
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
-import { field, launch, layout as layoutOf, stats, wsToScreen } from "./browser-lib.mjs";
+import { launch, layout as layoutOf, lpLine, stats, wsToScreen } from "./browser-lib.mjs";
 
 const url = process.argv[2] ?? "http://127.0.0.1:8099/";
 const out = process.argv[3] ?? "out";
@@ -18,7 +20,7 @@ const browser = await launch();
 
 const report = {};
 
-/** Opens `url` at a viewport size; collects LP_ console lines. */
+/** Opens `url` at a viewport size; collects LP_ console lines as `{ t, text, tag, body }`. */
 async function open(name, width, height, { hash = "", scheme = "dark", query = "" } = {}) {
   const context = await browser.newContext({ viewport: { width, height }, colorScheme: scheme });
   const page = await context.newPage();
@@ -26,7 +28,8 @@ async function open(name, width, height, { hash = "", scheme = "dark", query = "
   const errors = [];
   page.on("console", (m) => {
     const t = m.text();
-    if (t.includes("LP_")) lines.push({ t: Date.now(), text: t });
+    const l = lpLine(t);
+    if (l) lines.push({ t: Date.now(), text: t, ...l });
     if (m.type() === "error") errors.push(t);
   });
   page.on("pageerror", (e) => errors.push(String(e)));
@@ -40,10 +43,11 @@ async function open(name, width, height, { hash = "", scheme = "dark", query = "
   return { page, context, lines, errors, loadMs: Date.now() - t0 };
 }
 
-async function waitFor(lines, tag, ms) {
+/** Whether a line tagged `tag` came (from the `from`-th line on) within `ms`. */
+async function waitFor(lines, tag, ms, from = 0) {
   const end = Date.now() + ms;
   while (Date.now() < end) {
-    if (lines.some((l) => l.text.includes(tag))) return true;
+    if (lines.slice(from).some((l) => l.tag === tag)) return true;
     await new Promise((r) => setTimeout(r, 50));
   }
   return false;
@@ -54,13 +58,13 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
 // 1. Wide, dark: start-up figures and an obstacle drag.
 {
   const { page, context, lines, errors, loadMs } = await open("wide-dark", 1440, 860);
-  const first = lines.find((l) => l.text.includes("LP_FIRST_FRAME"));
-  const ready = lines.find((l) => l.text.includes("LP_READY"));
+  const first = lines.find((l) => l.tag === "LP_FIRST_FRAME");
+  const ready = lines.find((l) => l.tag === "LP_READY");
   report.startup = {
     loadMs,
-    firstFrameAtMs: first ? field(first.text, "at") : null,
-    firstFrameMs: first ? field(first.text, "frame") : null,
-    readyAtMs: ready ? field(ready.text, "at") : null,
+    firstFrameAtMs: first ? first.body.at : null,
+    firstFrameMs: first ? first.body.frame : null,
+    readyAtMs: ready ? ready.body.at : null,
   };
   const lay = layout(lines);
   report.layout = lay;
@@ -80,28 +84,44 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
     }
     await page.screenshot({ path: join(out, "during-drag.png") });
     await page.mouse.up();
+    // The drag's summary comes once the full map of its last scene is shown.
+    const ended = await waitFor(lines, "LP_DRAG", 10_000, before);
     await page.waitForTimeout(500);
-    const timing = lines.slice(before).filter((l) => l.text.includes("LP_TIMING") && l.text.includes("dragging=true"));
+    const timing = lines
+      .slice(before)
+      .filter((l) => l.tag === "LP_TIMING" && l.body.dragging === true)
+      .map((l) => l.body);
+    const figures = (ts) => ({
+      updates: ts.length,
+      pipelineMs: stats(ts.map((b) => b.mask_update)),
+      frameMs: stats(ts.map((b) => b.frame)),
+      cspaceMs: stats(ts.map((b) => b.cspace)),
+      conditionMs: stats(ts.map((b) => b.condition)),
+      piecesMs: stats(ts.map((b) => b.pieces)),
+      inferenceMs: stats(ts.map((b) => b.inference)),
+      nodesMs: stats(ts.map((b) => b.nodes)),
+      planMs: stats(ts.map((b) => b.plan)),
+    });
+    const summary = ended ? lines.slice(before).find((l) => l.tag === "LP_DRAG").body : null;
     report.drag = {
-      updates: timing.length,
-      pipelineMs: stats(timing.map((l) => field(l.text, "mask_update"))),
-      frameMs: stats(timing.map((l) => field(l.text, "frame"))),
-      cspaceMs: stats(timing.map((l) => field(l.text, "cspace"))),
-      conditionMs: stats(timing.map((l) => field(l.text, "condition"))),
-      piecesMs: stats(timing.map((l) => field(l.text, "pieces"))),
-      nodesMs: stats(timing.map((l) => field(l.text, "nodes"))),
-      planMs: stats(timing.map((l) => field(l.text, "plan"))),
-      inferenceMs: stats(timing.map((l) => field(l.text, "inference"))),
-      // How many drag updates mapped each grid size (latents): the coarse grid goes first
-      // where the full one would not fit the frame budget.
-      latentsMapped: timing.reduce((n, l) => {
-        const m = l.text.match(/inference=[-0-9.]+ms\/([0-9]+)/);
-        const k = m ? m[1] : "?";
-        n[k] = (n[k] ?? 0) + 1;
+      // Every update, then apart by the grid it mapped: the coarse grid goes first where the
+      // full one would not fit the frame budget.
+      all: figures(timing),
+      coarse: figures(timing.filter((b) => b.latents === 64 * 64)),
+      full: figures(timing.filter((b) => b.latents === 128 * 128)),
+      latentsMapped: timing.reduce((n, b) => {
+        n[b.latents] = (n[b.latents] ?? 0) + 1;
         return n;
       }, {}),
+      // From the start of the frame that saw the mouse let go to the end of the frame that
+      // shows the full 128 × 128 map of the last scene (the exact chart's, once built).
+      fullShownAfterDragMs: summary ? summary.full_shown_after : null,
+      summary,
+      // The exact charts built meanwhile (the default map; built once the drag ends, or during
+      // it where one fits the frame): part of the wait for the full map.
+      charts: lines.slice(before).filter((l) => l.tag === "LP_CHART").map((l) => l.body),
       moveToSecondRafMs: stats(frameWall),
-      sample: timing.slice(0, 3).map((l) => l.text),
+      sample: timing.slice(0, 3),
     };
     await page.screenshot({ path: join(out, "after-drag.png") });
     // Hover the joint view's centre: ghost arm in the workspace.
@@ -120,10 +140,10 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
 {
   const { context, lines, errors } = await open("ratio", 1280, 800, { query: "?bench=ratio" });
   await waitFor(lines, "LP_RATIO", 120_000);
-  const l = lines.find((x) => x.text.includes("LP_RATIO"));
-  report.wasmRatio = l
-    ? { productsMs: field(l.text, "products"), mapMs: field(l.text, "map"), burnMs: field(l.text, "burn"), ratio: field(l.text, "ratio"), burnRatio: field(l.text, "burn_ratio") }
-    : null;
+  // Medians (p10–p90) over rounds: the map against its own products (chunked, heads fused,
+  // like with like) and against the whole batch's products (a call a layer, heads apart).
+  const l = lines.find((x) => x.tag === "LP_RATIO");
+  report.wasmRatio = l ? l.body : null;
   report.errorsRatio = errors;
   await context.close();
 }
@@ -146,7 +166,7 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
 }
 {
   const { context, lines, errors } = await open("malformed", 1280, 800, { hash: "#v=1&o=cNaN,0,1&zz" });
-  report.malformed = { errors, ready: lines.some((l) => l.text.includes("LP_READY")) };
+  report.malformed = { errors, ready: lines.some((l) => l.tag === "LP_READY") };
   await context.close();
 }
 

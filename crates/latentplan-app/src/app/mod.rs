@@ -151,7 +151,7 @@ impl LatentPlanApp {
         let (lesson, warnings) = (opened.lesson, opened.warnings);
         if !lesson.is_empty() {
             // For the browser test: what the page understood of a lesson link.
-            log::info!("LP_LESSON {}", lesson.describe(warnings.len()));
+            crate::console::emit("LP_LESSON", lesson.describe(warnings.len()));
         }
         if let Some(step) = app.apply_lesson(lesson, warnings) {
             app.enter_step(step);
@@ -320,6 +320,7 @@ impl LatentPlanApp {
         }
 
         let dragging = self.workspace.dragging() || self.joint.dragging() || self.latent.dragging();
+        let was_dragging = self.doc.interacting();
         self.doc.set_interacting(dragging);
         if self.doc.hovering() {
             ctx.request_repaint();
@@ -330,6 +331,7 @@ impl LatentPlanApp {
         self.write_fragment();
         self.telemetry.frames += 1;
         self.telemetry.frame_ms = now_ms() - t0;
+        self.telemetry.track_drag(t0, was_dragging, dragging);
         self.log_frame();
     }
 }
