@@ -174,3 +174,25 @@ fn a_piece_along_a_joint_limit_that_an_obstacle_nearly_touches_keeps_its_border_
         .count();
     assert_eq!(colliding, 0);
 }
+
+#[test]
+fn a_ridge_thinner_than_the_grid_is_peeled_and_no_latent_lands_on_it() {
+    // Twenty small obstacles: a ridge of one runs on past the rim between free grid points that
+    // it nearly touches (about -69°, 43°); before the peel one boundary segment and one latent
+    // node of the planner's grid collided there.
+    let scene = Scene::from_json(include_str!("../../../../examples/clutter-wild.scene.json"))
+        .expect("valid scene");
+    let mask = scene.mask();
+    let checker = CollisionChecker::new(&mask);
+    let chart = Chart::of_mask(&mask, scene.start.zip(scene.goal)).expect("free space");
+    assert_eq!(chart.stats().colliding_boundary_segments, 0);
+    let z: Vec<DVec2> = (0..128 * 128)
+        .map(|k| DVec2::new(f64::from(k / 128) / 127.0, f64::from(k % 128) / 127.0))
+        .collect();
+    let colliding = chart
+        .map(&z)
+        .iter()
+        .filter(|&&q| checker.collides(q))
+        .count();
+    assert_eq!(colliding, 0);
+}
