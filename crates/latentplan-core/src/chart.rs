@@ -85,8 +85,12 @@ pub struct ChartStats {
     pub interior_moved: usize,
     /// Piece points left out of the mesh because an obstacle nearly touches them ([`TRIM`]).
     pub trimmed: usize,
-    /// Whether the trim was undone because it would have cut off part of the piece.
+    /// Whether the trim was undone because every level of it would have cut off part of the
+    /// piece.
     pub trim_undone: bool,
+    /// How many times the trim was weakened so as not to cut off part of the piece (0: the
+    /// full trim).
+    pub trim_level: usize,
     /// Density-equalisation rounds taken.
     pub equalise_rounds: usize,
     /// The product of the shares of each round's motion taken (1: every round whole).
@@ -202,6 +206,7 @@ impl Chart {
             interior_moved: pulled.interior_moved,
             trimmed: trimmed.dropped,
             trim_undone: trimmed.undone,
+            trim_level: trimmed.level,
             equalise_rounds: equalised.rounds,
             equalise_share: equalised.shares.iter().product(),
             density_peak: equalised.peak,

@@ -35,8 +35,10 @@ const RIDGE_ROUNDS: usize = 3;
 pub(crate) struct Trimmed {
     /// Points dropped (nearly touched, or cut off from the kept part).
     pub dropped: usize,
-    /// Whether the trim was undone because it would have cut the piece in parts.
+    /// Whether every trim was undone because each would have cut the piece in parts.
     pub undone: bool,
+    /// The level of [`LEVELS`] kept (its length: none, the piece kept whole).
+    pub level: usize,
 }
 
 /// Which points of the 1° evaluation grid are among `points`.
@@ -71,28 +73,69 @@ fn on_limit(k: usize) -> bool {
     i == 0 || j == 0 || i + 1 == grid.n1 || j + 1 == grid.n2
 }
 
-/// The piece's `points` (sorted grid indices) less those an obstacle nearly touches.
+/// The trims tried in turn, each `(rim clearance, ridge clearance)`: where one would cut the
+/// piece apart, the next, weaker one.
+const LEVELS: [(f64, f64); 4] = [(TRIM, RIDGE), (TRIM, 0.0), (0.02, 0.0), (0.012, 0.0)];
+
+/// The piece's `points` (sorted grid indices) less those an obstacle nearly touches: the
+/// strongest of [`LEVELS`] that keeps the piece in one part, or the piece whole where none does.
 pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>, Trimmed) {
-    let grid = JointGrid::EVALUATION;
     let inside = membership(points);
+    for (level, &(rim, ridge)) in LEVELS.iter().enumerate() {
+        if let Some((part, dropped)) = trim_at(points, &inside, checker, rim, ridge) {
+            return (
+                part,
+                Trimmed {
+                    dropped,
+                    undone: false,
+                    level,
+                },
+            );
+        }
+    }
+    (
+        points.to_vec(),
+        Trimmed {
+            dropped: 0,
+            undone: true,
+            level: LEVELS.len(),
+        },
+    )
+}
+
+/// One trim: the rim's points closer than `rim` to an obstacle, then points closer than `ridge`
+/// peeled from the new rim inward; the largest part left and how many points were left out, or
+/// `None` where the parts cut off are more than the trimmed rim itself (a corridor and what lies
+/// behind it) or nothing is left (a piece that is all rim).
+fn trim_at(
+    points: &[usize],
+    inside: &[bool],
+    checker: &CollisionChecker,
+    rim: f64,
+    ridge: f64,
+) -> Option<(Vec<usize>, usize)> {
+    let grid = JointGrid::EVALUATION;
     let clearance = |k: usize| checker.clearance(grid.point(k));
-    let mut kept = inside.clone();
+    let mut kept = inside.to_vec();
     let mut dropped: Vec<usize> = points
         .iter()
         .copied()
-        .filter(|&k| (next_to_outside(&inside, k) || on_limit(k)) && clearance(k) < TRIM)
+        .filter(|&k| (next_to_outside(inside, k) || on_limit(k)) && clearance(k) < rim)
         .collect();
     for &k in &dropped {
         kept[k] = false;
     }
     // A ridge of an obstacle thinner than the grid runs on past the rim between free points
-    // that it nearly touches: peel those ([`RIDGE`]) ring by ring from the new rim.
+    // that it nearly touches: peel those ring by ring from the new rim.
     for _ in 0..RIDGE_ROUNDS {
+        if ridge <= 0.0 {
+            break;
+        }
         // Only the new rim's neighbours can join it.
         let peel: Vec<usize> = points
             .iter()
             .copied()
-            .filter(|&k| kept[k] && next_to_outside(&kept, k) && clearance(k) < RIDGE)
+            .filter(|&k| kept[k] && next_to_outside(&kept, k) && clearance(k) < ridge)
             .collect();
         if peel.is_empty() {
             break;
@@ -103,41 +146,19 @@ pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>,
         dropped.extend(peel);
     }
     if dropped.is_empty() {
-        return (points.to_vec(), Trimmed::default());
+        return Some((points.to_vec(), 0));
     }
     // The largest 4-connected part of what is left (the free pieces of a C-space whose
     // colliding points are the ones not kept).
-    let mut outside: Vec<bool> = inside.iter().map(|&k| !k).collect();
-    for &k in &dropped {
-        outside[k] = true;
-    }
     let left = CSpace {
         grid,
-        collides: outside,
+        collides: kept.iter().map(|&k| !k).collect(),
     };
     let part = left
         .free_components()
         .into_iter()
         .next()
         .unwrap_or_default();
-    // A trim that splits the piece would lose a corridor and what lies behind it: keep the
-    // piece whole instead where the parts cut off are more than the trimmed rim itself, or
-    // where nothing would be left (a piece that is all rim).
     let lost = points.len() - part.len();
-    if part.is_empty() || lost > 2 * dropped.len() {
-        return (
-            points.to_vec(),
-            Trimmed {
-                dropped: 0,
-                undone: true,
-            },
-        );
-    }
-    (
-        part,
-        Trimmed {
-            dropped: lost,
-            undone: false,
-        },
-    )
+    (!part.is_empty() && lost <= 2 * dropped.len()).then_some((part, lost))
 }
