@@ -39,7 +39,13 @@ fn the_arena_of_a_lesson_link_runs_to_the_cores_table() {
     };
     let mut h = open_fragment(state, &fragment);
     let mut frames = 0;
-    while h.state().arena.summary().is_none_or(|s| s.done < s.queries) {
+    while h
+        .state()
+        .sections
+        .arena
+        .summary()
+        .is_none_or(|s| s.done < s.queries)
+    {
         h.step();
         frames += 1;
         assert!(frames < 2000, "the arena did not finish");
@@ -47,7 +53,13 @@ fn the_arena_of_a_lesson_link_runs_to_the_cores_table() {
     h.step();
     h.get_by_label("Arena: compare the planners");
     h.get_by_label("Copy table");
-    let got = h.state().arena.summary().expect("ran").table(false);
+    let got = h
+        .state()
+        .sections
+        .arena
+        .summary()
+        .expect("ran")
+        .table(false);
 
     let mask = scene.mask();
     let map = latentplan_core::model::shipped()

@@ -7,11 +7,9 @@ use egui_kittest::kittest::Queryable as _;
 use latentplan_app::doc::Doc;
 use latentplan_app::pipeline::Timings;
 use latentplan_app::plan::PlannerKind;
-use latentplan_app::views::gallery::GalleryView;
 use latentplan_app::views::joint::JointView;
 use latentplan_app::views::latent::LatentView;
-use latentplan_app::views::metrics::MetricsView;
-use latentplan_app::views::planning::PlanningView;
+use latentplan_app::views::section::Sections;
 use latentplan_app::views::workspace::WorkspaceView;
 use latentplan_harness::{JOINT, LATENT, WORKSPACE, builder, scene, settled_doc};
 
@@ -82,42 +80,42 @@ fn each_canvas_view_alone_matches_its_snapshot() {
     );
 }
 
+/// Every section of [`Sections`] alone, as the side panel draws it: `alone_NAME.png`. A new
+/// section gets its snapshot here without new test code.
 #[test]
 fn each_panel_section_alone_matches_its_snapshot() {
     let mut failures = Vec::new();
-    let (f, h) = snapshot(
-        "alone_planning",
-        PANEL,
-        (PlanningView, clutter()),
-        |ui, (view, doc)| view.ui(ui, doc),
-    );
-    failures.extend(f);
-    // The status line reports the exact check of the document's path.
-    assert!(
-        h.query_by_label_contains("Valid: the exact check finds no collision")
-            .is_some()
-    );
-    let (f, _) = snapshot(
-        "alone_gallery",
-        PANEL,
-        (GalleryView::default(), clutter()),
-        |ui, (view, doc)| view.ui(ui, doc),
-    );
-    failures.extend(f);
-    // The stage costs differ from run to run: the snapshot shows them zeroed.
-    let mut doc = clutter();
-    doc.pipe.timings = Timings::default();
-    let (f, h) = snapshot(
-        "alone_metrics",
-        PANEL,
-        (MetricsView, doc),
-        |ui, (view, doc)| view.ui(ui, doc, 16.0),
-    );
-    failures.extend(f);
-    assert!(
-        h.query_by_label_contains("IoU").is_some(),
-        "the metrics name the IoU"
-    );
+    let count = Sections::default().all().len();
+    for k in 0..count {
+        let mut sections = Sections::default();
+        // The frame time shown by the metrics, fixed.
+        sections.metrics.frame_ms = 16.0;
+        let name = sections.all()[k].name();
+        let mut doc = clutter();
+        if name == "metrics" {
+            // The stage costs differ from run to run: the snapshot shows them zeroed.
+            doc.pipe.timings = Timings::default();
+        }
+        let (f, h) = snapshot(
+            &format!("alone_{name}"),
+            PANEL,
+            (sections, doc),
+            move |ui, (sections, doc)| sections.all()[k].ui(ui, doc),
+        );
+        failures.extend(f);
+        match name {
+            // The status line reports the exact check of the document's path.
+            "planning" => assert!(
+                h.query_by_label_contains("Valid: the exact check finds no collision")
+                    .is_some()
+            ),
+            "metrics" => assert!(
+                h.query_by_label_contains("IoU").is_some(),
+                "the metrics name the IoU"
+            ),
+            _ => {}
+        }
+    }
     assert!(
         failures.is_empty(),
         "snapshots differ:\n{}",

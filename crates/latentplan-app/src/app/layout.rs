@@ -5,6 +5,7 @@ use egui::{Rect, RichText, Ui, Vec2, vec2};
 
 use crate::link::lesson::Panel;
 use crate::views::export::ExportAction;
+use crate::views::section::{Open, Section};
 
 use super::LatentPlanApp;
 
@@ -156,7 +157,6 @@ impl LatentPlanApp {
     }
 
     pub(super) fn controls(&mut self, ui: &mut Ui) -> Option<ExportAction> {
-        let mut action = None;
         if ui.ctx().content_rect().width() < super::NARROW {
             // The view options the narrow views' title rows leave out.
             ui.horizontal_wrapped(|ui| {
@@ -170,60 +170,59 @@ impl LatentPlanApp {
                 ui.checkbox(&mut self.latent.show_grid, "grid");
             });
         }
-        let shown = |p: Panel| !self.lesson.hides(p);
-        let (planning, replay) = (shown(Panel::Planning), shown(Panel::Replay));
-        if planning || replay {
-            egui::CollapsingHeader::new(RichText::new("Planning").strong())
-                .default_open(true)
-                .show(ui, |ui| {
-                    if planning {
-                        self.planning.ui(ui, &mut self.doc);
-                        ui.add_space(4.0);
-                    }
-                    if replay {
-                        crate::views::replay::controls(ui, &mut self.doc);
-                    }
-                });
-        }
-        let adapt = shown(Panel::Adapt);
-        if shown(Panel::Metrics) {
-            egui::CollapsingHeader::new(RichText::new("Metrics").strong())
-                .default_open(true)
-                .show(ui, |ui| {
-                    if adapt {
-                        self.metrics.adapt_ui(ui, &mut self.doc);
-                    }
-                    self.metrics.ui(ui, &self.doc, self.telemetry.frame_ms);
-                });
-        } else if adapt {
-            self.metrics.adapt_ui(ui, &mut self.doc);
-        }
-        if shown(Panel::Arena) {
-            egui::CollapsingHeader::new(RichText::new("Arena: compare the planners").strong())
-                .default_open(self.lesson.arena.is_some())
-                .show(ui, |ui| self.arena.ui(ui, &mut self.doc));
-        }
-        if shown(Panel::Gallery) {
-            egui::CollapsingHeader::new(RichText::new("Gallery: where the map fails").strong())
-                .default_open(false)
-                .show(ui, |ui| self.gallery.ui(ui, &mut self.doc));
-        }
-        if shown(Panel::Share) {
-            egui::CollapsingHeader::new(RichText::new("Share & export").strong())
-                .default_open(true)
-                .show(ui, |ui| {
-                    action = self.export.ui(ui, &mut self.doc);
-                });
-        }
-        if shown(Panel::Teach) {
-            let teach = egui::CollapsingHeader::new(RichText::new("How it works").strong())
-                .open(Some(self.state.teach_open))
-                .show(ui, |ui| self.teach.ui(ui));
-            if teach.header_response.clicked() {
-                self.state.teach_open = !self.state.teach_open;
+        self.sections.metrics.frame_ms = self.telemetry.frame_ms;
+        let Self {
+            doc,
+            lesson,
+            state,
+            sections,
+            ..
+        } = self;
+        let mut all = sections.all();
+        let mut rest = &mut all[..];
+        while let Some(first) = rest.first() {
+            // Neighbours under the same title share one header.
+            let title = first.header(lesson).title;
+            let n = rest
+                .iter()
+                .take_while(|s| s.header(lesson).title == title)
+                .count();
+            let (group, tail) = std::mem::take(&mut rest).split_at_mut(n);
+            rest = tail;
+            let mut shown: Vec<&mut dyn Section> = group
+                .iter_mut()
+                .filter(|s| !lesson.hides(s.panel()))
+                .map(|s| &mut **s)
+                .collect();
+            let Some(open) = shown
+                .iter()
+                .map(|s| s.header(lesson))
+                .find(|h| h.leads)
+                .map(|h| h.open)
+            else {
+                // Nothing that brings the header along: the rest shown bare.
+                for s in shown {
+                    s.ui(ui, doc);
+                    gap(ui, s.space_after());
+                }
+                continue;
+            };
+            let header = egui::CollapsingHeader::new(RichText::new(title).strong());
+            let header = match open {
+                Open::Initially(open) => header.default_open(open),
+                Open::Setting => header.open(Some(state.teach_open)),
+            };
+            let response = header.show(ui, |ui| {
+                for s in &mut shown {
+                    s.ui(ui, doc);
+                    gap(ui, s.space_after());
+                }
+            });
+            if open == Open::Setting && response.header_response.clicked() {
+                state.teach_open = !state.teach_open;
             }
         }
-        action
+        self.sections.export.action.take()
     }
 }
 
@@ -286,6 +285,13 @@ pub(super) fn view_layout(avail: Vec2, narrow: bool) -> Layout {
         Layout::Columns(a, right)
     } else {
         Layout::Row(row)
+    }
+}
+
+/// Room below a section, where it asks for some.
+fn gap(ui: &mut Ui, space: f32) {
+    if space > 0.0 {
+        ui.add_space(space);
     }
 }
 

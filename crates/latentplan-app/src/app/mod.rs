@@ -19,14 +19,10 @@ use crate::link;
 use crate::link::lesson::{self, Lesson, LessonWarning, TourStep};
 use crate::pipeline::Pipeline;
 use crate::platform::{self, now_ms};
-use crate::views::arena::ArenaView;
-use crate::views::export::{ExportAction, ExportView};
-use crate::views::gallery::GalleryView;
+use crate::views::export::ExportAction;
 use crate::views::joint::JointView;
 use crate::views::latent::LatentView;
-use crate::views::metrics::MetricsView;
-use crate::views::planning::PlanningView;
-use crate::views::teach::TeachView;
+use crate::views::section::Sections;
 use crate::views::workspace::WorkspaceView;
 
 use fragment::full_link;
@@ -47,13 +43,8 @@ pub struct LatentPlanApp {
     workspace: WorkspaceView,
     joint: JointView,
     latent: LatentView,
-    planning: PlanningView,
-    metrics: MetricsView,
-    teach: TeachView,
-    export: ExportView,
-    gallery: GalleryView,
-    /// The planner arena (public for tests that drive the app).
-    pub arena: ArenaView,
+    /// The side panel's sections (public for tests that drive the app, the arena's run).
+    pub sections: Sections,
     fragment_written: String,
     fragment_rev: u64,
     views_rect: Rect,
@@ -132,12 +123,7 @@ impl LatentPlanApp {
             workspace,
             joint,
             latent,
-            planning: PlanningView,
-            metrics: MetricsView,
-            teach: TeachView,
-            export: ExportView::default(),
-            gallery: GalleryView::default(),
-            arena: ArenaView::default(),
+            sections: Sections::default(),
             fragment_written: fragment.trim_start_matches('#').to_owned(),
             // A link that could not be read stays in the address bar until the first edit.
             fragment_rev: if kept_link { doc_revision } else { u64::MAX },
@@ -172,8 +158,8 @@ impl LatentPlanApp {
             self.doc.set_seed(seed);
         }
         if let Some(n) = lesson.arena {
-            self.arena.n = n;
-            self.arena.requested = true;
+            self.sections.arena.n = n;
+            self.sections.arena.requested = true;
         }
         if lesson.show.contains(&Show::Mesh) {
             self.joint.show_manifold = true;
@@ -216,7 +202,7 @@ impl LatentPlanApp {
         } else {
             12.0
         };
-        if self.arena.advance(&mut self.doc, budget) {
+        if self.sections.arena.advance(&mut self.doc, budget) {
             ctx.request_repaint();
         }
         if self.doc.update_obstacle_colours(budget) {
@@ -272,7 +258,7 @@ impl LatentPlanApp {
         }
         self.doc.begin_frame(ctx.input(|i| i.time));
         self.shortcuts(&ctx);
-        self.export.take_files(&ctx, &mut self.doc);
+        self.sections.export.take_files(&ctx, &mut self.doc);
         if cfg!(target_arch = "wasm32") && !self.doc.interacting() {
             self.follow_fragment();
         }

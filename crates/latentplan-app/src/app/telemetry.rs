@@ -173,10 +173,10 @@ impl LatentPlanApp {
             );
         }
         // The arena's frames, and its time once it is done.
-        if self.arena.running() {
+        if self.sections.arena.running() {
             self.telemetry.arena_frames.push(self.telemetry.frame_ms);
         } else if !self.telemetry.arena_frames.is_empty() {
-            if let Some((n, wall, planning)) = self.arena.finished() {
+            if let Some((n, wall, planning)) = self.sections.arena.finished() {
                 console::emit(
                     "LP_ARENA",
                     json!({"queries": n, "wall": wall, "planning": planning}),

@@ -11,7 +11,9 @@ use latentplan_core::arena::{Arena, DEFAULT_QUERIES, PAGE_MAX_QUERIES, Summary};
 use latentplan_core::latent::LatentMap;
 use latentplan_core::planner::PlanContext;
 
+use super::section::{Header, Open, Section};
 use crate::doc::{Doc, Level};
+use crate::link::lesson::{Lesson, Panel};
 use crate::platform::{self, now_ms};
 
 /// An arena being run or done, with the contexts it plans on (its own, so that edits of the
@@ -146,7 +148,7 @@ impl ArenaView {
     }
 
     /// The panel.
-    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+    fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
         ui.weak(
             "Every planner of the menu on seeded random start/goal pairs joined by free space, \
              on this scene: on the shipped map, and on the adapted one where it is shown. Valid \
@@ -317,6 +319,27 @@ fn quartiles(v: &[f64]) -> Option<[f64; 5]> {
         .find(|x| *x <= q3 + reach)
         .unwrap_or(q3);
     Some([low, q1, at(0.5), q3, high])
+}
+
+impl Section for ArenaView {
+    fn name(&self) -> &'static str {
+        "arena"
+    }
+
+    fn panel(&self) -> Panel {
+        Panel::Arena
+    }
+
+    fn header(&self, lesson: &Lesson) -> Header {
+        Header::new(
+            "Arena: compare the planners",
+            Open::Initially(lesson.arena.is_some()),
+        )
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        self.panel_ui(ui, doc);
+    }
 }
 
 #[cfg(test)]

@@ -5,8 +5,10 @@ use egui::Ui;
 use latentplan_core::Scene;
 use latentplan_core::kinematics;
 
+use super::section::{Header, Open, Section};
 use crate::doc::{Doc, End, Level};
-use crate::link::{self, lesson::Lesson};
+use crate::link;
+use crate::link::lesson::{Lesson, Panel};
 use crate::platform;
 
 /// What the export panel asks the app to do after the frame.
@@ -27,6 +29,8 @@ pub struct ExportView {
     lesson: Lesson,
     /// The last lesson link written.
     lesson_link: String,
+    /// What the panel asked for this frame, until the app takes it.
+    pub action: Option<ExportAction>,
 }
 
 /// A checkbox for each of `items`, ticked where `set` holds it.
@@ -110,8 +114,8 @@ impl ExportView {
         }
     }
 
-    /// Shows the panel; returns an action for the app.
-    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) -> Option<ExportAction> {
+    /// Shows the panel; what it asks the app to do goes to [`ExportView::action`].
+    fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
         let mut action = None;
         ui.horizontal_wrapped(|ui| {
             if ui.button("Copy share link").on_hover_text("The link holds the scene, start, goal and planner; opening it restores them exactly.").clicked() {
@@ -198,7 +202,9 @@ impl ExportView {
             }
         });
         ui.weak("Drop a scene .json anywhere to import it.");
-        action
+        if action.is_some() {
+            self.action = action;
+        }
     }
 
     /// Imports files from the picker and from drag-and-drop.
@@ -267,4 +273,22 @@ pub fn path_json(doc: &Doc) -> String {
         "scene": doc.full_scene().to_value(),
     });
     serde_json::to_string_pretty(&v).unwrap_or_default()
+}
+
+impl Section for ExportView {
+    fn name(&self) -> &'static str {
+        "export"
+    }
+
+    fn panel(&self) -> Panel {
+        Panel::Share
+    }
+
+    fn header(&self, _: &Lesson) -> Header {
+        Header::new("Share & export", Open::Initially(true))
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        self.panel_ui(ui, doc);
+    }
 }

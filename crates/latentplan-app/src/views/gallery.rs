@@ -5,7 +5,9 @@ use egui::{RichText, Ui};
 use latentplan_core::Scene;
 use latentplan_core::wild::{self, WildKind};
 
+use super::section::{Header, Open, Section};
 use crate::doc::{Doc, Level};
+use crate::link::lesson::{Lesson, Panel};
 use crate::pipeline::Adaptation;
 
 /// The seed of the wild scenes the gallery shows (the one `examples/wild/` was written with).
@@ -68,7 +70,7 @@ pub struct GalleryView {
 impl GalleryView {
     /// Shows the panel; a click loads an entry's scene, with a start and goal that need
     /// planning, and turns adaptation on.
-    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+    fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
         ui.weak(
             "Scenes unlike the training set, where the shipped map fails. Load one and watch \
              the latent view and the metrics: the shipped map is scored first, then adapted to \
@@ -137,6 +139,24 @@ impl GalleryView {
                 format!("gallery scene {index} has no connected start and goal"),
             ),
         }
+    }
+}
+
+impl Section for GalleryView {
+    fn name(&self) -> &'static str {
+        "gallery"
+    }
+
+    fn panel(&self) -> Panel {
+        Panel::Gallery
+    }
+
+    fn header(&self, _: &Lesson) -> Header {
+        Header::new("Gallery: where the map fails", Open::Initially(false))
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        self.panel_ui(ui, doc);
     }
 }
 

@@ -3,16 +3,25 @@
 
 use egui::Ui;
 
+use super::section::{Header, Open, Section};
 use crate::doc::Doc;
+use crate::link::lesson::{Lesson, Panel};
 use crate::pipeline::{Adaptation, ChartState, MapChoice};
 
 /// The metrics panel.
 #[derive(Debug, Default)]
-pub struct MetricsView;
+pub struct MetricsView {
+    /// The app's own time for the last frame (ms), shown in the last row.
+    pub frame_ms: f64,
+}
 
-impl MetricsView {
+/// The *Adapt to this scene* toggle (at the top of the metrics panel).
+#[derive(Debug, Default)]
+pub struct AdaptView;
+
+impl AdaptView {
     /// The *Adapt to this scene* toggle and how far adaptation got.
-    pub fn adapt_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+    fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
         let hint = "Fine-tune a copy of the generator on this scene's exact C-space (a few steps a \
                     frame once an edit ends): it moves generated poses and the joint segments \
                     between neighbouring latents out of the obstacles, spreads the map over the \
@@ -98,9 +107,12 @@ impl MetricsView {
             Adaptation::Off => {}
         }
     }
+}
 
+impl MetricsView {
     /// Shows the panel.
-    pub fn ui(&mut self, ui: &mut Ui, doc: &Doc, frame_ms: f64) {
+    fn panel_ui(&mut self, ui: &mut Ui, doc: &Doc) {
+        let frame_ms = self.frame_ms;
         let pipe = &doc.pipe;
         let adapted = match (pipe.adapted_shown(), pipe.adaptation) {
             (true, Adaptation::Done { .. }) => ", adapted to this scene",
@@ -156,6 +168,45 @@ fn row(ui: &mut Ui, name: &str, value: String, hint: &str) {
     ui.label(name).on_hover_text(hint);
     ui.monospace(value).on_hover_text(hint);
     ui.end_row();
+}
+
+impl Section for AdaptView {
+    fn name(&self) -> &'static str {
+        "adapt"
+    }
+
+    fn panel(&self) -> Panel {
+        Panel::Adapt
+    }
+
+    fn header(&self, _: &Lesson) -> Header {
+        Header {
+            leads: false,
+            ..Header::new("Metrics", Open::Initially(true))
+        }
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        self.panel_ui(ui, doc);
+    }
+}
+
+impl Section for MetricsView {
+    fn name(&self) -> &'static str {
+        "metrics"
+    }
+
+    fn panel(&self) -> Panel {
+        Panel::Metrics
+    }
+
+    fn header(&self, _: &Lesson) -> Header {
+        Header::new("Metrics", Open::Initially(true))
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        self.panel_ui(ui, doc);
+    }
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@ pub mod metrics;
 pub mod planning;
 pub mod predict;
 pub mod replay;
+pub mod section;
 pub mod teach;
 pub mod workspace;
 

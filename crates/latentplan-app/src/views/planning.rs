@@ -3,7 +3,9 @@
 use egui::{RichText, Ui};
 
 use super::Palette;
+use super::section::{Header, Open, Section};
 use crate::doc::{Doc, End, path_fraction};
+use crate::link::lesson::{Lesson, Panel};
 use crate::plan::{Criterion, CriterionText, PlannerKind};
 use latentplan_core::planner::Violation;
 
@@ -13,7 +15,7 @@ pub struct PlanningView;
 
 impl PlanningView {
     /// Shows the panel.
-    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+    fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
         let pal = Palette::of(ui);
         egui::Grid::new("planner-grid")
             .num_columns(2)
@@ -264,4 +266,26 @@ fn replan_ui(ui: &mut Ui, doc: &mut Doc) {
              the planner's own first path, leaks and all.",
         );
     doc.options_mut().replan = replan;
+}
+
+impl Section for PlanningView {
+    fn name(&self) -> &'static str {
+        "planning"
+    }
+
+    fn panel(&self) -> Panel {
+        Panel::Planning
+    }
+
+    fn header(&self, _: &Lesson) -> Header {
+        Header::new("Planning", Open::Initially(true))
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        self.panel_ui(ui, doc);
+    }
+
+    fn space_after(&self) -> f32 {
+        4.0
+    }
 }

@@ -6,8 +6,11 @@ use egui::{Color32, Mesh, Rect, Stroke, vec2};
 use glam::DVec2;
 use latentplan_core::planner::{PointState, Step, TracePoint};
 
+use super::section::{Header, Open, Section};
 use super::{Canvas, Palette};
+use crate::doc::Doc;
 use crate::doc::Replay;
+use crate::link::lesson::{Lesson, Panel};
 
 /// The colour of A*'s open list (nodes reached, not yet expanded).
 pub const OPEN: Color32 = Color32::from_rgb(190, 120, 255);
@@ -78,7 +81,10 @@ pub fn paint(
 
 /// The replay controls (in the planning panel): a button that records the search, then play,
 /// step by one node or ten, to the end, speed, scrub, the counts so far and a legend.
-pub fn controls(ui: &mut egui::Ui, doc: &mut crate::doc::Doc) {
+#[derive(Debug, Default)]
+pub struct ReplayView;
+
+fn controls(ui: &mut egui::Ui, doc: &mut crate::doc::Doc) {
     let pal = Palette::of(ui);
     let Some(r) = doc.replay.as_mut() else {
         if ui
@@ -219,4 +225,22 @@ fn summary(ui: &mut egui::Ui, r: &Replay, pal: &Palette) {
         }
         ui.colored_label(pal.collision, "collides");
     });
+}
+
+impl Section for ReplayView {
+    fn name(&self) -> &'static str {
+        "replay"
+    }
+
+    fn panel(&self) -> Panel {
+        Panel::Replay
+    }
+
+    fn header(&self, _: &Lesson) -> Header {
+        Header::new("Planning", Open::Initially(true))
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, doc: &mut Doc) {
+        controls(ui, doc);
+    }
 }

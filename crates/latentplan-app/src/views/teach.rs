@@ -1,5 +1,8 @@
 //! A short explanation of the method in plain words, and the keyboard shortcuts.
 
+use super::section::{Header, Open, Section};
+use crate::doc::Doc;
+use crate::link::lesson::{Lesson, Panel};
 use egui::Ui;
 
 /// The teaching panel.
@@ -51,7 +54,7 @@ const KEYS: [(&str, &str); 11] = [
 
 impl TeachView {
     /// Shows the panel.
-    pub fn ui(&mut self, ui: &mut Ui) {
+    fn panel_ui(&mut self, ui: &mut Ui) {
         for (head, body) in STEPS {
             ui.strong(head);
             ui.label(body);
@@ -67,5 +70,23 @@ impl TeachView {
                 ui.end_row();
             }
         });
+    }
+}
+
+impl Section for TeachView {
+    fn name(&self) -> &'static str {
+        "teach"
+    }
+
+    fn panel(&self) -> Panel {
+        Panel::Teach
+    }
+
+    fn header(&self, _: &Lesson) -> Header {
+        Header::new("How it works", Open::Setting)
+    }
+
+    fn ui(&mut self, ui: &mut Ui, _: &mut Doc) {
+        self.panel_ui(ui);
     }
 }
