@@ -7,10 +7,7 @@ use egui_kittest::kittest::Queryable as _;
 use latentplan_app::doc::Doc;
 use latentplan_app::pipeline::Timings;
 use latentplan_app::plan::PlannerKind;
-use latentplan_app::views::joint::JointView;
-use latentplan_app::views::latent::LatentView;
-use latentplan_app::views::section::Sections;
-use latentplan_app::views::workspace::WorkspaceView;
+use latentplan_app::views::section::{Sections, canvases};
 use latentplan_harness::{JOINT, LATENT, WORKSPACE, builder, scene, settled_doc};
 
 /// A canvas view's size: the box its `ui` fills.
@@ -36,42 +33,31 @@ fn clutter() -> Doc {
     settled_doc(&scene("clutter"), PlannerKind::LatentAstar)
 }
 
+/// Every canvas of [`canvases`] alone: `alone_NAME.png`, and found by its accessibility label.
 #[test]
 fn each_canvas_view_alone_matches_its_snapshot() {
     let max = Vec2::from(CANVAS);
     let mut failures = Vec::new();
-    let (f, h) = snapshot(
-        "alone_workspace",
-        CANVAS,
-        (WorkspaceView::default(), clutter()),
-        move |ui, (view, doc)| view.ui(ui, doc, max),
-    );
-    failures.extend(f);
-    assert!(
-        h.query_by_label(WORKSPACE).is_some(),
-        "the workspace labels itself"
-    );
-    let (f, h) = snapshot(
-        "alone_joint",
-        CANVAS,
-        (JointView::new(), clutter()),
-        move |ui, (view, doc)| view.ui(ui, doc, max),
-    );
-    failures.extend(f);
-    assert!(
-        h.query_by_label(JOINT).is_some(),
-        "the joint view labels itself"
-    );
-    let (f, h) = snapshot(
-        "alone_latent",
-        CANVAS,
-        (LatentView::new(), clutter()),
-        move |ui, (view, doc)| view.ui(ui, doc, max),
-    );
-    failures.extend(f);
-    assert!(
-        h.query_by_label(LATENT).is_some(),
-        "the latent view labels itself"
+    let mut labels = Vec::new();
+    for view in canvases() {
+        let (name, label) = (view.name(), view.label());
+        let (f, h) = snapshot(
+            &format!("alone_{name}"),
+            CANVAS,
+            (view, clutter()),
+            move |ui, (view, doc)| view.ui(ui, doc, max),
+        );
+        failures.extend(f);
+        assert!(
+            h.query_by_label(label).is_some(),
+            "{name} labels itself {label:?}"
+        );
+        labels.push(label);
+    }
+    assert_eq!(
+        labels,
+        [WORKSPACE, JOINT, LATENT],
+        "the harness finds the views by these labels"
     );
     assert!(
         failures.is_empty(),

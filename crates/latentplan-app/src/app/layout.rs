@@ -5,7 +5,7 @@ use egui::{Rect, RichText, Ui, Vec2, vec2};
 
 use crate::link::lesson::Panel;
 use crate::views::export::ExportAction;
-use crate::views::section::{Open, Section};
+use crate::views::section::{CanvasView as _, Open, Section};
 
 use super::LatentPlanApp;
 

@@ -9,8 +9,12 @@ use latentplan_core::kinematics::{THETA1_MAX, THETA1_MIN, THETA2_MAX, THETA2_MIN
 use latentplan_core::latent;
 
 use super::predict::Prediction;
+use super::section::CanvasView;
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, handle_rects, latent_color};
 use crate::doc::{Doc, End, Hover, ViewId};
+
+/// The canvas's accessibility label.
+pub const LABEL: &str = "Joint space view";
 
 /// What the raster depends on: the C-space, map and samples revisions, the *generated* toggle,
 /// the theme, the prediction sketch's revision and whether it is revealed, and how many
@@ -66,9 +70,9 @@ impl JointView {
     }
 
     /// Shows the view in a box of at most `max`.
-    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
+    fn canvas_ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
         let pal = Palette::of(ui);
-        let c = canvas(ui, "Joint space view", WORLD_X, WORLD_Y, max);
+        let c = canvas(ui, LABEL, WORLD_X, WORLD_Y, max);
         self.last_rect = Some(c.response.rect);
         self.interact(&c, doc);
         if let Some(p) = c.hover_world()
@@ -357,6 +361,20 @@ fn paint_ticks(c: &Canvas, pal: &Palette, taken: &[egui::Rect]) {
             &format!("{t2:.0}°"),
             taken,
         );
+    }
+}
+
+impl CanvasView for JointView {
+    fn name(&self) -> &'static str {
+        "joint"
+    }
+
+    fn label(&self) -> &'static str {
+        LABEL
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
+        self.canvas_ui(ui, doc, max);
     }
 }
 

@@ -4,9 +4,13 @@
 use egui::{Color32, ColorImage, Pos2, Stroke, TextureHandle, Ui, Vec2, pos2};
 use glam::DVec2;
 
+use super::section::CanvasView;
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle, latent_color};
 use crate::doc::{Doc, End, Hover, ViewId};
 use crate::plan::PlannerKind;
+
+/// The canvas's accessibility label.
+pub const LABEL: &str = "Latent space view";
 
 /// The latent view.
 #[derive(Default)]
@@ -38,9 +42,9 @@ impl LatentView {
     }
 
     /// Shows the view in a box of at most `max`.
-    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
+    fn canvas_ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
         let pal = Palette::of(ui);
-        let c = canvas(ui, "Latent space view", (0.0, 1.0), (0.0, 1.0), max);
+        let c = canvas(ui, LABEL, (0.0, 1.0), (0.0, 1.0), max);
         self.last_rect = Some(c.response.rect);
         self.interact(&c, doc);
         if let Some(z) = c.hover_world()
@@ -296,5 +300,19 @@ impl LatentView {
                 p.circle_stroke(at, 6.0, Stroke::new(2.0, Color32::WHITE));
             }
         }
+    }
+}
+
+impl CanvasView for LatentView {
+    fn name(&self) -> &'static str {
+        "latent"
+    }
+
+    fn label(&self) -> &'static str {
+        LABEL
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
+        self.canvas_ui(ui, doc, max);
     }
 }

@@ -5,15 +5,18 @@
 
 use std::any::Any;
 
-use egui::Ui;
+use egui::{Ui, Vec2};
 
 use super::arena::ArenaView;
 use super::export::ExportView;
 use super::gallery::GalleryView;
+use super::joint::JointView;
+use super::latent::LatentView;
 use super::metrics::{AdaptView, MetricsView};
 use super::planning::PlanningView;
 use super::replay::ReplayView;
 use super::teach::TeachView;
+use super::workspace::WorkspaceView;
 use crate::doc::Doc;
 use crate::link::lesson::{Lesson, Panel};
 
@@ -68,6 +71,28 @@ pub enum Open {
     /// Open as the app's settings say (the *How it works* text, which the toolbar's help
     /// button opens and closes too).
     Setting,
+}
+
+/// One of the three canvases (workspace, joint space, latent square), drawn in a box of
+/// `max` under the title row the app gives it.
+pub trait CanvasView: Any {
+    /// A short name, unique among the canvases (`alone_NAME.png` is its snapshot).
+    fn name(&self) -> &'static str;
+
+    /// Its accessibility label (how tests and screen readers find it).
+    fn label(&self) -> &'static str;
+
+    /// Draws it over the document, as large as fits `max`.
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2);
+}
+
+/// The canvases as the app opens them, in the layout's order.
+pub fn canvases() -> [Box<dyn CanvasView>; 3] {
+    [
+        Box::new(WorkspaceView::default()),
+        Box::new(JointView::new()),
+        Box::new(LatentView::new()),
+    ]
 }
 
 /// The side panel's sections, one of each, in the order the panel shows them.

@@ -8,8 +8,12 @@ use latentplan_core::mask::{self, X_MAX, X_MIN, Y_MAX, Y_MIN};
 use latentplan_core::scene::Shape;
 use serde::{Deserialize, Serialize};
 
+use super::section::CanvasView;
 use super::{Canvas, HANDLE_HIT, Palette, canvas, cross, handle};
 use crate::doc::{Doc, End, Hover, ViewId};
+
+/// The canvas's accessibility label.
+pub const LABEL: &str = "Workspace view";
 
 mod paint;
 
@@ -124,9 +128,9 @@ impl WorkspaceView {
     }
 
     /// Shows the view in a box of at most `max`.
-    pub fn ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
+    fn canvas_ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
         let pal = Palette::of(ui);
-        let c = canvas(ui, "Workspace view", WORLD_X, WORLD_Y, max);
+        let c = canvas(ui, LABEL, WORLD_X, WORLD_Y, max);
         self.last_rect = Some(c.response.rect);
         if self
             .selected
@@ -350,5 +354,19 @@ fn shape_at(shapes: &[Shape], p: DVec2) -> Option<usize> {
 fn paint_cell(doc: &mut Doc, p: DVec2, value: bool) {
     if let Some(cell) = mask::cell_at(p) {
         doc.set_cell(cell, value);
+    }
+}
+
+impl CanvasView for WorkspaceView {
+    fn name(&self) -> &'static str {
+        "workspace"
+    }
+
+    fn label(&self) -> &'static str {
+        LABEL
+    }
+
+    fn ui(&mut self, ui: &mut Ui, doc: &mut Doc, max: Vec2) {
+        self.canvas_ui(ui, doc, max);
     }
 }
