@@ -7,12 +7,7 @@ use egui_kittest::kittest::Queryable as _;
 use latentplan_app::doc::Doc;
 use latentplan_app::pipeline::Timings;
 use latentplan_app::plan::PlannerKind;
-use latentplan_app::views::gallery::GalleryView;
-use latentplan_app::views::joint::JointView;
-use latentplan_app::views::latent::LatentView;
-use latentplan_app::views::metrics::MetricsView;
-use latentplan_app::views::planning::PlanningView;
-use latentplan_app::views::workspace::WorkspaceView;
+use latentplan_app::views::section::{Sections, canvases};
 use latentplan_harness::{JOINT, LATENT, WORKSPACE, builder, scene, settled_doc};
 
 /// A canvas view's size: the box its `ui` fills.
@@ -38,42 +33,31 @@ fn clutter() -> Doc {
     settled_doc(&scene("clutter"), PlannerKind::LatentAstar)
 }
 
+/// Every canvas of [`canvases`] alone: `alone_NAME.png`, and found by its accessibility label.
 #[test]
 fn each_canvas_view_alone_matches_its_snapshot() {
     let max = Vec2::from(CANVAS);
     let mut failures = Vec::new();
-    let (f, h) = snapshot(
-        "alone_workspace",
-        CANVAS,
-        (WorkspaceView::default(), clutter()),
-        move |ui, (view, doc)| view.ui(ui, doc, max),
-    );
-    failures.extend(f);
-    assert!(
-        h.query_by_label(WORKSPACE).is_some(),
-        "the workspace labels itself"
-    );
-    let (f, h) = snapshot(
-        "alone_joint",
-        CANVAS,
-        (JointView::new(), clutter()),
-        move |ui, (view, doc)| view.ui(ui, doc, max),
-    );
-    failures.extend(f);
-    assert!(
-        h.query_by_label(JOINT).is_some(),
-        "the joint view labels itself"
-    );
-    let (f, h) = snapshot(
-        "alone_latent",
-        CANVAS,
-        (LatentView::new(), clutter()),
-        move |ui, (view, doc)| view.ui(ui, doc, max),
-    );
-    failures.extend(f);
-    assert!(
-        h.query_by_label(LATENT).is_some(),
-        "the latent view labels itself"
+    let mut labels = Vec::new();
+    for view in canvases() {
+        let (name, label) = (view.name(), view.label());
+        let (f, h) = snapshot(
+            &format!("alone_{name}"),
+            CANVAS,
+            (view, clutter()),
+            move |ui, (view, doc)| view.ui(ui, doc, max),
+        );
+        failures.extend(f);
+        assert!(
+            h.query_by_label(label).is_some(),
+            "{name} labels itself {label:?}"
+        );
+        labels.push(label);
+    }
+    assert_eq!(
+        labels,
+        [WORKSPACE, JOINT, LATENT],
+        "the harness finds the views by these labels"
     );
     assert!(
         failures.is_empty(),
@@ -82,42 +66,42 @@ fn each_canvas_view_alone_matches_its_snapshot() {
     );
 }
 
+/// Every section of [`Sections`] alone, as the side panel draws it: `alone_NAME.png`. A new
+/// section gets its snapshot here without new test code.
 #[test]
 fn each_panel_section_alone_matches_its_snapshot() {
     let mut failures = Vec::new();
-    let (f, h) = snapshot(
-        "alone_planning",
-        PANEL,
-        (PlanningView, clutter()),
-        |ui, (view, doc)| view.ui(ui, doc),
-    );
-    failures.extend(f);
-    // The status line reports the exact check of the document's path.
-    assert!(
-        h.query_by_label_contains("Valid: the exact check finds no collision")
-            .is_some()
-    );
-    let (f, _) = snapshot(
-        "alone_gallery",
-        PANEL,
-        (GalleryView::default(), clutter()),
-        |ui, (view, doc)| view.ui(ui, doc),
-    );
-    failures.extend(f);
-    // The stage costs differ from run to run: the snapshot shows them zeroed.
-    let mut doc = clutter();
-    doc.pipe.timings = Timings::default();
-    let (f, h) = snapshot(
-        "alone_metrics",
-        PANEL,
-        (MetricsView, doc),
-        |ui, (view, doc)| view.ui(ui, doc, 16.0),
-    );
-    failures.extend(f);
-    assert!(
-        h.query_by_label_contains("IoU").is_some(),
-        "the metrics name the IoU"
-    );
+    let count = Sections::default().all().len();
+    for k in 0..count {
+        let mut sections = Sections::default();
+        // The frame time shown by the metrics, fixed.
+        sections.metrics.frame_ms = 16.0;
+        let name = sections.all()[k].name();
+        let mut doc = clutter();
+        if name == "metrics" {
+            // The stage costs differ from run to run: the snapshot shows them zeroed.
+            doc.pipe.timings = Timings::default();
+        }
+        let (f, h) = snapshot(
+            &format!("alone_{name}"),
+            PANEL,
+            (sections, doc),
+            move |ui, (sections, doc)| sections.all()[k].ui(ui, doc),
+        );
+        failures.extend(f);
+        match name {
+            // The status line reports the exact check of the document's path.
+            "planning" => assert!(
+                h.query_by_label_contains("Valid: the exact check finds no collision")
+                    .is_some()
+            ),
+            "metrics" => assert!(
+                h.query_by_label_contains("IoU").is_some(),
+                "the metrics name the IoU"
+            ),
+            _ => {}
+        }
+    }
     assert!(
         failures.is_empty(),
         "snapshots differ:\n{}",
