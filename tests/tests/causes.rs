@@ -48,6 +48,7 @@ fn each_obstacle_colours_its_c_space_and_hover_links_the_views() {
         h.step();
         if h.state()
             .doc
+            .pipe
             .obstacle_colours
             .as_ref()
             .is_some_and(|c| c.causes.is_done())
@@ -56,7 +57,13 @@ fn each_obstacle_colours_its_c_space_and_hover_links_the_views() {
         }
     }
     assert!(h.state().doc.colour_by_obstacle(), "the toggle is on");
-    let colours = h.state().doc.obstacle_colours.clone().expect("computed");
+    let colours = h
+        .state()
+        .doc
+        .pipe
+        .obstacle_colours
+        .clone()
+        .expect("computed");
     assert_eq!(
         colours.causes.regions.len(),
         3,

@@ -21,7 +21,7 @@ fn a_mesh_cell_hovered_in_the_latent_square_lights_in_every_view() {
     h.get_by_label("mesh").click();
     h.step();
     h.step();
-    assert!(h.state().doc.manifold.is_some(), "the mesh is on");
+    assert!(h.state().doc.pipe.manifold.is_some(), "the mesh is on");
     let z = DVec2::new(0.62, 0.38);
     let lv = ViewMap::of(&h, LATENT);
     h.event(Event::PointerMoved(lv.pos(z.x, z.y)));

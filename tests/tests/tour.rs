@@ -92,7 +92,10 @@ fn a_lesson_link_hides_what_it_names_and_fixes_the_seed() {
     ));
     let app = h.state();
     assert_eq!(app.doc.seed(), 7);
-    assert!(app.doc.manifold.is_some(), "show=mesh turns the mesh on");
+    assert!(
+        app.doc.pipe.manifold.is_some(),
+        "show=mesh turns the mesh on"
+    );
     assert!(
         app.doc.colour_by_obstacle(),
         "show=obstacles colours by obstacle"

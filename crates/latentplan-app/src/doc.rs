@@ -82,7 +82,7 @@ pub enum ViewId {
 /// only through its commands, which record undo steps and mark the edit themselves; the
 /// options the scene is planned and shown with, the pointer and the messages, set through
 /// theirs; and the state the views share (the derived [`Pipeline`], playback, the replay and
-/// the views' derived overlays).
+/// the overlays derived for the views, which the pipeline owns).
 ///
 /// A command outside a gesture is one undo step. Between [`Doc::begin_gesture`] and
 /// [`Doc::end_gesture`] (a drag), every command together is one undo step, recorded at the
@@ -106,16 +106,12 @@ pub struct Doc {
     pub replay: Option<Replay>,
     /// A link asked for the replay: it opens once the map is ready.
     replay_requested: bool,
-    /// The latent square's grid bent through the map, while the mesh is shown.
-    pub manifold: Option<crate::pipeline::manifold::Manifold>,
     /// The mesh cell under the pointer in the previous frame (any view).
     manifold_hover: Option<usize>,
     /// The mesh cell under the pointer this frame.
     manifold_hover_next: Option<usize>,
     /// Colour the C-space obstacles by the obstacle that causes them.
     colour_by_obstacle: bool,
-    /// Their causes, while colouring by obstacle.
-    pub obstacle_colours: Option<crate::pipeline::causes::ObstacleColours>,
     /// The obstacle region under the pointer in the previous frame (workspace or joint view).
     region_hover: Option<usize>,
     /// The region under the pointer this frame.
@@ -153,11 +149,9 @@ impl Doc {
             anim: Animation::default(),
             replay: None,
             replay_requested: false,
-            manifold: None,
             manifold_hover: None,
             manifold_hover_next: None,
             colour_by_obstacle: false,
-            obstacle_colours: None,
             region_hover: None,
             region_hover_next: None,
             interacting: false,
@@ -269,11 +263,11 @@ impl Doc {
     /// have work.
     pub fn update_obstacle_colours(&mut self, budget_ms: f64) -> bool {
         if !self.colour_by_obstacle {
-            self.obstacle_colours = None;
+            self.pipe.obstacle_colours = None;
             return false;
         }
         crate::pipeline::causes::ObstacleColours::update(
-            &mut self.obstacle_colours,
+            &mut self.pipe.obstacle_colours,
             &self.scene,
             self.pipe.cspace_rev,
             budget_ms,

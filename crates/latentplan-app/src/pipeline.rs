@@ -141,6 +141,10 @@ pub struct Pipeline {
     pub timings: Timings,
     /// Measured cost of mapping a latent and checking its configuration (ms), for scheduling.
     per_latent_ms: Option<f64>,
+    /// The latent square's grid bent through the map, while the mesh is shown.
+    pub manifold: Option<manifold::Manifold>,
+    /// The C-space obstacles' causes, while colouring by obstacle.
+    pub obstacle_colours: Option<causes::ObstacleColours>,
 }
 
 impl Pipeline {
@@ -188,6 +192,8 @@ impl Pipeline {
             path_rev: 0,
             timings: Timings::default(),
             per_latent_ms: None,
+            manifold: None,
+            obstacle_colours: None,
         }
     }
 

@@ -189,7 +189,7 @@ impl LatentPlanApp {
             );
         }
         // Frames with the mesh shown, sixty at a time.
-        if self.doc.manifold.is_some() {
+        if self.doc.pipe.manifold.is_some() {
             self.telemetry.mesh_frames.push(self.telemetry.frame_ms);
             if self.telemetry.mesh_frames.len() >= 60 {
                 log_times("LP_MESH_FRAMES", "frames", &mut self.telemetry.mesh_frames);

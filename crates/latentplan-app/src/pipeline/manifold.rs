@@ -40,6 +40,16 @@ pub struct Manifold {
     pub mean_area: f64,
 }
 
+impl super::Pipeline {
+    /// The mesh of the map shown, remade when the map or the C-space changed since it was made
+    /// (while the mesh is shown).
+    pub fn update_manifold(&mut self) {
+        let mut manifold = self.manifold.take().unwrap_or_default();
+        manifold.update(self.map(), self.checker(), (self.map_rev, self.cspace_rev));
+        self.manifold = Some(manifold);
+    }
+}
+
 impl Manifold {
     /// The bent grid of `map` on the scene of `checker`.
     pub fn of(map: &dyn LatentMap, checker: &CollisionChecker) -> Manifold {

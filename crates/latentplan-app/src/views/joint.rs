@@ -87,7 +87,7 @@ impl JointView {
                 z: doc.pipe.latent_of_fast(q),
                 view: ViewId::Joint,
             });
-            if let Some(c) = &doc.obstacle_colours {
+            if let Some(c) = &doc.pipe.obstacle_colours {
                 let region = c.causes.cause(JointGrid::EVALUATION.nearest_index(q));
                 doc.set_region_hover(region);
             }
@@ -95,18 +95,13 @@ impl JointView {
         if ui.is_rect_visible(c.response.rect) {
             self.update_texture(ui, doc, &pal);
             if self.show_manifold && !self.predicting() {
-                let pipe = &doc.pipe;
-                doc.manifold.get_or_insert_with(Default::default).update(
-                    pipe.map(),
-                    pipe.checker(),
-                    (pipe.map_rev, pipe.cspace_rev),
-                );
-                if let (Some(m), Some(p)) = (&doc.manifold, c.hover_world()) {
+                doc.pipe.update_manifold();
+                if let (Some(m), Some(p)) = (&doc.pipe.manifold, c.hover_world()) {
                     let cell = m.cell_at(p, |q| q);
                     doc.set_manifold_hover(cell);
                 }
             } else {
-                doc.manifold = None;
+                doc.pipe.manifold = None;
             }
             self.paint(&c, doc, &pal);
         }
@@ -155,7 +150,7 @@ impl JointView {
             self.show_generated,
             ui.visuals().dark_mode,
             self.predict.as_ref().map(|p| (p.rev, p.revealed)),
-            doc.obstacle_colours.as_ref().map(|c| c.causes.done()),
+            doc.pipe.obstacle_colours.as_ref().map(|c| c.causes.done()),
         );
         if self.texture_key == Some(key) && self.texture.is_some() {
             return;
@@ -165,7 +160,7 @@ impl JointView {
         let (w, h) = (grid.n1, grid.n2);
         let mut pixels = vec![pal.bg; w * h];
         let at = |i: usize, j: usize| (h - 1 - j) * w + i;
-        let causes = doc.obstacle_colours.as_ref().map(|c| &c.causes);
+        let causes = doc.pipe.obstacle_colours.as_ref().map(|c| &c.causes);
         for i in 0..w {
             for j in 0..h {
                 if doc.pipe.cspace().at(i, j) && !hidden {
@@ -219,13 +214,13 @@ impl JointView {
         let p = &c.painter;
         let rect = c.response.rect;
         super::paint_texture(p, self.texture.as_ref(), rect);
-        if let Some(m) = doc.manifold.as_ref().filter(|_| !self.predicting()) {
+        if let Some(m) = doc.pipe.manifold.as_ref().filter(|_| !self.predicting()) {
             m.paint(c, pal, |q| q, true);
             if let Some(i) = doc.manifold_hover() {
                 m.paint_cell(c, i, pal.goal, |q| q);
             }
         }
-        if let (Some(colours), Some(r)) = (&doc.obstacle_colours, doc.region_hover()) {
+        if let (Some(colours), Some(r)) = (&doc.pipe.obstacle_colours, doc.region_hover()) {
             colours.paint_region(c, r);
             super::plate_text(
                 p,

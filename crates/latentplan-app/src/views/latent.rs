@@ -56,7 +56,7 @@ impl LatentView {
                 z,
                 view: ViewId::Latent,
             });
-            if doc.manifold.is_some() {
+            if doc.pipe.manifold.is_some() {
                 doc.set_manifold_hover(Some(crate::pipeline::manifold::Manifold::cell_of_latent(
                     z,
                 )));
@@ -217,7 +217,7 @@ impl LatentView {
         }
         Self::paint_chart_border(c, doc, pal);
         Self::paint_replay(c, doc, pal);
-        if let (Some(_), Some(i)) = (&doc.manifold, doc.manifold_hover()) {
+        if let (Some(_), Some(i)) = (&doc.pipe.manifold, doc.manifold_hover()) {
             let (lo, hi) = crate::pipeline::manifold::Manifold::latent_box(i);
             p.rect_stroke(
                 c.rect(lo, hi),

@@ -139,11 +139,11 @@ impl WorkspaceView {
             self.selected = None;
         }
         self.interact(&c, doc);
-        if let (Some(p), Some(m)) = (c.hover_world(), &doc.manifold) {
+        if let (Some(p), Some(m)) = (c.hover_world(), &doc.pipe.manifold) {
             let cell = m.cell_at(p, |q| kinematics::forward(q).tip);
             doc.set_manifold_hover(cell);
         }
-        if let (Some(p), Some(colours)) = (c.hover_world(), &doc.obstacle_colours) {
+        if let (Some(p), Some(colours)) = (c.hover_world(), &doc.pipe.obstacle_colours) {
             let region = shape_at(&doc.scene().obstacles, p)
                 .and_then(|i| colours.region_of_shape(i))
                 .or_else(|| mask::cell_at(p).and_then(|cell| colours.region_of_cell(cell)));

@@ -17,7 +17,7 @@ impl WorkspaceView {
         p.rect_filled(c.response.rect, 0.0, pal.bg);
         // Cells and grid.
         let mask = doc.scene().mask();
-        let colours = doc.obstacle_colours.as_ref();
+        let colours = doc.pipe.obstacle_colours.as_ref();
         for (r, col) in mask.occupied() {
             let b = mask::cell_box(r, col);
             let fill = match colours.and_then(|c| c.region_of_cell((r, col))) {
@@ -107,7 +107,7 @@ impl WorkspaceView {
 
     pub(super) fn paint_arms(&self, c: &Canvas, doc: &Doc, pal: &Palette) {
         let p = &c.painter;
-        if let Some(m) = &doc.manifold {
+        if let Some(m) = &doc.pipe.manifold {
             let tip = |q: Joints| kinematics::forward(q).tip;
             m.paint(c, pal, tip, false);
             if let Some(i) = doc.manifold_hover() {
