@@ -12,8 +12,9 @@
 //! 1. *mesh*: the piece's 1° grid points as pixels, four triangles each; a disk with one
 //!    boundary loop (where the 1° grid sees an obstacle as an island, a chain of pixels from it
 //!    to the boundary is cut away, and counted). The rim's points that an obstacle nearly
-//!    touches (clearance below [`TRIM`]) are left out first, where that does not cut the piece
-//!    apart: an obstacle's tip or thin ridge between them would otherwise lie under latents.
+//!    touches (clearance below [`TRIM`], on a joint limit too, then a ridge's points below
+//!    [`RIDGE`]) are left out first, by the strongest trim that does not cut the piece apart:
+//!    an obstacle's tip or thin ridge between them would otherwise lie under latents.
 //! 2. *margin*: the boundary loop pulled into the exact free space (clearance
 //!    [`CLEARANCE`], every loop segment free by the continuous check).
 //! 3. *harmonic*: the loop laid along the square's perimeter by arc length between four
@@ -43,7 +44,7 @@ use crate::latent::LatentMap;
 use crate::mask::Mask;
 
 pub use margin::CLEARANCE;
-pub use trim::TRIM;
+pub use trim::{RIDGE, TRIM};
 
 /// Rounds of density equalisation (the cartogram flow of step 4).
 pub const EQUALISE_ROUNDS: usize = 6;
@@ -85,11 +86,8 @@ pub struct ChartStats {
     pub interior_moved: usize,
     /// Piece points left out of the mesh because an obstacle nearly touches them ([`TRIM`]).
     pub trimmed: usize,
-    /// Whether the trim was undone because every level of it would have cut off part of the
-    /// piece.
-    pub trim_undone: bool,
     /// How many times the trim was weakened so as not to cut off part of the piece (0: the
-    /// full trim).
+    /// full trim; [`ChartStats::trim_undone`]: none kept, the piece whole).
     pub trim_level: usize,
     /// Density-equalisation rounds taken.
     pub equalise_rounds: usize,
@@ -102,6 +100,12 @@ pub struct ChartStats {
 }
 
 impl ChartStats {
+    /// Whether the trim was undone because every level of it would have cut off part of the
+    /// piece.
+    pub fn trim_undone(&self) -> bool {
+        self.trim_level == trim::UNDONE
+    }
+
     /// Total milliseconds to build.
     pub fn total_millis(&self) -> f64 {
         self.millis.iter().sum()
@@ -205,7 +209,6 @@ impl Chart {
             colliding_boundary_segments: pulled.colliding_segments,
             interior_moved: pulled.interior_moved,
             trimmed: trimmed.dropped,
-            trim_undone: trimmed.undone,
             trim_level: trimmed.level,
             equalise_rounds: equalised.rounds,
             equalise_share: equalised.shares.iter().product(),

@@ -122,7 +122,7 @@ fn the_trim_drops_only_nearly_touched_rim_points_and_keeps_the_piece_in_one_part
         let piece = cspace.target_piece(None).expect("free space");
         let (points, trimmed) = super::trim::trim(&piece.points, &checker);
         assert_eq!(points.len() + trimmed.dropped, piece.points.len());
-        if trimmed.undone {
+        if trimmed.level == super::trim::UNDONE {
             assert_eq!(points, piece.points);
             continue;
         }

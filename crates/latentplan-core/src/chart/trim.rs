@@ -35,9 +35,8 @@ const RIDGE_ROUNDS: usize = 3;
 pub(crate) struct Trimmed {
     /// Points dropped (nearly touched, or cut off from the kept part).
     pub dropped: usize,
-    /// Whether every trim was undone because each would have cut the piece in parts.
-    pub undone: bool,
-    /// The level of [`LEVELS`] kept (its length: none, the piece kept whole).
+    /// The level of [`LEVELS`] kept; [`UNDONE`] where each would have cut the piece in parts
+    /// and the piece is kept whole.
     pub level: usize,
 }
 
@@ -77,28 +76,23 @@ fn on_limit(k: usize) -> bool {
 /// piece apart, the next, weaker one.
 const LEVELS: [(f64, f64); 4] = [(TRIM, RIDGE), (TRIM, 0.0), (0.02, 0.0), (0.012, 0.0)];
 
+/// The trim level that says every trim was undone (the piece kept whole).
+pub(crate) const UNDONE: usize = LEVELS.len();
+
 /// The piece's `points` (sorted grid indices) less those an obstacle nearly touches: the
 /// strongest of [`LEVELS`] that keeps the piece in one part, or the piece whole where none does.
 pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>, Trimmed) {
     let inside = membership(points);
     for (level, &(rim, ridge)) in LEVELS.iter().enumerate() {
         if let Some((part, dropped)) = trim_at(points, &inside, checker, rim, ridge) {
-            return (
-                part,
-                Trimmed {
-                    dropped,
-                    undone: false,
-                    level,
-                },
-            );
+            return (part, Trimmed { dropped, level });
         }
     }
     (
         points.to_vec(),
         Trimmed {
             dropped: 0,
-            undone: true,
-            level: LEVELS.len(),
+            level: UNDONE,
         },
     )
 }
@@ -131,7 +125,7 @@ fn trim_at(
         if ridge <= 0.0 {
             break;
         }
-        // Only the new rim's neighbours can join it.
+        // The new rim's points that the ridge nearly touches.
         let peel: Vec<usize> = points
             .iter()
             .copied()
