@@ -2,6 +2,7 @@
 //! the exact chart of the free piece holding start and goal (`latentplan_core::chart`): the
 //! first path shown is valid without any repair, on the full 128 × 128 latent grid.
 
+use egui_kittest::kittest::Queryable as _;
 use latentplan_app::app::AppState;
 use latentplan_app::pipeline::{ChartState, FULL, MapChoice};
 use latentplan_app::plan::PlannerKind;
@@ -62,4 +63,29 @@ fn the_chart_of_a_cluttered_scene_keeps_every_latent_free() {
         nodes.len()
     );
     failed_if_any(snapshot_views(&mut h, "clutter_chart"));
+}
+
+#[test]
+fn the_map_choice_switches_between_the_chart_and_the_generator() {
+    let state = AppState {
+        teach_open: false,
+        ..AppState::default()
+    };
+    let mut h = open_state(state, WINDOW);
+    assert!(h.query_by_label("Adapt to this scene").is_none());
+    h.get_by_label("generator").click();
+    h.run();
+    assert_eq!(h.state().doc.options().map, MapChoice::Generator);
+    assert!(!h.state().doc.pipe.chart_shown());
+    // The adapt toggle belongs to the generator's map and shows with it.
+    h.get_by_label("Adapt to this scene").click();
+    h.run();
+    assert!(
+        !h.state().doc.options().adapt,
+        "the default was on; the click turned it off"
+    );
+    h.get_by_label("exact chart").click();
+    h.run();
+    assert_eq!(h.state().doc.options().map, MapChoice::Chart);
+    assert!(h.query_by_label("Adapt to this scene").is_none());
 }

@@ -27,16 +27,16 @@ impl AdaptView {
                     between neighbouring latents out of the obstacles, spreads the map over the \
                     free piece holding start and goal, and keeps it smooth. Off: the shipped \
                     generator as trained, which is what the paper evaluates.";
-        let mut map = doc.options().map;
         ui.horizontal(|ui| {
+            let map = &mut doc.options_mut().map;
             ui.label("Map:");
-            ui.radio_value(&mut map, MapChoice::Chart, "exact chart")
+            ui.radio_value(map, MapChoice::Chart, "exact chart")
                 .on_hover_text(
                     "The chart of the free piece holding start and goal: the latent square's \
                      border runs along the piece's own boundary, so every latent maps to a \
                      collision-free pose and every latent path is a free joint path.",
                 );
-            ui.radio_value(&mut map, MapChoice::Generator, "generator")
+            ui.radio_value(map, MapChoice::Generator, "generator")
                 .on_hover_text(
                     "The paper's cGAN G(z, c): its output squash keeps the square's border on \
                      the joint box's border, so its map must cover every C-space obstacle too.",
@@ -60,13 +60,11 @@ impl AdaptView {
             }
             ChartState::Off => {}
         }
-        if map != MapChoice::Generator {
+        if doc.options().map != MapChoice::Generator {
             return;
         }
-        let mut adapt = doc.options().adapt;
-        ui.checkbox(&mut adapt, "Adapt to this scene")
+        ui.checkbox(&mut doc.options_mut().adapt, "Adapt to this scene")
             .on_hover_text(hint);
-        doc.options_mut().adapt = adapt;
         match doc.pipe.adaptation {
             Adaptation::Running { steps, of } => {
                 ui.add(

@@ -257,15 +257,13 @@ pub fn toggle_play(doc: &mut Doc) {
 
 /// The *Replan around collisions* toggle (latent A* only).
 fn replan_ui(ui: &mut Ui, doc: &mut Doc) {
-    let mut replan = doc.options().replan;
-    ui.checkbox(&mut replan, "Replan around collisions")
+    ui.checkbox(&mut doc.options_mut().replan, "Replan around collisions")
         .on_hover_text(
             "Where the latent path crosses an obstacle, search the latent square again \
              without the latents and grid edges the exact check found colliding (up to \
              32 rounds). Still a latent path: it never falls back to joint space. Off: \
              the planner's own first path, leaks and all.",
         );
-    doc.options_mut().replan = replan;
 }
 
 impl Section for PlanningView {
