@@ -12,7 +12,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use latentplan_core::chart::Chart;
+use latentplan_core::chart::{Chart, ChartStats};
 use latentplan_core::latent::LatentMap;
 use latentplan_core::metrics::map::EdgeTally;
 use latentplan_core::metrics::{MapMetrics, PlanningPairs, PlanningValue, SceneTruth, median};
@@ -70,15 +70,9 @@ pub struct ChartRow {
     pub chart: MapRow,
     /// Milliseconds to build the chart (one thread).
     pub chart_ms: f64,
-    /// Holes the chart cut open, and boundary segments left colliding.
-    pub holes_cut: usize,
-    /// See `holes_cut`.
-    pub colliding_boundary_segments: usize,
-    /// Rim points the chart left out because an obstacle nearly touches them.
-    pub trimmed: usize,
-    /// Milliseconds per step of the build: mesh (with trim and margin), harmonic solve,
-    /// equalisation, point location.
-    pub stage_ms: [f64; 4],
+    /// What building the chart did: holes cut, boundary segments left colliding, rim points
+    /// trimmed, the milliseconds of each step.
+    pub stats: ChartStats,
 }
 
 fn map_row(truth: &SceneTruth, ctx: &PlanContext<'_>, pairs: &PlanningPairs) -> MapRow {
@@ -121,10 +115,7 @@ pub fn compare(
         shipped: before,
         chart: after,
         chart_ms,
-        holes_cut: stats.holes_cut,
-        colliding_boundary_segments: stats.colliding_boundary_segments,
-        trimmed: stats.trimmed,
-        stage_ms: stats.millis,
+        stats,
     })
 }
 
@@ -190,8 +181,8 @@ fn finite(v: impl Iterator<Item = f64>) -> Vec<f64> {
 /// The summary's line on building the charts of one set: times and what the steps did.
 fn build_line(picked: &[&ChartRow]) -> String {
     let times = finite(picked.iter().map(|r| r.chart_ms));
-    let sum = |f: fn(&ChartRow) -> usize| picked.iter().map(|r| f(r)).sum::<usize>();
-    let stage = |k: usize| median(finite(picked.iter().map(|r| r.stage_ms[k])));
+    let sum = |f: fn(&ChartStats) -> usize| picked.iter().map(|r| f(&r.stats)).sum::<usize>();
+    let stage = |k: usize| median(picked.iter().map(|r| r.stats.millis[k]).collect());
     format!(
         "  chart build time         median {:.1} ms, max {:.1} ms; holes cut {}, boundary segments colliding {}, rim points trimmed {}\n  \
          build steps (median ms)  mesh {:.1}, solve {:.1}, equalise {:.1}, locate {:.1}\n",
