@@ -204,14 +204,6 @@ fn time(f: impl FnOnce()) -> f64 {
     start.elapsed().as_secs_f64() * 1e3
 }
 
-/// The median of `runs` timings of `f` (after `runs / 5 + 1` untimed warm-up calls).
-pub fn median_ms(runs: usize, mut f: impl FnMut()) -> f64 {
-    for _ in 0..=runs / 5 {
-        f();
-    }
-    Spread::of((0..runs.max(1)).map(|_| time(&mut f)).collect()).median
-}
-
 /// Times `sg`'s map of `z` against the same products by the gemm crate's kernels (the ones
 /// the map runs), `rounds` rounds.
 pub fn measure(sg: &SceneGenerator, z: &[DVec2], rounds: usize) -> Yardstick {
@@ -359,20 +351,5 @@ mod tests {
         assert_eq!((s.median, s.p10, s.p90), (11.0, 3.0, 19.0));
         assert!(Spread::of(vec![]).median.is_nan());
         assert_eq!(s.to_string(), "11.00 (3.00–19.00)");
-    }
-
-    #[test]
-    fn median_ms_warms_up_then_takes_the_median_of_the_timed_runs() {
-        // 5 timed runs after 5 / 5 + 1 = 2 warm-up calls; timed call k sleeps k ms.
-        let mut calls = 0u64;
-        let median = median_ms(5, || {
-            calls += 1;
-            if calls > 2 {
-                std::thread::sleep(std::time::Duration::from_millis(calls - 2));
-            }
-        });
-        assert_eq!(calls, 7);
-        // At most two of the five timed runs (1 and 2 ms) can be shorter than 3 ms.
-        assert!(median >= 3.0, "{median}");
     }
 }
