@@ -26,12 +26,12 @@ use latentplan_core::Scene;
 /// Window size of every run, in points (one point is one pixel).
 pub const WINDOW: [f32; 2] = [1280.0, 760.0];
 
-/// The accessibility labels of the three views.
-pub const WORKSPACE: &str = "Workspace view";
+/// The accessibility labels of the three views (each view's own `LABEL`).
+pub const WORKSPACE: &str = views::workspace::LABEL;
 /// The joint-space view's label.
-pub const JOINT: &str = "Joint space view";
+pub const JOINT: &str = views::joint::LABEL;
 /// The latent view's label.
-pub const LATENT: &str = "Latent space view";
+pub const LATENT: &str = views::latent::LABEL;
 
 /// Frames the app may take to finish its pipeline after a change.
 pub const MAX_SETTLE_FRAMES: usize = 400;
