@@ -1,6 +1,6 @@
 //! The app's console lines for the browser scripts, in one format: `TAG {json}`, a tag
 //! `LP_…` and one JSON object (times in milliseconds, every fractional number rounded to
-//! 0.01). [`emit`] (or [`emit_if_changed`]) writes every such line; `scripts/browser-lib.mjs`'s `lpLine` reads them.
+//! 0.01). [`emit`] writes every such line; `scripts/browser-lib.mjs`'s `lpLine` reads them.
 //!
 //! ```text
 //! LP_TIMING {"mask_update":25.9,"cspace":6.3,"latents":16384,"dragging":true,"frame":31.2}
@@ -12,16 +12,6 @@ use serde_json::{Map, Value};
 /// Logs `tag` and `body` as one console line (see the module's doc).
 pub fn emit(tag: &str, body: impl Serialize) {
     log::info!("{}", line(tag, body));
-}
-
-/// Logs `tag` and `body` as [`emit`] does, unless the line is the one in `last`; keeps the
-/// line logged in `last`. (For lines that repeat every frame, such as the views' layout.)
-pub fn emit_if_changed(tag: &str, body: impl Serialize, last: &mut String) {
-    let l = line(tag, body);
-    if l != *last {
-        log::info!("{l}");
-        *last = l;
-    }
 }
 
 /// The line [`emit`] logs: `tag`, a space and `body` as one JSON object. A body that is not

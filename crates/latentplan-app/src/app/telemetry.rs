@@ -10,6 +10,9 @@ use crate::platform::now_ms;
 
 use super::LatentPlanApp;
 
+/// What an `LP_LAYOUT` line says: the three views' rectangles, the arrangement, the room.
+type LayoutKey = ([[f32; 4]; 3], super::layout::Layout, [f32; 2]);
+
 /// What the app measures of its own frames, and what its console lines (`LP_…`, read by the
 /// browser checks) have said so far.
 #[derive(Default)]
@@ -36,8 +39,9 @@ pub(super) struct Telemetry {
     arena_frames: Vec<f64>,
     /// The app's frame times while the mesh is shown.
     mesh_frames: Vec<f64>,
-    /// The last `LP_LAYOUT` line, logged again only when it changes.
-    layout_log: String,
+    /// What the last `LP_LAYOUT` line said (rectangles to 0.01 px, the arrangement, the room),
+    /// logged again only when it changes.
+    layout_logged: Option<LayoutKey>,
 }
 
 /// A drag whose updates changed the mask, after its end.
@@ -203,23 +207,37 @@ impl LatentPlanApp {
         self.log_layout();
     }
 
-    /// `LP_LAYOUT`, where the views are (CSS pixels), whenever it changes.
+    /// `LP_LAYOUT`, where the views are (CSS pixels), whenever it changes (compared on a small
+    /// key every frame; the line is built only when it changed).
     fn log_layout(&mut self) {
         let r = |r: Option<Rect>| {
             let r = r.unwrap_or(Rect::NOTHING);
-            [r.min.x, r.min.y, r.max.x, r.max.y]
+            [r.min.x, r.min.y, r.max.x, r.max.y].map(|v| (v * 100.0).round() / 100.0)
         };
         let (arrangement, room) = self.view_layout;
-        console::emit_if_changed(
+        let key: LayoutKey = (
+            [
+                r(self.workspace.last_rect),
+                r(self.joint.last_rect),
+                r(self.latent.last_rect),
+            ],
+            arrangement,
+            [room.x.round(), room.y.round()],
+        );
+        if self.telemetry.layout_logged == Some(key) {
+            return;
+        }
+        self.telemetry.layout_logged = Some(key);
+        let ([workspace, joint, latent], arrangement, room) = key;
+        console::emit(
             "LP_LAYOUT",
             json!({
-                "workspace": r(self.workspace.last_rect),
-                "joint": r(self.joint.last_rect),
-                "latent": r(self.latent.last_rect),
+                "workspace": workspace,
+                "joint": joint,
+                "latent": latent,
                 "arrangement": format!("{arrangement:?}"),
-                "room": [room.x.round(), room.y.round()],
+                "room": room,
             }),
-            &mut self.telemetry.layout_log,
         );
     }
 
