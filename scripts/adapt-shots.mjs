@@ -1,5 +1,5 @@
 // The map adapting live in the browser: opens the built app on a scene (a share link made from
-// a scene file with start and goal), screenshots it when the shipped map is shown (LP_READY)
+// a scene file with start and goal, `?map=generator`), screenshots it when the shipped map is shown (LP_READY)
 // and when adaptation has finished (LP_ADAPTED), wide and as a phone with touch, and prints
 // the app's own adaptation timings (time to adapt, frame times while it runs).
 //
@@ -28,7 +28,8 @@ function fragment(scene) {
   return "#" + parts.join("&");
 }
 
-const link = url + fragment(JSON.parse(readFileSync(scenePath, "utf8")));
+// `?map=generator`: the generator's map, adapting (the page opens on the exact chart).
+const link = url + "?map=generator" + fragment(JSON.parse(readFileSync(scenePath, "utf8")));
 const browser = await launch();
 const report = { link };
 for (const [name, options] of [
@@ -65,8 +66,9 @@ for (const [name, options] of [
     refine_ms: adapted && adapted.refine,
     choose_ms: adapted && adapted.choose,
     adapt_start_at_ms: setup && setup.at,
-    setup_ms: setup && setup.setup,
-    // The first adapted map is drawn on the frame of the first steps.
+    // Whether the adaptation ran off the UI thread (the background worker).
+    off_thread: setup && setup.off_thread,
+    // The first adapted map the worker sent, shown on the frame it arrived.
     first_steps: firstSteps && { at_ms: firstSteps.at, steps: firstSteps.steps, ms: firstSteps.ms },
     adapt_frames: frames && {
       n: frames.frames,

@@ -65,6 +65,11 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
     firstFrameAtMs: first ? first.body.at : null,
     firstFrameMs: first ? first.body.frame : null,
     readyAtMs: ready ? ready.body.at : null,
+    // The landing scene's exact chart (built off the UI thread where a worker runs) and the
+    // app's own frame times while it was built.
+    chart: lines.find((l) => l.tag === "LP_CHART")?.body ?? null,
+    chartFrames: lines.find((l) => l.tag === "LP_CHART_FRAMES")?.body ?? null,
+    worker: lines.find((l) => l.tag === "LP_WORKER")?.body ?? null,
   };
   const lay = layout(lines);
   report.layout = lay;
@@ -117,9 +122,11 @@ const layout = (lines) => layoutOf(lines.map((l) => l.text));
       // shows the full 128 × 128 map of the last scene (the exact chart's, once built).
       fullShownAfterDragMs: summary ? summary.full_shown_after : null,
       summary,
-      // The exact charts built meanwhile (the default map; built once the drag ends, or during
-      // it where one fits the frame): part of the wait for the full map.
+      // The exact charts shown meanwhile (the default map; built off the UI thread during the
+      // drag and once it ends; those of scenes since edited are dropped): part of the wait for
+      // the full map.
       charts: lines.slice(before).filter((l) => l.tag === "LP_CHART").map((l) => l.body),
+      chartFrames: lines.slice(before).filter((l) => l.tag === "LP_CHART_FRAMES").map((l) => l.body),
       moveToSecondRafMs: stats(frameWall),
       sample: timing.slice(0, 3),
     };

@@ -72,6 +72,13 @@ if (!(await waitFor("LP_FIRST_FRAME", 0, 90_000))) fail("no first frame within 9
 if (!(await waitFor("LP_READY", 0, 90_000))) fail("the app never became ready (LP_READY)");
 const first = bodies(0, "LP_FIRST_FRAME")[0];
 const figures = { loadToReadyMs: Date.now() - t0, firstFrameAtMs: first ? first.at : null };
+// The landing page is ready once its exact chart is shown, built off the UI thread by the
+// background worker (a second instance of the page's wasm in a module Web Worker).
+const landingChart = bodies(0, "LP_CHART")[0];
+if (!landingChart) fail("the landing page became ready without its exact chart (LP_CHART)");
+else if (landingChart.off_thread !== true)
+  fail(`the landing chart was built on the UI thread, not by the worker: ${JSON.stringify(landingChart)} ${JSON.stringify(bodies(0, "LP_WORKER"))}`);
+figures.landingChart = landingChart;
 await page.waitForTimeout(300);
 await page.screenshot({ path: join(out, "loaded.png") });
 const blank = await page.evaluate(() => {

@@ -130,13 +130,12 @@ pub fn settled_doc(scene: &Scene, planner: PlannerKind) -> latentplan_app::doc::
     let options = doc.options_mut();
     options.map = MapChoice::Generator;
     options.adapt = false;
-    for _ in 0..MAX_SETTLE_FRAMES {
-        doc.pipe.update(&doc.inputs(), false, 1e9);
-        if !doc.pipe.pending() {
-            return doc;
-        }
-    }
-    panic!("the pipeline did not finish within {MAX_SETTLE_FRAMES} updates");
+    let inputs = doc.inputs();
+    assert!(
+        doc.pipe.settle(&inputs, MAX_SETTLE_FRAMES),
+        "the pipeline did not finish within {MAX_SETTLE_FRAMES} updates"
+    );
+    doc
 }
 
 /// wgpu on Mesa's lavapipe (Vulkan on the CPU), the renderer the snapshots were taken with.
@@ -186,6 +185,8 @@ pub fn settle(harness: &mut Harness<'_, LatentPlanApp>) {
             harness.step();
             return;
         }
+        // A chart being built off the UI thread: its frame comes once it is in.
+        harness.state_mut().doc.pipe.wait_for_background(1e3);
         harness.step();
     }
     panic!("the app did not settle within {MAX_SETTLE_FRAMES} frames");

@@ -74,18 +74,18 @@ fn the_map_choice_switches_between_the_chart_and_the_generator() {
     let mut h = open_state(state, WINDOW);
     assert!(h.query_by_label("Adapt to this scene").is_none());
     h.get_by_label("generator").click();
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().doc.options().map, MapChoice::Generator);
     assert!(!h.state().doc.pipe.chart_shown());
     // The adapt toggle belongs to the generator's map and shows with it.
     h.get_by_label("Adapt to this scene").click();
-    h.run();
+    settle(&mut h);
     assert!(
         !h.state().doc.options().adapt,
         "the default was on; the click turned it off"
     );
     h.get_by_label("exact chart").click();
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().doc.options().map, MapChoice::Chart);
     assert!(h.query_by_label("Adapt to this scene").is_none());
 }

@@ -50,11 +50,7 @@ fn settled(inputs: &Inputs) -> Pipeline {
         eprintln!("{problem}");
     }
     let mut pipe = Pipeline::new(source);
-    for _ in 0..10_000 {
-        if !(pipe.update(inputs, false, 1e9) && pipe.pending()) {
-            break;
-        }
-    }
+    assert!(pipe.settle(inputs, 10_000), "the pipeline did not settle");
     pipe
 }
 

@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod app;
+pub mod background;
 pub mod console;
 pub mod doc;
 pub mod fonts;

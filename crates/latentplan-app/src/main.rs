@@ -18,10 +18,23 @@ fn main() -> eframe::Result {
     )
 }
 
+/// The background worker's entry ([`latentplan_app::background`]): the worker's script calls it
+/// once this module is instantiated in the worker.
+#[cfg(target_arch = "wasm32")]
+#[wasm_bindgen::prelude::wasm_bindgen]
+pub fn latentplan_worker() {
+    eframe::WebLogger::init(log::LevelFilter::Info).ok();
+    latentplan_app::background::worker_main();
+}
+
 #[cfg(target_arch = "wasm32")]
 fn main() {
     use wasm_bindgen::JsCast as _;
 
+    // The same module runs the background worker, where there is no page: no app there.
+    if web_sys::window().is_none() {
+        return;
+    }
     eframe::WebLogger::init(log::LevelFilter::Info).ok();
     let web_options = eframe::WebOptions::default();
     wasm_bindgen_futures::spawn_local(async {

@@ -31,6 +31,7 @@ use latentplan_core::model::{MapSource, SceneGenerator};
 use latentplan_core::planner::{LatentGrid, PlanContext, PlanError};
 use latentplan_core::refine::{self};
 
+use crate::background::{self, Background};
 use crate::plan::{Criterion, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
 
@@ -103,6 +104,10 @@ pub struct Pipeline {
     pub chart_border: Vec<(DVec2, bool)>,
     /// The mask and target piece (its first grid point) of the chart built last.
     chart_key: Option<(Mask, usize)>,
+    /// The chart being built off the UI thread.
+    chart_job: Option<chart::ChartJob>,
+    /// Work off the UI thread: the chart.
+    background: Background,
     /// What building the chart cost last (ms), for scheduling it during a drag.
     chart_ms: Option<f64>,
     mask: Option<Mask>,
@@ -165,6 +170,8 @@ impl Pipeline {
             chart: ChartState::Off,
             chart_border: Vec::new(),
             chart_key: None,
+            chart_job: None,
+            background: Background::new(),
             chart_ms: None,
             piece_of,
             map,
@@ -283,9 +290,13 @@ impl Pipeline {
         self.shipped.as_ref()
     }
 
-    /// Whether the first mapping, plan and metrics are done (adaptation may still run).
+    /// Whether the first mapping, plan and metrics are done on the map asked for: the chart
+    /// where chosen, once built (adaptation may still run).
     pub fn shipped_ready(&self) -> bool {
-        self.grid_n() == FULL && (self.samples.is_some() || self.adapted_shown)
+        self.grid_n() == FULL
+            && (self.samples.is_some() || self.adapted_shown)
+            && self.chart != ChartState::Waiting
+            && self.chart_job.is_none()
     }
 
     /// Whether later frames still have refinement work.
@@ -297,6 +308,7 @@ impl Pipeline {
                 Adaptation::Running { .. } | Adaptation::Choosing { .. } | Adaptation::Waiting
             )
             || self.chart == ChartState::Waiting
+            || self.chart_job.is_some()
     }
 
     /// Brings everything up to date with `inputs`, spending about `budget_ms` on optional
@@ -304,6 +316,9 @@ impl Pipeline {
     pub fn update(&mut self, inputs: &Inputs, interacting: bool, budget_ms: f64) -> bool {
         let t0 = now_ms();
         let mut worked = false;
+        for f in self.background.take() {
+            worked |= self.receive(f, inputs);
+        }
         let mask_changed = self.mask != Some(inputs.mask);
         if mask_changed {
             self.set_mask(inputs.mask);
@@ -337,9 +352,14 @@ impl Pipeline {
         if self.grid_n() == FULL
             && (self.samples.is_some() || self.adapting.is_some() || !inputs.adapt)
         {
-            worked |= self.adapt(inputs, interacting, budget_ms);
+            worked |= self.adapt(inputs, interacting);
         }
-        // Refinement, each stage only if its predicted cost fits what is left of the budget.
+        // Refinement, each stage only if its predicted cost fits what is left of the budget;
+        // the metrics wait for the adaptation's end (its maps come a few times a second).
+        let adapting = self
+            .adapting
+            .as_ref()
+            .is_some_and(adapt::Adapting::under_way);
         loop {
             let left = budget_ms - (now_ms() - t0);
             let cost = |n: usize| self.per_latent_ms.unwrap_or(f64::INFINITY) * n as f64;
@@ -347,7 +367,11 @@ impl Pipeline {
                 self.map_grid(FULL);
                 self.update_path(inputs);
                 worked = true;
-            } else if self.samples.is_none() && !interacting && (cost(26_426) <= left || !worked) {
+            } else if self.samples.is_none()
+                && !interacting
+                && !adapting
+                && (cost(26_426) <= left || !worked)
+            {
                 self.compute_metrics();
                 worked = true;
             } else {
@@ -361,6 +385,50 @@ impl Pipeline {
             }
         }
         worked
+    }
+
+    /// Starts the background's worker ahead of its first job (in the browser it takes a
+    /// while to load).
+    pub fn warm_up_background(&mut self) {
+        self.background.warm_up();
+    }
+
+    /// Stops all the background's work: the chart being built and the adaptation under way
+    /// are forgotten, and asked for again on the next update where still wanted.
+    fn cancel_background(&mut self) {
+        self.background.cancel();
+        self.chart_job = None;
+        if self
+            .adapting
+            .as_ref()
+            .is_some_and(adapt::Adapting::under_way)
+        {
+            self.adapting = None;
+        }
+    }
+
+    /// Takes what the background sent: a chart or an adaptation's map. Returns whether the
+    /// map changed.
+    fn receive(&mut self, f: background::Finished, inputs: &Inputs) -> bool {
+        if self.chart_job.is_some_and(|j| j.ticket == f.ticket) {
+            self.receive_chart(f, inputs)
+        } else {
+            self.receive_adapt(f)
+        }
+    }
+
+    /// Updates with an unbounded budget and nothing dragged, waiting for the background
+    /// between updates, until nothing is pending or `max_updates` ran; returns whether it
+    /// settled. For tests, benches and the command line, which want the finished state.
+    pub fn settle(&mut self, inputs: &Inputs, max_updates: usize) -> bool {
+        for _ in 0..max_updates {
+            self.update(inputs, false, 1e9);
+            if !self.pending() {
+                return true;
+            }
+            self.wait_for_background(1e3);
+        }
+        !self.pending()
     }
 
     fn set_mask(&mut self, mask: Mask) {
@@ -382,7 +450,7 @@ impl Pipeline {
         }
         self.timings.pieces = now_ms() - t_pieces;
         self.timings.cspace = now_ms() - t;
-        self.adapting = None;
+        self.drop_adapting();
         self.adapted_shown = false;
         self.chart_key = None;
         self.chart_border.clear();
@@ -401,8 +469,16 @@ impl Pipeline {
     }
 
     fn map_grid(&mut self, n: usize) {
+        self.map_grid_from(n, None);
+    }
+
+    /// Maps the `n × n` grid through the map, or takes its images `mapped` where they were
+    /// mapped already (by the background).
+    fn map_grid_from(&mut self, n: usize, mapped: Option<LatentGrid>) {
         let t = now_ms();
-        let grid = LatentGrid::generate(&*self.map, n);
+        let grid = mapped
+            .filter(|g| g.n() == n)
+            .unwrap_or_else(|| LatentGrid::generate(&*self.map, n));
         let count = grid.len();
         self.timings.inference = now_ms() - t;
         self.timings.inference_count = count;
@@ -510,6 +586,50 @@ mod tests {
         assert!(p.update(&moved, true, 1e9));
         assert_eq!(p.grid_n(), FULL);
         assert_eq!(p.timings.plan_grid, FULL);
+    }
+
+    #[test]
+    fn the_chart_is_built_off_the_ui_thread_and_shown_once_it_is_in() {
+        let scene = Scene::from_json(
+            r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.0], "radius": 0.2}}]}"#,
+        )
+        .expect("valid scene");
+        let mut p = Pipeline::new(MapSource::Identity);
+        let inputs = Inputs {
+            mask: scene.mask(),
+            start: Joints::new(-60.0, 30.0),
+            goal: Joints::new(60.0, 30.0),
+            planner: PlannerKind::LatentAstar,
+            criterion: Criterion::Joint,
+            map: MapChoice::Chart,
+            adapt: false,
+            replan: false,
+            seed: 0,
+        };
+        // The first update asks for the chart and plans on the map it has meanwhile.
+        p.update(&inputs, false, 1e9);
+        assert_eq!(p.chart, ChartState::Waiting);
+        assert!(p.pending() && !p.shipped_ready());
+        assert_eq!(p.grid_n(), FULL);
+        assert!(p.settle(&inputs, 100), "{:?}", p.chart);
+        assert!(p.chart_shown(), "{:?}", p.chart);
+        assert!(p.shipped_ready());
+        let collides = p.grid_collides().expect("mapped");
+        assert!(collides.iter().all(|c| !c), "a chart's node collides");
+        // An edit drops the chart; a chart of the old scene never comes back as the new one's.
+        let moved = Inputs {
+            mask: Scene::from_json(
+                r#"{"version": 1, "obstacles": [{"circle": {"center": [1.0, 0.5], "radius": 0.3}}]}"#,
+            )
+            .expect("valid scene")
+            .mask(),
+            ..inputs
+        };
+        p.update(&moved, true, 1e9);
+        assert_eq!(p.chart, ChartState::Waiting);
+        assert!(p.settle(&moved, 100));
+        assert!(p.chart_shown());
+        assert!(p.grid_collides().expect("mapped").iter().all(|c| !c));
     }
 
     #[test]

@@ -100,10 +100,15 @@ mod imp {
     use wasm_bindgen::JsCast as _;
     use wasm_bindgen::prelude::*;
 
+    /// `performance.now()` of the page or of the worker this runs in.
     pub fn now_ms() -> f64 {
-        web_sys::window()
-            .and_then(|w| w.performance())
-            .map_or(0.0, |p| p.now())
+        thread_local! {
+            static PERFORMANCE: Option<web_sys::Performance> =
+                js_sys::Reflect::get(&js_sys::global(), &JsValue::from_str("performance"))
+                    .ok()
+                    .and_then(|p| p.dyn_into().ok());
+        }
+        PERFORMANCE.with(|p| p.as_ref().map_or(0.0, web_sys::Performance::now))
     }
 
     pub fn fragment() -> String {

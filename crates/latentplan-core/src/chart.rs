@@ -61,10 +61,29 @@ pub enum ChartError {
     /// The sparse solve failed (not seen; the system is positive definite).
     #[error("the harmonic embedding failed: {0}")]
     Solve(String),
+    /// [`Chart::from_parts`] was given parts that do not make a chart.
+    #[error("not a chart: {0}")]
+    Parts(&'static str),
+}
+
+/// A chart taken apart into plain arrays ([`Chart::into_parts`]), to move it where a [`Chart`]
+/// cannot go (a Web Worker's message) and make it again there ([`Chart::from_parts`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChartParts {
+    /// Each mesh vertex's latent.
+    pub latent: Vec<DVec2>,
+    /// Each mesh vertex's configuration.
+    pub joints: Vec<Joints>,
+    /// The mesh's triangles (vertex indices).
+    pub triangles: Vec<[u32; 3]>,
+    /// The boundary loop (vertex indices), counter-clockwise.
+    pub boundary: Vec<u32>,
+    /// What building the chart did and took.
+    pub stats: ChartStats,
 }
 
 /// What building a chart did and took.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ChartStats {
     /// Grid points of the target piece.
     pub piece_points: usize,
@@ -225,6 +244,62 @@ impl Chart {
             joints,
             triangles: mesh.triangles,
             boundary: mesh.boundary,
+            locator,
+            stats,
+        })
+    }
+
+    /// The chart as plain arrays; [`Chart::from_parts`] makes the same chart again.
+    pub fn into_parts(self) -> ChartParts {
+        ChartParts {
+            latent: self.latent,
+            joints: self.joints,
+            triangles: self.triangles,
+            boundary: self.boundary,
+            stats: self.stats,
+        }
+    }
+
+    /// The chart of [`Chart::into_parts`]'s arrays (the point location is built again).
+    ///
+    /// # Errors
+    /// [`ChartError::Parts`] where the arrays do not make a mesh: latents and configurations
+    /// of different counts or not finite, latents outside the square, a triangle or boundary
+    /// index past the vertices, no triangle or no boundary.
+    pub fn from_parts(parts: ChartParts) -> Result<Chart, ChartError> {
+        let ChartParts {
+            latent,
+            joints,
+            triangles,
+            boundary,
+            stats,
+        } = parts;
+        let n = latent.len();
+        if joints.len() != n {
+            return Err(ChartError::Parts(
+                "latents and configurations differ in count",
+            ));
+        }
+        if triangles.is_empty() || boundary.is_empty() {
+            return Err(ChartError::Parts("no triangle or no boundary"));
+        }
+        let in_square =
+            |z: &DVec2| z.is_finite() && z.cmpge(DVec2::ZERO).all() && z.cmple(DVec2::ONE).all();
+        if !latent.iter().all(in_square) || !joints.iter().all(|q| q.is_finite()) {
+            return Err(ChartError::Parts(
+                "a latent outside the square or a value not finite",
+            ));
+        }
+        let indexed = |v: &u32| (*v as usize) < n;
+        if !triangles.iter().flatten().all(indexed) || !boundary.iter().all(indexed) {
+            return Err(ChartError::Parts("an index past the vertices"));
+        }
+        let locator = locate::Locator::new(&latent, &triangles);
+        Ok(Chart {
+            latent,
+            joints,
+            triangles,
+            boundary,
             locator,
             stats,
         })

@@ -17,7 +17,7 @@ use latentplan_core::Scene;
 use crate::doc::{Doc, Level};
 use crate::link;
 use crate::link::lesson::{self, Lesson, LessonWarning, TourStep};
-use crate::pipeline::Pipeline;
+use crate::pipeline::{MapChoice, Pipeline};
 use crate::platform::{self, now_ms};
 use crate::views::export::ExportAction;
 use crate::views::joint::JointView;
@@ -64,11 +64,25 @@ impl LatentPlanApp {
     /// Called once before the first frame.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         crate::fonts::install(&cc.egui_ctx);
-        let state: AppState = cc
+        let mut state: AppState = cc
             .storage
             .and_then(|s| eframe::get_value(s, APP_KEY))
             .unwrap_or_default();
-        Self::with_state(state, &platform::fragment())
+        // `?map=generator` opens on the generator's map, adapting (`?map=chart`: the chart).
+        for kv in platform::query().split('&') {
+            match kv {
+                "map=generator" => {
+                    state.options.map = MapChoice::Generator;
+                    state.options.adapt = true;
+                }
+                "map=chart" => state.options.map = MapChoice::Chart,
+                _ => {}
+            }
+        }
+        let mut app = Self::with_state(state, &platform::fragment());
+        // The background worker starts loading now, while the first frames are drawn.
+        app.doc.pipe.warm_up_background();
+        app
     }
 
     /// The app from stored settings and a URL fragment (the fragment wins).

@@ -33,6 +33,9 @@ pub(super) struct Telemetry {
     adapted_logged: bool,
     /// The app's frame times while adaptation runs (logged when it ends).
     adapt_frames: Vec<f64>,
+    /// The app's frame times while the exact chart is built and nothing is dragged (logged
+    /// when it is shown).
+    chart_frames: Vec<f64>,
     /// The app's frame times while a replay plays (logged when it stops).
     replay_frames: Vec<f64>,
     /// The app's frame times while the arena runs (logged when it ends).
@@ -164,6 +167,16 @@ impl LatentPlanApp {
                 "LP_ADAPT_FRAMES",
                 "frames",
                 &mut self.telemetry.adapt_frames,
+            );
+        }
+        // The frames while the chart is built off the UI thread, once the edit has ended.
+        if self.doc.pipe.chart == ChartState::Waiting && !self.doc.interacting() {
+            self.telemetry.chart_frames.push(self.telemetry.frame_ms);
+        } else if self.doc.pipe.chart != ChartState::Waiting {
+            log_times(
+                "LP_CHART_FRAMES",
+                "frames",
+                &mut self.telemetry.chart_frames,
             );
         }
         // A replay's frames, from the one that records it to the end of its play.

@@ -280,7 +280,7 @@ mod tests {
         );
         d.set_planner(planner);
         let inputs = d.inputs();
-        d.pipe.update(&inputs, false, 1e9);
+        assert!(d.pipe.settle(&inputs, 100));
         d
     }
 
@@ -349,7 +349,7 @@ mod tests {
             radius: 0.2,
         });
         let inputs = d.inputs();
-        d.pipe.update(&inputs, false, 1e9);
+        assert!(d.pipe.settle(&inputs, 100));
         assert!(d.replay_shown().is_none());
         assert!(d.follow_replay());
         assert!(d.replay_shown().is_some());
@@ -365,7 +365,7 @@ mod tests {
         assert!(d.shared().replay, "the link is kept while waiting");
         assert!(!d.follow_replay(), "the map is not ready yet");
         let inputs = d.inputs();
-        d.pipe.update(&inputs, false, 1e9);
+        assert!(d.pipe.settle(&inputs, 100));
         assert!(d.follow_replay());
         assert!(d.replay.as_ref().is_some_and(|r| r.playing));
         assert!(d.shared().replay);
@@ -379,7 +379,7 @@ mod tests {
             latentplan_core::Joints::new(0.0, 5.0),
         );
         let inputs = d.inputs();
-        d.pipe.update(&inputs, false, 1e9);
+        assert!(d.pipe.settle(&inputs, 100));
         d.start_replay();
         assert!(d.replay.is_none());
         let m = d.messages.last().expect("a message");

@@ -1,15 +1,19 @@
-//! Adapting the map to the scene while the page stays responsive: a few refinement steps a
-//! frame once an edit ends, then the shipped and the adapted map scored exactly a part a frame
-//! ([`Choosing`]), and the better one shown.
+//! Adapting the map to the scene off the UI thread ([`crate::background`]): once an edit ends,
+//! the background refines the shipped generator toward the target piece, sends its map every
+//! few hundred milliseconds (shown, planned on and validated here as it comes), then scores the
+//! shipped and the adapted map exactly, and the better one is shown. A new edit drops the
+//! adaptation under way; once it ends, another starts from the shipped generator.
 
-use super::{FULL, Inputs, Pipeline, shipped_map};
-use crate::platform::now_ms;
-use latentplan_core::collision::CollisionChecker;
-use latentplan_core::cspace::TargetPiece;
-use latentplan_core::latent::LatentMap;
-use latentplan_core::model::SceneGenerator;
-use latentplan_core::refine::{Choice, Choosing, RefineConfig, Refiner, Target};
 use std::sync::Arc;
+
+use super::{Inputs, Pipeline, shipped_map};
+use crate::background::{Finished, Job, Outcome};
+use crate::platform::now_ms;
+use latentplan_core::cspace::TargetPiece;
+use latentplan_core::kinematics::Joints;
+use latentplan_core::latent::LatentMap;
+use latentplan_core::planner::LatentGrid;
+use latentplan_core::refine::Choice;
 
 /// How far the map's adaptation to the scene got.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,8 +29,7 @@ pub enum Adaptation {
         /// The budget.
         of: usize,
     },
-    /// The steps are done; the shipped and the adapted map are being scored exactly, a part
-    /// each frame ([`Choosing`]).
+    /// The steps are done; the shipped and the adapted map are being scored exactly.
     Choosing {
         /// Steps done.
         steps: usize,
@@ -41,61 +44,43 @@ pub enum Adaptation {
         /// it already holds ([`Choice::keeps_adapted`]).
         choice: Choice,
     },
-    /// The scene cannot be adapted to (no free space).
+    /// The scene cannot be adapted to (no free space), or the adaptation failed.
     Failed(&'static str),
 }
 
-/// The scene's refinement, the start's and goal's nearest 1° grid points its target piece was
-/// last checked for, and once it is done, which map it chose and whether that was shown.
+/// The scene's adaptation, under way in the background or done: its ticket, the start's and
+/// goal's nearest 1° grid points its target piece was last checked for, and that piece.
 pub(super) struct Adapting {
-    refiner: Refiner,
+    ticket: u64,
     query: (usize, usize),
-    /// Scoring both maps at the end, spread over frames.
-    choosing: Option<Choosing>,
-    choice: Option<Choice>,
-    final_shown: bool,
+    /// The target piece's first grid point and size.
+    piece: (usize, usize),
+    /// Whether its first map arrived (logged as `LP_ADAPT_FIRST`).
+    first_seen: bool,
+    /// Whether its end arrived.
+    ended: bool,
 }
 
 impl Adapting {
-    /// The choice between `shipped` and the adapted map by the exact check, scored a part per
-    /// call within `budget_ms` (adding the time to `spent_ms`); `None` until both are scored.
-    pub(super) fn choose(
-        &mut self,
-        shipped: &SceneGenerator,
-        checker: &CollisionChecker,
-        budget_ms: f64,
-        spent_ms: &mut f64,
-    ) -> Option<Choice> {
-        if self.choice.is_some() {
-            return self.choice;
-        }
-        let t = now_ms();
-        if self.choosing.is_none() {
-            *spent_ms = 0.0;
-        }
-        let refiner = &self.refiner;
-        let choosing = self.choosing.get_or_insert_with(|| {
-            Choosing::new(shipped, &refiner.map(), checker, refiner.target())
-        });
-        let budget = std::time::Duration::from_secs_f64(budget_ms.max(0.0) / 1e3);
-        self.choice = choosing.advance(checker, budget);
-        *spent_ms += now_ms() - t;
-        self.choice
+    /// Whether the background is still working on it.
+    pub(super) fn under_way(&self) -> bool {
+        !self.ended
     }
 }
 
 impl Pipeline {
-    /// Shows the shipped or the adapted map as `inputs.adapt` asks, and spends about
-    /// `budget_ms` on adaptation steps once nothing is being dragged (mapping and planning the
-    /// result come on top). Returns whether the map changed.
-    pub(super) fn adapt(&mut self, inputs: &Inputs, interacting: bool, budget_ms: f64) -> bool {
-        let Some(shipped) = &self.shipped else {
+    /// Asks the background to adapt the shipped map to the target piece once nothing is being
+    /// dragged and `inputs.adapt` asks for it, or shows the shipped map again where it does
+    /// not. Returns whether the map changed.
+    pub(super) fn adapt(&mut self, inputs: &Inputs, interacting: bool) -> bool {
+        if self.shipped.is_none() {
             return false;
-        };
+        }
         if !inputs.adapt {
+            self.drop_adapting();
             self.adaptation = Adaptation::Off;
             if self.adapted_shown {
-                let map = shipped_map(Some(shipped));
+                let map = shipped_map(self.shipped.as_ref());
                 self.show_map(map, false);
                 return true;
             }
@@ -111,122 +96,162 @@ impl Pipeline {
             grid.nearest_index(inputs.start),
             grid.nearest_index(inputs.goal),
         );
-        if self.adapting.as_ref().is_none_or(|a| a.query != query) {
-            let Some(piece) = self
-                .ctx
-                .cspace()
-                .target_piece(Some((inputs.start, inputs.goal)))
-            else {
-                self.adaptation = Adaptation::Failed("no collision-free configuration");
-                return false;
-            };
-            match self.adapting.as_mut() {
-                Some(a) if a.refiner.target().piece == piece => a.query = query,
-                _ => {
-                    // The set-up (the target's field, the start's scoring) has a frame of its
-                    // own; the steps begin on the next.
-                    self.begin_adapting(piece, query);
-                    return true;
-                }
-            }
-        }
-        let Some(a) = self.adapting.as_mut() else {
-            return false;
-        };
-        let done = a.refiner.steps();
-        if done < self.adapt_budget {
-            // At least one step a frame, so that adaptation always progresses.
-            let t = now_ms();
-            let budget = std::time::Duration::from_secs_f64(budget_ms.max(0.0) / 1e3);
-            let mut steps = a.refiner.run(self.adapt_budget - done, Some(budget));
-            if steps == 0 {
-                a.refiner.step();
-                steps = 1;
-            }
-            self.timings.adapt_steps = steps;
-            self.timings.adapt = now_ms() - t;
-            if done == 0 {
-                crate::console::emit(
-                    "LP_ADAPT_FIRST",
-                    serde_json::json!({"at": now_ms(), "steps": steps, "ms": self.timings.adapt}),
-                );
-            }
-        }
-        let steps = a.refiner.steps();
-        if steps < self.adapt_budget {
-            self.adaptation = Adaptation::Running {
-                steps,
-                of: self.adapt_budget,
-            };
-            let map = Arc::new(a.refiner.map());
-            self.show_map(map, true);
-            return true;
-        }
-        // Done: keep the better of the two maps by the exact check, scored a part a frame.
-        let Some(choice) = a.choose(
-            shipped,
-            self.ctx.checker(),
-            budget_ms,
-            &mut self.timings.choose,
-        ) else {
-            self.adaptation = Adaptation::Choosing { steps };
-            return false;
-        };
-        self.adaptation = Adaptation::Done {
-            steps,
-            ms: a.refiner.elapsed().as_secs_f64() * 1e3,
-            choice,
-        };
-        let adapted = choice.keeps_adapted();
-        if a.final_shown && self.adapted_shown == adapted {
+        if self.adapting.as_ref().is_some_and(|a| a.query == query) {
             return false;
         }
-        a.final_shown = true;
-        let map: Arc<dyn LatentMap> = if adapted {
-            Arc::new(a.refiner.map())
-        } else {
-            shipped_map(Some(shipped))
+        let Some(piece) = self
+            .ctx
+            .cspace()
+            .target_piece(Some((inputs.start, inputs.goal)))
+        else {
+            self.drop_adapting();
+            self.adaptation = Adaptation::Failed("no collision-free configuration");
+            return false;
         };
-        self.show_map(map, adapted);
-        true
+        let id = (piece.points[0], piece.points.len());
+        match self.adapting.as_mut() {
+            Some(a) if a.piece == id => {
+                a.query = query;
+                false
+            }
+            _ => {
+                self.begin_adapting(inputs, piece, query);
+                true
+            }
+        }
     }
 
-    /// Starts adapting the shipped map toward `piece`, for start and goal at grid points
-    /// `query`: a refiner from the shipped G, no step done yet.
-    fn begin_adapting(&mut self, piece: TargetPiece, query: (usize, usize)) {
+    /// Drops the adaptation, stopping the background's work on it.
+    pub(super) fn drop_adapting(&mut self) {
+        if self.adapting.take().is_some_and(|a| a.under_way()) {
+            self.cancel_background();
+        }
+    }
+
+    /// Starts adapting the shipped map toward `piece` in the background, for start and goal at
+    /// grid points `query`.
+    fn begin_adapting(&mut self, inputs: &Inputs, piece: TargetPiece, query: (usize, usize)) {
+        self.drop_adapting();
         let Some(shipped) = &self.shipped else {
             return;
         };
-        let t = now_ms();
-        let config = RefineConfig {
+        let id = (piece.points[0], piece.points.len());
+        let ticket = self.background.submit(Job::Adapt {
+            shipped: Box::new(shipped.clone()),
+            mask: inputs.mask,
+            points: piece.points,
+            holds_query: piece.holds_query,
             steps: self.adapt_budget,
-            ..RefineConfig::default()
-        };
-        self.adapting = Some(Adapting {
-            refiner: Refiner::new(shipped, Target::from_piece(piece), config),
-            query,
-            choosing: None,
-            choice: None,
-            final_shown: false,
         });
-        let now = now_ms();
+        self.adapting = Some(Adapting {
+            ticket,
+            query,
+            piece: id,
+            first_seen: false,
+            ended: false,
+        });
         crate::console::emit(
             "LP_ADAPT_START",
-            serde_json::json!({"at": now, "setup": now - t}),
+            serde_json::json!({"at": now_ms(), "off_thread": self.background.off_thread()}),
         );
         self.adaptation = Adaptation::Running {
             steps: 0,
             of: self.adapt_budget,
         };
+        self.timings.adapt = 0.0;
+        self.timings.adapt_steps = 0;
+        // Where no worker runs, the whole adaptation ran just now: show where it got.
+        if !self.background.off_thread() {
+            for f in self.background.take() {
+                self.receive_adapt(f);
+            }
+        }
+    }
+
+    /// Takes what the background sent for the adaptation under way: its map so far (shown)
+    /// or its end (the better map shown). Returns whether the map changed.
+    pub(super) fn receive_adapt(&mut self, f: Finished) -> bool {
+        let Some(a) = self.adapting.as_mut().filter(|a| a.ticket == f.ticket) else {
+            return false;
+        };
+        let Some(shipped) = &self.shipped else {
+            return false;
+        };
+        a.ended |= f.last;
+        let of = self.adapt_budget;
+        match f.outcome {
+            Outcome::AdaptProgress { steps, map, grid } => {
+                if !a.first_seen {
+                    a.first_seen = true;
+                    crate::console::emit(
+                        "LP_ADAPT_FIRST",
+                        serde_json::json!({"at": now_ms(), "steps": steps, "ms": f.ms}),
+                    );
+                }
+                let map = match map.into_map(shipped) {
+                    Ok(map) => map,
+                    Err(why) => {
+                        log::error!("an adapted map could not be read: {why}");
+                        return false;
+                    }
+                };
+                self.timings.adapt = f.ms;
+                self.timings.adapt_steps = steps;
+                self.adaptation = if steps >= of {
+                    Adaptation::Choosing { steps }
+                } else {
+                    Adaptation::Running { steps, of }
+                };
+                self.show_map_with(Arc::new(map), true, Some(grid));
+                true
+            }
+            Outcome::Adapted(Ok(end)) => {
+                self.timings.adapt = end.refine_ms;
+                self.timings.adapt_steps = end.steps;
+                self.timings.choose = end.choose_ms;
+                self.adaptation = Adaptation::Done {
+                    steps: end.steps,
+                    ms: end.refine_ms,
+                    choice: end.choice,
+                };
+                let adapted = end.choice.keeps_adapted();
+                match adapted.then(|| end.map.into_map(shipped)) {
+                    Some(Ok(map)) => self.show_map_with(Arc::new(map), true, Some(end.grid)),
+                    Some(Err(why)) => {
+                        log::error!("the adapted map could not be read: {why}");
+                        self.show_map(shipped_map(Some(shipped)), false);
+                    }
+                    None => self.show_map(shipped_map(Some(shipped)), false),
+                }
+                true
+            }
+            Outcome::Adapted(Err(why)) => {
+                log::error!("adapting the map failed: {why}");
+                self.adaptation = Adaptation::Failed("the adaptation failed (see the log)");
+                if self.adapted_shown {
+                    let map = shipped_map(Some(shipped));
+                    self.show_map(map, false);
+                    return true;
+                }
+                false
+            }
+            Outcome::Chart(_) => false,
+        }
     }
 
     /// Makes `map` the scene's map (`adapted`: the adapted one): the grid is mapped again, the
     /// path replanned, the metrics recomputed on later frames.
     pub(super) fn show_map(&mut self, map: Arc<dyn LatentMap>, adapted: bool) {
+        self.show_map_with(map, adapted, None);
+    }
+
+    /// [`Pipeline::show_map`] with the grid's images `grid` where the background mapped them.
+    fn show_map_with(&mut self, map: Arc<dyn LatentMap>, adapted: bool, grid: Option<Vec<Joints>>) {
         self.map = map;
         self.adapted_shown = adapted;
         self.samples = None;
         self.metrics = None;
-        self.map_grid(FULL);
+        let grid = grid.and_then(|g| LatentGrid::from_thetas(super::FULL, g));
+        self.map_grid_from(super::FULL, grid);
     }
 }

@@ -1,15 +1,18 @@
-//! The exact chart as the scene's map ([`latentplan_core::chart`]): built when the mask or the
-//! target piece changes — at once while nothing is dragged, during a drag only where its last
-//! cost fits what the frame's budget left (the generator's map is shown meanwhile, and said so).
+//! The exact chart as the scene's map ([`latentplan_core::chart`]): built off the UI thread
+//! ([`crate::background`]) when the mask or the target piece changes, the generator's map shown
+//! meanwhile (and said so). During a drag the chart of the scene as it is is asked for whenever
+//! none is being built, so a pause in the drag shows it; when the edit ends, a stale chart still
+//! being built is dropped and the final scene's asked for.
 
 use std::sync::Arc;
 
 use latentplan_core::chart::{Chart, ChartStats};
-use latentplan_core::cspace::TargetPiece;
 use latentplan_core::kinematics::{self, Joints};
+use latentplan_core::mask::Mask;
 use serde::{Deserialize, Serialize};
 
 use super::{Inputs, Pipeline, shipped_map};
+use crate::background::{Finished, Job, Outcome};
 use crate::platform::now_ms;
 
 /// Which map the scene is planned on.
@@ -22,12 +25,26 @@ pub enum MapChoice {
     Generator,
 }
 
+/// A chart being built off the UI thread.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct ChartJob {
+    /// The background's ticket.
+    pub(super) ticket: u64,
+    /// The mask and target piece (its first grid point) it charts.
+    pub(super) key: (Mask, usize),
+    /// The piece's grid points.
+    points: usize,
+    /// When it was submitted (ms).
+    submitted: f64,
+}
+
 /// How far the chart got.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ChartState {
     /// The generator's map is chosen.
     Off,
-    /// The chart is built once the edit ends; the generator's map is shown meanwhile.
+    /// The chart is being built (off the UI thread where a worker runs); the generator's map is
+    /// shown meanwhile.
     Waiting,
     /// The chart is shown.
     Shown(ChartStats),
@@ -62,6 +79,9 @@ impl Pipeline {
     ) -> bool {
         if inputs.map != MapChoice::Chart {
             let was_shown = matches!(self.chart, ChartState::Shown(_));
+            if self.chart_job.is_some() {
+                self.cancel_background();
+            }
             self.chart = ChartState::Off;
             self.chart_border.clear();
             self.chart_key = None;
@@ -76,48 +96,117 @@ impl Pipeline {
             return false;
         };
         let key = (inputs.mask, self.pieces[index][0]);
+        let changed = false;
         if self.chart_key == Some(key) {
-            return false;
+            return changed;
         }
-        if interacting && self.chart_ms.is_none_or(|ms| ms > left_ms) {
-            self.chart = ChartState::Waiting;
-            return false;
+        self.chart = ChartState::Waiting;
+        if let Some(job) = self.chart_job {
+            if job.key == key || interacting {
+                // Its own chart is coming, or a stale one is and the drag goes on: the chart of
+                // the scene as it is then is asked for once that one is in.
+                return changed;
+            }
+            // The edit ended while a stale chart was being built: it is dropped mid-build.
+            self.cancel_background();
         }
-        let t = now_ms();
-        let piece = TargetPiece {
-            points: self.pieces[index].clone(),
+        // Without a worker the chart is built here, on the UI thread: during a drag only where
+        // its last cost fits what the frame's budget left.
+        if !self.background.off_thread()
+            && interacting
+            && self.chart_ms.is_none_or(|ms| ms > left_ms)
+        {
+            return changed;
+        }
+        let piece = &self.pieces[index];
+        let ticket = self.background.submit(Job::Chart {
+            mask: inputs.mask,
+            points: piece.clone(),
             holds_query: self.same_piece(inputs.start, inputs.goal) == Some(true),
-        };
-        self.chart_key = Some(key);
-        match Chart::new(self.ctx.checker(), &piece) {
-            Ok(chart) => {
-                self.chart_ms = Some(now_ms() - t);
-                self.timings.chart = now_ms() - t;
-                self.chart = ChartState::Shown(*chart.stats());
-                let (lo, hi) = kinematics::LIMITS;
-                let at_limit = |q: Joints| {
-                    q.x <= lo.x + 1e-9
-                        || q.x >= hi.x - 1e-9
-                        || q.y <= lo.y + 1e-9
-                        || q.y >= hi.y - 1e-9
-                };
-                self.chart_border = chart.boundary().map(|(z, q)| (z, !at_limit(q))).collect();
-                crate::console::emit(
-                    "LP_CHART",
-                    serde_json::json!({
-                        "at": now_ms(),
-                        "ms": self.timings.chart,
-                        "points": piece.points.len(),
-                    }),
-                );
-                self.show_map(Arc::new(chart), false);
-                true
-            }
-            Err(e) => {
-                self.chart = ChartState::Failed(e.to_string());
-                false
+        });
+        self.chart_job = Some(ChartJob {
+            ticket,
+            key,
+            points: piece.len(),
+            submitted: now_ms(),
+        });
+        // Where the job ran at once (no worker), its chart is shown on this frame.
+        let mut changed = changed;
+        if !self.background.off_thread() {
+            for f in self.background.take() {
+                changed |= self.receive(f, inputs);
             }
         }
+        changed
+    }
+
+    /// The target piece's key for `inputs`: the mask and the piece's first grid point.
+    fn chart_key_for(&self, inputs: &Inputs) -> Option<(Mask, usize)> {
+        let index = self.target_piece_index(inputs.start, inputs.goal)?;
+        Some((inputs.mask, self.pieces[index][0]))
+    }
+
+    /// Takes the chart the background built for the job in flight: shown where it charts
+    /// the scene as it is now, dropped where the scene was edited since. Returns whether the
+    /// map changed.
+    pub(super) fn receive_chart(&mut self, f: Finished, inputs: &Inputs) -> bool {
+        let Some(job) = self.chart_job.filter(|job| job.ticket == f.ticket) else {
+            return false;
+        };
+        self.chart_job = None;
+        let Outcome::Chart(chart) = f.outcome else {
+            return false;
+        };
+        if self.mask != Some(inputs.mask) || self.chart_key_for(inputs) != Some(job.key) {
+            return false;
+        }
+        self.show_chart(job, chart, f.ms, f.off_thread)
+    }
+
+    /// Shows the chart `job` asked for (or says why there is none): it took `ms` to build,
+    /// off the UI thread or not. Returns whether the map changed.
+    fn show_chart(
+        &mut self,
+        job: ChartJob,
+        chart: Result<Box<Chart>, String>,
+        ms: f64,
+        off_thread: bool,
+    ) -> bool {
+        self.chart_key = Some(job.key);
+        let chart = match chart {
+            Ok(chart) => chart,
+            Err(why) => {
+                self.chart = ChartState::Failed(why);
+                return false;
+            }
+        };
+        self.chart_ms = Some(ms);
+        self.timings.chart = ms;
+        self.chart = ChartState::Shown(*chart.stats());
+        let (lo, hi) = kinematics::LIMITS;
+        let at_limit = |q: Joints| {
+            q.x <= lo.x + 1e-9 || q.x >= hi.x - 1e-9 || q.y <= lo.y + 1e-9 || q.y >= hi.y - 1e-9
+        };
+        self.chart_border = chart.boundary().map(|(z, q)| (z, !at_limit(q))).collect();
+        let now = now_ms();
+        crate::console::emit(
+            "LP_CHART",
+            serde_json::json!({
+                "at": now,
+                "ms": ms,
+                "wall": now - job.submitted,
+                "off_thread": off_thread,
+                "points": job.points,
+            }),
+        );
+        self.show_map(Arc::new(*chart), false);
+        true
+    }
+
+    /// Waits up to `timeout_ms` for a chart being built off the UI thread (natively; at once in
+    /// the browser): for tests and benches, which run frames back to back.
+    pub fn wait_for_background(&mut self, timeout_ms: f64) {
+        self.background.wait(timeout_ms);
     }
 
     /// Whether the map shown is the exact chart.

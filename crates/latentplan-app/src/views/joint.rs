@@ -214,6 +214,9 @@ impl JointView {
         let p = &c.painter;
         let rect = c.response.rect;
         super::paint_texture(p, self.texture.as_ref(), rect);
+        if !self.predicting() {
+            super::paint_map_badge(p, rect, doc);
+        }
         if let Some(m) = doc.pipe.manifold.as_ref().filter(|_| !self.predicting()) {
             m.paint(c, pal, |q| q, true);
             if let Some(i) = doc.manifold_hover() {

@@ -177,24 +177,7 @@ impl LatentView {
             };
             p.line_segment([c.pos(a), c.pos(b)], stroke);
         }
-        let badge = match (&doc.pipe.chart, doc.pipe.grid_n()) {
-            (crate::pipeline::ChartState::Waiting, _) => {
-                Some("generator's map: the chart follows when the edit ends".to_owned())
-            }
-            (_, n) if n > 0 && n < crate::pipeline::FULL => {
-                Some(format!("coarse map {n} × {n}: the full one follows"))
-            }
-            _ => None,
-        };
-        if let Some(text) = badge {
-            super::plate_text(
-                p,
-                c.response.rect.left_top() + egui::vec2(4.0, 4.0),
-                egui::Align2::LEFT_TOP,
-                &text,
-                11.0,
-            );
-        }
+        super::paint_map_badge(p, c.response.rect, doc);
     }
 
     fn paint(&self, c: &Canvas, doc: &Doc, pal: &Palette) {

@@ -44,9 +44,11 @@ impl AdaptView {
         });
         match &doc.pipe.chart {
             ChartState::Waiting => {
-                ui.weak(
-                    "the chart follows once the edit ends; the generator's map is shown meanwhile",
-                );
+                ui.weak(if doc.interacting() {
+                    "the chart follows once the edit ends; the generator's map is shown meanwhile"
+                } else {
+                    "the chart is being built; the generator's map is shown meanwhile"
+                });
             }
             ChartState::Shown(stats) => {
                 ui.weak(format!(

@@ -279,6 +279,36 @@ pub fn mix(a: Color32, b: Color32, t: f32) -> Color32 {
     Color32::from_rgb(l(a.r(), b.r()), l(a.g(), b.g()), l(a.b(), b.b()))
 }
 
+/// What a view showing the scene's map says where the map shown is not the one the user
+/// asked for: the generator's while the exact chart is built, or the coarse grid.
+pub fn map_badge(doc: &crate::doc::Doc) -> Option<String> {
+    match (&doc.pipe.chart, doc.pipe.grid_n()) {
+        (crate::pipeline::ChartState::Waiting, _) if doc.interacting() => {
+            Some("generator's map: the chart follows when the edit ends".to_owned())
+        }
+        (crate::pipeline::ChartState::Waiting, _) => {
+            Some("generator's map while the exact chart is built".to_owned())
+        }
+        (_, n) if n > 0 && n < crate::pipeline::FULL => {
+            Some(format!("coarse map {n} × {n}: the full one follows"))
+        }
+        _ => None,
+    }
+}
+
+/// Paints [`map_badge`] at the top left of `rect`.
+pub fn paint_map_badge(painter: &egui::Painter, rect: egui::Rect, doc: &crate::doc::Doc) {
+    if let Some(text) = map_badge(doc) {
+        plate_text(
+            painter,
+            rect.left_top() + egui::vec2(4.0, 4.0),
+            egui::Align2::LEFT_TOP,
+            &text,
+            11.0,
+        );
+    }
+}
+
 /// Text on a translucent dark plate, readable over any colour.
 pub fn plate_text(painter: &egui::Painter, at: Pos2, align: egui::Align2, text: &str, size: f32) {
     let galley = painter.layout_no_wrap(

@@ -196,3 +196,58 @@ fn a_ridge_thinner_than_the_grid_is_peeled_and_no_latent_lands_on_it() {
         .count();
     assert_eq!(colliding, 0);
 }
+
+#[test]
+fn a_chart_taken_apart_and_made_again_maps_every_latent_the_same() {
+    let mask = scene(
+        r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.3], "radius": 0.3}}]}"#,
+    );
+    let chart = Chart::of_mask(&mask, None).expect("free space");
+    let z = crate::latent::cell_centres(57, 43);
+    let before = chart.map(&z);
+    let again = Chart::from_parts(chart.clone().into_parts()).expect("its own parts");
+    assert_eq!(again.map(&z), before);
+    assert_eq!(again.stats(), chart.stats());
+    assert!(again.boundary().eq(chart.boundary()));
+}
+
+#[test]
+fn parts_that_do_not_make_a_mesh_are_refused() {
+    let mask = scene(r#"{"version": 1, "obstacles": []}"#);
+    let parts = Chart::of_mask(&mask, None)
+        .expect("free space")
+        .into_parts();
+    let broken = |f: &dyn Fn(&mut ChartParts)| {
+        let mut p = parts.clone();
+        f(&mut p);
+        Chart::from_parts(p).map(|_| ())
+    };
+    assert!(broken(&|_| {}).is_ok());
+    let n = parts.latent.len() as u32;
+    assert!(matches!(
+        broken(&|p| {
+            p.joints.pop();
+        }),
+        Err(ChartError::Parts(_))
+    ));
+    assert!(matches!(
+        broken(&|p| p.triangles[0][1] = n),
+        Err(ChartError::Parts(_))
+    ));
+    assert!(matches!(
+        broken(&|p| p.boundary.push(n)),
+        Err(ChartError::Parts(_))
+    ));
+    assert!(matches!(
+        broken(&|p| p.latent[0].x = f64::NAN),
+        Err(ChartError::Parts(_))
+    ));
+    assert!(matches!(
+        broken(&|p| p.latent[0].y = 1.5),
+        Err(ChartError::Parts(_))
+    ));
+    assert!(matches!(
+        broken(&|p| p.triangles.clear()),
+        Err(ChartError::Parts(_))
+    ));
+}

@@ -42,6 +42,13 @@ impl LatentGrid {
         LatentGrid { n, theta }
     }
 
+    /// The grid whose node `k` maps to `theta[k]`, as [`LatentGrid::generate`] would make it
+    /// from a map (for images computed elsewhere, e.g. in a Web Worker); `None` unless there
+    /// are `n × n` of them, `n ≥ 2`.
+    pub fn from_thetas(n: usize, theta: Vec<Joints>) -> Option<LatentGrid> {
+        (n >= 2 && theta.len() == n * n).then_some(LatentGrid { n, theta })
+    }
+
     /// The latents of an `n × n` grid, `i` (z1) outer.
     pub fn latents(n: usize) -> Vec<DVec2> {
         let s = 1.0 / (n - 1) as f64;

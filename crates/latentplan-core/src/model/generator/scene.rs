@@ -12,7 +12,7 @@ use super::{Generator, offset, squash};
 use crate::kinematics::{self, Joints};
 use crate::latent::LatentMap;
 use crate::mask::Mask;
-use crate::model::{condition, layers};
+use crate::model::{ModelError, condition, layers};
 
 /// The generator for one fixed scene: its condition computed once and folded into per-layer
 /// weights and biases, so mapping a batch of latents costs only the latent MLP.
@@ -131,6 +131,40 @@ impl SceneGenerator {
         SceneGenerator::wrap(net.valid())
     }
 
+    /// The network's weights as burnpack bytes, to move the map where it cannot go itself (a
+    /// Web Worker's message); [`SceneGenerator::with_bytes`] reads them back.
+    ///
+    /// # Errors
+    /// [`ModelError::Decode`] where burn cannot encode the record.
+    pub fn to_bytes(&self) -> Result<Vec<u8>, ModelError> {
+        let bytes = self
+            .net
+            .clone()
+            .into_record()
+            .into_bytes()
+            .map_err(|e| ModelError::Decode(e.to_string()))?;
+        Ok(bytes.to_vec())
+    }
+
+    /// This network with the weights of `bytes` ([`SceneGenerator::to_bytes`] of a network of
+    /// the same architecture, e.g. this one refined).
+    ///
+    /// # Errors
+    /// [`ModelError::Decode`] for bytes that are not a burnpack record,
+    /// [`ModelError::Architecture`] for a record of another architecture.
+    pub fn with_bytes(&self, bytes: &[u8]) -> Result<SceneGenerator, ModelError> {
+        let record = burn::store::ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(
+            bytes.to_vec(),
+        ))
+        .map_err(|e| ModelError::Decode(e.to_string()))?;
+        let net = self
+            .net
+            .clone()
+            .try_load_record(record)
+            .map_err(|e| ModelError::Architecture(e.to_string()))?;
+        Ok(SceneGenerator::wrap(net))
+    }
+
     /// The same hidden features with the output silenced: exactly the identity map
     /// `θ = denormalize(z)`, a start for refinement where G's own map is collapsed.
     pub fn identity_like(&self) -> SceneGenerator {
@@ -231,6 +265,24 @@ mod tests {
     use super::*;
     use crate::dataset;
     use crate::latent::cell_centres;
+
+    #[test]
+    fn a_scene_generator_through_its_bytes_maps_the_same_and_bad_bytes_are_errors() {
+        let device = crate::model::device();
+        let g = small().init(4, &device).perturb_output(5, 0.5);
+        let mask = dataset::random_scene(2).mask();
+        let z = cell_centres(20, 15);
+        let shipped = g.scene(&mask);
+        let other = small().init(9, &device).perturb_output(3, 0.5).scene(&mask);
+        let bytes = other.to_bytes().expect("encodes");
+        let again = shipped.with_bytes(&bytes).expect("same architecture");
+        assert_eq!(again.map_normalized(&z), other.map_normalized(&z));
+        assert_ne!(again.map_normalized(&z), shipped.map_normalized(&z));
+        assert!(matches!(
+            shipped.with_bytes(b"not a burnpack record"),
+            Err(ModelError::Decode(_))
+        ));
+    }
 
     #[test]
     fn the_folded_scene_generator_equals_the_forward_pass() {

@@ -1,0 +1,501 @@
+//! Work off the UI thread: in the browser a Web Worker running this same wasm module (a second
+//! instance, started from the module the page already compiled), natively a thread, behind one
+//! interface. The UI thread [submits](Background::submit) a [`Job`] and [takes](Background::take)
+//! what finished on a later frame; it keeps drawing and planning on the map it has meanwhile.
+//!
+//! Where no worker can run (a browser without module workers, a worker that failed to start or
+//! died), the jobs run on the UI thread instead, as they did before there was a worker: slower
+//! frames, the same results.
+
+use latentplan_core::chart::Chart;
+use latentplan_core::collision::CollisionChecker;
+use latentplan_core::cspace::TargetPiece;
+use latentplan_core::kinematics::Joints;
+use latentplan_core::mask::Mask;
+use latentplan_core::model::SceneGenerator;
+use latentplan_core::planner::LatentGrid;
+use latentplan_core::refine::{Choice, RefineConfig, Refiner, Target};
+
+use crate::platform::now_ms;
+
+#[cfg(not(target_arch = "wasm32"))]
+mod native;
+#[cfg(target_arch = "wasm32")]
+mod web;
+
+#[cfg(not(target_arch = "wasm32"))]
+use native as imp;
+#[cfg(target_arch = "wasm32")]
+use web as imp;
+
+#[cfg(target_arch = "wasm32")]
+pub use web::worker_main;
+
+/// A piece of work for the background.
+#[derive(Debug, Clone)]
+pub enum Job {
+    /// The exact chart of a free piece of the scene of `mask` ([`Chart::new`]).
+    Chart {
+        /// The scene's obstacle mask.
+        mask: Mask,
+        /// The piece's points of the 1° evaluation grid.
+        points: Vec<usize>,
+        /// Whether the piece holds both start and goal.
+        holds_query: bool,
+    },
+    /// The generator's map adapted to a free piece ([`Refiner`]) for `steps` steps, its
+    /// progress sent every [`PROGRESS_MS`], then scored against the shipped map ([`Choice`]).
+    Adapt {
+        /// The shipped generator folded on the scene.
+        shipped: Box<SceneGenerator>,
+        /// The scene's obstacle mask.
+        mask: Mask,
+        /// The piece's points of the 1° evaluation grid.
+        points: Vec<usize>,
+        /// Whether the piece holds both start and goal.
+        holds_query: bool,
+        /// Refinement steps.
+        steps: usize,
+    },
+}
+
+/// How often an adaptation sends its map so far (ms of refinement; the first comes sooner).
+pub const PROGRESS_MS: f64 = 300.0;
+
+/// An adapted map as it arrives: the map itself natively, its weights from a Web Worker (read
+/// with the shipped map as the template, [`AdaptedMap::into_map`]).
+#[derive(Debug, Clone)]
+pub enum AdaptedMap {
+    /// The map.
+    Map(Box<SceneGenerator>),
+    /// Its weights ([`SceneGenerator::to_bytes`]).
+    Bytes(Vec<u8>),
+}
+
+impl AdaptedMap {
+    /// The map, its weights read into `template`'s architecture where they came as bytes.
+    ///
+    /// # Errors
+    /// Where the bytes do not fit the template (a bug).
+    pub fn into_map(self, template: &SceneGenerator) -> Result<SceneGenerator, String> {
+        match self {
+            AdaptedMap::Map(g) => Ok(*g),
+            AdaptedMap::Bytes(b) => template.with_bytes(&b).map_err(|e| e.to_string()),
+        }
+    }
+}
+
+/// Which kind a job is: what its outcome is when it could not run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JobKind {
+    /// [`Job::Chart`].
+    Chart,
+    /// [`Job::Adapt`].
+    Adapt,
+}
+
+impl Job {
+    /// Its kind.
+    pub fn kind(&self) -> JobKind {
+        match self {
+            Job::Chart { .. } => JobKind::Chart,
+            Job::Adapt { .. } => JobKind::Adapt,
+        }
+    }
+}
+
+impl JobKind {
+    /// The outcome of a job of this kind that did not finish, and why.
+    fn failed(self, why: String) -> Outcome {
+        match self {
+            JobKind::Chart => Outcome::Chart(Err(why)),
+            JobKind::Adapt => Outcome::Adapted(Err(why)),
+        }
+    }
+}
+
+/// What a job came to.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    /// The chart, or why there is none.
+    Chart(Result<Box<Chart>, String>),
+    /// An adaptation's map so far (not its last message).
+    AdaptProgress {
+        /// Steps done.
+        steps: usize,
+        /// The map after them.
+        map: AdaptedMap,
+        /// Its images of the planner's 128 × 128 latent grid ([`LatentGrid::generate`]), mapped
+        /// here so that the UI thread need not.
+        grid: Vec<Joints>,
+    },
+    /// An adaptation's end, or why it failed.
+    Adapted(Result<Adaptation, String>),
+}
+
+/// A finished adaptation.
+#[derive(Debug, Clone)]
+pub struct Adaptation {
+    /// Steps done.
+    pub steps: usize,
+    /// Refinement time (ms).
+    pub refine_ms: f64,
+    /// Time scoring both maps (ms).
+    pub choose_ms: f64,
+    /// The shipped and the adapted map by the exact check.
+    pub choice: Choice,
+    /// The adapted map.
+    pub map: AdaptedMap,
+    /// Its images of the planner's 128 × 128 latent grid.
+    pub grid: Vec<Joints>,
+}
+
+/// The images of the planner's full latent grid under `map`.
+fn grid_images(map: &SceneGenerator) -> Vec<Joints> {
+    LatentGrid::generate(map, crate::pipeline::FULL)
+        .thetas()
+        .to_vec()
+}
+
+/// A finished job.
+#[derive(Debug, Clone)]
+pub struct Finished {
+    /// The ticket [`Background::submit`] gave the job.
+    pub ticket: u64,
+    /// What it came to.
+    pub outcome: Outcome,
+    /// How long the job itself ran (ms), where it ran.
+    pub ms: f64,
+    /// Whether it ran off the UI thread.
+    pub off_thread: bool,
+    /// Whether this is the job's last message (an adaptation sends its progress first).
+    pub last: bool,
+}
+
+/// Does `job`, timed, handing what it sends before its end to `progress`.
+fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finished)) -> Finished {
+    let t = now_ms();
+    let outcome = match job {
+        Job::Adapt {
+            shipped,
+            mask,
+            points,
+            holds_query,
+            steps,
+        } => {
+            let mut sent = |steps: usize, map: SceneGenerator| {
+                progress(Finished {
+                    ticket,
+                    outcome: Outcome::AdaptProgress {
+                        steps,
+                        grid: grid_images(&map),
+                        map: AdaptedMap::Map(Box::new(map)),
+                    },
+                    ms: now_ms() - t,
+                    off_thread,
+                    last: false,
+                });
+            };
+            Outcome::Adapted(Ok(adapt(
+                &shipped,
+                &mask,
+                points,
+                holds_query,
+                steps,
+                &mut sent,
+            )))
+        }
+        Job::Chart {
+            mask,
+            points,
+            holds_query,
+        } => {
+            let piece = TargetPiece {
+                points,
+                holds_query,
+            };
+            Outcome::Chart(
+                Chart::new(&CollisionChecker::new(&mask), &piece)
+                    .map(Box::new)
+                    .map_err(|e| e.to_string()),
+            )
+        }
+    };
+    Finished {
+        ticket,
+        outcome,
+        ms: now_ms() - t,
+        off_thread,
+        last: true,
+    }
+}
+
+/// Adapts `shipped` to the piece `points` of the scene of `mask` for `steps` steps, handing
+/// the map so far to `progress` about every [`PROGRESS_MS`] (the first after a third of that)
+/// and once the steps are done, then scores both maps.
+fn adapt(
+    shipped: &SceneGenerator,
+    mask: &Mask,
+    points: Vec<usize>,
+    holds_query: bool,
+    steps: usize,
+    progress: &mut dyn FnMut(usize, SceneGenerator),
+) -> Adaptation {
+    let target = Target::from_piece(TargetPiece {
+        points,
+        holds_query,
+    });
+    let config = RefineConfig {
+        steps,
+        ..RefineConfig::default()
+    };
+    let mut refiner = Refiner::new(shipped, target, config);
+    let mut slice = PROGRESS_MS / 3.0;
+    while refiner.steps() < steps {
+        let budget = std::time::Duration::from_secs_f64(slice / 1e3);
+        refiner.run(steps - refiner.steps(), Some(budget));
+        if refiner.steps() < steps {
+            progress(refiner.steps(), refiner.map());
+        }
+        slice = PROGRESS_MS;
+    }
+    let refine_ms = refiner.elapsed().as_secs_f64() * 1e3;
+    let t = now_ms();
+    let map = refiner.map();
+    // The last steps' map, shown while both maps are scored.
+    progress(refiner.steps(), map.clone());
+    let choice = Choice::between(
+        shipped,
+        &map,
+        &CollisionChecker::new(mask),
+        refiner.target(),
+    );
+    Adaptation {
+        steps: refiner.steps(),
+        refine_ms,
+        choose_ms: now_ms() - t,
+        choice,
+        grid: grid_images(&map),
+        map: AdaptedMap::Map(Box::new(map)),
+    }
+}
+
+/// The UI thread's handle on the background: jobs submitted, in order, one at a time.
+pub struct Background {
+    worker: imp::Worker,
+    next_ticket: u64,
+    /// Submitted and not yet taken.
+    in_flight: usize,
+}
+
+impl Default for Background {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Background {
+    /// A background whose worker starts with the first job.
+    pub fn new() -> Self {
+        Background {
+            worker: imp::Worker::new(),
+            next_ticket: 1,
+            in_flight: 0,
+        }
+    }
+
+    /// Starts the worker now rather than with the first job.
+    pub fn warm_up(&mut self) {
+        self.worker.warm_up();
+    }
+
+    /// Hands `job` to the background; returns its ticket.
+    pub fn submit(&mut self, job: Job) -> u64 {
+        let ticket = self.next_ticket;
+        self.next_ticket += 1;
+        self.in_flight += 1;
+        self.worker.submit(ticket, job);
+        ticket
+    }
+
+    /// What the jobs sent since the last call (progress and ends), in order.
+    pub fn take(&mut self) -> Vec<Finished> {
+        let done = self.worker.take();
+        let ended = done.iter().filter(|f| f.last).count();
+        self.in_flight = self.in_flight.saturating_sub(ended);
+        done
+    }
+
+    /// Jobs submitted and not yet taken.
+    pub fn in_flight(&self) -> usize {
+        self.in_flight
+    }
+
+    /// Drops every job submitted so far, of every kind: their results never arrive. In the browser the
+    /// worker is stopped mid-job and a fresh one starts with the next job; natively the
+    /// thread finishes what it is doing and its result is dropped.
+    pub fn cancel(&mut self) {
+        if self.in_flight > 0 {
+            self.worker.cancel();
+            self.in_flight = 0;
+        }
+    }
+
+    /// Waits up to `timeout_ms` for a job in flight to finish (natively; in the browser the
+    /// worker's messages arrive only between frames, so this returns at once). For tests and
+    /// the command line.
+    pub fn wait(&mut self, timeout_ms: f64) {
+        if self.in_flight > 0 {
+            self.worker.wait(timeout_ms);
+        }
+    }
+
+    /// Whether jobs run off the UI thread (false once the worker could not start).
+    pub fn off_thread(&self) -> bool {
+        self.worker.off_thread()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use latentplan_core::Scene;
+    use latentplan_core::cspace::{CSpace, JointGrid};
+    use latentplan_core::latent::{LatentMap, cell_centres};
+
+    fn chart_job() -> (Mask, Job) {
+        let mask = Scene::from_json(
+            r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.3], "radius": 0.3}}]}"#,
+        )
+        .expect("valid scene")
+        .mask();
+        let checker = CollisionChecker::new(&mask);
+        let piece = CSpace::compute_with(&checker, JointGrid::EVALUATION)
+            .target_piece(None)
+            .expect("free space");
+        let job = Job::Chart {
+            mask,
+            points: piece.points,
+            holds_query: false,
+        };
+        (mask, job)
+    }
+
+    fn wait_for_one(bg: &mut Background) -> Finished {
+        for _ in 0..600 {
+            bg.wait(100.0);
+            if let Some(f) = bg.take().into_iter().find(|f| f.last) {
+                return f;
+            }
+        }
+        panic!("no job finished within a minute");
+    }
+
+    #[test]
+    fn a_chart_made_in_the_background_is_the_chart_made_here() {
+        let (mask, job) = chart_job();
+        let Job::Chart { points, .. } = job.clone() else {
+            unreachable!("a chart job")
+        };
+        let here = Chart::new(
+            &CollisionChecker::new(&mask),
+            &TargetPiece {
+                points,
+                holds_query: false,
+            },
+        )
+        .expect("a chart");
+        let mut bg = Background::new();
+        let ticket = bg.submit(job);
+        assert_eq!(bg.in_flight(), 1);
+        let done = wait_for_one(&mut bg);
+        assert!(done.last);
+        assert_eq!(done.ticket, ticket);
+        assert!(done.off_thread);
+        assert_eq!(bg.in_flight(), 0);
+        let Outcome::Chart(Ok(there)) = done.outcome else {
+            panic!("no chart: {:?}", done.outcome);
+        };
+        let z = cell_centres(40, 30);
+        assert_eq!(there.map(&z), here.map(&z));
+    }
+
+    #[test]
+    fn cancelled_jobs_never_arrive_and_later_ones_do() {
+        let (_, job) = chart_job();
+        let mut bg = Background::new();
+        let first = bg.submit(job.clone());
+        bg.cancel();
+        assert_eq!(bg.in_flight(), 0);
+        let second = bg.submit(job);
+        let done = wait_for_one(&mut bg);
+        assert_eq!(done.ticket, second);
+        assert_ne!(done.ticket, first);
+        // Nothing else comes.
+        bg.wait(50.0);
+        assert!(bg.take().is_empty());
+    }
+
+    #[test]
+    fn a_chart_of_no_free_space_is_an_error_not_a_panic() {
+        let mut bg = Background::new();
+        bg.submit(Job::Chart {
+            mask: Mask::EMPTY,
+            points: Vec::new(),
+            holds_query: false,
+        });
+        let done = wait_for_one(&mut bg);
+        assert!(
+            matches!(done.outcome, Outcome::Chart(Err(_))),
+            "{:?}",
+            done.outcome
+        );
+    }
+
+    #[test]
+    fn an_adaptation_in_the_background_sends_its_progress_then_its_choice() {
+        let (mask, job) = chart_job();
+        let Job::Chart { points, .. } = job else {
+            unreachable!("a chart job")
+        };
+        let (source, problem) = crate::mapping_source();
+        assert!(problem.is_none(), "{problem:?}");
+        let shipped = source.scene(&mask).expect("the shipped generator");
+        let mut bg = Background::new();
+        let ticket = bg.submit(Job::Adapt {
+            shipped: Box::new(shipped.clone()),
+            mask,
+            points,
+            holds_query: false,
+            steps: 4,
+        });
+        let mut got = Vec::new();
+        for _ in 0..600 {
+            bg.wait(100.0);
+            got.extend(bg.take());
+            if got.last().is_some_and(|f| f.last) {
+                break;
+            }
+        }
+        assert!(got.iter().all(|f| f.ticket == ticket));
+        let last = got.pop().expect("an end");
+        assert_eq!(bg.in_flight(), 0);
+        for f in &got {
+            assert!(
+                !f.last && matches!(f.outcome, Outcome::AdaptProgress { steps, .. } if steps <= 4)
+            );
+        }
+        // The last progress is the steps' end, sent before both maps are scored.
+        assert!(matches!(
+            got.last().map(|f| &f.outcome),
+            Some(Outcome::AdaptProgress { steps: 4, .. })
+        ));
+        let Outcome::Adapted(Ok(end)) = last.outcome else {
+            panic!("no adaptation: {:?}", last.outcome);
+        };
+        assert_eq!(end.steps, 4);
+        let adapted = end.map.into_map(&shipped).expect("a map");
+        let z = cell_centres(20, 20);
+        assert_ne!(adapted.map(&z), shipped.map(&z), "four steps moved nothing");
+    }
+}

@@ -1,0 +1,617 @@
+//! The background in the browser: a module Web Worker running a second instance of the page's
+//! own wasm module. The page's glue script (found by `import.meta.url`) is imported by a small
+//! worker script made as a blob, and the compiled module is sent as the worker's first message,
+//! so nothing is fetched or compiled twice and the site stays one static page (no shared
+//! memory, so no cross-origin isolation). Jobs and results travel as arrays: a tag, the ticket,
+//! and typed arrays for the bulk.
+
+use std::cell::RefCell;
+use std::collections::VecDeque;
+use std::rc::Rc;
+
+use glam::DVec2;
+use js_sys::{Array, Float64Array, Uint8Array, Uint32Array};
+use latentplan_core::chart::{Chart, ChartParts, ChartStats};
+use latentplan_core::geometry::ROWS;
+use latentplan_core::mask::Mask;
+use latentplan_core::model::SceneGenerator;
+use wasm_bindgen::JsCast as _;
+use wasm_bindgen::prelude::*;
+
+use super::{Adaptation, AdaptedMap, Finished, Job, JobKind, Outcome, run};
+
+#[wasm_bindgen]
+extern "C" {
+    type ImportMeta;
+    #[wasm_bindgen(method, getter)]
+    fn url(this: &ImportMeta) -> String;
+    /// The glue script's own `import.meta` (wasm-bindgen puts this expression in it).
+    #[wasm_bindgen(thread_local_v2, js_namespace = import, js_name = meta)]
+    static IMPORT_META: ImportMeta;
+}
+
+/// The worker's script: imports the page's glue, instantiates the module it is sent first, and
+/// hands over to [`worker_main`] (exported by the app's binary as `latentplan_worker`).
+fn worker_script(glue_url: &str) -> String {
+    let glue = serde_json::to_string(glue_url).unwrap_or_else(|_| "\"\"".into());
+    format!(
+        "import init, {{ latentplan_worker }} from {glue};\n\
+         self.onmessage = async (event) => {{\n\
+           self.onmessage = null;\n\
+           try {{ await init({{ module_or_path: event.data }}); latentplan_worker(); }}\n\
+           catch (e) {{ self.postMessage([\"failed\", String(e)]); }}\n\
+         }};\n"
+    )
+}
+
+/// What the worker's messages and errors left for the UI thread.
+#[derive(Default)]
+struct Shared {
+    /// The worker said it is ready for jobs.
+    ready: bool,
+    /// The worker could not start (its script or module failed to load): `why`.
+    failed: Option<String>,
+    /// The worker died mid-job (a panic in a job): `why`.
+    died: Option<String>,
+    /// Finished jobs not yet taken.
+    done: Vec<Finished>,
+    /// Tickets sent and not back, with their kinds.
+    pending: VecDeque<(u64, JobKind)>,
+    /// Jobs waiting for the worker to be ready.
+    queued: Vec<(u64, Job)>,
+    /// When the worker was started (ms).
+    started: f64,
+}
+
+/// A live worker and its handlers (kept alive as long as it is).
+struct Live {
+    worker: web_sys::Worker,
+    shared: Rc<RefCell<Shared>>,
+    _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
+    _on_error: Closure<dyn FnMut(web_sys::ErrorEvent)>,
+}
+
+impl Drop for Live {
+    fn drop(&mut self) {
+        self.worker.terminate();
+        self.worker.set_onmessage(None);
+        self.worker.set_onerror(None);
+    }
+}
+
+impl Live {
+    fn start() -> Result<Live, String> {
+        let fail = |e: JsValue| format!("{e:?}");
+        let script = worker_script(&IMPORT_META.with(ImportMeta::url));
+        let props = web_sys::BlobPropertyBag::new();
+        props.set_type("text/javascript");
+        let blob = web_sys::Blob::new_with_str_sequence_and_options(
+            &Array::of1(&JsValue::from_str(&script)),
+            &props,
+        )
+        .map_err(fail)?;
+        let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(fail)?;
+        let options = web_sys::WorkerOptions::new();
+        options.set_type(web_sys::WorkerType::Module);
+        options.set_name("latentplan-background");
+        let worker = web_sys::Worker::new_with_options(&url, &options).map_err(fail);
+        // The worker has read its script once it runs; the blob's URL is not needed after.
+        let _ = web_sys::Url::revoke_object_url(&url);
+        let worker = worker?;
+        let shared = Rc::new(RefCell::new(Shared {
+            started: crate::platform::now_ms(),
+            ..Shared::default()
+        }));
+        let on_message = {
+            let (shared, worker) = (shared.clone(), worker.clone());
+            Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
+                on_message(&worker, &mut shared.borrow_mut(), &e.data());
+            })
+        };
+        let on_error = {
+            let shared = shared.clone();
+            Closure::<dyn FnMut(web_sys::ErrorEvent)>::new(move |e: web_sys::ErrorEvent| {
+                e.prevent_default();
+                let mut s = shared.borrow_mut();
+                let why = e.message();
+                if s.ready {
+                    s.died = Some(why);
+                } else {
+                    s.failed = Some(why);
+                }
+            })
+        };
+        worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+        worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+        worker.post_message(&wasm_bindgen::module()).map_err(fail)?;
+        Ok(Live {
+            worker,
+            shared,
+            _on_message: on_message,
+            _on_error: on_error,
+        })
+    }
+}
+
+fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
+    let msg = Array::from(data);
+    match msg.get(0).as_string().as_deref() {
+        Some("ready") => {
+            s.ready = true;
+            crate::console::emit(
+                "LP_WORKER",
+                serde_json::json!({
+                    "off_thread": true,
+                    "started": s.started,
+                    "ready": crate::platform::now_ms(),
+                }),
+            );
+            for (ticket, job) in std::mem::take(&mut s.queued) {
+                send(worker, s, ticket, &job);
+            }
+        }
+        Some("failed") => s.failed = Some(msg.get(1).as_string().unwrap_or_default()),
+        Some("skip") => {}
+        Some(_) => match decode_finished(&msg) {
+            Ok(f) => {
+                if f.last {
+                    s.pending.retain(|(t, _)| *t != f.ticket);
+                }
+                s.done.push(f);
+            }
+            Err(why) => log::error!("a message from the background worker was not read: {why}"),
+        },
+        None => log::error!("a message from the background worker had no tag"),
+    }
+}
+
+fn send(worker: &web_sys::Worker, s: &mut Shared, ticket: u64, job: &Job) {
+    let sent = encode_job(ticket, job).and_then(|msg| {
+        worker
+            .post_message(&msg)
+            .map_err(|e| format!("could not reach the background worker: {e:?}"))
+    });
+    match sent {
+        Ok(()) => s.pending.push_back((ticket, job.kind())),
+        Err(why) => s.done.push(Finished {
+            ticket,
+            outcome: job.kind().failed(why),
+            ms: 0.0,
+            off_thread: true,
+            last: true,
+        }),
+    }
+}
+
+/// The worker, started with the first job; jobs run on the UI thread once it cannot start.
+pub(super) struct Worker {
+    live: Option<Live>,
+    /// The worker could not start: `why`, and jobs run at submission.
+    unavailable: Option<String>,
+    /// What finished on the UI thread.
+    inline: Vec<Finished>,
+}
+
+impl Worker {
+    pub(super) fn new() -> Self {
+        Worker {
+            live: None,
+            unavailable: None,
+            inline: Vec::new(),
+        }
+    }
+
+    pub(super) fn warm_up(&mut self) {
+        if self.unavailable.is_none() && self.live.is_none() {
+            match Live::start() {
+                Ok(live) => self.live = Some(live),
+                Err(why) => self.give_up(why),
+            }
+        }
+    }
+
+    pub(super) fn submit(&mut self, ticket: u64, job: Job) {
+        self.warm_up();
+        if self.unavailable.is_some() {
+            self.run_here(ticket, job);
+            return;
+        }
+        if let Some(live) = &self.live {
+            let mut s = live.shared.borrow_mut();
+            if s.ready {
+                send(&live.worker, &mut s, ticket, &job);
+            } else {
+                s.queued.push((ticket, job));
+            }
+        }
+    }
+
+    fn run_here(&mut self, ticket: u64, job: Job) {
+        let inline = &mut self.inline;
+        let end = run(ticket, job, false, &mut |f| inline.push(f));
+        self.inline.push(end);
+    }
+
+    fn give_up(&mut self, why: String) {
+        log::warn!("no background worker ({why}): the chart is built on the UI thread");
+        crate::console::emit(
+            "LP_WORKER",
+            serde_json::json!({"off_thread": false, "why": why}),
+        );
+        self.unavailable = Some(why);
+    }
+
+    pub(super) fn take(&mut self) -> Vec<Finished> {
+        let mut done = std::mem::take(&mut self.inline);
+        let Some(live) = &self.live else { return done };
+        let (failed, died, queued) = {
+            let mut s = live.shared.borrow_mut();
+            done.append(&mut s.done);
+            let queued = if s.failed.is_some() {
+                std::mem::take(&mut s.queued)
+            } else {
+                Vec::new()
+            };
+            (s.failed.take(), s.died.take(), queued)
+        };
+        if let Some(why) = died {
+            // A job panicked: what the worker held fails, said so; the next job starts anew.
+            let pending = std::mem::take(&mut live.shared.borrow_mut().pending);
+            for (ticket, kind) in pending {
+                done.push(Finished {
+                    ticket,
+                    outcome: kind.failed(format!("the background worker stopped: {why}")),
+                    ms: 0.0,
+                    off_thread: true,
+                    last: true,
+                });
+            }
+            self.live = None;
+        } else if let Some(why) = failed {
+            // It never started: its jobs run here, and every later one.
+            self.live = None;
+            self.give_up(why);
+            for (ticket, job) in queued {
+                self.run_here(ticket, job);
+            }
+            done.append(&mut self.inline);
+        }
+        done
+    }
+
+    pub(super) fn cancel(&mut self) {
+        // Dropping the worker terminates it, mid-job if it must; its results never arrive.
+        self.live = None;
+        self.inline.clear();
+    }
+
+    pub(super) fn wait(&mut self, _timeout_ms: f64) {}
+
+    pub(super) fn off_thread(&self) -> bool {
+        self.unavailable.is_none()
+    }
+}
+
+const CHART: &str = "chart";
+const ADAPT: &str = "adapt";
+const ADAPT_PROGRESS: &str = "adapt_progress";
+const ADAPTED: &str = "adapted";
+
+fn head(tag: &str, ticket: u64, ms: f64) -> Array {
+    [
+        JsValue::from_str(tag),
+        JsValue::from_f64(ticket as f64),
+        JsValue::from_f64(ms),
+    ]
+    .iter()
+    .collect()
+}
+
+fn encode_job(ticket: u64, job: &Job) -> Result<Array, String> {
+    let rows = |mask: &Mask| Uint32Array::from(&mask.rows()[..]);
+    let points = |points: &[usize]| {
+        let points: Vec<u32> = points.iter().map(|&p| p as u32).collect();
+        Uint32Array::from(&points[..])
+    };
+    Ok(match job {
+        Job::Chart {
+            mask,
+            points: p,
+            holds_query,
+        } => {
+            let msg = head(CHART, ticket, 0.0);
+            msg.push(&rows(mask));
+            msg.push(&points(p));
+            msg.push(&JsValue::from_bool(*holds_query));
+            msg
+        }
+        Job::Adapt {
+            shipped,
+            mask,
+            points: p,
+            holds_query,
+            steps,
+        } => {
+            let bytes = shipped.to_bytes().map_err(|e| e.to_string())?;
+            let msg = head(ADAPT, ticket, 0.0);
+            msg.push(&rows(mask));
+            msg.push(&points(p));
+            msg.push(&JsValue::from_bool(*holds_query));
+            msg.push(&JsValue::from_f64(*steps as f64));
+            msg.push(&Uint8Array::from(&bytes[..]));
+            msg
+        }
+    })
+}
+
+thread_local! {
+    /// The worker's template for the generator's weights: the shipped generator folded on the
+    /// empty scene (every scene's folded network has its architecture).
+    static TEMPLATE: Option<SceneGenerator> = crate::mapping_source().0.scene(&Mask::EMPTY);
+}
+
+fn decode_job(msg: &Array) -> Result<(u64, Job), String> {
+    let ticket = msg.get(1).as_f64().ok_or("no ticket")? as u64;
+    let rows: [u32; ROWS] = typed_u32(&msg.get(3))?
+        .try_into()
+        .map_err(|_| "a mask of the wrong size")?;
+    let mask = Mask::from_rows(rows);
+    let points = typed_u32(&msg.get(4))?
+        .into_iter()
+        .map(|p| p as usize)
+        .collect();
+    let holds_query = msg.get(5).as_bool().unwrap_or(false);
+    let job = match msg.get(0).as_string().as_deref() {
+        Some(CHART) => Job::Chart {
+            mask,
+            points,
+            holds_query,
+        },
+        Some(ADAPT) => {
+            let steps = msg.get(6).as_f64().ok_or("no steps")? as usize;
+            let bytes = typed_u8(&msg.get(7))?;
+            let shipped = TEMPLATE
+                .with(|t| t.as_ref().map(|t| t.with_bytes(&bytes)))
+                .ok_or("the worker has no generator")?
+                .map_err(|e| e.to_string())?;
+            Job::Adapt {
+                shipped: Box::new(shipped),
+                mask,
+                points,
+                holds_query,
+                steps,
+            }
+        }
+        other => return Err(format!("an unknown job {other:?}")),
+    };
+    Ok((ticket, job))
+}
+
+fn map_bytes(map: AdaptedMap) -> Result<Vec<u8>, String> {
+    match map {
+        AdaptedMap::Map(g) => g.to_bytes().map_err(|e| e.to_string()),
+        AdaptedMap::Bytes(b) => Ok(b),
+    }
+}
+
+fn encode_finished(f: Finished) -> Array {
+    match f.outcome {
+        Outcome::Chart(chart) => {
+            let msg = head(CHART, f.ticket, f.ms);
+            match chart {
+                Ok(chart) => {
+                    let parts = chart.into_parts();
+                    let vertices: Vec<f64> = parts
+                        .latent
+                        .iter()
+                        .zip(&parts.joints)
+                        .flat_map(|(z, q)| [z.x, z.y, q.x, q.y])
+                        .collect();
+                    let triangles: Vec<u32> = parts.triangles.iter().flatten().copied().collect();
+                    msg.push(&JsValue::TRUE);
+                    msg.push(&Float64Array::from(&vertices[..]));
+                    msg.push(&Uint32Array::from(&triangles[..]));
+                    msg.push(&Uint32Array::from(&parts.boundary[..]));
+                    msg.push(&JsValue::from_str(
+                        &serde_json::to_string(&parts.stats).unwrap_or_default(),
+                    ));
+                }
+                Err(why) => {
+                    msg.push(&JsValue::FALSE);
+                    msg.push(&JsValue::from_str(&why));
+                }
+            }
+            msg
+        }
+        Outcome::AdaptProgress { steps, map, grid } => match map_bytes(map) {
+            Ok(bytes) => {
+                let msg = head(ADAPT_PROGRESS, f.ticket, f.ms);
+                msg.push(&JsValue::from_f64(steps as f64));
+                msg.push(&Uint8Array::from(&bytes[..]));
+                msg.push(&joints_array(&grid));
+                msg
+            }
+            // Progress that cannot be sent is skipped; the end says what went wrong.
+            Err(why) => {
+                log::error!("adaptation progress not sent: {why}");
+                Array::of1(&JsValue::from_str("skip"))
+            }
+        },
+        Outcome::Adapted(end) => {
+            let msg = head(ADAPTED, f.ticket, f.ms);
+            let end = end.and_then(|a| {
+                let grid = joints_array(&a.grid);
+                Ok((
+                    map_bytes(a.map)?,
+                    a.steps,
+                    a.refine_ms,
+                    a.choose_ms,
+                    a.choice,
+                    grid,
+                ))
+            });
+            match end {
+                Ok((bytes, steps, refine_ms, choose_ms, choice, grid)) => {
+                    msg.push(&JsValue::TRUE);
+                    msg.push(&Uint8Array::from(&bytes[..]));
+                    msg.push(&JsValue::from_f64(steps as f64));
+                    msg.push(&JsValue::from_f64(refine_ms));
+                    msg.push(&JsValue::from_f64(choose_ms));
+                    msg.push(&JsValue::from_str(
+                        &serde_json::to_string(&choice).unwrap_or_default(),
+                    ));
+                    msg.push(&grid);
+                }
+                Err(why) => {
+                    msg.push(&JsValue::FALSE);
+                    msg.push(&JsValue::from_str(&why));
+                }
+            }
+            msg
+        }
+    }
+}
+
+fn decode_chart(msg: &Array) -> Result<Box<Chart>, String> {
+    let vertices = msg
+        .get(4)
+        .dyn_into::<Float64Array>()
+        .map_err(|_| "no vertices")?
+        .to_vec();
+    let flat = typed_u32(&msg.get(5))?;
+    let boundary = typed_u32(&msg.get(6))?;
+    let stats: ChartStats = serde_json::from_str(&msg.get(7).as_string().unwrap_or_default())
+        .map_err(|e| e.to_string())?;
+    let triangles = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+    let (latent, joints) = vertices
+        .chunks_exact(4)
+        .map(|v| (DVec2::new(v[0], v[1]), DVec2::new(v[2], v[3])))
+        .unzip();
+    Chart::from_parts(ChartParts {
+        latent,
+        joints,
+        triangles,
+        boundary,
+        stats,
+    })
+    .map(Box::new)
+    .map_err(|e| e.to_string())
+}
+
+fn decode_adapted(msg: &Array) -> Result<Adaptation, String> {
+    Ok(Adaptation {
+        map: AdaptedMap::Bytes(typed_u8(&msg.get(4))?),
+        steps: msg.get(5).as_f64().ok_or("no steps")? as usize,
+        refine_ms: msg.get(6).as_f64().unwrap_or(0.0),
+        choose_ms: msg.get(7).as_f64().unwrap_or(0.0),
+        choice: serde_json::from_str(&msg.get(8).as_string().unwrap_or_default())
+            .map_err(|e| e.to_string())?,
+        grid: joints_of(&msg.get(9))?,
+    })
+}
+
+fn decode_finished(msg: &Array) -> Result<Finished, String> {
+    let tag = msg.get(0).as_string();
+    let ticket = msg.get(1).as_f64().ok_or("no ticket")? as u64;
+    let ms = msg.get(2).as_f64().unwrap_or(0.0);
+    let ok = msg.get(3).as_bool() == Some(true);
+    let why = || msg.get(4).as_string().unwrap_or_default();
+    let (outcome, last) = match tag.as_deref() {
+        Some(CHART) => (
+            Outcome::Chart(if ok { decode_chart(msg) } else { Err(why()) }),
+            true,
+        ),
+        Some(ADAPTED) => (
+            Outcome::Adapted(if ok { decode_adapted(msg) } else { Err(why()) }),
+            true,
+        ),
+        Some(ADAPT_PROGRESS) => (
+            Outcome::AdaptProgress {
+                steps: msg.get(3).as_f64().ok_or("no steps")? as usize,
+                map: AdaptedMap::Bytes(typed_u8(&msg.get(4))?),
+                grid: joints_of(&msg.get(5))?,
+            },
+            false,
+        ),
+        other => return Err(format!("an unknown result {other:?}")),
+    };
+    Ok(Finished {
+        ticket,
+        outcome,
+        ms,
+        off_thread: true,
+        last,
+    })
+}
+
+/// Configurations as one Float64Array, θ1 and θ2 of each in turn.
+fn joints_array(q: &[DVec2]) -> Float64Array {
+    let flat: Vec<f64> = q.iter().flat_map(|q| [q.x, q.y]).collect();
+    Float64Array::from(&flat[..])
+}
+
+fn joints_of(v: &JsValue) -> Result<Vec<DVec2>, String> {
+    let flat = v
+        .dyn_ref::<Float64Array>()
+        .map(Float64Array::to_vec)
+        .ok_or("not a Float64Array")?;
+    Ok(flat
+        .chunks_exact(2)
+        .map(|q| DVec2::new(q[0], q[1]))
+        .collect())
+}
+
+fn typed_u8(v: &JsValue) -> Result<Vec<u8>, String> {
+    v.dyn_ref::<Uint8Array>()
+        .map(Uint8Array::to_vec)
+        .ok_or_else(|| "not a Uint8Array".into())
+}
+
+fn typed_u32(v: &JsValue) -> Result<Vec<u32>, String> {
+    v.dyn_ref::<Uint32Array>()
+        .map(Uint32Array::to_vec)
+        .ok_or_else(|| "not a Uint32Array".into())
+}
+
+/// The worker's side, called by the worker script once the module is instantiated: answers
+/// each job message with its result, in order, after saying it is ready.
+pub fn worker_main() {
+    let scope: web_sys::DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
+    let reply_to = scope.clone();
+    let on_message =
+        Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
+            let post = |f: Finished| {
+                if let Err(e) = reply_to.post_message(&encode_finished(f)) {
+                    log::error!("the background worker could not reply: {e:?}");
+                }
+            };
+            let msg = Array::from(&e.data());
+            match decode_job(&msg) {
+                Ok((ticket, job)) => {
+                    let end = run(ticket, job, true, &mut |f| post(f));
+                    post(end);
+                }
+                // Only a bug sends such a job; its ticket fails, said so.
+                Err(why) => {
+                    let kind = if msg.get(0).as_string().as_deref() == Some(ADAPT) {
+                        JobKind::Adapt
+                    } else {
+                        JobKind::Chart
+                    };
+                    post(Finished {
+                        ticket: msg.get(1).as_f64().unwrap_or(0.0) as u64,
+                        outcome: kind.failed(format!("the job was not read: {why}")),
+                        ms: 0.0,
+                        off_thread: true,
+                        last: true,
+                    });
+                }
+            }
+        });
+    scope.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+    // The handler lives as long as the worker.
+    on_message.forget();
+    if let Err(e) = scope.post_message(&Array::of1(&JsValue::from_str("ready"))) {
+        log::error!("the background worker could not say it is ready: {e:?}");
+    }
+}
