@@ -387,6 +387,11 @@ impl Pipeline {
         worked
     }
 
+    /// Whether the chart and adaptation run off the UI thread (a worker or thread runs).
+    pub fn background_off_thread(&self) -> bool {
+        self.background.off_thread()
+    }
+
     /// Starts the background's worker ahead of its first job (in the browser it takes a
     /// while to load).
     pub fn warm_up_background(&mut self) {
@@ -476,9 +481,9 @@ impl Pipeline {
     /// mapped already (by the background).
     fn map_grid_from(&mut self, n: usize, mapped: Option<LatentGrid>) {
         let t = now_ms();
-        let grid = mapped
-            .filter(|g| g.n() == n)
-            .unwrap_or_else(|| LatentGrid::generate(&*self.map, n));
+        let mapped = mapped.filter(|g| g.n() == n);
+        self.timings.inference_in_background = mapped.is_some();
+        let grid = mapped.unwrap_or_else(|| LatentGrid::generate(&*self.map, n));
         let count = grid.len();
         self.timings.inference = now_ms() - t;
         self.timings.inference_count = count;

@@ -14,6 +14,8 @@ pub struct Timings {
     pub inference: f64,
     /// Latents in that run.
     pub inference_count: usize,
+    /// Whether the background mapped the grid (`inference` is then only the UI thread's part).
+    pub inference_in_background: bool,
     /// The exact check of each of those latents' configurations.
     pub node_checks: f64,
     /// Planning: endpoint checks, inversion, search and validation.

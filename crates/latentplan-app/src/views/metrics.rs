@@ -52,9 +52,14 @@ impl AdaptView {
             }
             ChartState::Shown(stats) => {
                 ui.weak(format!(
-                    "chart of {} grid points, built in {:.0} ms",
+                    "chart of {} grid points, built in {:.0} ms{}",
                     stats.mesh_points,
-                    stats.total_millis()
+                    stats.total_millis(),
+                    if doc.pipe.background_off_thread() {
+                        " in the background"
+                    } else {
+                        ""
+                    }
                 ));
             }
             ChartState::Failed(why) => {
@@ -140,9 +145,14 @@ impl MetricsView {
             row(ui, "Free space", pieces(&pipe.free_pieces), "Connected pieces of the free joint space (4-connected on the 1° grid). A continuous map of the latent square that covered several pieces would have to cross the obstacles between them; the shipped generator is trained on the largest piece only, so it leaves the others unreached (FN) rather than crossing into obstacles (FP). Start and goal in different pieces cannot be joined by a collision-free path on the 1° grid; start and goal both inside a smaller piece are left to the repair (a joint-space fallback planner).");
             let t = &pipe.timings;
             row(ui, "C-space", format!("{:.1} ms", t.cspace), "Exact collision labels of the 26,426 points of the 1° grid, and their connected pieces.");
-            row(ui, "Inference", format!("{:.1} ms ({} latents)", t.inference, t.inference_count), "Generator on the latent grid (16,384 latents when refined).");
+            let inference = if t.inference_in_background {
+                format!("in the background ({} latents)", t.inference_count)
+            } else {
+                format!("{:.1} ms ({} latents)", t.inference, t.inference_count)
+            };
+            row(ui, "Inference", inference, "The map on the latent grid (16,384 latents when refined); an adapting map's grid is mapped in the background.");
             row(ui, "Planning", format!("{:.1} ms", t.plan), "Planner run on the latent grid.");
-            row(ui, "Adaptation", format!("{:.1} ms ({} steps)", t.adapt, t.adapt_steps), "Refinement steps of the generator on this scene in the last frame that ran any.");
+            row(ui, "Adaptation", format!("{:.1} ms ({} steps)", t.adapt, t.adapt_steps), "Refinement of the generator on this scene so far, in the background: time and steps.");
             row(ui, "Validation", format!("{:.1} ms", t.validate), "Continuous exact check of the joint path.");
             row(ui, "Metrics", format!("{:.1} ms", t.metrics), "Inference of 26,426 samples and scoring.");
             row(ui, "Obstacle update", format!("{:.1} ms", t.mask_update), "Everything after an obstacle edit, in the frame it happened: C-space, mapping, inversion, plan, validation.");
