@@ -133,6 +133,9 @@ pub struct Pipeline {
     pub path: Result<PlannedPath, PlanError>,
     /// The first collision along the joint path, if any.
     pub collision: Option<Collision>,
+    /// Whether planning waits for the exact chart being built (the edit has ended); the views
+    /// hide the path meanwhile.
+    pub path_held: bool,
     plan_key: Option<(Inputs, u64)>,
     /// Bumped whenever the latent grid's mapping changes.
     pub map_rev: u64,
@@ -192,6 +195,7 @@ impl Pipeline {
                 "the latent grid is not mapped yet".into(),
             )),
             collision: None,
+            path_held: false,
             plan_key: None,
             map_rev: 0,
             samples_rev: 0,
@@ -346,6 +350,12 @@ impl Pipeline {
             adapt: inputs.adapt && inputs.map == MapChoice::Generator,
             ..*inputs
         };
+        // Once an edit ends, the path waits for the chart being built: a path on the
+        // generator's map meanwhile would be shown as the answer (and may collide).
+        self.path_held = inputs.map == MapChoice::Chart
+            && !interacting
+            && self.chart == ChartState::Waiting
+            && self.chart_job.is_some();
         worked |= self.update_path(inputs);
         // Adaptation starts once the shipped map is shown with its metrics, so that a viewer
         // sees where it starts from.
@@ -517,6 +527,21 @@ mod tests {
     use super::*;
     use latentplan_core::Scene;
 
+    /// Inputs on `mask` from (-60°, 30°) to (60°, 30°) by joint motion, without replanning.
+    fn inputs(mask: Mask, planner: PlannerKind, map: MapChoice, adapt: bool) -> Inputs {
+        Inputs {
+            mask,
+            start: Joints::new(-60.0, 30.0),
+            goal: Joints::new(60.0, 30.0),
+            planner,
+            criterion: Criterion::Joint,
+            map,
+            adapt,
+            replan: false,
+            seed: 0,
+        }
+    }
+
     #[test]
     fn identity_pipeline_finishes_in_one_update_and_finds_a_collision() {
         let scene = Scene::from_json(
@@ -524,17 +549,12 @@ mod tests {
         )
         .expect("valid scene");
         let mut p = Pipeline::new(MapSource::Identity);
-        let inputs = Inputs {
-            mask: scene.mask(),
-            start: Joints::new(-60.0, 30.0),
-            goal: Joints::new(60.0, 30.0),
-            planner: PlannerKind::Straight,
-            criterion: Criterion::Joint,
-            map: MapChoice::Generator,
-            adapt: true,
-            replan: false,
-            seed: 0,
-        };
+        let inputs = inputs(
+            scene.mask(),
+            PlannerKind::Straight,
+            MapChoice::Generator,
+            true,
+        );
         assert!(p.update(&inputs, false, 1e9));
         assert!(!p.pending());
         assert!(p.metrics.is_some());
@@ -564,17 +584,12 @@ mod tests {
             .mask()
         };
         let mut p = Pipeline::new(MapSource::Identity);
-        let inputs = Inputs {
-            mask: scene(1.4),
-            start: Joints::new(-60.0, 30.0),
-            goal: Joints::new(60.0, 30.0),
-            planner: PlannerKind::LatentAstar,
-            criterion: Criterion::Joint,
-            map: MapChoice::Generator,
-            adapt: false,
-            replan: false,
-            seed: 0,
-        };
+        let inputs = inputs(
+            scene(1.4),
+            PlannerKind::LatentAstar,
+            MapChoice::Generator,
+            false,
+        );
         p.update(&inputs, false, 1e9);
         assert_eq!(p.grid_n(), FULL);
         // A dragging frame with no time left: the coarse grid, planned on, and more to come.
@@ -600,25 +615,24 @@ mod tests {
         )
         .expect("valid scene");
         let mut p = Pipeline::new(MapSource::Identity);
-        let inputs = Inputs {
-            mask: scene.mask(),
-            start: Joints::new(-60.0, 30.0),
-            goal: Joints::new(60.0, 30.0),
-            planner: PlannerKind::LatentAstar,
-            criterion: Criterion::Joint,
-            map: MapChoice::Chart,
-            adapt: false,
-            replan: false,
-            seed: 0,
-        };
-        // The first update asks for the chart and plans on the map it has meanwhile.
+        let inputs = inputs(
+            scene.mask(),
+            PlannerKind::LatentAstar,
+            MapChoice::Chart,
+            false,
+        );
+        // The first update asks for the chart and maps the map it has meanwhile; the path
+        // waits for the chart (nothing is dragged).
         p.update(&inputs, false, 1e9);
         assert_eq!(p.chart, ChartState::Waiting);
         assert!(p.pending() && !p.shipped_ready());
         assert_eq!(p.grid_n(), FULL);
+        assert!(p.path_held && p.path.is_err(), "{:?}", p.path);
         assert!(p.settle(&inputs, 100), "{:?}", p.chart);
         assert!(p.chart_shown(), "{:?}", p.chart);
         assert!(p.shipped_ready());
+        assert!(!p.path_held && p.path.is_ok(), "{:?}", p.path);
+        assert!(p.collision.is_none(), "a path on the chart collides");
         let collides = p.grid_collides().expect("mapped");
         assert!(collides.iter().all(|c| !c), "a chart's node collides");
         // An edit drops the chart; a chart of the old scene never comes back as the new one's.
@@ -630,8 +644,10 @@ mod tests {
             .mask(),
             ..inputs
         };
+        // While dragging, the path follows the map shown at once.
         p.update(&moved, true, 1e9);
         assert_eq!(p.chart, ChartState::Waiting);
+        assert!(!p.path_held);
         assert!(p.settle(&moved, 100));
         assert!(p.chart_shown());
         assert!(p.grid_collides().expect("mapped").iter().all(|c| !c));
@@ -646,17 +662,12 @@ mod tests {
             latentplan_core::wild::WildKind::Pieces
         );
         let mut p = Pipeline::new(MapSource::Identity);
-        let inputs = Inputs {
-            mask: scene.mask(),
-            start: Joints::new(-60.0, 30.0),
-            goal: Joints::new(60.0, 30.0),
-            planner: PlannerKind::GridAstar,
-            criterion: Criterion::Joint,
-            map: MapChoice::Generator,
-            adapt: false,
-            replan: false,
-            seed: 0,
-        };
+        let inputs = inputs(
+            scene.mask(),
+            PlannerKind::GridAstar,
+            MapChoice::Generator,
+            false,
+        );
         p.update(&inputs, false, 1e9);
         assert!(p.free_pieces.len() > 1, "{:?}", p.free_pieces);
         let cs = p.cspace();
@@ -676,15 +687,13 @@ mod tests {
         .expect("valid scene");
         let mut p = Pipeline::new(MapSource::Identity);
         let inputs = Inputs {
-            mask: scene.mask(),
             start: Joints::new(0.0, 90.0),
-            goal: Joints::new(60.0, 30.0),
-            planner: PlannerKind::LatentAstar,
-            criterion: Criterion::Joint,
-            map: MapChoice::Generator,
-            adapt: true,
-            replan: false,
-            seed: 0,
+            ..inputs(
+                scene.mask(),
+                PlannerKind::LatentAstar,
+                MapChoice::Generator,
+                true,
+            )
         };
         p.update(&inputs, false, 1e9);
         assert!(

@@ -254,10 +254,12 @@ impl Doc {
     }
 
     /// Whether the views hide the path: a replay that has not reached its end yet (the path
-    /// appears when the search gets there).
+    /// appears when the search gets there), or planning waits for the exact chart.
     pub fn path_hidden(&self) -> bool {
-        self.replay_shown()
-            .is_some_and(|r| !r.at_end() && !r.is_empty())
+        self.pipe.path_held
+            || self
+                .replay_shown()
+                .is_some_and(|r| !r.at_end() && !r.is_empty())
     }
 }
 

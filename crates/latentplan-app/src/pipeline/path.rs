@@ -42,7 +42,7 @@ impl Pipeline {
     /// square (the latent planner's own inversion, else the nearest grid latent).
     pub(super) fn update_path(&mut self, inputs: &Inputs) -> bool {
         let key = (*inputs, self.map_rev);
-        if self.plan_key == Some(key) {
+        if self.plan_key == Some(key) || self.path_held {
             return false;
         }
         let Some(grid) = self.ctx.latent_grid_if_mapped() else {

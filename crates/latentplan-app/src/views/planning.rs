@@ -130,6 +130,10 @@ impl PlanningView {
                  goal into the same piece.",
             );
         }
+        if doc.pipe.path_held {
+            ui.weak("The path follows once the exact chart is built.");
+            return;
+        }
         let path = match &doc.pipe.path {
             Err(e) => {
                 ui.label(RichText::new(format!("✖ No plan: {e}")).color(pal.collision))
