@@ -248,7 +248,9 @@ impl LatentView {
                 );
             }
         }
-        for (end, z) in [(End::Start, doc.pipe.z_start), (End::Goal, doc.pipe.z_goal)] {
+        // Where start and goal lie in the square is known once the path is planned.
+        let ends = [(End::Start, doc.pipe.z_start), (End::Goal, doc.pipe.z_goal)];
+        for (end, z) in ends.into_iter().filter(|_| !doc.pipe.path_held) {
             let at = c.pos(z);
             let hot = self.drag == Some(end)
                 || c.response

@@ -296,13 +296,13 @@ pub fn map_badge(doc: &crate::doc::Doc) -> Option<String> {
     }
 }
 
-/// Paints [`map_badge`] at the top left of `rect`.
+/// Paints [`map_badge`] at the top centre of `rect` (clear of the axis labels in the corners).
 pub fn paint_map_badge(painter: &egui::Painter, rect: egui::Rect, doc: &crate::doc::Doc) {
     if let Some(text) = map_badge(doc) {
         plate_text(
             painter,
-            rect.left_top() + egui::vec2(4.0, 4.0),
-            egui::Align2::LEFT_TOP,
+            rect.center_top() + egui::vec2(0.0, 4.0),
+            egui::Align2::CENTER_TOP,
             &text,
             11.0,
         );
