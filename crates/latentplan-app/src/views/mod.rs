@@ -280,25 +280,30 @@ pub fn mix(a: Color32, b: Color32, t: f32) -> Color32 {
 }
 
 /// What a view showing the scene's map says where the map shown is not the one the user
-/// asked for: the generator's while the exact chart is built, or the coarse grid.
-pub fn map_badge(doc: &crate::doc::Doc) -> Option<String> {
-    match (&doc.pipe.chart, doc.pipe.grid_n()) {
-        (crate::pipeline::ChartState::Waiting, _) if doc.interacting() => {
-            Some("generator's map: the chart follows when the edit ends".to_owned())
+/// asked for: the generator's while the exact chart is built, or the coarse grid (`short`: in
+/// few words, for a narrow view).
+pub fn map_badge(doc: &crate::doc::Doc, short: bool) -> Option<String> {
+    let waiting = doc.pipe.chart == crate::pipeline::ChartState::Waiting;
+    let n = doc.pipe.grid_n();
+    Some(match (waiting, doc.interacting(), short) {
+        (true, true, false) => "generator's map: the chart follows when the edit ends".to_owned(),
+        (true, false, false) => "generator's map while the exact chart is built".to_owned(),
+        (true, _, true) => "generator's map: chart next".to_owned(),
+        (false, ..) if n > 0 && n < crate::pipeline::FULL => {
+            if short {
+                format!("coarse {n} × {n}")
+            } else {
+                format!("coarse map {n} × {n}: the full one follows")
+            }
         }
-        (crate::pipeline::ChartState::Waiting, _) => {
-            Some("generator's map while the exact chart is built".to_owned())
-        }
-        (_, n) if n > 0 && n < crate::pipeline::FULL => {
-            Some(format!("coarse map {n} × {n}: the full one follows"))
-        }
-        _ => None,
-    }
+        _ => return None,
+    })
 }
 
-/// Paints [`map_badge`] at the top centre of `rect` (clear of the axis labels in the corners).
+/// Paints [`map_badge`] at the top centre of `rect` (clear of the axis labels in the corners),
+/// in few words where the view is narrow.
 pub fn paint_map_badge(painter: &egui::Painter, rect: egui::Rect, doc: &crate::doc::Doc) {
-    if let Some(text) = map_badge(doc) {
+    if let Some(text) = map_badge(doc, rect.width() < 420.0) {
         plate_text(
             painter,
             rect.center_top() + egui::vec2(0.0, 4.0),
