@@ -680,6 +680,32 @@ mod tests {
     }
 
     #[test]
+    fn moving_an_end_to_another_piece_and_back_settles_on_the_first_piece_s_chart() {
+        // The wild family's "pieces" scene: the free space falls apart.
+        let mask = latentplan_core::wild::scene(2020, 24).mask();
+        let mut p = Pipeline::new(MapSource::Identity);
+        let first = inputs(mask, PlannerKind::LatentAstar, MapChoice::Chart, false);
+        assert!(p.settle(&first, 100));
+        assert!(p.chart_shown(), "{:?}", p.chart);
+        let cs = p.cspace();
+        let other = cs.free_components()[1][0];
+        let there = Inputs {
+            start: cs.grid.point(other),
+            goal: cs.grid.point(other),
+            ..first
+        };
+        assert_ne!(
+            p.target_piece_index(there.start, there.goal),
+            p.target_piece_index(first.start, first.goal)
+        );
+        // Asked for the other piece's chart, then back before it is in.
+        p.update(&there, false, 1e9);
+        assert_eq!(p.chart, ChartState::Waiting);
+        assert!(p.settle(&first, 100), "{:?}", p.chart);
+        assert!(p.chart_shown(), "{:?}", p.chart);
+    }
+
+    #[test]
     fn a_colliding_start_is_a_plan_error() {
         let scene = Scene::from_json(
             r#"{"version": 1, "obstacles": [{"rect": {"min": [0.6, -0.2], "max": [0.9, 0.2]}}]}"#,

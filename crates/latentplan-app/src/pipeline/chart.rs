@@ -100,6 +100,8 @@ impl Pipeline {
         if self.chart_key == Some(key) {
             return changed;
         }
+        // The chart shown (if any) is another piece's: coming back to that piece asks again.
+        self.chart_key = None;
         self.chart = ChartState::Waiting;
         if let Some(job) = self.chart_job {
             if job.key == key || interacting {
