@@ -21,8 +21,12 @@
 //!    canonical corners (the loop points nearest the joint box's corners), the interior
 //!    harmonic — a Tutte embedding, which folds nothing.
 //! 4. *equalise*: a density-equalising flow of the latent square, so that each latent cell
-//!    holds about the same joint area (fingers of the piece get their share of latents).
-//! 5. *locate*: any latent is mapped through the triangle holding it (barycentric weights).
+//!    holds about the same joint area (fingers of the piece get their share of latents). Each
+//!    round's flow is kept as a one-to-one map of the square onto itself (a *warp*, bilinear on
+//!    a 32 × 32 raster).
+//! 5. *locate*: any latent is taken back through the warps onto the harmonic embedding and
+//!    mapped through the triangle holding it there (barycentric weights). The chart is the
+//!    composition of one-to-one maps, so it folds nothing, however thin a triangle.
 //!
 //! On the empty scene the chart is the identity stretched by half a degree at each border
 //! (the pixels of the border points reach 0.5° past the limits and are clamped back).
@@ -33,6 +37,7 @@ mod locate;
 mod margin;
 mod mesh;
 mod trim;
+mod warp;
 
 use glam::DVec2;
 use web_time::Instant;
@@ -70,14 +75,17 @@ pub enum ChartError {
 /// cannot go (a Web Worker's message) and make it again there ([`Chart::from_parts`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChartParts {
-    /// Each mesh vertex's latent.
-    pub latent: Vec<DVec2>,
+    /// Each mesh vertex's latent in the harmonic embedding (before equalisation).
+    pub harmonic: Vec<DVec2>,
     /// Each mesh vertex's configuration.
     pub joints: Vec<Joints>,
     /// The mesh's triangles (vertex indices).
     pub triangles: Vec<[u32; 3]>,
     /// The boundary loop (vertex indices), counter-clockwise.
     pub boundary: Vec<u32>,
+    /// Each equalisation round's moved raster nodes, first round first (33 × 33 each, node
+    /// `(i, j)` at `i · 33 + j`).
+    pub warps: Vec<Vec<DVec2>>,
     /// What building the chart did and took.
     pub stats: ChartStats,
 }
@@ -148,11 +156,19 @@ impl ChartStats {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Chart {
+    /// Each vertex's latent in the chart (the harmonic embedding carried through the warps).
     latent: Vec<DVec2>,
+    /// Each vertex's latent in the harmonic embedding, where the point location looks.
+    harmonic: Vec<DVec2>,
+    warps: Vec<warp::Warp>,
     joints: Vec<Joints>,
     triangles: Vec<[u32; 3]>,
     boundary: Vec<u32>,
+    /// The triangles bucketed by their harmonic latents (where a latent's triangle is).
     locator: locate::Locator,
+    /// The triangles bucketed by their chart latents (where to look first: the harmonic
+    /// embedding crowds a squeezed finger's triangles into few buckets).
+    near: locate::Locator,
     stats: ChartStats,
 }
 
@@ -186,7 +202,7 @@ impl Chart {
         let clock = Instant::now();
         let corners = harmonic::corners(&mesh);
         let boundary_z = harmonic::boundary_latents(&mesh, corners);
-        let mut latent = harmonic::embed(&mesh, &boundary_z).map_err(|e| ChartError::Solve(e.0))?;
+        let harmonic = harmonic::embed(&mesh, &boundary_z).map_err(|e| ChartError::Solve(e.0))?;
         let t_solve = clock.elapsed().as_secs_f64() * 1e3;
 
         let clock = Instant::now();
@@ -198,23 +214,13 @@ impl Chart {
                 ((b - a).perp_dot(c - a) / 2.0).max(0.0)
             })
             .collect();
-        let bridges: Vec<(u32, [u32; 4])> = mesh
-            .pixels
-            .iter()
-            .filter(|p| p.corners.iter().all(|&v| mesh.on_boundary[v as usize]))
-            .map(|p| (p.centre, p.corners))
-            .collect();
-        let equalised = equalise::equalise(
-            &mut latent,
-            &mesh.triangles,
-            &weight,
-            &bridges,
-            EQUALISE_ROUNDS,
-        );
+        let mut latent = harmonic.clone();
+        let equalised = equalise::equalise(&mut latent, &mesh.triangles, &weight, EQUALISE_ROUNDS);
         let t_equalise = clock.elapsed().as_secs_f64() * 1e3;
 
         let clock = Instant::now();
-        let locator = locate::Locator::new(&latent, &mesh.triangles);
+        let locator = locate::Locator::new(&harmonic, &mesh.triangles);
+        let near = locate::Locator::new(&latent, &mesh.triangles);
         let t_locate = clock.elapsed().as_secs_f64() * 1e3;
 
         let stats = ChartStats {
@@ -229,7 +235,7 @@ impl Chart {
             interior_moved: pulled.interior_moved,
             trimmed: trimmed.dropped,
             trim_level: trimmed.level,
-            equalise_rounds: equalised.rounds,
+            equalise_rounds: equalised.warps.len(),
             equalise_share: equalised.shares.iter().product(),
             density_peak: equalised.peak,
             millis: [t_mesh, t_solve, t_equalise, t_locate],
@@ -241,10 +247,13 @@ impl Chart {
             .collect();
         Ok(Chart {
             latent,
+            harmonic,
+            warps: equalised.warps,
             joints,
             triangles: mesh.triangles,
             boundary: mesh.boundary,
             locator,
+            near,
             stats,
         })
     }
@@ -252,10 +261,11 @@ impl Chart {
     /// The chart as plain arrays; [`Chart::from_parts`] makes the same chart again.
     pub fn into_parts(self) -> ChartParts {
         ChartParts {
-            latent: self.latent,
+            harmonic: self.harmonic,
             joints: self.joints,
             triangles: self.triangles,
             boundary: self.boundary,
+            warps: self.warps.into_iter().map(|w| w.nodes().to_vec()).collect(),
             stats: self.stats,
         }
     }
@@ -265,16 +275,18 @@ impl Chart {
     /// # Errors
     /// [`ChartError::Parts`] where the arrays do not make a mesh: latents and configurations
     /// of different counts or not finite, latents outside the square, a triangle or boundary
-    /// index past the vertices, no triangle or no boundary.
+    /// index past the vertices, no triangle or no boundary, or a warp that is not a one-to-one
+    /// map of the square.
     pub fn from_parts(parts: ChartParts) -> Result<Chart, ChartError> {
         let ChartParts {
-            latent,
+            harmonic,
             joints,
             triangles,
             boundary,
+            warps,
             stats,
         } = parts;
-        let n = latent.len();
+        let n = harmonic.len();
         if joints.len() != n {
             return Err(ChartError::Parts(
                 "latents and configurations differ in count",
@@ -285,7 +297,7 @@ impl Chart {
         }
         let in_square =
             |z: &DVec2| z.is_finite() && z.cmpge(DVec2::ZERO).all() && z.cmple(DVec2::ONE).all();
-        if !latent.iter().all(in_square) || !joints.iter().all(|q| q.is_finite()) {
+        if !harmonic.iter().all(in_square) || !joints.iter().all(|q| q.is_finite()) {
             return Err(ChartError::Parts(
                 "a latent outside the square or a value not finite",
             ));
@@ -294,13 +306,26 @@ impl Chart {
         if !triangles.iter().flatten().all(indexed) || !boundary.iter().all(indexed) {
             return Err(ChartError::Parts("an index past the vertices"));
         }
-        let locator = locate::Locator::new(&latent, &triangles);
+        let warps = warps
+            .into_iter()
+            .map(|nodes| warp::Warp::new(equalise::RASTER, nodes))
+            .collect::<Option<Vec<_>>>()
+            .ok_or(ChartError::Parts("a warp that is not one to one"))?;
+        let latent: Vec<DVec2> = harmonic
+            .iter()
+            .map(|&z| warps.iter().fold(z, |z, w| w.forward(z)))
+            .collect();
+        let locator = locate::Locator::new(&harmonic, &triangles);
+        let near = locate::Locator::new(&latent, &triangles);
         Ok(Chart {
             latent,
+            harmonic,
+            warps,
             joints,
             triangles,
             boundary,
             locator,
+            near,
             stats,
         })
     }
@@ -319,7 +344,12 @@ impl Chart {
     }
 
     fn map_point(&self, z: DVec2) -> Joints {
-        match self.locator.locate(&self.latent, &self.triangles, z) {
+        let h = self.warps.iter().rev().fold(z, |z, w| w.inverse(z));
+        let found = self
+            .near
+            .find(z, &self.harmonic, &self.triangles, h)
+            .or_else(|| self.locator.locate(&self.harmonic, &self.triangles, h));
+        match found {
             Some((t, w)) => {
                 let [a, b, c] = self.triangles[t as usize].map(|v| self.joints[v as usize]);
                 // The weights sum to 1 only up to rounding: keep the pose within the limits.

@@ -402,7 +402,7 @@ fn encode_finished(f: Finished) -> Array {
                 Ok(chart) => {
                     let parts = chart.into_parts();
                     let vertices: Vec<f64> = parts
-                        .latent
+                        .harmonic
                         .iter()
                         .zip(&parts.joints)
                         .flat_map(|(z, q)| [z.x, z.y, q.x, q.y])
@@ -415,6 +415,14 @@ fn encode_finished(f: Finished) -> Array {
                     msg.push(&JsValue::from_str(
                         &serde_json::to_string(&parts.stats).unwrap_or_default(),
                     ));
+                    let warps: Vec<f64> = parts
+                        .warps
+                        .iter()
+                        .flatten()
+                        .flat_map(|p| [p.x, p.y])
+                        .collect();
+                    msg.push(&JsValue::from_f64(parts.warps.len() as f64));
+                    msg.push(&Float64Array::from(&warps[..]));
                 }
                 Err(why) => {
                     msg.push(&JsValue::FALSE);
@@ -483,15 +491,33 @@ fn decode_chart(msg: &Array) -> Result<Box<Chart>, String> {
     let stats: ChartStats = serde_json::from_str(&msg.get(7).as_string().unwrap_or_default())
         .map_err(|e| e.to_string())?;
     let triangles = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-    let (latent, joints) = vertices
+    let count = msg.get(8).as_f64().ok_or("no warp count")? as usize;
+    let nodes = msg
+        .get(9)
+        .dyn_into::<Float64Array>()
+        .map_err(|_| "no warps")?
+        .to_vec();
+    let per = nodes.len().checked_div(count).unwrap_or(0);
+    let warps = if count == 0 {
+        Vec::new()
+    } else if per % 2 == 0 && per * count == nodes.len() {
+        nodes
+            .chunks_exact(per)
+            .map(|w| w.chunks_exact(2).map(|p| DVec2::new(p[0], p[1])).collect())
+            .collect()
+    } else {
+        return Err("warps of uneven size".into());
+    };
+    let (harmonic, joints) = vertices
         .chunks_exact(4)
         .map(|v| (DVec2::new(v[0], v[1]), DVec2::new(v[2], v[3])))
         .unzip();
     Chart::from_parts(ChartParts {
-        latent,
+        harmonic,
         joints,
         triangles,
         boundary,
+        warps,
         stats,
     })
     .map(Box::new)

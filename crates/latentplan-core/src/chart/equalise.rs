@@ -8,11 +8,20 @@
 //! (Neumann border) and `ρ_t = (1 − t) ρ₀ + t`, which carries the density to uniform at `t = 1`
 //! (the continuity equation holds exactly). The normal velocity is zero on the border, so the
 //! border slides along itself and the corners stay; the flow of a smooth field folds nothing.
-//! The flow moves the `(R + 1)²` raster nodes; the vertices follow by bilinear interpolation of
-//! the nodes' displacement; a few rounds refine what one raster could not resolve.
+//! The flow moves the `(R + 1)²` raster nodes; each round's moved raster is a [`Warp`] of the
+//! square (bilinear in each cell, one to one), the mesh's vertices follow it, and a few rounds
+//! refine what one raster could not resolve. The chart keeps the warps and maps a latent back
+//! through them onto the harmonic embedding, so no round can fold it.
+//!
+//! Equalising in full is not what planning wants, though: where the harmonic map gives an
+//! obstacle's tip a wide share of the square, the flow takes it back, and latent neighbours
+//! then straddle the tip (their straight joint segment cuts it). Each round is held back where
+//! it bends the mesh hardest (`held_warp`).
 
 use faer::Mat;
 use glam::DVec2;
+
+use super::warp::{Warp, grid_node, on_border};
 
 /// Raster cells per side.
 pub(crate) const RASTER: usize = 32;
@@ -21,7 +30,7 @@ pub(crate) const RASTER: usize = 32;
 const FLOOR: f64 = 0.15;
 
 /// The most a raster node may move in one step, in raster cells.
-const STEP_CELLS: f64 = 0.25;
+const STEP_CELLS: f64 = 0.5;
 
 /// The most steps of one round's flow.
 const MAX_STEPS: usize = 400;
@@ -177,7 +186,7 @@ fn density(z: &[DVec2], triangles: &[[u32; 3]], weight: &[f64], r: usize) -> Vec
 fn flow_nodes(flow: &Flow) -> Vec<DVec2> {
     let r = flow.r;
     let mut nodes: Vec<DVec2> = (0..=r)
-        .flat_map(|i| (0..=r).map(move |j| DVec2::new(i as f64, j as f64) / r as f64))
+        .flat_map(|i| (0..=r).map(move |j| grid_node(r, i, j)))
         .collect();
     let mut t = 0.0;
     let cell = 1.0 / r as f64;
@@ -197,98 +206,95 @@ fn flow_nodes(flow: &Flow) -> Vec<DVec2> {
     nodes
 }
 
-/// The map of the raster's flow applied to a latent `z`: bilinear between the moved nodes of
-/// the cell holding `z`.
-fn carry(nodes: &[DVec2], r: usize, z: DVec2) -> DVec2 {
-    let (u, v) = (z.x * r as f64, z.y * r as f64);
-    let (i, j) = (
-        (u.floor().max(0.0) as usize).min(r - 1),
-        (v.floor().max(0.0) as usize).min(r - 1),
-    );
-    let (fu, fv) = (u - i as f64, v - j as f64);
-    let at = |a: usize, b: usize| nodes[(i + a) * (r + 1) + j + b];
-    at(0, 0) * ((1.0 - fu) * (1.0 - fv))
-        + at(1, 0) * (fu * (1.0 - fv))
-        + at(0, 1) * ((1.0 - fu) * fv)
-        + at(1, 1) * (fu * fv)
-}
-
-/// `moved`, with each coordinate that `from` had on the square's border put back on it exactly
-/// (the flow keeps the border, but interpolation can round 1 to 1 − 1e-16).
-fn on_border(from: DVec2, moved: DVec2) -> DVec2 {
-    let keep = |a: f64, b: f64| if a == 0.0 || a == 1.0 { a } else { b };
-    DVec2::new(keep(from.x, moved.x), keep(from.y, moved.y))
-}
-
-/// Latent areas below this count as zero (a triangle with its three corners on one side of the
-/// square has none; a real one has about 1e-5).
-const AREA_TOLERANCE: f64 = 1e-14;
-
-/// Rounds of reverting a round's motion around folded triangles before a share is dropped.
-const UNTANGLE_ROUNDS: usize = 10;
-
-/// Shares of a round's motion tried in turn.
+/// Shares of a round's motion tried in turn, until the moved raster makes a [`Warp`].
 const SHARES: [f64; 5] = [1.0, 0.5, 0.25, 0.125, 0.0625];
 
-/// `z` moved toward `moved` by `share`, the border kept exactly.
-fn blend(z: &[DVec2], moved: &[DVec2], share: f64) -> Vec<DVec2> {
-    z.iter()
-        .zip(moved)
-        .map(|(p, q)| on_border(*p, p.lerp(*q, share)))
+/// Rounds of holding a round's motion back around the triangles it would turn over.
+const HOLD_ROUNDS: usize = 10;
+
+/// Latent areas below this count as zero.
+const AREA_TOLERANCE: f64 = 1e-14;
+
+/// The raster's nodes moved toward `nodes` by `share` times each node's own share, the border
+/// kept exactly.
+fn blend(r: usize, nodes: &[DVec2], share: f64, own: &[f64]) -> Vec<DVec2> {
+    nodes
+        .iter()
+        .zip(own)
+        .enumerate()
+        .map(|(k, (&p, a))| {
+            let from = grid_node(r, k / (r + 1), k % (r + 1));
+            on_border(from, from.lerp(p, share * a))
+        })
         .collect()
 }
 
-/// Each vertex moved from `z` toward `moved` by a share of its own: 1 everywhere at first, then
-/// 0 at the corners of every folded triangle and ½ a ring around them, round by round, until
-/// nothing folds. Returns the mean share and the positions, or `None` where that takes more
-/// than [`UNTANGLE_ROUNDS`].
-fn untangle(
+fn signed_area(z: &[DVec2], t: &[u32; 3]) -> f64 {
+    let [a, b, c] = t.map(|v| z[v as usize]);
+    (b - a).perp_dot(c - a)
+}
+
+/// One round's warp toward the flow's `nodes`, held back where it bends the mesh hardest: a
+/// triangle of `z` that the warp would turn over (a thin one, where the warp is far from
+/// affine across it) stops the nodes of the raster cells holding its corners, and halves the
+/// motion of the ring around them, until no triangle turns. That is where latent neighbours
+/// would otherwise straddle an obstacle's tip. Measured on the wild scenes of seed 7 (the
+/// planner graph's edges whose joint segment collides, summed, and the mean coverage): every
+/// round whole 1,940 edges at 0.872, held back 84 at 0.853, no equalisation 93 at 0.827.
+/// `upright` says which triangles of `z` are not turned over already. `None` where holding
+/// takes more than [`HOLD_ROUNDS`].
+fn held_warp(
+    r: usize,
+    nodes: &[DVec2],
+    share: f64,
     z: &[DVec2],
-    moved: &[DVec2],
     triangles: &[[u32; 3]],
-    bridges: &[(u32, [u32; 4])],
-) -> Option<(f64, Vec<DVec2>)> {
-    let mut share = vec![1.0f64; z.len()];
-    for _ in 0..UNTANGLE_ROUNDS {
-        let mut out: Vec<DVec2> = z
+    upright: &[bool],
+) -> Option<Warp> {
+    let mut own = vec![1.0f64; nodes.len()];
+    let cell = |p: DVec2| {
+        let c = |x: f64| ((x * r as f64).floor().max(0.0) as usize).min(r - 1);
+        (c(p.x), c(p.y))
+    };
+    for _ in 0..HOLD_ROUNDS {
+        let warp = Warp::new(r, blend(r, nodes, share, &own))?;
+        let moved: Vec<DVec2> = z.iter().map(|&p| warp.forward(p)).collect();
+        let turned: Vec<&[u32; 3]> = triangles
             .iter()
-            .zip(moved)
-            .zip(&share)
-            .map(|((p, q), a)| on_border(*p, p.lerp(*q, *a)))
+            .zip(upright)
+            .filter(|(t, up)| **up && signed_area(&moved, t) < -AREA_TOLERANCE)
+            .map(|(t, _)| t)
             .collect();
-        // A pixel whose four corners all lie on the border spans the square as a chord; its
-        // corners slide along the border, so its centre goes back to their mean.
-        for (centre, corners) in bridges {
-            out[*centre as usize] = corners.iter().map(|&v| out[v as usize]).sum::<DVec2>() / 4.0;
+        if turned.is_empty() {
+            return Some(warp);
         }
-        let folded: Vec<&[u32; 3]> = triangles
-            .iter()
-            .filter(|t| {
-                let [a, b, c] = t.map(|v| out[v as usize]);
-                (b - a).perp_dot(c - a) < -AREA_TOLERANCE
-            })
-            .collect();
-        if folded.is_empty() {
-            let mean = share.iter().sum::<f64>() / share.len().max(1) as f64;
-            return Some((mean, out));
-        }
-        let mut reverted = vec![false; z.len()];
-        for t in folded {
+        let mut stopped = vec![false; nodes.len()];
+        for t in turned {
             for &v in t {
-                reverted[v as usize] = true;
-            }
-        }
-        // One ring around what is reverted moves halfway at most.
-        for t in triangles {
-            if t.iter().any(|&v| reverted[v as usize]) {
-                for &v in t {
-                    share[v as usize] = share[v as usize].min(0.5);
+                let (i, j) = cell(z[v as usize]);
+                for (a, b) in [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)] {
+                    stopped[a * (r + 1) + b] = true;
                 }
             }
         }
-        for (v, r) in reverted.iter().enumerate() {
-            if *r {
-                share[v] = 0.0;
+        for (k, &s) in stopped.iter().enumerate() {
+            if !s {
+                continue;
+            }
+            let (i, j) = ((k / (r + 1)) as isize, (k % (r + 1)) as isize);
+            for di in -1..=1 {
+                for dj in -1..=1 {
+                    let (a, b) = (i + di, j + dj);
+                    if (0..=r as isize).contains(&a) && (0..=r as isize).contains(&b) {
+                        let m = a as usize * (r + 1) + b as usize;
+                        own[m] = own[m].min(0.5);
+                    }
+                }
+            }
+        }
+        for (k, &s) in stopped.iter().enumerate() {
+            if s {
+                own[k] = 0.0;
             }
         }
     }
@@ -298,22 +304,23 @@ fn untangle(
 /// What equalisation did.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct Equalised {
-    /// Rounds whose flow was kept (all or in part).
-    pub rounds: usize,
-    /// The mean share (over vertices) of each kept round's motion that was taken.
+    /// Each round's map of the square, first to last: a latent of the chart goes back through
+    /// them, last to first, to the harmonic embedding.
+    pub warps: Vec<Warp>,
+    /// The share of each round's motion that was taken.
     pub shares: Vec<f64>,
     /// The spread of the density over the raster after the last round (the largest cell's
     /// over the mean; 1 is uniform).
     pub peak: f64,
 }
 
-/// Moves the latent positions `z` (in place) so that each triangle's latent area tends to its
-/// share of the total `weight`; a round whose result would fold a triangle is not taken.
+/// Flows the latent square so that each triangle's latent area tends to its share of the total
+/// `weight`, starting from the latent positions `z` (moved in place through every round's
+/// warp). A round whose raster would not make a one-to-one map is taken in part, or not at all.
 pub(crate) fn equalise(
     z: &mut [DVec2],
     triangles: &[[u32; 3]],
     weight: &[f64],
-    bridges: &[(u32, [u32; 4])],
     rounds: usize,
 ) -> Equalised {
     let r = RASTER;
@@ -323,24 +330,21 @@ pub(crate) fn equalise(
         out.peak = rho.iter().copied().fold(0.0, f64::max);
         let flow = Flow::new(r, rho);
         let nodes = flow_nodes(&flow);
-        let moved: Vec<DVec2> = z
+        let upright: Vec<bool> = triangles
             .iter()
-            .map(|&p| on_border(p, carry(&nodes, r, p)))
+            .map(|t| signed_area(z, t) >= -AREA_TOLERANCE)
             .collect();
-        // The flow's map is smooth, but a thin triangle that spans a few raster cells can
-        // still flip under it: take the largest share of the round's motion that folds none.
-        // The flow's map is smooth, but the chord of a pixel that spans the square, or a thin
-        // triangle over a few raster cells, can still flip under it: take the largest share of
-        // the round's motion that folds nothing, reverting it first around folds.
-        let Some((share, moved)) = SHARES
+        let Some((share, warp)) = SHARES
             .iter()
-            .find_map(|&a| untangle(z, &blend(z, &moved, a), triangles, bridges))
+            .find_map(|&a| held_warp(r, &nodes, a, z, triangles, &upright).map(|w| (a, w)))
         else {
             break;
         };
+        for p in z.iter_mut() {
+            *p = warp.forward(*p);
+        }
         out.shares.push(share);
-        z.copy_from_slice(&moved);
-        out.rounds += 1;
+        out.warps.push(warp);
     }
     out.peak = density(z, triangles, weight, r)
         .into_iter()

@@ -59,6 +59,37 @@ impl Locator {
         }
     }
 
+    /// The triangle among those bucketed at `key` that holds `q` in the positions `z` (which
+    /// may be other positions than the bucketed ones), with its barycentric weights; `None`
+    /// where none does.
+    pub fn find(
+        &self,
+        key: DVec2,
+        z: &[DVec2],
+        triangles: &[[u32; 3]],
+        q: DVec2,
+    ) -> Option<(u32, [f64; 3])> {
+        let key = key.clamp(DVec2::ZERO, DVec2::ONE);
+        let (i, _) = bucket_range(key.x, key.x);
+        let (j, _) = bucket_range(key.y, key.y);
+        let b = i * BUCKETS + j;
+        self.items[self.start[b] as usize..self.start[b + 1] as usize]
+            .iter()
+            .find_map(|&t| {
+                let [a, bb, c] = triangles[t as usize].map(|v| z[v as usize]);
+                let area = (bb - a).perp_dot(c - a);
+                if area <= 0.0 {
+                    return None;
+                }
+                let w = [
+                    (bb - q).perp_dot(c - q) / area,
+                    (c - q).perp_dot(a - q) / area,
+                    (a - q).perp_dot(bb - q) / area,
+                ];
+                (w[0].min(w[1]).min(w[2]) >= 0.0).then_some((t, w))
+            })
+    }
+
     /// The triangle holding `q` and its barycentric weights; where rounding leaves `q` in no
     /// triangle of its bucket (on an edge, or on the square's border), the triangle of the
     /// bucket it is least outside of, weights clamped and renormalised.

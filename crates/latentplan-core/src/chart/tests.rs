@@ -55,10 +55,10 @@ fn a_chart_keeps_every_latent_off_the_obstacles_and_no_triangle_flips() {
     assert_eq!(m.paper.precision, 1.0);
     assert!(m.coverage > 0.75, "{m:?}");
     assert!(m.edge_precision > 0.999, "{m:?}");
-    // The piecewise-linear map turns no triangle over, in the latent square or in joint space;
-    // the metric's folded cells (quadrilaterals of four samples) are the few latent cells that
-    // a squeezed stretch of the map crosses.
-    for pos in [&chart.latent, &chart.joints] {
+    // The harmonic embedding turns no triangle over, nor does the mesh in joint space; the
+    // warps of equalisation are one to one, so the chart folds nothing (the metric's folded
+    // cells are quadrilaterals of four samples, which a sharp bend of the map could still turn).
+    for pos in [&chart.harmonic, &chart.joints] {
         assert!(chart.triangles.iter().all(|t| {
             let [a, b, c] = t.map(|v| pos[v as usize]);
             (b - a).perp_dot(c - a) >= -1e-12
@@ -223,7 +223,7 @@ fn parts_that_do_not_make_a_mesh_are_refused() {
         Chart::from_parts(p).map(|_| ())
     };
     assert!(broken(&|_| {}).is_ok());
-    let n = parts.latent.len() as u32;
+    let n = parts.harmonic.len() as u32;
     assert!(matches!(
         broken(&|p| {
             p.joints.pop();
@@ -239,15 +239,58 @@ fn parts_that_do_not_make_a_mesh_are_refused() {
         Err(ChartError::Parts(_))
     ));
     assert!(matches!(
-        broken(&|p| p.latent[0].x = f64::NAN),
+        broken(&|p| p.harmonic[0].x = f64::NAN),
         Err(ChartError::Parts(_))
     ));
     assert!(matches!(
-        broken(&|p| p.latent[0].y = 1.5),
+        broken(&|p| p.harmonic[0].y = 1.5),
         Err(ChartError::Parts(_))
     ));
     assert!(matches!(
         broken(&|p| p.triangles.clear()),
         Err(ChartError::Parts(_))
     ));
+    // A warp that turns a raster cell over, or one of the wrong size.
+    assert!(!parts.warps.is_empty(), "the empty scene is equalised too");
+    assert!(matches!(
+        broken(&|p| p.warps[0][2 * 33 + 2] = DVec2::new(0.9, 0.9)),
+        Err(ChartError::Parts(_))
+    ));
+    assert!(matches!(
+        broken(&|p| {
+            p.warps[0].pop();
+        }),
+        Err(ChartError::Parts(_))
+    ));
+}
+
+#[test]
+fn every_vertex_maps_to_its_own_pose_through_the_warps_and_no_edge_cuts_the_obstacle() {
+    // One circle whose C-space obstacle pokes a tip into the piece: equalising in full squeezed
+    // the tip's share of the square until 151 of the planner graph's edges cut it.
+    let mask = scene(
+        r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.0], "radius": 0.2}}]}"#,
+    );
+    let chart = Chart::of_mask(&mask, None).expect("free space");
+    assert!(chart.stats().equalise_rounds > 0, "{:?}", chart.stats());
+    let got = chart.map(&chart.latent);
+    for (v, (g, q)) in got.iter().zip(&chart.joints).enumerate() {
+        assert!(g.distance(*q) < 1e-6, "vertex {v}: {g} against {q}");
+    }
+    let checker = CollisionChecker::new(&mask);
+    let graph = crate::planner::LatentGrid::generate(&chart, 128);
+    let cut = (0..graph.len())
+        .flat_map(|k| {
+            graph
+                .neighbours(k)
+                .filter(move |&m| m > k)
+                .map(move |m| (k, m))
+        })
+        .filter(|&(k, m)| {
+            checker
+                .first_collision_on_segment(graph.theta(k), graph.theta(m))
+                .is_some()
+        })
+        .count();
+    assert_eq!(cut, 0, "planner-graph edges through the obstacle");
 }
