@@ -343,8 +343,14 @@ impl Chart {
             .map(|&v| (self.latent[v as usize], self.joints[v as usize]))
     }
 
-    fn map_point(&self, z: DVec2) -> Joints {
-        let h = self.warps.iter().rev().fold(z, |z, w| w.inverse(z));
+    /// The chart at `z`; `hints` holds each warp's cell of the last latent mapped.
+    fn map_point(&self, z: DVec2, hints: &mut [usize]) -> Joints {
+        let h = self
+            .warps
+            .iter()
+            .zip(hints.iter_mut())
+            .rev()
+            .fold(z, |z, (w, hint)| w.inverse_near(z, hint));
         let found = self
             .near
             .find(z, &self.harmonic, &self.triangles, h)
@@ -369,7 +375,8 @@ impl Chart {
 
 impl LatentMap for Chart {
     fn map(&self, z: &[DVec2]) -> Vec<Joints> {
-        z.iter().map(|&z| self.map_point(z)).collect()
+        let mut hints = vec![0; self.warps.len()];
+        z.iter().map(|&z| self.map_point(z, &mut hints)).collect()
     }
 }
 

@@ -19,10 +19,45 @@ fn bucket_range(lo: f64, hi: f64) -> (usize, usize) {
     (cell(lo), cell(hi))
 }
 
+/// The buckets an item spans, `((i0, i1), (j0, j1))`, inclusive.
+pub(crate) type BucketRange = ((usize, usize), (usize, usize));
+
+/// The items of a `buckets × buckets` grid, each item listed in every bucket of its range
+/// `((i0, i1), (j0, j1))` (inclusive): `(start, items)`, bucket `b`'s items at
+/// `items[start[b]..start[b + 1]]` (a counting sort).
+pub(crate) fn bucket_lists(
+    ranges: &[BucketRange],
+    buckets: usize,
+) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; buckets * buckets + 1];
+    for &((i0, i1), (j0, j1)) in ranges {
+        for i in i0..=i1 {
+            for j in j0..=j1 {
+                start[i * buckets + j + 1] += 1;
+            }
+        }
+    }
+    for b in 0..buckets * buckets {
+        start[b + 1] += start[b];
+    }
+    let mut fill = start.clone();
+    let mut items = vec![0u32; start[buckets * buckets] as usize];
+    for (t, &((i0, i1), (j0, j1))) in ranges.iter().enumerate() {
+        for i in i0..=i1 {
+            for j in j0..=j1 {
+                let b = i * buckets + j;
+                items[fill[b] as usize] = t as u32;
+                fill[b] += 1;
+            }
+        }
+    }
+    (start, items)
+}
+
 impl Locator {
     /// Buckets `triangles` by their latent positions `z`.
     pub fn new(z: &[DVec2], triangles: &[[u32; 3]]) -> Locator {
-        let boxes: Vec<((usize, usize), (usize, usize))> = triangles
+        let boxes: Vec<BucketRange> = triangles
             .iter()
             .map(|t| {
                 let [a, b, c] = t.map(|v| z[v as usize]);
@@ -31,28 +66,7 @@ impl Locator {
                 (bucket_range(lo.x, hi.x), bucket_range(lo.y, hi.y))
             })
             .collect();
-        let mut count = vec![0u32; BUCKETS * BUCKETS + 1];
-        for &((i0, i1), (j0, j1)) in &boxes {
-            for i in i0..=i1 {
-                for j in j0..=j1 {
-                    count[i * BUCKETS + j + 1] += 1;
-                }
-            }
-        }
-        for b in 0..BUCKETS * BUCKETS {
-            count[b + 1] += count[b];
-        }
-        let mut fill = count.clone();
-        let mut items = vec![0u32; count[BUCKETS * BUCKETS] as usize];
-        for (t, &((i0, i1), (j0, j1))) in boxes.iter().enumerate() {
-            for i in i0..=i1 {
-                for j in j0..=j1 {
-                    let b = i * BUCKETS + j;
-                    items[fill[b] as usize] = t as u32;
-                    fill[b] += 1;
-                }
-            }
-        }
+        let (count, items) = bucket_lists(&boxes, BUCKETS);
         Locator {
             start: count,
             items,

@@ -14,6 +14,13 @@ use glam::DVec2;
 /// Buckets per side of the inverse's cell lookup.
 const BUCKETS: usize = 128;
 
+/// The most cells [`Warp::inverse_near`] walks before it looks `q` up in the buckets.
+const WALK: usize = 64;
+
+/// How far outside a moved cell's side a point may lie and still count as inside it, for the
+/// walk (the bilinear inverse then decides).
+const WALK_SLACK: f64 = 1e-13;
+
 /// Newton steps polishing the bilinear inverse's closed form.
 const NEWTON: usize = 1;
 
@@ -86,28 +93,7 @@ impl Warp {
                 boxes.push(((bucket(lo.x), bucket(hi.x)), (bucket(lo.y), bucket(hi.y))));
             }
         }
-        let mut start = vec![0u32; BUCKETS * BUCKETS + 1];
-        for &((i0, i1), (j0, j1)) in &boxes {
-            for i in i0..=i1 {
-                for j in j0..=j1 {
-                    start[i * BUCKETS + j + 1] += 1;
-                }
-            }
-        }
-        for b in 0..BUCKETS * BUCKETS {
-            start[b + 1] += start[b];
-        }
-        let mut fill = start.clone();
-        let mut cells = vec![0u32; start[BUCKETS * BUCKETS] as usize];
-        for (c, &((i0, i1), (j0, j1))) in boxes.iter().enumerate() {
-            for i in i0..=i1 {
-                for j in j0..=j1 {
-                    let b = i * BUCKETS + j;
-                    cells[fill[b] as usize] = c as u32;
-                    fill[b] += 1;
-                }
-            }
-        }
+        let (start, cells) = super::locate::bucket_lists(&boxes, BUCKETS);
         Some(Warp {
             r,
             nodes,
@@ -136,6 +122,49 @@ impl Warp {
         );
         let p = bilinear(self.corners(i, j), u - i as f64, v - j as f64);
         on_border(z, p.clamp(DVec2::ZERO, DVec2::ONE))
+    }
+
+    /// [`Warp::inverse`], looking first by walking the moved cells from `hint` (the cell
+    /// where the last latent was found, updated): for latents that come in order, as the
+    /// planner's grid does, the cell is found in a step or two.
+    pub fn inverse_near(&self, q: DVec2, hint: &mut usize) -> DVec2 {
+        let q = q.clamp(DVec2::ZERO, DVec2::ONE);
+        let r = self.r;
+        let mut c = (*hint).min(r * r - 1);
+        for _ in 0..WALK {
+            let (i, j) = (c / r, c % r);
+            let corners = self.corners(i, j);
+            let [p00, p10, p01, p11] = corners;
+            // Step across the first side that has `q` outside it, where there is a cell.
+            let step = if (p10 - p00).perp_dot(q - p00) < -WALK_SLACK && j > 0 {
+                Some(c - 1)
+            } else if (p11 - p10).perp_dot(q - p10) < -WALK_SLACK && i + 1 < r {
+                Some(c + r)
+            } else if (p01 - p11).perp_dot(q - p11) < -WALK_SLACK && j + 1 < r {
+                Some(c + 1)
+            } else if (p00 - p01).perp_dot(q - p01) < -WALK_SLACK && i > 0 {
+                Some(c - r)
+            } else {
+                None
+            };
+            match step {
+                Some(next) => c = next,
+                None => {
+                    let (u, v) = invert_bilinear(corners, q);
+                    let outside = (-u).max(u - 1.0).max(-v).max(v - 1.0);
+                    if outside > 1e-9 {
+                        break;
+                    }
+                    *hint = c;
+                    let z = DVec2::new(
+                        (i as f64 + u.clamp(0.0, 1.0)) / r as f64,
+                        (j as f64 + v.clamp(0.0, 1.0)) / r as f64,
+                    );
+                    return on_border(q, z);
+                }
+            }
+        }
+        self.inverse(q)
     }
 
     /// The latent that the warp takes to `q` (`q` clamped into the square).
@@ -198,21 +227,29 @@ fn invert_bilinear(corners: [DVec2; 4], q: DVec2) -> (f64, f64) {
     let e = q - p00;
     // (e − c v) × (b + d v) = 0: A v² + B v + C = 0.
     let (qa, qb, qc) = (-c.perp_dot(d), e.perp_dot(d) - c.perp_dot(b), e.perp_dot(b));
-    let roots: Vec<f64> = if qa.abs() <= 1e-14 * (qb.abs() + qc.abs()).max(1e-300) {
-        vec![-qc / qb]
+    let roots: [f64; 2] = if qa.abs() <= 1e-14 * (qb.abs() + qc.abs()).max(1e-300) {
+        [-qc / qb, f64::NAN]
     } else {
         let disc = qb * qb - 4.0 * qa * qc;
         let s = disc.max(0.0).sqrt();
         // The stable pair of roots.
         let t = -0.5 * (qb + qb.signum() * s);
-        vec![t / qa, if t == 0.0 { 0.0 } else { qc / t }]
+        [t / qa, if t == 0.0 { 0.0 } else { qc / t }]
     };
-    let outside = |x: f64| (-x).max(x - 1.0).max(0.0);
-    let v = roots
-        .into_iter()
-        .filter(|x| x.is_finite())
-        .min_by(|x, y| outside(*x).total_cmp(&outside(*y)))
-        .unwrap_or(0.5);
+    let outside = |x: f64| {
+        if x.is_finite() {
+            (-x).max(x - 1.0).max(0.0)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let v = if outside(roots[1]) < outside(roots[0]) {
+        roots[1]
+    } else if roots[0].is_finite() {
+        roots[0]
+    } else {
+        0.5
+    };
     let along = b + d * v;
     let mut u = (e - c * v).dot(along) / along.length_squared().max(1e-300);
     let mut v = v;
@@ -253,6 +290,14 @@ mod tests {
                 let z = DVec2::new(k as f64, l as f64) / 40.0;
                 let back = warp.inverse(warp.forward(z));
                 assert!(back.distance(z) < 1e-9, "{z} → {back}");
+            }
+        }
+        let mut hint = 0;
+        for k in 0..=40 {
+            for l in 0..=40 {
+                let z = DVec2::new(k as f64, l as f64) / 40.0;
+                let q = warp.forward(z);
+                assert!(warp.inverse_near(q, &mut hint).distance(warp.inverse(q)) < 1e-12);
             }
         }
         assert_eq!(warp.forward(DVec2::new(0.0, 0.3)).x, 0.0);
