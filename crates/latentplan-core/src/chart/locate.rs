@@ -25,10 +25,7 @@ pub(crate) type BucketRange = ((usize, usize), (usize, usize));
 /// The items of a `buckets × buckets` grid, each item listed in every bucket of its range
 /// `((i0, i1), (j0, j1))` (inclusive): `(start, items)`, bucket `b`'s items at
 /// `items[start[b]..start[b + 1]]` (a counting sort).
-pub(crate) fn bucket_lists(
-    ranges: &[BucketRange],
-    buckets: usize,
-) -> (Vec<u32>, Vec<u32>) {
+pub(crate) fn bucket_lists(ranges: &[BucketRange], buckets: usize) -> (Vec<u32>, Vec<u32>) {
     let mut start = vec![0u32; buckets * buckets + 1];
     for &((i0, i1), (j0, j1)) in ranges {
         for i in i0..=i1 {
