@@ -11,6 +11,7 @@ use latentplan_core::chart::Chart;
 use latentplan_core::collision::CollisionChecker;
 use latentplan_core::cspace::TargetPiece;
 use latentplan_core::kinematics::Joints;
+use latentplan_core::latent::LatentMap;
 use latentplan_core::mask::Mask;
 use latentplan_core::model::SceneGenerator;
 use latentplan_core::planner::LatentGrid;
@@ -117,8 +118,8 @@ impl JobKind {
 /// What a job came to.
 #[derive(Debug, Clone)]
 pub enum Outcome {
-    /// The chart, or why there is none.
-    Chart(Result<Box<Chart>, String>),
+    /// The chart with its images of the planner's grid, or why there is none.
+    Chart(Result<ChartMapped, String>),
     /// An adaptation's map so far (not its last message).
     AdaptProgress {
         /// Steps done.
@@ -131,6 +132,16 @@ pub enum Outcome {
     },
     /// An adaptation's end, or why it failed.
     Adapted(Result<Adaptation, String>),
+}
+
+/// A chart built in the background.
+#[derive(Debug, Clone)]
+pub struct ChartMapped {
+    /// The chart.
+    pub chart: Box<Chart>,
+    /// Its images of the planner's 128 × 128 latent grid, mapped here so that the UI thread
+    /// need not (the inverse through the chart's warps takes 10–13 ms natively).
+    pub grid: Vec<Joints>,
 }
 
 /// A finished adaptation.
@@ -151,7 +162,7 @@ pub struct Adaptation {
 }
 
 /// The images of the planner's full latent grid under `map`.
-fn grid_images(map: &SceneGenerator) -> Vec<Joints> {
+fn grid_images(map: &dyn LatentMap) -> Vec<Joints> {
     LatentGrid::generate(map, crate::pipeline::FULL)
         .thetas()
         .to_vec()
@@ -216,7 +227,10 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
             };
             Outcome::Chart(
                 Chart::new(&CollisionChecker::new(&mask), &piece)
-                    .map(Box::new)
+                    .map(|chart| ChartMapped {
+                        grid: grid_images(&chart),
+                        chart: Box::new(chart),
+                    })
                     .map_err(|e| e.to_string()),
             )
         }
@@ -361,7 +375,7 @@ mod tests {
     use super::*;
     use latentplan_core::Scene;
     use latentplan_core::cspace::{CSpace, JointGrid};
-    use latentplan_core::latent::{LatentMap, cell_centres};
+    use latentplan_core::latent::cell_centres;
 
     fn chart_job() -> (Mask, Job) {
         let mask = Scene::from_json(
@@ -417,7 +431,9 @@ mod tests {
             panic!("no chart: {:?}", done.outcome);
         };
         let z = cell_centres(40, 30);
-        assert_eq!(there.map(&z), here.map(&z));
+        assert_eq!(there.chart.map(&z), here.map(&z));
+        let grid = LatentGrid::generate(&here, crate::pipeline::FULL);
+        assert_eq!(there.grid, grid.thetas());
     }
 
     #[test]

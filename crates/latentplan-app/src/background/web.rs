@@ -18,7 +18,7 @@ use latentplan_core::model::SceneGenerator;
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
 
-use super::{Adaptation, AdaptedMap, Finished, Job, JobKind, Outcome, run};
+use super::{Adaptation, AdaptedMap, ChartMapped, Finished, Job, JobKind, Outcome, run};
 
 #[wasm_bindgen]
 extern "C" {
@@ -399,7 +399,7 @@ fn encode_finished(f: Finished) -> Array {
         Outcome::Chart(chart) => {
             let msg = head(CHART, f.ticket, f.ms);
             match chart {
-                Ok(chart) => {
+                Ok(ChartMapped { chart, grid }) => {
                     let parts = chart.into_parts();
                     let vertices: Vec<f64> = parts
                         .harmonic
@@ -423,6 +423,7 @@ fn encode_finished(f: Finished) -> Array {
                         .collect();
                     msg.push(&JsValue::from_f64(parts.warps.len() as f64));
                     msg.push(&Float64Array::from(&warps[..]));
+                    msg.push(&joints_array(&grid));
                 }
                 Err(why) => {
                     msg.push(&JsValue::FALSE);
@@ -480,7 +481,7 @@ fn encode_finished(f: Finished) -> Array {
     }
 }
 
-fn decode_chart(msg: &Array) -> Result<Box<Chart>, String> {
+fn decode_chart(msg: &Array) -> Result<ChartMapped, String> {
     let vertices = msg
         .get(4)
         .dyn_into::<Float64Array>()
@@ -492,6 +493,7 @@ fn decode_chart(msg: &Array) -> Result<Box<Chart>, String> {
         .map_err(|e| e.to_string())?;
     let triangles = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
     let count = msg.get(8).as_f64().ok_or("no warp count")? as usize;
+    let grid = joints_of(&msg.get(10))?;
     let nodes = msg
         .get(9)
         .dyn_into::<Float64Array>()
@@ -520,7 +522,10 @@ fn decode_chart(msg: &Array) -> Result<Box<Chart>, String> {
         warps,
         stats,
     })
-    .map(Box::new)
+    .map(|chart| ChartMapped {
+        chart: Box::new(chart),
+        grid,
+    })
     .map_err(|e| e.to_string())
 }
 

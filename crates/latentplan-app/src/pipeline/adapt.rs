@@ -246,7 +246,12 @@ impl Pipeline {
     }
 
     /// [`Pipeline::show_map`] with the grid's images `grid` where the background mapped them.
-    fn show_map_with(&mut self, map: Arc<dyn LatentMap>, adapted: bool, grid: Option<Vec<Joints>>) {
+    pub(super) fn show_map_with(
+        &mut self,
+        map: Arc<dyn LatentMap>,
+        adapted: bool,
+        grid: Option<Vec<Joints>>,
+    ) {
         self.map = map;
         self.adapted_shown = adapted;
         self.samples = None;

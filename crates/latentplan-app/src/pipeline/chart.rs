@@ -6,13 +6,13 @@
 
 use std::sync::Arc;
 
-use latentplan_core::chart::{Chart, ChartStats};
+use latentplan_core::chart::ChartStats;
 use latentplan_core::kinematics::{self, Joints};
 use latentplan_core::mask::Mask;
 use serde::{Deserialize, Serialize};
 
 use super::{Inputs, Pipeline, shipped_map};
-use crate::background::{Finished, Job, Outcome};
+use crate::background::{ChartMapped, Finished, Job, Outcome};
 use crate::platform::now_ms;
 
 /// Which map the scene is planned on.
@@ -170,13 +170,13 @@ impl Pipeline {
     fn show_chart(
         &mut self,
         job: ChartJob,
-        chart: Result<Box<Chart>, String>,
+        chart: Result<ChartMapped, String>,
         ms: f64,
         off_thread: bool,
     ) -> bool {
         self.chart_key = Some(job.key);
-        let chart = match chart {
-            Ok(chart) => chart,
+        let ChartMapped { chart, grid } = match chart {
+            Ok(done) => done,
             Err(why) => {
                 self.chart = ChartState::Failed(why);
                 return false;
@@ -201,7 +201,7 @@ impl Pipeline {
                 "points": job.points,
             }),
         );
-        self.show_map(Arc::new(*chart), false);
+        self.show_map_with(Arc::new(*chart), false, Some(grid));
         true
     }
 

@@ -150,7 +150,7 @@ impl MetricsView {
             } else {
                 format!("{:.1} ms ({} latents)", t.inference, t.inference_count)
             };
-            row(ui, "Inference", inference, "The map on the latent grid (16,384 latents when refined); an adapting map's grid is mapped in the background.");
+            row(ui, "Inference", inference, "The map on the latent grid (16,384 latents when refined); an adapting map's grid and the exact chart's are mapped in the background, with the map.");
             row(ui, "Planning", format!("{:.1} ms", t.plan), "Planner run on the latent grid.");
             row(ui, "Adaptation", format!("{:.1} ms ({} steps)", t.adapt, t.adapt_steps), "Refinement of the generator on this scene so far, in the background: time and steps.");
             row(ui, "Validation", format!("{:.1} ms", t.validate), "Continuous exact check of the joint path.");
