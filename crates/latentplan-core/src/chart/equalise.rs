@@ -21,7 +21,7 @@
 use faer::Mat;
 use glam::DVec2;
 
-use super::warp::{Warp, grid_node, on_border};
+use super::warp::{Warp, cell_of, grid_node, on_border};
 
 /// Raster cells per side.
 pub(crate) const RASTER: usize = 32;
@@ -252,10 +252,6 @@ fn held_warp(
     upright: &[bool],
 ) -> Option<Warp> {
     let mut own = vec![1.0f64; nodes.len()];
-    let cell = |p: DVec2| {
-        let c = |x: f64| ((x * r as f64).floor().max(0.0) as usize).min(r - 1);
-        (c(p.x), c(p.y))
-    };
     for _ in 0..HOLD_ROUNDS {
         let warp = Warp::new(r, blend(r, nodes, share, &own))?;
         let moved: Vec<DVec2> = z.iter().map(|&p| warp.forward(p)).collect();
@@ -271,7 +267,7 @@ fn held_warp(
         let mut stopped = vec![false; nodes.len()];
         for t in turned {
             for &v in t {
-                let (i, j) = cell(z[v as usize]);
+                let (i, j) = cell_of(r, z[v as usize]);
                 for (a, b) in [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)] {
                     stopped[a * (r + 1) + b] = true;
                 }
@@ -326,9 +322,7 @@ pub(crate) fn equalise(
     let r = RASTER;
     let mut out = Equalised::default();
     for _ in 0..rounds {
-        let rho = density(z, triangles, weight, r);
-        out.peak = rho.iter().copied().fold(0.0, f64::max);
-        let flow = Flow::new(r, rho);
+        let flow = Flow::new(r, density(z, triangles, weight, r));
         let nodes = flow_nodes(&flow);
         let upright: Vec<bool> = triangles
             .iter()

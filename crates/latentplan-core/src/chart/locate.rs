@@ -51,6 +51,20 @@ pub(crate) fn bucket_lists(ranges: &[BucketRange], buckets: usize) -> (Vec<u32>,
     (start, items)
 }
 
+/// The barycentric weights of `q` in `triangle` at positions `z`; `None` for a triangle of no
+/// area or turned over.
+fn barycentric(z: &[DVec2], triangle: &[u32; 3], q: DVec2) -> Option<[f64; 3]> {
+    let [a, b, c] = triangle.map(|v| z[v as usize]);
+    let area = (b - a).perp_dot(c - a);
+    (area > 0.0).then(|| {
+        [
+            (b - q).perp_dot(c - q) / area,
+            (c - q).perp_dot(a - q) / area,
+            (a - q).perp_dot(b - q) / area,
+        ]
+    })
+}
+
 impl Locator {
     /// Buckets `triangles` by their latent positions `z`.
     pub fn new(z: &[DVec2], triangles: &[[u32; 3]]) -> Locator {
@@ -70,6 +84,15 @@ impl Locator {
         }
     }
 
+    /// The triangles bucketed where `q` lies (clamped into the square).
+    fn bucket(&self, q: DVec2) -> &[u32] {
+        let q = q.clamp(DVec2::ZERO, DVec2::ONE);
+        let (i, _) = bucket_range(q.x, q.x);
+        let (j, _) = bucket_range(q.y, q.y);
+        let b = i * BUCKETS + j;
+        &self.items[self.start[b] as usize..self.start[b + 1] as usize]
+    }
+
     /// The triangle among those bucketed at `key` that holds `q` in the positions `z` (which
     /// may be other positions than the bucketed ones), with its barycentric weights; `None`
     /// where none does.
@@ -80,25 +103,10 @@ impl Locator {
         triangles: &[[u32; 3]],
         q: DVec2,
     ) -> Option<(u32, [f64; 3])> {
-        let key = key.clamp(DVec2::ZERO, DVec2::ONE);
-        let (i, _) = bucket_range(key.x, key.x);
-        let (j, _) = bucket_range(key.y, key.y);
-        let b = i * BUCKETS + j;
-        self.items[self.start[b] as usize..self.start[b + 1] as usize]
-            .iter()
-            .find_map(|&t| {
-                let [a, bb, c] = triangles[t as usize].map(|v| z[v as usize]);
-                let area = (bb - a).perp_dot(c - a);
-                if area <= 0.0 {
-                    return None;
-                }
-                let w = [
-                    (bb - q).perp_dot(c - q) / area,
-                    (c - q).perp_dot(a - q) / area,
-                    (a - q).perp_dot(bb - q) / area,
-                ];
-                (w[0].min(w[1]).min(w[2]) >= 0.0).then_some((t, w))
-            })
+        self.bucket(key).iter().find_map(|&t| {
+            let w = barycentric(z, &triangles[t as usize], q)?;
+            (w[0].min(w[1]).min(w[2]) >= 0.0).then_some((t, w))
+        })
     }
 
     /// The triangle holding `q` and its barycentric weights; where rounding leaves `q` in no
@@ -106,21 +114,11 @@ impl Locator {
     /// bucket it is least outside of, weights clamped and renormalised.
     pub fn locate(&self, z: &[DVec2], triangles: &[[u32; 3]], q: DVec2) -> Option<(u32, [f64; 3])> {
         let q = q.clamp(DVec2::ZERO, DVec2::ONE);
-        let (i, _) = bucket_range(q.x, q.x);
-        let (j, _) = bucket_range(q.y, q.y);
-        let b = i * BUCKETS + j;
         let mut best: Option<(f64, u32, [f64; 3])> = None;
-        for &t in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
-            let [a, bb, c] = triangles[t as usize].map(|v| z[v as usize]);
-            let area = (bb - a).perp_dot(c - a);
-            if area <= 0.0 {
+        for &t in self.bucket(q) {
+            let Some(w) = barycentric(z, &triangles[t as usize], q) else {
                 continue;
-            }
-            let w = [
-                (bb - q).perp_dot(c - q) / area,
-                (c - q).perp_dot(a - q) / area,
-                (a - q).perp_dot(bb - q) / area,
-            ];
+            };
             let worst = w[0].min(w[1]).min(w[2]);
             if worst >= 0.0 {
                 return Some((t, w));

@@ -41,6 +41,12 @@ pub(crate) fn grid_node(r: usize, i: usize, j: usize) -> DVec2 {
     DVec2::new(i as f64, j as f64) / r as f64
 }
 
+/// The cell `(i, j)` of an `r × r` raster that holds `z` (the square's far sides in the last).
+pub(crate) fn cell_of(r: usize, z: DVec2) -> (usize, usize) {
+    let c = |x: f64| ((x * r as f64).floor().max(0.0) as usize).min(r - 1);
+    (c(z.x), c(z.y))
+}
+
 fn bucket(x: f64) -> usize {
     ((x * BUCKETS as f64).floor().max(0.0) as usize).min(BUCKETS - 1)
 }
@@ -114,14 +120,23 @@ impl Warp {
 
     /// Where the warp takes `z`: bilinear between the moved nodes of the cell holding it.
     pub fn forward(&self, z: DVec2) -> DVec2 {
-        let r = self.r;
-        let (u, v) = (z.x * r as f64, z.y * r as f64);
-        let (i, j) = (
-            (u.floor().max(0.0) as usize).min(r - 1),
-            (v.floor().max(0.0) as usize).min(r - 1),
-        );
-        let p = bilinear(self.corners(i, j), u - i as f64, v - j as f64);
+        let r = self.r as f64;
+        let (i, j) = cell_of(self.r, z);
+        let p = bilinear(self.corners(i, j), z.x * r - i as f64, z.y * r - j as f64);
         on_border(z, p.clamp(DVec2::ZERO, DVec2::ONE))
+    }
+
+    /// The latent in cell `(i, j)` that the warp takes nearest `q`, and how far outside the
+    /// cell (in cell units, 0 inside) the exact inverse of `q` lies.
+    fn solve_in(&self, i: usize, j: usize, q: DVec2) -> (f64, DVec2) {
+        let (u, v) = invert_bilinear(self.corners(i, j), q);
+        let outside = (-u).max(u - 1.0).max(-v).max(v - 1.0).max(0.0);
+        let r = self.r as f64;
+        let z = DVec2::new(
+            (i as f64 + u.clamp(0.0, 1.0)) / r,
+            (j as f64 + v.clamp(0.0, 1.0)) / r,
+        );
+        (outside, z)
     }
 
     /// [`Warp::inverse`], looking first by walking the moved cells from `hint` (the cell
@@ -133,8 +148,7 @@ impl Warp {
         let mut c = (*hint).min(r * r - 1);
         for _ in 0..WALK {
             let (i, j) = (c / r, c % r);
-            let corners = self.corners(i, j);
-            let [p00, p10, p01, p11] = corners;
+            let [p00, p10, p01, p11] = self.corners(i, j);
             // Step across the first side that has `q` outside it, where there is a cell.
             let step = if (p10 - p00).perp_dot(q - p00) < -WALK_SLACK && j > 0 {
                 Some(c - 1)
@@ -150,16 +164,11 @@ impl Warp {
             match step {
                 Some(next) => c = next,
                 None => {
-                    let (u, v) = invert_bilinear(corners, q);
-                    let outside = (-u).max(u - 1.0).max(-v).max(v - 1.0);
+                    let (outside, z) = self.solve_in(i, j, q);
                     if outside > 1e-9 {
                         break;
                     }
                     *hint = c;
-                    let z = DVec2::new(
-                        (i as f64 + u.clamp(0.0, 1.0)) / r as f64,
-                        (j as f64 + v.clamp(0.0, 1.0)) / r as f64,
-                    );
                     return on_border(q, z);
                 }
             }
@@ -175,10 +184,9 @@ impl Warp {
         let mut best: Option<(f64, DVec2)> = None;
         for &c in &self.cells[self.start[b] as usize..self.start[b + 1] as usize] {
             let (i, j) = (c as usize / r, c as usize % r);
-            let corners = self.corners(i, j);
             // A moved cell is the convex quadrilateral of its corners (a bilinear map keeps
             // the cell's sides straight): four cross products rule most candidates out.
-            let [p00, p10, p01, p11] = corners;
+            let [p00, p10, p01, p11] = self.corners(i, j);
             let slack = -1e-12;
             let inside = (p10 - p00).perp_dot(q - p00) >= slack
                 && (p11 - p10).perp_dot(q - p10) >= slack
@@ -187,12 +195,7 @@ impl Warp {
             if !inside && best.is_some() {
                 continue;
             }
-            let (u, v) = invert_bilinear(corners, q);
-            let outside = (-u).max(u - 1.0).max(-v).max(v - 1.0).max(0.0);
-            let z = DVec2::new(
-                (i as f64 + u.clamp(0.0, 1.0)) / r as f64,
-                (j as f64 + v.clamp(0.0, 1.0)) / r as f64,
-            );
+            let (outside, z) = self.solve_in(i, j, q);
             if outside <= 1e-12 {
                 return on_border(q, z);
             }
