@@ -95,8 +95,8 @@ impl Flow {
         let u = u.clamp(0.0, (nx - 1) as f64);
         let v = v.clamp(0.0, (ny - 1) as f64);
         let (i, j) = (
-            (u.floor() as usize).min(nx.saturating_sub(2)),
-            (v.floor() as usize).min(ny.saturating_sub(2)),
+            (u as usize).min(nx.saturating_sub(2)),
+            (v as usize).min(ny.saturating_sub(2)),
         );
         let (fu, fv) = (u - i as f64, v - j as f64);
         let at = |a: usize, b: usize| values[(i + a).min(nx - 1) * ny + (j + b).min(ny - 1)];
@@ -134,6 +134,13 @@ impl Flow {
     }
 }
 
+/// `x.floor()` for `|x| < 2⁶³`, without the call to libm's `floor` that x86-64's baseline
+/// instruction set makes of it (wasm has an instruction).
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x { t - 1.0 } else { t }
+}
+
 /// The density raster of triangles with latent positions `z`: each triangle's weight (its
 /// joint area) split over the four cells nearest its latent centroid (cloud in cell), then
 /// smoothed once, scaled to mean 1 and floored.
@@ -142,7 +149,7 @@ fn density(z: &[DVec2], triangles: &[[u32; 3]], weight: &[f64], r: usize) -> Vec
     for (t, w) in triangles.iter().zip(weight) {
         let c = (z[t[0] as usize] + z[t[1] as usize] + z[t[2] as usize]) / 3.0;
         let (u, v) = (c.x * r as f64 - 0.5, c.y * r as f64 - 0.5);
-        let (i0, j0) = (u.floor(), v.floor());
+        let (i0, j0) = (floor(u), floor(v));
         let (fu, fv) = (u - i0, v - j0);
         for (di, wi) in [(0, 1.0 - fu), (1, fu)] {
             for (dj, wj) in [(0, 1.0 - fv), (1, fv)] {
@@ -234,6 +241,78 @@ fn signed_area(z: &[DVec2], t: &[u32; 3]) -> f64 {
     (b - a).perp_dot(c - a)
 }
 
+/// The mesh as [`held_warp`] walks it: each vertex's raster cell, the vertices of each cell,
+/// and the triangles at each vertex (both as counting-sorted lists).
+struct Incidence {
+    /// The raster cell (`i * r + j`) holding each vertex's latent.
+    cell: Vec<u32>,
+    /// `cell_start[c]..cell_start[c + 1]` indexes `cell_vertices` for cell `c`.
+    cell_start: Vec<u32>,
+    cell_vertices: Vec<u32>,
+    /// `vertex_start[v]..vertex_start[v + 1]` indexes `vertex_triangles` for vertex `v`.
+    vertex_start: Vec<u32>,
+    vertex_triangles: Vec<u32>,
+}
+
+/// Counting sort of `items` by `key`: `(start, sorted)`, key `k`'s items at
+/// `sorted[start[k]..start[k + 1]]`.
+fn group(keys: usize, pairs: impl Iterator<Item = (usize, u32)> + Clone) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; keys + 1];
+    for (k, _) in pairs.clone() {
+        start[k + 1] += 1;
+    }
+    for k in 0..keys {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; start[keys] as usize];
+    for (k, item) in pairs {
+        sorted[fill[k] as usize] = item;
+        fill[k] += 1;
+    }
+    (start, sorted)
+}
+
+impl Incidence {
+    fn new(r: usize, z: &[DVec2], triangles: &[[u32; 3]]) -> Incidence {
+        let cell: Vec<u32> = z
+            .iter()
+            .map(|&p| {
+                let (i, j) = cell_of(r, p);
+                (i * r + j) as u32
+            })
+            .collect();
+        let (cell_start, cell_vertices) = group(
+            r * r,
+            cell.iter()
+                .enumerate()
+                .map(|(v, &c)| (c as usize, v as u32)),
+        );
+        let (vertex_start, vertex_triangles) = group(
+            z.len(),
+            triangles
+                .iter()
+                .enumerate()
+                .flat_map(|(t, tri)| tri.iter().map(move |&v| (v as usize, t as u32))),
+        );
+        Incidence {
+            cell,
+            cell_start,
+            cell_vertices,
+            vertex_start,
+            vertex_triangles,
+        }
+    }
+
+    fn in_cell(&self, c: usize) -> &[u32] {
+        &self.cell_vertices[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
+    }
+
+    fn at_vertex(&self, v: usize) -> &[u32] {
+        &self.vertex_triangles[self.vertex_start[v] as usize..self.vertex_start[v + 1] as usize]
+    }
+}
+
 /// One round's warp toward the flow's `nodes`, held back where it bends the mesh hardest: a
 /// triangle of `z` that the warp would turn over (a thin one, where the warp is far from
 /// affine across it) stops the nodes of the raster cells holding its corners, and halves the
@@ -243,6 +322,10 @@ fn signed_area(z: &[DVec2], t: &[u32; 3]) -> f64 {
 /// round whole 1,940 edges at 0.872, held back 84 at 0.853, no equalisation 93 at 0.827.
 /// `upright` says which triangles of `z` are not turned over already. `None` where holding
 /// takes more than [`HOLD_ROUNDS`].
+///
+/// After the first try only what the held nodes touch is redone: a vertex's image depends on
+/// the four nodes of its cell alone, so the vertices of the cells around a changed node move,
+/// and the triangles at those vertices are checked again.
 fn held_warp(
     r: usize,
     nodes: &[DVec2],
@@ -250,29 +333,74 @@ fn held_warp(
     z: &[DVec2],
     triangles: &[[u32; 3]],
     upright: &[bool],
+    incidence: &Incidence,
 ) -> Option<Warp> {
+    let turns = |moved: &[DVec2], t: usize| {
+        upright[t] && signed_area(moved, &triangles[t]) < -AREA_TOLERANCE
+    };
     let mut own = vec![1.0f64; nodes.len()];
+    let mut moved: Vec<DVec2> = Vec::new();
+    let mut turned: Vec<bool> = Vec::new();
+    // The nodes whose share changed since the last try (`None`: the first try).
+    let mut changed: Option<Vec<usize>> = None;
+    let mut cell_seen = vec![false; r * r];
+    let mut triangle_seen = vec![false; triangles.len()];
     for _ in 0..HOLD_ROUNDS {
-        let warp = Warp::new(r, blend(r, nodes, share, &own))?;
-        let moved: Vec<DVec2> = z.iter().map(|&p| warp.forward(p)).collect();
-        let turned: Vec<&[u32; 3]> = triangles
-            .iter()
-            .zip(upright)
-            .filter(|(t, up)| **up && signed_area(&moved, t) < -AREA_TOLERANCE)
-            .map(|(t, _)| t)
-            .collect();
-        if turned.is_empty() {
-            return Some(warp);
+        let warp = Warp::unindexed(r, blend(r, nodes, share, &own))?;
+        match &changed {
+            None => {
+                moved = z.iter().map(|&p| warp.forward(p)).collect();
+                turned = (0..triangles.len()).map(|t| turns(&moved, t)).collect();
+            }
+            Some(changed) => {
+                let mut cells = Vec::new();
+                for &k in changed {
+                    let (i, j) = (k / (r + 1), k % (r + 1));
+                    for (a, b) in [(i, j), (i.wrapping_sub(1), j), (i, j.wrapping_sub(1))]
+                        .into_iter()
+                        .chain([(i.wrapping_sub(1), j.wrapping_sub(1))])
+                    {
+                        if a < r && b < r && !cell_seen[a * r + b] {
+                            cell_seen[a * r + b] = true;
+                            cells.push(a * r + b);
+                        }
+                    }
+                }
+                let mut recheck = Vec::new();
+                for &c in &cells {
+                    cell_seen[c] = false;
+                    for &v in incidence.in_cell(c) {
+                        let v = v as usize;
+                        moved[v] = warp.forward(z[v]);
+                        for &t in incidence.at_vertex(v) {
+                            let t = t as usize;
+                            if !triangle_seen[t] {
+                                triangle_seen[t] = true;
+                                recheck.push(t);
+                            }
+                        }
+                    }
+                }
+                for t in recheck {
+                    triangle_seen[t] = false;
+                    turned[t] = turns(&moved, t);
+                }
+            }
+        }
+        if !turned.contains(&true) {
+            return Some(warp.indexed());
         }
         let mut stopped = vec![false; nodes.len()];
-        for t in turned {
-            for &v in t {
-                let (i, j) = cell_of(r, z[v as usize]);
+        for (t, _) in turned.iter().enumerate().filter(|(_, on)| **on) {
+            for &v in &triangles[t] {
+                let c = incidence.cell[v as usize] as usize;
+                let (i, j) = (c / r, c % r);
                 for (a, b) in [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)] {
                     stopped[a * (r + 1) + b] = true;
                 }
             }
         }
+        let before = own.clone();
         for (k, &s) in stopped.iter().enumerate() {
             if !s {
                 continue;
@@ -293,6 +421,7 @@ fn held_warp(
                 own[k] = 0.0;
             }
         }
+        changed = Some((0..own.len()).filter(|&k| own[k] != before[k]).collect());
     }
     None
 }
@@ -328,10 +457,10 @@ pub(crate) fn equalise(
             .iter()
             .map(|t| signed_area(z, t) >= -AREA_TOLERANCE)
             .collect();
-        let Some((share, warp)) = SHARES
-            .iter()
-            .find_map(|&a| held_warp(r, &nodes, a, z, triangles, &upright).map(|w| (a, w)))
-        else {
+        let incidence = Incidence::new(r, z, triangles);
+        let Some((share, warp)) = SHARES.iter().find_map(|&a| {
+            held_warp(r, &nodes, a, z, triangles, &upright, &incidence).map(|w| (a, w))
+        }) else {
             break;
         };
         for p in z.iter_mut() {

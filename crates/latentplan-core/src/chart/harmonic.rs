@@ -6,9 +6,14 @@
 //! The weights are those of the pixels' four-triangle fans with each centre eliminated: every
 //! pair of a pixel's corners is joined with weight ¼, its sides with a little more.
 
-use faer::Side;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::prelude::*;
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
+use faer::{Conj, Par, Side};
 use glam::DVec2;
 
 use super::mesh::PieceMesh;
@@ -108,6 +113,46 @@ pub(crate) fn boundary_latents(mesh: &PieceMesh, corners: [usize; 4]) -> Vec<DVe
     z
 }
 
+/// Solves `a x = rhs` in place for the symmetric positive definite `a` given by its lower
+/// triangle: a sparse Cholesky factorisation in fill-reducing (AMD) order.
+fn cholesky_solve(
+    a: SparseColMatRef<'_, usize, f64>,
+    rhs: MatMut<'_, f64>,
+) -> Result<(), SolveError> {
+    let fail = |e: &dyn std::fmt::Debug| SolveError(format!("{e:?}"));
+    // The supernodal factorisation, always: on the landing scene's piece (20,567 points) it
+    // runs in a third of the instructions of the simplicial one (callgrind: 97 M against
+    // 304 M), which faer's flop-ratio heuristic picks for meshes this flat.
+    let params = CholeskySymbolicParams {
+        supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+        ..Default::default()
+    };
+    let symbolic =
+        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
+            .map_err(|e| fail(&e))?;
+    let par = Par::Seq;
+    let mut buffer = MemBuffer::try_new(StackReq::any_of(&[
+        symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par),
+    ]))
+    .map_err(|e| fail(&e))?;
+    let stack = MemStack::new(&mut buffer);
+    let mut values = vec![0.0; symbolic.len_val()];
+    let llt = symbolic
+        .factorize_numeric_llt(
+            &mut values,
+            a,
+            Side::Lower,
+            Default::default(),
+            par,
+            stack,
+            Default::default(),
+        )
+        .map_err(|e| fail(&e))?;
+    llt.solve_in_place_with_conj(Conj::No, rhs, par, stack);
+    Ok(())
+}
+
 /// The latent position of every vertex: the boundary as given, the interior harmonic.
 pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>, SolveError> {
     let n = mesh.len();
@@ -156,10 +201,7 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
         }
         let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(count, count, &triplets)
             .map_err(|e| SolveError(format!("{e:?}")))?;
-        let llt = matrix
-            .sp_cholesky(Side::Lower)
-            .map_err(|e| SolveError(format!("{e:?}")))?;
-        llt.solve_in_place(rhs.as_mut());
+        cholesky_solve(matrix.as_ref(), rhs.as_mut())?;
         for v in 0..n {
             if unknown[v] != u32::MAX {
                 let k = unknown[v] as usize;

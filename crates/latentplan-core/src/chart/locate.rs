@@ -15,7 +15,7 @@ pub(crate) struct Locator {
 }
 
 fn bucket_range(lo: f64, hi: f64) -> (usize, usize) {
-    let cell = |x: f64| ((x * BUCKETS as f64).floor().max(0.0) as usize).min(BUCKETS - 1);
+    let cell = |x: f64| ((x * BUCKETS as f64) as usize).min(BUCKETS - 1);
     (cell(lo), cell(hi))
 }
 

@@ -55,10 +55,11 @@ fn a_chart_keeps_every_latent_off_the_obstacles_and_no_triangle_flips() {
     assert_eq!(m.paper.precision, 1.0);
     assert!(m.coverage > 0.75, "{m:?}");
     assert!(m.edge_precision > 0.999, "{m:?}");
-    // The harmonic embedding turns no triangle over, nor does the mesh in joint space; the
-    // warps of equalisation are one to one, so the chart folds nothing (the metric's folded
-    // cells are quadrilaterals of four samples, which a sharp bend of the map could still turn).
-    for pos in [&chart.harmonic, &chart.joints] {
+    // The harmonic embedding turns no triangle over, nor does the mesh in joint space, nor
+    // does equalisation carry one over (each round is held back until none turns); the warps
+    // are one to one, so the chart folds nothing (the metric's folded cells are quadrilaterals
+    // of four samples, which a sharp bend of the map could still turn).
+    for pos in [&chart.harmonic, &chart.latent, &chart.joints] {
         assert!(chart.triangles.iter().all(|t| {
             let [a, b, c] = t.map(|v| pos[v as usize]);
             (b - a).perp_dot(c - a) >= -1e-12

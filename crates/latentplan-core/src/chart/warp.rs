@@ -42,13 +42,15 @@ pub(crate) fn grid_node(r: usize, i: usize, j: usize) -> DVec2 {
 }
 
 /// The cell `(i, j)` of an `r × r` raster that holds `z` (the square's far sides in the last).
+/// (`as` truncates toward zero and saturates: the floor for a coordinate in the square, 0
+/// below it.)
 pub(crate) fn cell_of(r: usize, z: DVec2) -> (usize, usize) {
-    let c = |x: f64| ((x * r as f64).floor().max(0.0) as usize).min(r - 1);
+    let c = |x: f64| ((x * r as f64) as usize).min(r - 1);
     (c(z.x), c(z.y))
 }
 
 fn bucket(x: f64) -> usize {
-    ((x * BUCKETS as f64).floor().max(0.0) as usize).min(BUCKETS - 1)
+    ((x * BUCKETS as f64) as usize).min(BUCKETS - 1)
 }
 
 impl Warp {
@@ -57,6 +59,12 @@ impl Warp {
     /// or not finite, a border node off its side, or a moved cell not strictly convex and
     /// counter-clockwise.
     pub fn new(r: usize, nodes: Vec<DVec2>) -> Option<Warp> {
+        Warp::unindexed(r, nodes).map(Warp::indexed)
+    }
+
+    /// [`Warp::new`] without the inverse's cell lookup: [`Warp::forward`] works, the
+    /// inverses need [`Warp::indexed`] first. (The equalisation tries many warps and keeps one.)
+    pub(crate) fn unindexed(r: usize, nodes: Vec<DVec2>) -> Option<Warp> {
         if r == 0 || nodes.len() != (r + 1) * (r + 1) {
             return None;
         }
@@ -75,7 +83,6 @@ impl Warp {
                 }
             }
         }
-        let mut boxes = Vec::with_capacity(r * r);
         for i in 0..r {
             for j in 0..r {
                 let quad = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
@@ -86,26 +93,37 @@ impl Warp {
                 if !convex {
                     return None;
                 }
-                let lo = quad
-                    .iter()
-                    .copied()
-                    .reduce(DVec2::min)
-                    .unwrap_or(DVec2::ZERO);
-                let hi = quad
-                    .iter()
-                    .copied()
-                    .reduce(DVec2::max)
-                    .unwrap_or(DVec2::ONE);
+            }
+        }
+        Some(Warp {
+            r,
+            nodes,
+            start: Vec::new(),
+            cells: Vec::new(),
+        })
+    }
+
+    /// The warp with the inverse's cell lookup built: each moved cell listed in the buckets
+    /// its bounding box meets.
+    pub(crate) fn indexed(self) -> Warp {
+        let r = self.r;
+        let mut boxes = Vec::with_capacity(r * r);
+        for i in 0..r {
+            for j in 0..r {
+                let [p00, p10, p01, p11] = self.corners(i, j);
+                let (lo, hi) = (
+                    p00.min(p10).min(p01).min(p11),
+                    p00.max(p10).max(p01).max(p11),
+                );
                 boxes.push(((bucket(lo.x), bucket(hi.x)), (bucket(lo.y), bucket(hi.y))));
             }
         }
         let (start, cells) = super::locate::bucket_lists(&boxes, BUCKETS);
-        Some(Warp {
-            r,
-            nodes,
+        Warp {
             start,
             cells,
-        })
+            ..self
+        }
     }
 
     /// The moved nodes, node `(i, j)` at `i * (r + 1) + j`.
