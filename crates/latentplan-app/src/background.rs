@@ -30,7 +30,11 @@ use native as imp;
 use web as imp;
 
 #[cfg(target_arch = "wasm32")]
-pub use web::worker_main;
+pub use web::{prestart, worker_main};
+
+/// Called, from any thread, when the background has sent something for [`Background::take`]:
+/// the app asks for a frame then, so it need not draw frames to poll while a job runs.
+pub type Waker = std::sync::Arc<dyn Fn() + Send + Sync>;
 
 /// A piece of work for the background.
 #[derive(Debug, Clone)]
@@ -142,6 +146,15 @@ pub struct ChartMapped {
     /// Its images of the planner's 128 × 128 latent grid, mapped here so that the UI thread
     /// need not (the inverse through the chart's warps takes 10–13 ms natively).
     pub grid: Vec<Joints>,
+    /// Its images of the 181 × 146 metric samples (the cell centres of the evaluation grid),
+    /// mapped here for the same reason.
+    pub samples: Vec<Joints>,
+}
+
+/// The images of the metric samples (the evaluation grid's cell centres) under `map`.
+pub fn sample_images(map: &dyn LatentMap) -> Vec<Joints> {
+    let grid = latentplan_core::cspace::JointGrid::EVALUATION;
+    map.map(&latentplan_core::latent::cell_centres(grid.n1, grid.n2))
 }
 
 /// A finished adaptation.
@@ -229,6 +242,7 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
                 Chart::new(&CollisionChecker::new(&mask), &piece)
                     .map(|chart| ChartMapped {
                         grid: grid_images(&chart),
+                        samples: sample_images(&chart),
                         chart: Box::new(chart),
                     })
                     .map_err(|e| e.to_string()),
@@ -316,6 +330,18 @@ impl Background {
             next_ticket: 1,
             in_flight: 0,
         }
+    }
+
+    /// Calls `waker` whenever the background sends something (set it before the worker
+    /// starts: a worker already running keeps the waker it started with).
+    pub fn set_waker(&mut self, waker: Waker) {
+        self.worker.set_waker(waker);
+    }
+
+    /// Whether a job is in flight off the UI thread: until it sends something (and the
+    /// [waker](Background::set_waker) says so) a frame has nothing to take.
+    pub fn busy_off_thread(&self) -> bool {
+        self.in_flight > 0 && self.off_thread()
     }
 
     /// Starts the worker now rather than with the first job.

@@ -36,8 +36,12 @@ fn main() {
         return;
     }
     eframe::WebLogger::init(log::LevelFilter::Info).ok();
+    // The background worker starts first, while this thread is free (each step of a worker's
+    // start waits for a turn of it, and eframe's first frames hold it for a while).
+    let worker_started = latentplan_app::background::prestart(1_000);
     let web_options = eframe::WebOptions::default();
     wasm_bindgen_futures::spawn_local(async {
+        let _ = wasm_bindgen_futures::JsFuture::from(worker_started).await;
         let Some(document) = web_sys::window().and_then(|w| w.document()) else {
             log::error!("no document: latentplan must run in a web page");
             return;

@@ -24,7 +24,7 @@ use glam::DVec2;
 use latentplan_core::collision::CollisionChecker;
 use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_core::kinematics::Joints;
-use latentplan_core::latent::{self, IdentityMap, LatentMap};
+use latentplan_core::latent::{IdentityMap, LatentMap};
 use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
 use latentplan_core::model::{MapSource, SceneGenerator};
@@ -139,6 +139,9 @@ pub struct Pipeline {
     plan_key: Option<(Inputs, u64)>,
     /// Bumped whenever the latent grid's mapping changes.
     pub map_rev: u64,
+    /// The metric samples' images under the map shown, where the background mapped them
+    /// (the chart's job does), for the metrics to use.
+    mapped_samples: Option<Vec<Joints>>,
     /// Bumped whenever the metric samples change.
     pub samples_rev: u64,
     /// Bumped whenever the C-space changes.
@@ -188,6 +191,7 @@ impl Pipeline {
             ctx,
             free_pieces,
             samples: None,
+            mapped_samples: None,
             metrics: None,
             z_start: DVec2::splat(0.5),
             z_goal: DVec2::splat(0.5),
@@ -370,9 +374,16 @@ impl Pipeline {
             .adapting
             .as_ref()
             .is_some_and(adapt::Adapting::under_way);
+        // Once an edit ends with a chart being built off the UI thread, the generator's map is
+        // only a stand-in: neither its full grid nor its metrics are worth this thread's time
+        // (at load that time goes to the worker's start, and the chart replaces it soon).
+        let stand_in = !interacting && self.path_held && self.background.off_thread();
         loop {
             let left = budget_ms - (now_ms() - t0);
             let cost = |n: usize| self.per_latent_ms.unwrap_or(f64::INFINITY) * n as f64;
+            if stand_in {
+                break;
+            }
             if self.grid_n() < FULL && (cost(FULL * FULL) <= left || !worked) {
                 self.map_grid(FULL);
                 self.update_path(inputs);
@@ -400,6 +411,17 @@ impl Pipeline {
     /// Whether the chart and adaptation run off the UI thread (a worker or thread runs).
     pub fn background_off_thread(&self) -> bool {
         self.background.off_thread()
+    }
+
+    /// Calls `waker` whenever the background sends something (see [`Background::set_waker`]).
+    pub fn set_background_waker(&mut self, waker: background::Waker) {
+        self.background.set_waker(waker);
+    }
+
+    /// Whether a job runs off the UI thread: an update that did nothing has nothing to do
+    /// until it sends something.
+    pub fn waiting_on_background(&self) -> bool {
+        self.background.busy_off_thread()
     }
 
     /// Starts the background's worker ahead of its first job (in the browser it takes a
@@ -479,6 +501,7 @@ impl Pipeline {
         };
         self.mask = Some(mask);
         self.samples = None;
+        self.mapped_samples = None;
         self.metrics = None;
         self.cspace_rev += 1;
     }
@@ -509,8 +532,10 @@ impl Pipeline {
 
     fn compute_metrics(&mut self) {
         let t = now_ms();
-        let grid = JointGrid::EVALUATION;
-        let samples = self.map.map(&latent::cell_centres(grid.n1, grid.n2));
+        let samples = match self.mapped_samples.take() {
+            Some(s) if s.len() == JointGrid::EVALUATION.len() => s,
+            _ => background::sample_images(self.map.as_ref()),
+        };
         self.metrics = Some(metrics::score(
             self.ctx.cspace(),
             self.ctx.checker(),
@@ -621,16 +646,29 @@ mod tests {
             MapChoice::Chart,
             false,
         );
-        // The first update asks for the chart and maps the map it has meanwhile; the path
-        // waits for the chart (nothing is dragged).
+        // The first update asks for the chart and maps the map it has meanwhile, coarsely:
+        // that map is only a stand-in, neither refined nor scored; the path waits for the
+        // chart (nothing is dragged).
         p.update(&inputs, false, 1e9);
         assert_eq!(p.chart, ChartState::Waiting);
         assert!(p.pending() && !p.shipped_ready());
-        assert_eq!(p.grid_n(), FULL);
+        assert_eq!(p.grid_n(), COARSE);
+        assert!(p.samples.is_none());
+        assert!(p.waiting_on_background());
+        assert!(
+            !p.update(&inputs, false, 1e9),
+            "a frame with nothing to do but wait"
+        );
         assert!(p.path_held && p.path.is_err(), "{:?}", p.path);
         assert!(p.settle(&inputs, 100), "{:?}", p.chart);
         assert!(p.chart_shown(), "{:?}", p.chart);
         assert!(p.shipped_ready());
+        assert_eq!(p.grid_n(), FULL);
+        // The metric samples came mapped with the chart: the same as mapping them here.
+        assert_eq!(
+            p.samples.as_deref(),
+            Some(&background::sample_images(p.map())[..])
+        );
         assert!(!p.path_held && p.path.is_ok(), "{:?}", p.path);
         assert!(p.collision.is_none(), "a path on the chart collides");
         let collides = p.grid_collides().expect("mapped");

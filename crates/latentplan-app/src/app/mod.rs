@@ -80,7 +80,12 @@ impl LatentPlanApp {
             }
         }
         let mut app = Self::with_state(state, &platform::fragment());
-        // The background worker starts loading now, while the first frames are drawn.
+        // The background worker starts loading now, while the first frames are drawn; what it
+        // sends asks for a frame (no frames are drawn only to poll it).
+        let ctx = cc.egui_ctx.clone();
+        app.doc
+            .pipe
+            .set_background_waker(std::sync::Arc::new(move || ctx.request_repaint()));
         app.doc.pipe.warm_up_background();
         app
     }

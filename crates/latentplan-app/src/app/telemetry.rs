@@ -108,7 +108,15 @@ impl LatentPlanApp {
             }
         }
         if self.doc.pipe.pending() {
-            ctx.request_repaint();
+            if worked || !self.doc.pipe.waiting_on_background() {
+                ctx.request_repaint();
+            } else {
+                // Nothing to do here until the background sends something, and then its
+                // waker asks for a frame (this is only the fallback: in headless Chromium a
+                // frame holds the page's thread for 100–300 ms, which the worker's messages
+                // would wait behind).
+                ctx.request_repaint_after(std::time::Duration::from_secs(1));
+            }
         }
     }
 

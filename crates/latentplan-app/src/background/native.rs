@@ -4,7 +4,7 @@ use std::collections::VecDeque;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, TryRecvError};
 use std::time::Duration;
 
-use super::{Finished, Job, JobKind, run};
+use super::{Finished, Job, JobKind, Waker, run};
 
 /// The thread's ends: jobs in (with their tickets), what they send out.
 type Channels = (Sender<(u64, Job)>, Receiver<Finished>);
@@ -20,6 +20,8 @@ pub(super) struct Worker {
     inline: Vec<Finished>,
     /// No thread could be started: jobs run at submission.
     no_thread: bool,
+    /// Told whenever the thread sends something.
+    waker: Option<Waker>,
 }
 
 impl Worker {
@@ -30,23 +32,35 @@ impl Worker {
             dropped_through: 0,
             inline: Vec::new(),
             no_thread: false,
+            waker: None,
         }
     }
 
-    fn start() -> Option<Channels> {
+    pub(super) fn set_waker(&mut self, waker: Waker) {
+        self.waker = Some(waker);
+    }
+
+    fn start(waker: Option<Waker>) -> Option<Channels> {
         let (job_tx, job_rx) = mpsc::channel::<(u64, Job)>();
         let (done_tx, done_rx) = mpsc::channel();
         std::thread::Builder::new()
             .name("latentplan-background".into())
             .spawn(move || {
+                let wake = || {
+                    if let Some(w) = &waker {
+                        w();
+                    }
+                };
                 for (ticket, job) in job_rx {
                     let mut progress = |f: Finished| {
                         let _ = done_tx.send(f);
+                        wake();
                     };
                     let end = run(ticket, job, true, &mut progress);
                     if done_tx.send(end).is_err() {
                         break;
                     }
+                    wake();
                 }
             })
             .map_err(|e| log::warn!("no background thread ({e}): jobs run on the UI thread"))
@@ -56,7 +70,7 @@ impl Worker {
 
     pub(super) fn warm_up(&mut self) {
         if self.channels.is_none() && !self.no_thread {
-            self.channels = Self::start();
+            self.channels = Self::start(self.waker.clone());
             self.no_thread = self.channels.is_none();
         }
     }

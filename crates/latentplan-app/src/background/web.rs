@@ -18,7 +18,7 @@ use latentplan_core::model::SceneGenerator;
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
 
-use super::{Adaptation, AdaptedMap, ChartMapped, Finished, Job, JobKind, Outcome, run};
+use super::{Adaptation, AdaptedMap, ChartMapped, Finished, Job, JobKind, Outcome, Waker, run};
 
 #[wasm_bindgen]
 extern "C" {
@@ -30,24 +30,48 @@ extern "C" {
     static IMPORT_META: ImportMeta;
 }
 
-/// The worker's script: imports the page's glue, instantiates the module it is sent first, and
-/// hands over to [`worker_main`] (exported by the app's binary as `latentplan_worker`).
+/// The worker's script: imports the page's glue, says `hello`, instantiates the module it is
+/// sent first, and hands over to [`worker_main`] (exported by the app's binary as
+/// `latentplan_worker`), replaying to it the jobs that came meanwhile. So the page can send jobs
+/// as soon as it hears `hello`, with no round trip through its own (busy) thread once the module
+/// is instantiated.
 fn worker_script(glue_url: &str) -> String {
     let glue = serde_json::to_string(glue_url).unwrap_or_else(|_| "\"\"".into());
     format!(
         "import init, {{ latentplan_worker }} from {glue};\n\
+         const now = () => performance.timeOrigin + performance.now();\n\
+         const loaded = now();\n\
+         const early = [];\n\
+         let started = false;\n\
          self.onmessage = async (event) => {{\n\
-           self.onmessage = null;\n\
-           try {{ await init({{ module_or_path: event.data }}); latentplan_worker(); }}\n\
+           if (started) {{ early.push(event.data); return; }}\n\
+           started = true;\n\
+           const received = now();\n\
+           try {{\n\
+             await init({{ module_or_path: event.data }});\n\
+             self.postMessage([\"boot\", loaded, received, now()]);\n\
+             latentplan_worker();\n\
+             for (const data of early) self.onmessage(new MessageEvent(\"message\", {{ data }}));\n\
+           }}\n\
            catch (e) {{ self.postMessage([\"failed\", String(e)]); }}\n\
-         }};\n"
+         }};\n\
+         self.postMessage([\"hello\"]);\n"
     )
 }
 
 /// What the worker's messages and errors left for the UI thread.
 #[derive(Default)]
 struct Shared {
-    /// The worker said it is ready for jobs.
+    /// The worker's script runs (it said `hello`): jobs are sent, and it keeps them until its
+    /// module is instantiated.
+    accepting: bool,
+    /// Jobs sent before the worker said it is ready: run here if it then fails to start.
+    unconfirmed: Vec<(u64, Job)>,
+    /// Called once with `hello` (or a failure), for [`prestart`]'s promise.
+    on_hello: Option<js_sys::Function>,
+    /// When the worker said `hello` (ms).
+    hello: Option<f64>,
+    /// The worker said it is ready for jobs (its module is instantiated).
     ready: bool,
     /// The worker could not start (its script or module failed to load): `why`.
     failed: Option<String>,
@@ -61,6 +85,11 @@ struct Shared {
     queued: Vec<(u64, Job)>,
     /// When the worker was started (ms).
     started: f64,
+    /// When, by the page's clock (ms), the worker's script had run, it had the module, and
+    /// the module was instantiated (the worker's `boot` message).
+    boot: [Option<f64>; 3],
+    /// Told after each message or error.
+    waker: Option<Waker>,
 }
 
 /// A live worker and its handlers (kept alive as long as it is).
@@ -105,25 +134,40 @@ impl Live {
         let on_message = {
             let (shared, worker) = (shared.clone(), worker.clone());
             Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
-                on_message(&worker, &mut shared.borrow_mut(), &e.data());
+                let waker = {
+                    let mut s = shared.borrow_mut();
+                    on_message(&worker, &mut s, &e.data());
+                    s.waker.clone()
+                };
+                if let Some(wake) = waker {
+                    wake();
+                }
             })
         };
         let on_error = {
             let shared = shared.clone();
             Closure::<dyn FnMut(web_sys::ErrorEvent)>::new(move |e: web_sys::ErrorEvent| {
                 e.prevent_default();
-                let mut s = shared.borrow_mut();
-                let why = e.message();
-                if s.ready {
-                    s.died = Some(why);
-                } else {
-                    s.failed = Some(why);
+                let waker = {
+                    let mut s = shared.borrow_mut();
+                    let why = e.message();
+                    if s.ready {
+                        s.died = Some(why);
+                    } else {
+                        s.failed = Some(why);
+                    }
+                    s.waker.clone()
+                };
+                if let Some(wake) = waker {
+                    wake();
                 }
             })
         };
         worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
-        worker.post_message(&wasm_bindgen::module()).map_err(fail)?;
+        // The module goes with `hello` (`on_message`): a message posted to a worker whose
+        // script has not run yet waits for a turn of this thread, which eframe's first frames
+        // hold for most of a second in headless Chromium.
         Ok(Live {
             worker,
             shared,
@@ -136,21 +180,49 @@ impl Live {
 fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
     let msg = Array::from(data);
     match msg.get(0).as_string().as_deref() {
+        Some("boot") => {
+            // Epoch milliseconds in the worker, as the page's clock.
+            let origin = js_sys::Date::now() - crate::platform::now_ms();
+            let at = |i| msg.get(i).as_f64().map(|t| t - origin);
+            s.boot = [at(1), at(2), at(3)];
+        }
+        Some("hello") => {
+            s.accepting = true;
+            s.hello = Some(crate::platform::now_ms());
+            if let Err(e) = worker.post_message(&wasm_bindgen::module()) {
+                s.failed = Some(format!("could not send the module to the worker: {e:?}"));
+            }
+            if let Some(resolve) = s.on_hello.take() {
+                let _ = resolve.call0(&JsValue::NULL);
+            }
+            for (ticket, job) in std::mem::take(&mut s.queued) {
+                send(worker, s, ticket, &job);
+                s.unconfirmed.push((ticket, job));
+            }
+        }
         Some("ready") => {
             s.ready = true;
+            s.unconfirmed.clear();
+            let [script, module, instantiated] = s.boot;
             crate::console::emit(
                 "LP_WORKER",
                 serde_json::json!({
                     "off_thread": true,
                     "started": s.started,
+                    "hello": s.hello,
+                    "script": script,
+                    "module": module,
+                    "instantiated": instantiated,
                     "ready": crate::platform::now_ms(),
                 }),
             );
-            for (ticket, job) in std::mem::take(&mut s.queued) {
-                send(worker, s, ticket, &job);
+        }
+        Some("failed") => {
+            s.failed = Some(msg.get(1).as_string().unwrap_or_default());
+            if let Some(resolve) = s.on_hello.take() {
+                let _ = resolve.call0(&JsValue::NULL);
             }
         }
-        Some("failed") => s.failed = Some(msg.get(1).as_string().unwrap_or_default()),
         Some("skip") => {}
         Some(_) => match decode_finished(&msg) {
             Ok(f) => {
@@ -183,6 +255,48 @@ fn send(worker: &web_sys::Worker, s: &mut Shared, ticket: u64, job: &Job) {
     }
 }
 
+thread_local! {
+    /// The worker [`prestart`] started, for the app's first [`Worker::warm_up`] to take.
+    static EARLY: RefCell<Option<Result<Live, String>>> = const { RefCell::new(None) };
+}
+
+/// Starts the background's worker before the app exists (the page's `main` calls this first):
+/// its script loads and its module instantiates while eframe and the app start, and the app's
+/// background takes it over.
+/// The promise resolves once the worker's script runs and is sent the module (or it failed, or
+/// after `timeout_ms`): the page waits for it before it starts eframe, whose first frames hold
+/// its thread for most of a second in headless Chromium, and each step of a worker's start (its
+/// script, the module sent to it, its replies) waits for a turn of that thread. (Waiting for
+/// the module to be instantiated as well was tried: the landing chart was then built beside
+/// eframe's first frames, and on this project's 2-core machine both took longer, ready
+/// 2.5–2.8 s against 1.9–2.1 s.)
+pub fn prestart(timeout_ms: i32) -> js_sys::Promise {
+    EARLY.with_borrow_mut(|early| {
+        if early.is_none() {
+            *early = Some(Live::start());
+        }
+        let shared = match early {
+            Some(Ok(live)) => Some(live.shared.clone()),
+            _ => None,
+        };
+        js_sys::Promise::new(&mut |resolve, _reject| {
+            match &shared {
+                Some(shared) if !shared.borrow().accepting => {
+                    shared.borrow_mut().on_hello = Some(resolve.clone());
+                }
+                _ => {
+                    let _ = resolve.call0(&JsValue::NULL);
+                    return;
+                }
+            }
+            if let Some(window) = web_sys::window() {
+                let _ = window
+                    .set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, timeout_ms);
+            }
+        })
+    })
+}
+
 /// The worker, started with the first job; jobs run on the UI thread once it cannot start.
 pub(super) struct Worker {
     live: Option<Live>,
@@ -190,6 +304,8 @@ pub(super) struct Worker {
     unavailable: Option<String>,
     /// What finished on the UI thread.
     inline: Vec<Finished>,
+    /// Told whenever the worker sends something.
+    waker: Option<Waker>,
 }
 
 impl Worker {
@@ -198,13 +314,27 @@ impl Worker {
             live: None,
             unavailable: None,
             inline: Vec::new(),
+            waker: None,
         }
+    }
+
+    pub(super) fn set_waker(&mut self, waker: Waker) {
+        if let Some(live) = &self.live {
+            live.shared.borrow_mut().waker = Some(waker.clone());
+        }
+        self.waker = Some(waker);
     }
 
     pub(super) fn warm_up(&mut self) {
         if self.unavailable.is_none() && self.live.is_none() {
-            match Live::start() {
-                Ok(live) => self.live = Some(live),
+            match EARLY
+                .with_borrow_mut(Option::take)
+                .unwrap_or_else(Live::start)
+            {
+                Ok(live) => {
+                    live.shared.borrow_mut().waker = self.waker.clone();
+                    self.live = Some(live);
+                }
                 Err(why) => self.give_up(why),
             }
         }
@@ -220,6 +350,9 @@ impl Worker {
             let mut s = live.shared.borrow_mut();
             if s.ready {
                 send(&live.worker, &mut s, ticket, &job);
+            } else if s.accepting {
+                send(&live.worker, &mut s, ticket, &job);
+                s.unconfirmed.push((ticket, job));
             } else {
                 s.queued.push((ticket, job));
             }
@@ -248,7 +381,10 @@ impl Worker {
             let mut s = live.shared.borrow_mut();
             done.append(&mut s.done);
             let queued = if s.failed.is_some() {
-                std::mem::take(&mut s.queued)
+                let mut jobs = std::mem::take(&mut s.unconfirmed);
+                jobs.append(&mut s.queued);
+                s.pending.clear();
+                jobs
             } else {
                 Vec::new()
             };
@@ -399,7 +535,11 @@ fn encode_finished(f: Finished) -> Array {
         Outcome::Chart(chart) => {
             let msg = head(CHART, f.ticket, f.ms);
             match chart {
-                Ok(ChartMapped { chart, grid }) => {
+                Ok(ChartMapped {
+                    chart,
+                    grid,
+                    samples,
+                }) => {
                     let parts = chart.into_parts();
                     let vertices: Vec<f64> = parts
                         .harmonic
@@ -424,6 +564,7 @@ fn encode_finished(f: Finished) -> Array {
                     msg.push(&JsValue::from_f64(parts.warps.len() as f64));
                     msg.push(&Float64Array::from(&warps[..]));
                     msg.push(&joints_array(&grid));
+                    msg.push(&joints_array(&samples));
                 }
                 Err(why) => {
                     msg.push(&JsValue::FALSE);
@@ -494,6 +635,7 @@ fn decode_chart(msg: &Array) -> Result<ChartMapped, String> {
     let triangles = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
     let count = msg.get(8).as_f64().ok_or("no warp count")? as usize;
     let grid = joints_of(&msg.get(10))?;
+    let samples = joints_of(&msg.get(11))?;
     let nodes = msg
         .get(9)
         .dyn_into::<Float64Array>()
@@ -525,6 +667,7 @@ fn decode_chart(msg: &Array) -> Result<ChartMapped, String> {
     .map(|chart| ChartMapped {
         chart: Box::new(chart),
         grid,
+        samples,
     })
     .map_err(|e| e.to_string())
 }

@@ -255,6 +255,7 @@ impl Pipeline {
         self.map = map;
         self.adapted_shown = adapted;
         self.samples = None;
+        self.mapped_samples = None;
         self.metrics = None;
         let grid = grid.and_then(|g| LatentGrid::from_thetas(super::FULL, g));
         self.map_grid_from(super::FULL, grid);

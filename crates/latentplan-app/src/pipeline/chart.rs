@@ -175,7 +175,11 @@ impl Pipeline {
         off_thread: bool,
     ) -> bool {
         self.chart_key = Some(job.key);
-        let ChartMapped { chart, grid } = match chart {
+        let ChartMapped {
+            chart,
+            grid,
+            samples,
+        } = match chart {
             Ok(done) => done,
             Err(why) => {
                 self.chart = ChartState::Failed(why);
@@ -199,9 +203,11 @@ impl Pipeline {
                 "wall": now - job.submitted,
                 "off_thread": off_thread,
                 "points": job.points,
+                "steps": chart.stats().millis,
             }),
         );
         self.show_map_with(Arc::new(*chart), false, Some(grid));
+        self.mapped_samples = Some(samples);
         true
     }
 
