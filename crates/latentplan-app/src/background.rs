@@ -151,12 +151,6 @@ pub struct ChartMapped {
     pub samples: Vec<Joints>,
 }
 
-/// The images of the metric samples (the evaluation grid's cell centres) under `map`.
-pub fn sample_images(map: &dyn LatentMap) -> Vec<Joints> {
-    let grid = latentplan_core::cspace::JointGrid::EVALUATION;
-    map.map(&latentplan_core::latent::cell_centres(grid.n1, grid.n2))
-}
-
 /// A finished adaptation.
 #[derive(Debug, Clone)]
 pub struct Adaptation {
@@ -242,7 +236,7 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
                 Chart::new(&CollisionChecker::new(&mask), &piece)
                     .map(|chart| ChartMapped {
                         grid: grid_images(&chart),
-                        samples: sample_images(&chart),
+                        samples: latentplan_core::metrics::samples(&chart),
                         chart: Box::new(chart),
                     })
                     .map_err(|e| e.to_string()),

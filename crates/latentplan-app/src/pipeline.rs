@@ -379,11 +379,11 @@ impl Pipeline {
         // (at load that time goes to the worker's start, and the chart replaces it soon).
         let stand_in = !interacting && self.path_held && self.background.off_thread();
         loop {
-            let left = budget_ms - (now_ms() - t0);
-            let cost = |n: usize| self.per_latent_ms.unwrap_or(f64::INFINITY) * n as f64;
             if stand_in {
                 break;
             }
+            let left = budget_ms - (now_ms() - t0);
+            let cost = |n: usize| self.per_latent_ms.unwrap_or(f64::INFINITY) * n as f64;
             if self.grid_n() < FULL && (cost(FULL * FULL) <= left || !worked) {
                 self.map_grid(FULL);
                 self.update_path(inputs);
@@ -534,7 +534,7 @@ impl Pipeline {
         let t = now_ms();
         let samples = match self.mapped_samples.take() {
             Some(s) if s.len() == JointGrid::EVALUATION.len() => s,
-            _ => background::sample_images(self.map.as_ref()),
+            _ => metrics::samples(self.map.as_ref()),
         };
         self.metrics = Some(metrics::score(
             self.ctx.cspace(),
@@ -665,10 +665,7 @@ mod tests {
         assert!(p.shipped_ready());
         assert_eq!(p.grid_n(), FULL);
         // The metric samples came mapped with the chart: the same as mapping them here.
-        assert_eq!(
-            p.samples.as_deref(),
-            Some(&background::sample_images(p.map())[..])
-        );
+        assert_eq!(p.samples.as_deref(), Some(&metrics::samples(p.map())[..]));
         assert!(!p.path_held && p.path.is_ok(), "{:?}", p.path);
         assert!(p.collision.is_none(), "a path on the chart collides");
         let collides = p.grid_collides().expect("mapped");

@@ -192,12 +192,9 @@ fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
             if let Err(e) = worker.post_message(&wasm_bindgen::module()) {
                 s.failed = Some(format!("could not send the module to the worker: {e:?}"));
             }
-            if let Some(resolve) = s.on_hello.take() {
-                let _ = resolve.call0(&JsValue::NULL);
-            }
+            s.release_prestart();
             for (ticket, job) in std::mem::take(&mut s.queued) {
-                send(worker, s, ticket, &job);
-                s.unconfirmed.push((ticket, job));
+                dispatch(worker, s, ticket, job);
             }
         }
         Some("ready") => {
@@ -219,9 +216,7 @@ fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
         }
         Some("failed") => {
             s.failed = Some(msg.get(1).as_string().unwrap_or_default());
-            if let Some(resolve) = s.on_hello.take() {
-                let _ = resolve.call0(&JsValue::NULL);
-            }
+            s.release_prestart();
         }
         Some("skip") => {}
         Some(_) => match decode_finished(&msg) {
@@ -234,6 +229,28 @@ fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
             Err(why) => log::error!("a message from the background worker was not read: {why}"),
         },
         None => log::error!("a message from the background worker had no tag"),
+    }
+}
+
+impl Shared {
+    /// Resolves [`prestart`]'s promise, if it waits.
+    fn release_prestart(&mut self) {
+        if let Some(resolve) = self.on_hello.take() {
+            let _ = resolve.call0(&JsValue::NULL);
+        }
+    }
+}
+
+/// Sends `job` once the worker's script runs (kept to rerun here until the worker is ready,
+/// in case it then fails), else queues it for its `hello`.
+fn dispatch(worker: &web_sys::Worker, s: &mut Shared, ticket: u64, job: Job) {
+    if !s.accepting {
+        s.queued.push((ticket, job));
+        return;
+    }
+    send(worker, s, ticket, &job);
+    if !s.ready {
+        s.unconfirmed.push((ticket, job));
     }
 }
 
@@ -260,9 +277,9 @@ thread_local! {
     static EARLY: RefCell<Option<Result<Live, String>>> = const { RefCell::new(None) };
 }
 
-/// Starts the background's worker before the app exists (the page's `main` calls this first):
-/// its script loads and its module instantiates while eframe and the app start, and the app's
-/// background takes it over.
+/// Starts the background's worker before the app exists (the page's `main` calls this first);
+/// the app's background takes it over.
+///
 /// The promise resolves once the worker's script runs and is sent the module (or it failed, or
 /// after `timeout_ms`): the page waits for it before it starts eframe, whose first frames hold
 /// its thread for most of a second in headless Chromium, and each step of a worker's start (its
@@ -347,15 +364,7 @@ impl Worker {
             return;
         }
         if let Some(live) = &self.live {
-            let mut s = live.shared.borrow_mut();
-            if s.ready {
-                send(&live.worker, &mut s, ticket, &job);
-            } else if s.accepting {
-                send(&live.worker, &mut s, ticket, &job);
-                s.unconfirmed.push((ticket, job));
-            } else {
-                s.queued.push((ticket, job));
-            }
+            dispatch(&live.worker, &mut live.shared.borrow_mut(), ticket, job);
         }
     }
 

@@ -21,6 +21,7 @@
 use faer::Mat;
 use glam::DVec2;
 
+use super::locate::group;
 use super::warp::{Warp, cell_of, grid_node, on_border};
 
 /// Raster cells per side.
@@ -254,25 +255,6 @@ struct Incidence {
     vertex_triangles: Vec<u32>,
 }
 
-/// Counting sort of `items` by `key`: `(start, sorted)`, key `k`'s items at
-/// `sorted[start[k]..start[k + 1]]`.
-fn group(keys: usize, pairs: impl Iterator<Item = (usize, u32)> + Clone) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; keys + 1];
-    for (k, _) in pairs.clone() {
-        start[k + 1] += 1;
-    }
-    for k in 0..keys {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut sorted = vec![0u32; start[keys] as usize];
-    for (k, item) in pairs {
-        sorted[fill[k] as usize] = item;
-        fill[k] += 1;
-    }
-    (start, sorted)
-}
-
 impl Incidence {
     fn new(r: usize, z: &[DVec2], triangles: &[[u32; 3]]) -> Incidence {
         let cell: Vec<u32> = z
@@ -356,10 +338,9 @@ fn held_warp(
                 let mut cells = Vec::new();
                 for &k in changed {
                     let (i, j) = (k / (r + 1), k % (r + 1));
-                    for (a, b) in [(i, j), (i.wrapping_sub(1), j), (i, j.wrapping_sub(1))]
-                        .into_iter()
-                        .chain([(i.wrapping_sub(1), j.wrapping_sub(1))])
-                    {
+                    // The cells with node (i, j) as a corner (wrapping below 0 is out of range).
+                    let (i1, j1) = (i.wrapping_sub(1), j.wrapping_sub(1));
+                    for (a, b) in [(i, j), (i1, j), (i, j1), (i1, j1)] {
                         if a < r && b < r && !cell_seen[a * r + b] {
                             cell_seen[a * r + b] = true;
                             cells.push(a * r + b);

@@ -22,33 +22,41 @@ fn bucket_range(lo: f64, hi: f64) -> (usize, usize) {
 /// The buckets an item spans, `((i0, i1), (j0, j1))`, inclusive.
 pub(crate) type BucketRange = ((usize, usize), (usize, usize));
 
-/// The items of a `buckets × buckets` grid, each item listed in every bucket of its range
-/// `((i0, i1), (j0, j1))` (inclusive): `(start, items)`, bucket `b`'s items at
-/// `items[start[b]..start[b + 1]]` (a counting sort).
-pub(crate) fn bucket_lists(ranges: &[BucketRange], buckets: usize) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; buckets * buckets + 1];
-    for &((i0, i1), (j0, j1)) in ranges {
-        for i in i0..=i1 {
-            for j in j0..=j1 {
-                start[i * buckets + j + 1] += 1;
-            }
-        }
+/// Counting sort of `(key, item)` pairs with keys below `keys`: `(start, sorted)`, key `k`'s
+/// items at `sorted[start[k]..start[k + 1]]`, in the pairs' order.
+pub(crate) fn group(
+    keys: usize,
+    pairs: impl Iterator<Item = (usize, u32)> + Clone,
+) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; keys + 1];
+    for (k, _) in pairs.clone() {
+        start[k + 1] += 1;
     }
-    for b in 0..buckets * buckets {
-        start[b + 1] += start[b];
+    for k in 0..keys {
+        start[k + 1] += start[k];
     }
     let mut fill = start.clone();
-    let mut items = vec![0u32; start[buckets * buckets] as usize];
-    for (t, &((i0, i1), (j0, j1))) in ranges.iter().enumerate() {
-        for i in i0..=i1 {
-            for j in j0..=j1 {
-                let b = i * buckets + j;
-                items[fill[b] as usize] = t as u32;
-                fill[b] += 1;
-            }
-        }
+    let mut sorted = vec![0u32; start[keys] as usize];
+    for (k, item) in pairs {
+        sorted[fill[k] as usize] = item;
+        fill[k] += 1;
     }
-    (start, items)
+    (start, sorted)
+}
+
+/// The items of a `buckets × buckets` grid, each item listed in every bucket of its range
+/// `((i0, i1), (j0, j1))` (inclusive): `(start, items)`, bucket `b`'s items at
+/// `items[start[b]..start[b + 1]]`.
+pub(crate) fn bucket_lists(ranges: &[BucketRange], buckets: usize) -> (Vec<u32>, Vec<u32>) {
+    group(
+        buckets * buckets,
+        ranges
+            .iter()
+            .enumerate()
+            .flat_map(|(t, &((i0, i1), (j0, j1)))| {
+                (i0..=i1).flat_map(move |i| (j0..=j1).map(move |j| (i * buckets + j, t as u32)))
+            }),
+    )
 }
 
 /// The barycentric weights of `q` in `triangle` at positions `z`; `None` for a triangle of no

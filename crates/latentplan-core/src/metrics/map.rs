@@ -319,8 +319,7 @@ impl SceneTruth {
 
     /// The paper's metrics, coverage and edge precision of `map`.
     pub fn evaluate(&self, map: &dyn LatentMap) -> MapMetrics {
-        let grid = JointGrid::EVALUATION;
-        let samples = map.map(&latent::cell_centres(grid.n1, grid.n2));
+        let samples = super::samples(map);
         let free = self.cspace.free_count();
         let edge_thetas = map.map(&edge_latents());
         MapMetrics {

@@ -76,14 +76,19 @@ pub fn evaluate(map: &dyn LatentMap, mask: &Mask) -> Metrics {
     score(&truth, &checker, &thetas)
 }
 
+/// The map's configurations at the paper's 181 × 146 latent samples (the cell centres of the
+/// evaluation grid's shape), which [`score`] judges.
+pub fn samples(map: &dyn LatentMap) -> Vec<Joints> {
+    let grid = JointGrid::EVALUATION;
+    map.map(&latent::cell_centres(grid.n1, grid.n2))
+}
+
 /// The scene's checker and 1° C-space, and the map's configurations at the 181 × 146 latent
 /// cell centres.
 fn sample(map: &dyn LatentMap, mask: &Mask) -> (CollisionChecker, CSpace, Vec<Joints>) {
     let checker = CollisionChecker::new(mask);
     let truth = CSpace::compute_with(&checker, JointGrid::EVALUATION);
-    let grid = JointGrid::EVALUATION;
-    let thetas = map.map(&latent::cell_centres(grid.n1, grid.n2));
-    (checker, truth, thetas)
+    (checker, truth, samples(map))
 }
 
 /// Upper edges (degrees) of the depth bins of [`FpDepths`]; the last bin is everything deeper.

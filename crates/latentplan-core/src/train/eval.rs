@@ -5,7 +5,7 @@ use super::{TrainConfig, TrainError};
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid};
 use crate::dataset::{Dataset, Environment};
-use crate::latent::{self, LatentMap};
+
 use crate::metrics::{self, Metrics};
 use crate::model::{Generator, SceneGenerator};
 
@@ -35,9 +35,7 @@ impl EvalScene {
     /// The paper's metrics of `g` on this scene.
     pub fn score(&self, g: &Generator) -> Metrics {
         let map = SceneGenerator::new(g, &self.mask);
-        let grid = JointGrid::EVALUATION;
-        let thetas = map.map(&latent::cell_centres(grid.n1, grid.n2));
-        metrics::score(&self.truth, &self.checker, &thetas)
+        metrics::score(&self.truth, &self.checker, &metrics::samples(&map))
     }
 }
 
