@@ -1,7 +1,8 @@
-//! `--map shipped|adapted|chart`, `--refine` / `--refine-steps N`: which latent map a command
-//! uses on a scene — the generator's own, the generator adapted to the scene
-//! (`latentplan_core::refine`), or the exact chart of the scene's target piece
-//! (`latentplan_core::chart`); shared by `eval --scene`, `generate`, `plan` and `bench success`.
+//! `--map shipped|adapted|chart|chart-adapted`, `--refine` / `--refine-steps N`: which latent
+//! map a command uses on a scene — the generator's own, the generator adapted to the scene
+//! (`latentplan_core::refine`), the exact chart of the scene's target piece
+//! (`latentplan_core::chart`), or the generator regressed toward that chart; shared by
+//! `eval --scene`, `generate`, `plan` and `bench success`.
 
 use latentplan_core::Joints;
 use latentplan_core::chart::{Chart, ChartStats};
@@ -23,13 +24,17 @@ pub enum MapKind {
     Adapted,
     /// The exact chart of the scene's target piece (no generator).
     Chart,
+    /// The generator, with a free-border head, regressed toward the exact chart of the scene's
+    /// target piece (`--refine-steps` sets the budget).
+    ChartAdapted,
 }
 
 /// The map options of a command.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct RefineArgs {
     /// Which latent map: `shipped` (the generator's own), `adapted` (the generator adapted to
-    /// the scene, as --refine) or `chart` (the exact chart of the scene's target piece).
+    /// the scene, as --refine), `chart` (the exact chart of the scene's target piece) or
+    /// `chart-adapted` (the generator regressed toward that chart).
     #[arg(long, value_enum, value_name = "MAP")]
     pub map: Option<MapKind>,
     /// Adapt the generator to the scene first, with the app's default budget
@@ -42,18 +47,20 @@ pub struct RefineArgs {
 }
 
 impl RefineArgs {
-    /// The adaptation steps asked for, if any (`--map adapted` alone: the default budget).
+    /// The adaptation steps asked for, if any (`--map adapted` or `chart-adapted` alone: the
+    /// default budget).
     pub fn steps(&self) -> Option<usize> {
+        let adapting = matches!(self.map, Some(MapKind::Adapted | MapKind::ChartAdapted));
         self.refine_steps
             .map(|n| n as usize)
-            .or((self.refine || self.map == Some(MapKind::Adapted))
-                .then_some(refine::DEFAULT_STEPS))
+            .or((self.refine || adapting).then_some(refine::DEFAULT_STEPS))
     }
 
     /// The map asked for.
     ///
     /// # Errors
-    /// When `--map shipped` or `--map chart` comes with `--refine` or `--refine-steps`.
+    /// When `--map shipped` or `--map chart` comes with `--refine` or `--refine-steps`, or
+    /// `--map chart-adapted` with `--refine` (which names the default objective).
     pub fn kind(&self) -> Result<MapKind, UserError> {
         let adapting = self.refine || self.refine_steps.is_some();
         match self.map {
@@ -65,6 +72,10 @@ impl RefineArgs {
                     "shipped"
                 }
             ))),
+            Some(MapKind::ChartAdapted) if self.refine => Err(UserError(
+                "--refine adapts with the default objective: --map chart-adapted takes --refine-steps"
+                    .to_owned(),
+            )),
             Some(k) => Ok(k),
             None if adapting => Ok(MapKind::Adapted),
             None => Ok(MapKind::Shipped),
@@ -98,6 +109,20 @@ pub fn chosen_map(
                 chart: Some(*chart.stats()),
                 map: Box::new(chart),
                 adapted: None,
+            })
+        }
+        MapKind::ChartAdapted => {
+            let checker = CollisionChecker::new(mask);
+            let truth = CSpace::compute_with(&checker, JointGrid::EVALUATION);
+            let piece = truth
+                .target_piece(query)
+                .ok_or_else(|| UserError("cannot chart the scene: no free space".to_owned()))?;
+            let steps = args.steps().unwrap_or(refine::DEFAULT_STEPS);
+            let (map, adapted, chart) = toward_chart(g, mask, &checker, piece, steps)?;
+            Ok(SceneMap {
+                map: Box::new(map),
+                adapted: Some(adapted),
+                chart: Some(chart),
             })
         }
         MapKind::Shipped | MapKind::Adapted => {
@@ -161,4 +186,101 @@ pub fn scene_map(
         kept_adapted,
     };
     Ok((if kept_adapted { adapted } else { map }, Some(info)))
+}
+
+/// `g` conditioned on `mask`, given a free-border head and regressed for `steps` toward the
+/// exact chart of `piece` (`RefineConfig::toward_chart`); what adaptation did (its time
+/// includes the chart's) and what building the chart did.
+///
+/// # Errors
+/// When the piece cannot be charted.
+pub fn toward_chart(
+    g: &Generator,
+    mask: &Mask,
+    checker: &CollisionChecker,
+    piece: latentplan_core::cspace::TargetPiece,
+    steps: usize,
+) -> Result<(SceneGenerator, Adapted, ChartStats), UserError> {
+    let t0 = std::time::Instant::now();
+    let chart = Chart::new(checker, &piece)
+        .map_err(|e| UserError(format!("cannot chart the scene: {e}")))?;
+    let target = Target::from_piece(piece).with_teacher(&chart);
+    let config = RefineConfig {
+        steps,
+        ..RefineConfig::toward_chart()
+    };
+    let mut r = Refiner::new(&g.scene(mask).with_free_border(), target, config);
+    r.run(steps, None);
+    let info = Adapted {
+        steps: r.steps(),
+        seconds: t0.elapsed().as_secs_f64(),
+        started_from: r.started_from(),
+        kept_adapted: true,
+    };
+    Ok((r.map(), info, *chart.stats()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use latentplan_core::model::GeneratorConfig;
+
+    fn args(map: Option<MapKind>, refine: bool, steps: Option<u32>) -> RefineArgs {
+        RefineArgs {
+            map,
+            refine,
+            refine_steps: steps,
+        }
+    }
+
+    #[test]
+    fn the_map_options_say_which_map_and_how_many_steps() {
+        assert_eq!(args(None, false, None).kind().ok(), Some(MapKind::Shipped));
+        assert_eq!(args(None, true, None).kind().ok(), Some(MapKind::Adapted));
+        let toward = args(Some(MapKind::ChartAdapted), false, None);
+        assert_eq!(toward.kind().ok(), Some(MapKind::ChartAdapted));
+        assert_eq!(toward.steps(), Some(refine::DEFAULT_STEPS));
+        assert_eq!(
+            args(Some(MapKind::ChartAdapted), false, Some(7)).steps(),
+            Some(7)
+        );
+        assert_eq!(args(Some(MapKind::Chart), false, None).steps(), None);
+        for bad in [
+            args(Some(MapKind::Chart), true, None),
+            args(Some(MapKind::Shipped), false, Some(3)),
+            args(Some(MapKind::ChartAdapted), true, None),
+        ] {
+            assert!(bad.kind().is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn chart_adapted_regresses_the_generator_toward_the_chart() {
+        let g = GeneratorConfig::new()
+            .with_width(8)
+            .with_depth(1)
+            .with_cond_dim(8)
+            .with_channels([2, 2, 2])
+            .init(0, &latentplan_core::model::device());
+        let mask = latentplan_core::wild::scene(1, 0).mask();
+        let chosen = chosen_map(
+            &g,
+            &mask,
+            None,
+            &args(Some(MapKind::ChartAdapted), false, Some(4)),
+        )
+        .expect("a chart and its regression");
+        let adapted = chosen.adapted.expect("adaptation ran");
+        assert_eq!(adapted.steps, 4);
+        assert!(adapted.kept_adapted);
+        assert!(chosen.chart.is_some_and(|c| c.mesh_points > 0));
+        let z = latentplan_core::latent::cell_centres(8, 8);
+        assert!(
+            chosen
+                .map
+                .map(&z)
+                .iter()
+                .all(|q| latentplan_core::kinematics::within_limits(*q))
+        );
+    }
 }

@@ -94,6 +94,10 @@ impl PlanCli {
                     .map_err(|e| UserError(format!("{}: {}", path.display(), e.0)))?;
                 let name = crate::weights::name(self.weights.as_deref());
                 let name = match (kind, chosen.adapted, chosen.chart) {
+                    (crate::adapt::MapKind::ChartAdapted, Some(a), _) => format!(
+                        "{name}, regressed toward the exact chart ({} steps, {:.2} s)",
+                        a.steps, a.seconds
+                    ),
                     (_, Some(a), _) => format!(
                         "{name}, adapted to the scene ({} steps, {:.2} s)",
                         a.steps, a.seconds

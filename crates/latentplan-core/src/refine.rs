@@ -50,6 +50,25 @@
 //! a coverage of 0.775 instead of 0.787; latent A*'s valid share did not change (293 against
 //! 295 of 350, where seeds alone spread it over 282–303).
 //!
+//! # Toward a chart
+//! The squash above keeps the latent square's border on the joint box's border, so a map of
+//! that form covers every C-space obstacle, however it is trained. A scene's exact chart
+//! ([`crate::chart`]) has its border on the piece's own boundary instead. To regress `G`
+//! toward it ([`RefineConfig::toward_chart`], the CLI's `--map chart-adapted`), the map gets a
+//! free-border head `w` added after the squash ([`SceneGenerator::with_free_border`]) and the
+//! target a [`Teacher`] (the chart sampled on a 257 × 257 raster, read bilinearly;
+//! [`Target::with_teacher`]). Two terms replace the cover term:
+//! - **teacher** — `|G(z) − C(z)|²` in degrees, for `z` and `z'`;
+//! - **shape** — `|(G(z') − G(z)) − (C(z') − C(z))|² / |z' − z|²` (the edge's length in degrees
+//!   of the identity map): each latent edge steps as the chart's does, which keeps `G` from
+//!   folding where the chart does not and its latent neighbours as close as the chart's.
+//!
+//! The pose and edge penalties stay (the chart's border runs close to the obstacles and `G`
+//! only comes near it), the border gain is off (the free-border head's gradient is not
+//! squashed), and a tenth of each step's latents lie on the square's border
+//! ([`RefineConfig::border_share`]), where the planner's graph has a row of nodes that the
+//! strata inside would never draw. `docs/planning.md` gives what it reaches.
+//!
 //! # Start
 //! [`Start::Shipped`] starts from `G`'s own map, [`Start::Identity`] from `θ = z` with `G`'s
 //! hidden features ([`SceneGenerator::identity_like`]), and [`Start::Auto`] from whichever of
@@ -65,6 +84,7 @@
 //!
 //! [`SceneGenerator`]: crate::model::SceneGenerator
 //! [`SceneGenerator::identity_like`]: crate::model::SceneGenerator::identity_like
+//! [`SceneGenerator::with_free_border`]: crate::model::SceneGenerator::with_free_border
 //! [`CSpace::target_piece`]: crate::cspace::CSpace::target_piece
 //! [`JointField::signed_distance`]: crate::field::JointField::signed_distance
 
@@ -73,12 +93,14 @@ mod config;
 mod objective;
 mod refiner;
 mod target;
+mod teacher;
 
 pub use choice::{Choice, Choosing, KEEP_SHIPPED_COVERAGE, MapScore};
 pub use config::{DEFAULT_STEPS, RefineConfig, Start};
 pub use objective::RefineStats;
 pub use refiner::Refiner;
 pub use target::{RefineError, Target};
+pub use teacher::Teacher;
 
 #[cfg(test)]
 mod testing;

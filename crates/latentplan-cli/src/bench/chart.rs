@@ -42,6 +42,10 @@ pub struct ChartArgs {
     /// Folder for chart.csv.
     #[arg(long, default_value = ".")]
     pub out: PathBuf,
+    /// Also the generator regressed toward each scene's chart (`--map chart-adapted`) for
+    /// N steps (0: not; the app's budget is 300).
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=100_000))]
+    pub adapt: u32,
 }
 
 /// One map's figures on one scene.
@@ -70,6 +74,9 @@ pub struct ChartRow {
     pub chart: MapRow,
     /// Milliseconds to build the chart (one thread).
     pub chart_ms: f64,
+    /// The generator regressed toward the chart (`--adapt`), and the milliseconds that took
+    /// (the chart's build included).
+    pub adapted: Option<(MapRow, f64)>,
     /// What building the chart did: holes cut, boundary segments left colliding, rim points
     /// trimmed, the milliseconds of each step.
     pub stats: ChartStats,
@@ -94,6 +101,7 @@ pub fn compare(
     scene: &Scene,
     pairs: usize,
     seed: u64,
+    adapt: usize,
 ) -> Option<ChartRow> {
     let mask = scene.mask();
     let truth = SceneTruth::new(&mask, None);
@@ -108,7 +116,14 @@ pub fn compare(
     let stats = *chart.stats();
     let ctx = PlanContext::new(&mask, &chart as &dyn LatentMap);
     let after = map_row(&truth, &ctx, &pairs);
+    let adapted = (adapt > 0).then(|| {
+        let (map, info, _) =
+            crate::adapt::toward_chart(g, &mask, &truth.checker, piece.clone(), adapt).ok()?;
+        let ctx = PlanContext::new(&mask, &map as &dyn LatentMap);
+        Some((map_row(&truth, &ctx, &pairs), info.seconds * 1e3))
+    });
     Some(ChartRow {
+        adapted: adapted.flatten(),
         set,
         name,
         pieces: truth.cspace.free_components().len(),
@@ -140,7 +155,15 @@ impl ChartArgs {
             .iter()
             .filter_map(|(set, name, s)| {
                 bar.inc(1);
-                compare(g, set, name.clone(), s, self.pairs as usize, self.seed)
+                compare(
+                    g,
+                    set,
+                    name.clone(),
+                    s,
+                    self.pairs as usize,
+                    self.seed,
+                    self.adapt as usize,
+                )
             })
             .collect();
         bar.finish_and_clear();
@@ -199,7 +222,8 @@ fn build_line(picked: &[&ChartRow]) -> String {
 }
 
 /// The summary per set (mean and worst per figure, the pooled share of valid pairs, the
-/// median length ratio over scenes, build times) and one line per scene.
+/// median length ratio over scenes, build times) and one line per scene; with `--adapt`, a
+/// third column of both for the generator regressed toward the chart.
 pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
     let mut s = format!(
         "bench chart: {generator} against the exact chart of each scene's target piece; {} pairs per scene, seed {}; one thread\n",
@@ -211,14 +235,25 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
             continue;
         }
         let _ = writeln!(s, "\n{set}: {} scenes", picked.len());
+        let adapted: Vec<&MapRow> = picked
+            .iter()
+            .filter_map(|r| r.adapted.as_ref().map(|a| &a.0))
+            .collect();
+        let with_adapted = adapted.len() == picked.len();
         let _ = writeln!(
             s,
-            "  {:<24} {:>17} {:>17}",
-            "figure (mean / worst)", "shipped", "chart"
+            "  {:<24} {:>17} {:>17}{}",
+            "figure (mean / worst)",
+            "shipped",
+            "chart",
+            if with_adapted {
+                format!(" {:>17}", "chart-adapted")
+            } else {
+                String::new()
+            }
         );
         for (name, f, worst_is_max) in FIGURES {
-            let cell = |pick: fn(&ChartRow) -> &MapRow| {
-                let v = finite(picked.iter().map(|r| f(pick(r))));
+            let summary = |v: Vec<f64>| {
                 let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
                 let worst = if worst_is_max {
                     v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
@@ -227,32 +262,65 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
                 };
                 format!("{mean:>8.4} / {worst:<6.4}")
             };
+            let cell =
+                |pick: fn(&ChartRow) -> &MapRow| summary(finite(picked.iter().map(|r| f(pick(r)))));
+            let third = if with_adapted {
+                format!(" {:>17}", summary(finite(adapted.iter().map(|m| f(m)))))
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 s,
-                "  {name:<24} {:>17} {:>17}",
+                "  {name:<24} {:>17} {:>17}{third}",
                 cell(|r| &r.shipped),
                 cell(|r| &r.chart)
             );
         }
-        let pooled = |pick: fn(&ChartRow) -> &MapRow| {
-            let (valid, total) = picked.iter().fold((0.0, 0usize), |(v, t), r| {
-                let p = pick(r).planning;
+        let pooled_of = |rows: &mut dyn Iterator<Item = &MapRow>| {
+            let (valid, total) = rows.fold((0.0, 0usize), |(v, t), m| {
+                let p = m.planning;
                 (v + p.valid_without_repair * p.pairs as f64, t + p.pairs)
             });
             valid / total.max(1) as f64
         };
+        let pooled =
+            |pick: fn(&ChartRow) -> &MapRow| pooled_of(&mut picked.iter().map(|r| pick(r)));
+        let third = if with_adapted {
+            format!(" {:>17.4}", pooled_of(&mut adapted.iter().copied()))
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             s,
-            "  {:<24} {:>17.4} {:>17.4}",
+            "  {:<24} {:>17.4} {:>17.4}{third}",
             "A* valid, pooled pairs",
             pooled(|r| &r.shipped),
             pooled(|r| &r.chart)
         );
         s.push_str(&build_line(&picked));
+        if with_adapted {
+            let times = finite(picked.iter().filter_map(|r| r.adapted.map(|a| a.1)));
+            let _ = writeln!(
+                s,
+                "  chart-adapted ({} steps)  median {:.2} s, max {:.2} s (the chart's build included)",
+                args.adapt,
+                median(times.clone()) / 1e3,
+                times.iter().copied().fold(0.0, f64::max) / 1e3
+            );
+        }
     }
+    s.push_str(&scene_lines(rows));
+    s
+}
+
+/// One line per scene: the shipped map's figures, the chart's, and (with `--adapt`) those of
+/// the generator regressed toward it.
+fn scene_lines(rows: &[ChartRow]) -> String {
+    let mut s = String::new();
+    let adapted = rows.iter().any(|r| r.adapted.is_some());
     let _ = writeln!(
         s,
-        "\n{:<6} {:<16} {:>3}  {:>5} {:>6} {:>5} {:>5} {:>5}  →  {:>5} {:>6} {:>6} {:>5} {:>5} {:>6}",
+        "\n{:<6} {:<16} {:>3}  {:>5} {:>6} {:>5} {:>5} {:>5}  →  {:>5} {:>6} {:>6} {:>5} {:>5} {:>6}{}",
         "set",
         "scene",
         "pcs",
@@ -266,13 +334,31 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
         "graph",
         "valid",
         "len",
-        "ms"
+        "ms",
+        if adapted {
+            format!(
+                "  →  {:>6} {:>5} {:>5} {:>5} {:>5}",
+                "prec", "fold", "valid", "len", "s"
+            )
+        } else {
+            String::new()
+        }
     );
     for r in rows {
         let (a, b) = (&r.shipped, &r.chart);
+        let third = r.adapted.as_ref().map_or(String::new(), |(c, ms)| {
+            format!(
+                "  →  {:>6.4} {:>5.3} {:>5.2} {:>5.2} {:>5.2}",
+                c.metrics.paper.precision,
+                c.metrics.folded,
+                c.planning.valid_without_repair,
+                c.planning.median_length_ratio,
+                ms / 1e3
+            )
+        });
         let _ = writeln!(
             s,
-            "{:<6} {:<16} {:>3}  {:>5.3} {:>6.4} {:>5.3} {:>5.2} {:>5.2}  →  {:>5.3} {:>6.4} {:>6.4} {:>5.2} {:>5.2} {:>6.1}",
+            "{:<6} {:<16} {:>3}  {:>5.3} {:>6.4} {:>5.3} {:>5.2} {:>5.2}  →  {:>5.3} {:>6.4} {:>6.4} {:>5.2} {:>5.2} {:>6.1}{third}",
             r.set,
             r.name,
             r.pieces,
@@ -322,13 +408,17 @@ struct CsvLine<'a> {
     build_ms: f64,
 }
 
-/// chart.csv: per scene, a line for the shipped map and one for the chart.
+/// chart.csv: per scene, a line for the shipped map, one for the chart, and one for the
+/// generator regressed toward it (`--adapt`).
 fn csv(rows: &[ChartRow]) -> String {
     csv_out::text_or_header(rows.iter().flat_map(|r| {
         [
-            ("shipped", &r.shipped, f64::NAN),
-            ("chart", &r.chart, r.chart_ms),
+            Some(("shipped", &r.shipped, f64::NAN)),
+            Some(("chart", &r.chart, r.chart_ms)),
+            r.adapted.as_ref().map(|(m, ms)| ("chart-adapted", m, *ms)),
         ]
+        .into_iter()
+        .flatten()
         .map(|(map, m, build_ms)| CsvLine {
             set: r.set,
             scene: &r.name,
@@ -364,7 +454,7 @@ mod tests {
             .with_channels([2, 2, 2])
             .init(0, &latentplan_core::model::device());
         let scene = wild::scene(1, 0);
-        let row = compare(&g, "wild", "x".into(), &scene, 6, 1).expect("free space");
+        let row = compare(&g, "wild", "x".into(), &scene, 6, 1, 3).expect("free space");
         // The chart sends no latent into an obstacle; no triangle of it turns over, though the
         // latent cells that cross a squeezed stretch of it count as folded (7 % here).
         assert_eq!(row.chart.metrics.paper.sample_precision, 1.0);
@@ -380,9 +470,20 @@ mod tests {
             pairs: 6,
             seed: 1,
             out: PathBuf::from("."),
+            adapt: 3,
         };
+        let adapted = row.adapted.expect("regressed toward the chart").0;
+        assert_eq!(adapted.planning.pairs, row.chart.planning.pairs);
         let text = table(std::slice::from_ref(&row), "test", &args);
         assert!(text.contains("wild: 1 scenes"), "{text}");
-        assert_eq!(csv(&[row]).lines().count(), 3);
+        assert!(text.contains("chart-adapted (3 steps)"), "{text}");
+        let csv = csv(&[row]);
+        assert_eq!(csv.lines().count(), 4);
+        assert!(
+            csv.lines()
+                .last()
+                .is_some_and(|l| l.contains(",chart-adapted,")),
+            "{csv}"
+        );
     }
 }

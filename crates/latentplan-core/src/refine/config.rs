@@ -60,6 +60,18 @@ pub struct RefineConfig {
     pub lambda_stretch: f64,
     /// Stretch beyond which the stretch term starts (1: the identity map's).
     pub max_stretch: f64,
+    /// Weight of the teacher term (0: none), where the target has a teacher
+    /// ([`Target::with_teacher`](super::Target::with_teacher)): the squared distance in degrees
+    /// from `G(z)` to the teacher's map at `z`.
+    pub lambda_teacher: f64,
+    /// Weight of the shape term (0: none), with a teacher: the squared difference between a
+    /// latent edge's joint step under `G` and under the teacher, over the edge's length (a guard
+    /// against folds: a map whose every edge turns as the unfolded teacher's does folds nothing).
+    pub lambda_shape: f64,
+    /// The share of each step's latents drawn on the square's border (0: none; the strata
+    /// cover the inside only). The planner's graph has its border nodes at `z = 0` and `1`,
+    /// which a map with a free-border head must place inside the piece too.
+    pub border_share: f64,
     /// Where to start.
     pub start: Start,
     /// Seed of every draw.
@@ -83,6 +95,9 @@ impl Default for RefineConfig {
             border_gain: 40.0,
             lambda_stretch: 0.1,
             max_stretch: 3.0,
+            lambda_teacher: 0.0,
+            lambda_shape: 0.0,
+            border_share: 0.0,
             start: Start::Auto,
             seed: 0,
         }
@@ -90,6 +105,22 @@ impl Default for RefineConfig {
 }
 
 impl RefineConfig {
+    /// The settings for regressing the generator toward a teacher, a chart of the target piece
+    /// ([`Target::with_teacher`](super::Target::with_teacher)): the teacher and shape terms in
+    /// place of the cover term, the pose and edge penalties kept (a generator's smooth map only
+    /// comes near the chart, and the chart's border runs close to the obstacles), no border
+    /// gain (the free-border head's gradient is not squashed).
+    pub fn toward_chart() -> RefineConfig {
+        RefineConfig {
+            lambda_cover: 0.0,
+            lambda_teacher: 1.0,
+            lambda_shape: 40.0,
+            border_share: 0.1,
+            border_gain: 1.0,
+            ..RefineConfig::default()
+        }
+    }
+
     /// The settings in force at step `step`: the pose and edge weights on their ramp
     /// ([`RefineConfig::penalty_ramp`]).
     ///

@@ -8,6 +8,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::teacher::Teacher;
 use super::{RefineConfig, Target};
 use crate::field::DEG_PER_UNIT;
 
@@ -26,6 +27,13 @@ pub struct RefineStats {
     pub edge: f64,
     /// Mean squared excess stretch (unweighted).
     pub stretch: f64,
+    /// Mean squared distance to the teacher (degrees², unweighted; 0 without one).
+    #[serde(default)]
+    pub teacher: f64,
+    /// Mean squared difference of the edges' joint steps from the teacher's, over their length
+    /// (unweighted; 0 without a teacher).
+    #[serde(default)]
+    pub shape: f64,
 }
 
 /// One step's draws: latents, their neighbours, target samples, projection directions.
@@ -38,31 +46,55 @@ pub(super) struct Draw {
     pub(super) along: Vec<[f64; 3]>,
     pub(super) target: Vec<DVec2>,
     pub(super) directions: Vec<DVec2>,
+    /// The teacher's map of the latents then their neighbours (empty without a teacher).
+    pub(super) teach: Vec<DVec2>,
 }
 
 impl Draw {
-    /// Draws `batch` latents with a neighbour each, `batch` samples of the target's grid
-    /// points `cover` ([`Target::cover_points`]) and `projections` directions.
+    /// Draws `c.batch` latents with a neighbour each (a share of them on the square's border,
+    /// [`RefineConfig::border_share`]), as many samples of the target's grid points `cover`
+    /// ([`Target::cover_points`]) and `c.projections` directions; with the target's teacher,
+    /// its map of the latents.
     pub(super) fn new(
-        batch: usize,
-        projections: usize,
+        c: &RefineConfig,
         cover: &[usize],
+        teacher: Option<&Teacher>,
         rng: &mut ChaCha8Rng,
     ) -> Draw {
-        let m = (batch as f64).sqrt().ceil() as usize;
+        let (batch, projections, border_share) = (c.batch, c.projections, c.border_share);
+        let on_border = ((batch as f64 * border_share.clamp(0.0, 1.0)) as usize).min(batch);
+        let inside = batch - on_border;
+        let m = (inside as f64).sqrt().ceil() as usize;
         let h = 1.0 / crate::planner::LatentGrid::PAPER_SIZE as f64;
         let mut z = Vec::with_capacity(batch);
         let mut z_next = Vec::with_capacity(batch);
         for s in 0..batch {
-            let (i, j) = ((s / m) % m, s % m);
-            let p = DVec2::new(
-                (i as f64 + rng.random::<f64>()) / m as f64,
-                (j as f64 + rng.random::<f64>()) / m as f64,
-            );
+            let p = if s < inside {
+                let (i, j) = ((s / m) % m, s % m);
+                DVec2::new(
+                    (i as f64 + rng.random::<f64>()) / m as f64,
+                    (j as f64 + rng.random::<f64>()) / m as f64,
+                )
+            } else {
+                // Strata along the perimeter, counter-clockwise from the origin.
+                let k = s - inside;
+                let t = 4.0 * (k as f64 + rng.random::<f64>()) / on_border as f64;
+                let (side, u) = ((t as usize).min(3), t.fract());
+                [
+                    DVec2::new(u, 0.0),
+                    DVec2::new(1.0, u),
+                    DVec2::new(1.0 - u, 1.0),
+                    DVec2::new(0.0, 1.0 - u),
+                ][side]
+            };
             let d = NEIGHBOURS[rng.random_range(0..NEIGHBOURS.len())] * h;
             let mut q = p + d;
             if !(0.0..=1.0).contains(&q.x) || !(0.0..=1.0).contains(&q.y) {
                 q = p - d;
+            }
+            // At a corner both can leave the square: a neighbour along its border instead.
+            if !(0.0..=1.0).contains(&q.x) || !(0.0..=1.0).contains(&q.y) {
+                q = (p + d).clamp(DVec2::ZERO, DVec2::ONE);
             }
             z.push(p);
             z_next.push(q);
@@ -76,12 +108,17 @@ impl Draw {
         let directions = (0..projections)
             .map(|_| DVec2::from_angle(rng.random_range(0.0..std::f64::consts::TAU)))
             .collect();
+        let teach = match teacher {
+            Some(t) => z.iter().chain(&z_next).map(|&q| t.at(q)).collect(),
+            None => Vec::new(),
+        };
         Draw {
             z,
             z_next,
             along,
             target,
             directions,
+            teach,
         }
     }
 
@@ -129,7 +166,12 @@ pub(super) fn objective(
     let mut cover = 0.0;
     let mut order: Vec<usize> = (0..n).collect();
     let mut b: Vec<f64> = Vec::with_capacity(n);
-    for &d in &draw.directions {
+    let directions: &[DVec2] = if c.lambda_cover == 0.0 {
+        &[]
+    } else {
+        &draw.directions
+    };
+    for &d in directions {
         let a: Vec<f64> = p.iter().map(|q| deg(*q).dot(d)).collect();
         b.clear();
         b.extend(draw.target.iter().map(|q| deg(*q).dot(d)));
@@ -138,11 +180,10 @@ pub(super) fn objective(
         for (rank, &i) in order.iter().enumerate() {
             let r = a[i] - b[rank];
             cover += r * r;
-            grad[i] +=
-                c.lambda_cover * 2.0 * r * d * DEG_PER_UNIT / (n * draw.directions.len()) as f64;
+            grad[i] += c.lambda_cover * 2.0 * r * d * DEG_PER_UNIT / (n * directions.len()) as f64;
         }
     }
-    cover /= (n * draw.directions.len().max(1)) as f64;
+    cover /= (n * directions.len().max(1)) as f64;
 
     // Pose and edge: penetration past the margin, read from the signed distance.
     let m = c.margin_deg;
@@ -182,16 +223,42 @@ pub(super) fn objective(
     }
     edge /= (3 * n) as f64;
     stretch /= n as f64;
+
+    // Teacher and shape: the distance to the teacher's map, and each edge's step against the
+    // teacher's step along it.
+    let (mut teacher, mut shape) = (0.0, 0.0);
+    if draw.teach.len() == 2 * n && (c.lambda_teacher > 0.0 || c.lambda_shape > 0.0) {
+        for (k, (q, t)) in out.iter().zip(&draw.teach).enumerate() {
+            let r = deg(*q - *t);
+            teacher += r.length_squared();
+            grad[k] += c.lambda_teacher * 2.0 * r * DEG_PER_UNIT / (2 * n) as f64;
+        }
+        teacher /= (2 * n) as f64;
+        let (t, t_next) = draw.teach.split_at(n);
+        for i in 0..n {
+            let h = h_deg(i);
+            let d = deg((p_next[i] - p[i]) - (t_next[i] - t[i])) / h;
+            shape += d.length_squared();
+            let g = c.lambda_shape * 2.0 * d * DEG_PER_UNIT / (h * n as f64);
+            grad[n + i] += g;
+            grad[i] -= g;
+        }
+        shape /= n as f64;
+    }
     let stats = RefineStats {
         step: 0,
         total: c.lambda_cover * cover
             + c.lambda_pose * pose
             + c.lambda_edge * edge
-            + c.lambda_stretch * stretch,
+            + c.lambda_stretch * stretch
+            + c.lambda_teacher * teacher
+            + c.lambda_shape * shape,
         cover,
         pose,
         edge,
         stretch,
+        teacher,
+        shape,
     };
     (stats, grad)
 }
@@ -216,23 +283,37 @@ mod tests {
     fn the_objective_gradient_matches_finite_differences() {
         let mask = obstacle_scene();
         let truth = SceneTruth::new(&mask, None);
-        let target = Target::new(&truth.cspace, None).expect("free space");
+        let target = Target::new(&truth.cspace, None)
+            .expect("free space")
+            .with_teacher(&crate::latent::IdentityMap);
         let c = RefineConfig {
             batch: 16,
             projections: 4,
             lambda_stretch: 1.0,
             max_stretch: 0.5,
+            lambda_teacher: 0.5,
+            lambda_shape: 2.0,
+            border_share: 0.1,
             ..RefineConfig::default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let draw = Draw::new(c.batch, c.projections, &target.cover_points(0.0), &mut rng);
+        let draw = Draw::new(
+            &c,
+            &target.cover_points(0.0),
+            target.teacher.as_deref(),
+            &mut rng,
+        );
         // Points around the obstacle's C-space image, spread so that every term is active.
         let out: Vec<DVec2> = (0..2 * c.batch)
             .map(|k| DVec2::new(0.3 + 0.02 * k as f64, 0.2 + 0.011 * k as f64))
             .collect();
         let (stats, grad) = objective(&c, &target, &draw, &out);
         assert!(
-            stats.pose > 0.0 && stats.edge > 0.0 && stats.stretch > 0.0,
+            stats.pose > 0.0
+                && stats.edge > 0.0
+                && stats.stretch > 0.0
+                && stats.teacher > 0.0
+                && stats.shape > 0.0,
             "{stats:?}"
         );
         let eps = 1e-6;

@@ -50,7 +50,7 @@ impl Refiner {
             Start::Shipped => (map.clone(), Start::Shipped),
             Start::Identity => (map.identity_like(), Start::Identity),
             Start::Auto => {
-                let draw = Draw::new(config.batch, config.projections, &cover, &mut rng);
+                let draw = Draw::new(&config, &cover, target.teacher.as_deref(), &mut rng);
                 let identity = map.identity_like();
                 // The fast inference path (burn's forward pass within 1e-5, a few times faster).
                 let z: Vec<_> = draw.latents().collect();
@@ -110,7 +110,12 @@ impl Refiner {
     pub fn step(&mut self) -> RefineStats {
         let t0 = Instant::now();
         let c = &self.config.at_step(self.steps);
-        let draw = Draw::new(c.batch, c.projections, &self.cover, &mut self.rng);
+        let draw = Draw::new(
+            c,
+            &self.cover,
+            self.target.teacher.as_deref(),
+            &mut self.rng,
+        );
         let out = self.net.forward(draw.input(&self.device)); // [2n, 2]
         let values = to_points(out.clone().detach());
         let (mut stats, grad) = objective(c, &self.target, &draw, &values);
@@ -234,6 +239,64 @@ mod tests {
         assert_eq!(chunked.steps(), 60);
         let z = crate::latent::cell_centres(13, 11);
         assert_eq!(r.map().map(&z), chunked.map().map(&z));
+    }
+
+    #[test]
+    fn refinement_toward_a_chart_moves_the_border_off_the_joint_box() {
+        let mask = obstacle_scene();
+        let truth = SceneTruth::new(&mask, None);
+        let piece = truth.piece.clone().expect("free space");
+        let chart = crate::chart::Chart::new(&truth.checker, &piece).expect("a chart");
+        let start = small_generator(&mask).identity_like().with_free_border();
+        assert!(start.has_free_border());
+        let z = crate::latent::cell_centres(16, 16);
+        // The square's perimeter, 20 latents a side.
+        let border: Vec<DVec2> = (0..20)
+            .flat_map(|k| {
+                let t = k as f64 / 20.0;
+                [
+                    DVec2::new(t, 0.0),
+                    DVec2::new(1.0, t),
+                    DVec2::new(1.0 - t, 1.0),
+                    DVec2::new(0.0, 1.0 - t),
+                ]
+            })
+            .collect();
+        // The distance to the chart (degrees, mean), on latents inside and on the border.
+        let off = |g: &SceneGenerator, z: &[DVec2]| {
+            let (a, b) = (g.map(z), chart.map(z));
+            a.iter()
+                .zip(&b)
+                .map(|(p, q)| (*p - *q).length())
+                .sum::<f64>()
+                / z.len() as f64
+        };
+        // A free-border head starts at zero: the same map.
+        let plain = small_generator(&mask).identity_like();
+        assert_eq!(start.map(&z), plain.map(&z));
+        let config = RefineConfig {
+            start: Start::Identity,
+            lambda_cover: 0.0,
+            lambda_teacher: 1.0,
+            lambda_shape: 4.0,
+            border_gain: 1.0,
+            ..quick()
+        };
+        let target = Target::from_piece(piece).with_teacher(&chart);
+        let mut r = Refiner::new(&start, target, config);
+        r.run(80, None);
+        let last = r.last().expect("steps ran");
+        assert!(last.teacher > 0.0 && last.shape > 0.0, "{last:?}");
+        let (inside, edge) = (off(&r.map(), &z), off(&r.map(), &border));
+        assert!(inside < 0.6 * off(&start, &z), "inside: {inside}");
+        assert!(edge < 0.6 * off(&start, &border), "border: {edge}");
+        // And it plans on the map: the refined map keeps the box and its folded form agrees.
+        let q = r.map().map(&border);
+        assert!(q.iter().all(|q| kinematics::within_limits(*q)), "{q:?}");
+        let burn = r.map().map_normalized_burn(&border);
+        for (a, b) in r.map().map_normalized(&border).iter().zip(&burn) {
+            assert!((*a - *b).length() < 1e-5, "{a} vs {b}");
+        }
     }
 
     #[test]

@@ -5,9 +5,11 @@ use glam::DVec2;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
+use super::teacher::Teacher;
 use crate::cspace::{CSpace, JointGrid, TargetPiece};
 use crate::field::JointField;
 use crate::kinematics::{self, Joints};
+use crate::latent::LatentMap;
 
 /// Where the signed distance stops growing (degrees).
 const FIELD_CAP_DEG: f32 = 30.0;
@@ -20,12 +22,14 @@ pub enum RefineError {
     NoFreeSpace,
 }
 
-/// The scene's target: its piece, the piece's signed distance field.
+/// The scene's target: its piece, the piece's signed distance field, and a teacher map when
+/// the generator is regressed toward one ([`Target::with_teacher`]).
 #[derive(Debug, Clone)]
 pub struct Target {
     /// The free piece the map should cover.
     pub piece: TargetPiece,
     pub(super) field: JointField,
+    pub(super) teacher: Option<std::sync::Arc<Teacher>>,
 }
 
 impl Target {
@@ -44,7 +48,22 @@ impl Target {
     pub fn from_piece(piece: TargetPiece) -> Target {
         let field =
             JointField::signed_distance(&piece.as_cspace(JointGrid::EVALUATION), FIELD_CAP_DEG);
-        Target { piece, field }
+        Target {
+            piece,
+            field,
+            teacher: None,
+        }
+    }
+
+    /// The same target with `map` (a chart of the same piece, say) as the teacher that the
+    /// teacher and shape terms regress the generator toward ([`RefineConfig::lambda_teacher`]).
+    ///
+    /// [`RefineConfig::lambda_teacher`]: super::RefineConfig::lambda_teacher
+    pub fn with_teacher(self, map: &dyn LatentMap) -> Target {
+        Target {
+            teacher: Some(std::sync::Arc::new(Teacher::of_map(map))),
+            ..self
+        }
     }
 
     /// The piece's grid points at least `depth` degrees inside it (by its signed distance),

@@ -101,8 +101,10 @@ fn values<const D: usize>(p: &Param<Tensor<D>>) -> Vec<f32> {
 pub(super) struct FoldedMlp {
     hidden: Vec<Dense>,
     /// G's output layer and the offset head side by side: `[a, v1, v2, u1, u2]` when gated,
-    /// `[v1, v2, u1, u2]` when not.
+    /// `[v1, v2, u1, u2]` when not; then `[w1, w2]` with a free-border head.
     heads: Dense,
+    /// Whether the last two heads' columns are a free-border head `w`.
+    border: bool,
     /// The feature grid `[37·30, channels]`, when the generator has one.
     grid: Option<Vec<f32>>,
     grid_channels: usize,
@@ -128,7 +130,14 @@ impl FoldedMlp {
         let grid_channels = net.grid.as_ref().map_or(0, |g| g.dims()[1]);
         FoldedMlp {
             hidden: net.layers.iter().map(Dense::from_linear).collect(),
-            heads: Dense::from_linear(&net.out).beside(&Dense::from_linear(&net.residual)),
+            heads: {
+                let heads = Dense::from_linear(&net.out).beside(&Dense::from_linear(&net.residual));
+                match &net.border {
+                    Some(w) => heads.beside(&Dense::from_linear(w)),
+                    None => heads,
+                }
+            },
+            border: net.border.is_some(),
             grid,
             grid_channels,
             bands: net.bands,
@@ -185,10 +194,16 @@ impl FoldedMlp {
                 } else {
                     ([h[0], h[1]], [h[2], h[3]])
                 };
-                DVec2::new(
+                let theta = DVec2::new(
                     f64::from(squash(q[0], v[0] + u[0])),
                     f64::from(squash(q[1], v[1] + u[1])),
-                )
+                );
+                if self.border {
+                    let w = DVec2::new(f64::from(h[k - 2]), f64::from(h[k - 1]));
+                    (theta + w).clamp(DVec2::ZERO, DVec2::ONE)
+                } else {
+                    theta
+                }
             }));
         }
         out

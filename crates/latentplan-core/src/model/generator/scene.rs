@@ -21,6 +21,12 @@ use crate::model::{ModelError, condition, layers};
 /// (`crate::refine`). Beside G's (gated) output layer it has an ungated offset head `u`,
 /// zero when folded from G: `Δ = relu(a) · v + u`. Where G's gate is closed, G is the identity
 /// and passes no gradient; the offset head lets refinement move those latents too.
+///
+/// [`SceneGenerator::with_free_border`] adds a third head `w`, added *after* the squash:
+/// `θ = sigmoid(logit(z) + Δ) + w`, clamped into the joint box. The squash keeps the square's
+/// border on the joint box's border, so a map with it must cover every C-space obstacle; with
+/// `w` the border can follow the free piece's own boundary, as a chart's does
+/// ([`crate::chart`]), and refinement toward a chart can reach it.
 #[derive(Debug, Clone)]
 pub struct SceneGenerator {
     net: SceneNet,
@@ -34,6 +40,8 @@ pub struct SceneNet {
     pub(super) layers: Vec<Linear>,
     pub(super) out: Linear,
     pub(super) residual: Linear,
+    /// The free-border head `w` ([`SceneGenerator::with_free_border`]), added after the squash.
+    pub(super) border: Option<Linear>,
     pub(super) grid: Option<Param<Tensor<2>>>,
     pub(super) bands: usize,
     pub(super) slope: f64,
@@ -81,6 +89,7 @@ impl SceneGenerator {
                 weight: layers::zeros([w, 2], &device),
                 bias: Some(layers::zeros([2], &device)),
             },
+            border: None,
             grid: cond.grid.map(Param::from_tensor),
             bands: g.bands,
             slope: g.slope,
@@ -119,6 +128,29 @@ impl SceneGenerator {
             .chain([&net.out, &net.residual])
             .map(|l| l.weight.dims())
             .collect()
+    }
+
+    /// The same map with a free-border head `w` (zero, so the same map until it is trained):
+    /// `θ = sigmoid(logit(z) + Δ) + w`, clamped into the joint box, whose border can leave the
+    /// joint box's border (see the type's docs). Refinement toward a chart starts here.
+    pub fn with_free_border(&self) -> SceneGenerator {
+        if self.net.border.is_some() {
+            return self.clone();
+        }
+        let device = self.net.out.weight.device();
+        let w = self.net.out.weight.dims()[0];
+        SceneGenerator::wrap(SceneNet {
+            border: Some(Linear {
+                weight: layers::zeros([w, 2], &device),
+                bias: Some(layers::zeros([2], &device)),
+            }),
+            ..self.net.clone()
+        })
+    }
+
+    /// Whether the map has a free-border head ([`SceneGenerator::with_free_border`]).
+    pub fn has_free_border(&self) -> bool {
+        self.net.border.is_some()
     }
 
     /// The network, for fine-tuning.
@@ -184,6 +216,7 @@ impl SceneGenerator {
         SceneGenerator::wrap(SceneNet {
             out: silence(&net.out, net.gate),
             residual: silence(&net.residual, false),
+            border: net.border.as_ref().map(|b| silence(b, false)),
             ..net.clone()
         })
     }
@@ -213,15 +246,24 @@ impl SceneGenerator {
         let values = out
             .as_slice::<f32>()
             .expect("the generator should output f32");
+        let free = self.has_free_border();
         values
             .chunks_exact(2)
-            .map(|v| DVec2::new(f64::from(v[0]), f64::from(v[1])))
+            .map(|v| {
+                let q = DVec2::new(f64::from(v[0]), f64::from(v[1]));
+                if free {
+                    q.clamp(DVec2::ZERO, DVec2::ONE)
+                } else {
+                    q
+                }
+            })
             .collect()
     }
 }
 
 impl SceneNet {
-    /// `[n, 2]` latents → `[n, 2]` normalised configurations.
+    /// `[n, 2]` latents → `[n, 2]` normalised configurations (with a free-border head, not yet
+    /// clamped into the joint box: refinement needs the gradient outside it too).
     pub fn forward(&self, z: Tensor<2>) -> Tensor<2> {
         let [n, _] = z.dims();
         let device = z.device();
@@ -231,8 +273,13 @@ impl SceneNet {
         for layer in &self.layers {
             h = leaky_relu(layer.forward(h), self.slope);
         }
-        let delta = offset(self.out.forward(h.clone()), self.gate).add(self.residual.forward(h));
-        squash(z, delta)
+        let delta =
+            offset(self.out.forward(h.clone()), self.gate).add(self.residual.forward(h.clone()));
+        let theta = squash(z, delta);
+        match &self.border {
+            Some(w) => theta.add(w.forward(h)),
+            None => theta,
+        }
     }
 }
 
