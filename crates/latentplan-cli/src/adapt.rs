@@ -118,6 +118,14 @@ pub fn chosen_map(
                 .target_piece(query)
                 .ok_or_else(|| UserError("cannot chart the scene: no free space".to_owned()))?;
             let steps = args.steps().unwrap_or(refine::DEFAULT_STEPS);
+            if steps == 0 {
+                eprintln!("latentplan: refinement budget 0: using the generator's own map");
+                return Ok(SceneMap {
+                    map: Box::new(g.scene(mask)),
+                    adapted: None,
+                    chart: None,
+                });
+            }
             let (map, adapted, chart) = toward_chart(g, mask, &checker, piece, steps)?;
             Ok(SceneMap {
                 map: Box::new(map),
@@ -223,7 +231,6 @@ pub fn toward_chart(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use latentplan_core::model::GeneratorConfig;
 
     fn args(map: Option<MapKind>, refine: bool, steps: Option<u32>) -> RefineArgs {
         RefineArgs {
@@ -256,12 +263,7 @@ mod tests {
 
     #[test]
     fn chart_adapted_regresses_the_generator_toward_the_chart() {
-        let g = GeneratorConfig::new()
-            .with_width(8)
-            .with_depth(1)
-            .with_cond_dim(8)
-            .with_channels([2, 2, 2])
-            .init(0, &latentplan_core::model::device());
+        let g = crate::testing::tiny_generator();
         let mask = latentplan_core::wild::scene(1, 0).mask();
         let chosen = chosen_map(
             &g,

@@ -20,6 +20,8 @@ mod generate_cmd;
 mod plan_cmd;
 pub mod plot;
 mod progress;
+#[cfg(test)]
+mod testing;
 mod train_cmd;
 mod weights;
 

@@ -417,17 +417,8 @@ fn write(rows: &[AdaptRow], out: &Path) -> Result<(), UserError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use latentplan_core::model::GeneratorConfig;
+    use crate::testing::tiny_generator;
     use latentplan_core::wild;
-
-    fn tiny_generator() -> Generator {
-        GeneratorConfig::new()
-            .with_width(8)
-            .with_depth(1)
-            .with_cond_dim(8)
-            .with_channels([2, 2, 2])
-            .init(0, &latentplan_core::model::device())
-    }
 
     /// A map row's figures as text (NaN equals NaN there).
     fn figures(m: &MapRow) -> String {

@@ -442,17 +442,11 @@ fn csv(rows: &[ChartRow]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use latentplan_core::model::GeneratorConfig;
     use latentplan_core::wild;
 
     #[test]
     fn the_chart_beats_a_tiny_generator_where_it_must() {
-        let g = GeneratorConfig::new()
-            .with_width(8)
-            .with_depth(1)
-            .with_cond_dim(8)
-            .with_channels([2, 2, 2])
-            .init(0, &latentplan_core::model::device());
+        let g = crate::testing::tiny_generator();
         let scene = wild::scene(1, 0);
         let row = compare(&g, "wild", "x".into(), &scene, 6, 1, 3).expect("free space");
         // The chart sends no latent into an obstacle; no triangle of it turns over, though the

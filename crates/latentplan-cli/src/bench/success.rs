@@ -280,6 +280,7 @@ pub fn arena_on_scene(
             let chosen = crate::adapt::chosen_map(g, &mask, query, args)?;
             maps.push(("chart".to_owned(), chosen.map));
         }
+        crate::adapt::MapKind::ChartAdapted if args.steps() == Some(0) => {}
         crate::adapt::MapKind::ChartAdapted => {
             let chosen = crate::adapt::chosen_map(g, &mask, query, args)?;
             maps.push(("chart-adapted".to_owned(), chosen.map));

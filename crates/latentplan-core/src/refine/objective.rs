@@ -70,7 +70,10 @@ impl Draw {
         let mut z_next = Vec::with_capacity(batch);
         for s in 0..batch {
             let p = if s < inside {
-                let (i, j) = ((s / m) % m, s % m);
+                // The m × m strata, spread evenly where fewer latents than strata are drawn
+                // inside (every stratum when `inside` is a square, as the default batch is).
+                let cell = s * m * m / inside;
+                let (i, j) = (cell / m, cell % m);
                 DVec2::new(
                     (i as f64 + rng.random::<f64>()) / m as f64,
                     (j as f64 + rng.random::<f64>()) / m as f64,
@@ -92,8 +95,9 @@ impl Draw {
             if !(0.0..=1.0).contains(&q.x) || !(0.0..=1.0).contains(&q.y) {
                 q = p - d;
             }
-            // At a corner both can leave the square: a neighbour along its border instead.
-            if !(0.0..=1.0).contains(&q.x) || !(0.0..=1.0).contains(&q.y) {
+            // At a corner both can leave the square: a latent drawn on the border takes a
+            // neighbour along it instead (one drawn inside keeps the step it has).
+            if s >= inside && (!(0.0..=1.0).contains(&q.x) || !(0.0..=1.0).contains(&q.y)) {
                 q = (p + d).clamp(DVec2::ZERO, DVec2::ONE);
             }
             z.push(p);
@@ -278,6 +282,49 @@ mod tests {
     use super::*;
     use crate::metrics::SceneTruth;
     use rand::SeedableRng;
+
+    #[test]
+    fn the_draw_covers_the_square_and_puts_its_share_on_the_border() {
+        let c = RefineConfig {
+            border_share: 0.1,
+            ..RefineConfig::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let draw = Draw::new(&c, &[0], None, &mut rng);
+        let inside = c.batch - (c.batch as f64 * 0.1) as usize;
+        let on_border = |z: &DVec2| z.x == 0.0 || z.x == 1.0 || z.y == 0.0 || z.y == 1.0;
+        assert!(draw.z[inside..].iter().all(on_border));
+        // Every side gets its quarter, and the strata inside reach every side of the square.
+        for side in [|z: &DVec2| z.y == 0.0, |z: &DVec2| z.x == 1.0] {
+            let n = draw.z[inside..].iter().filter(|z| side(z)).count();
+            assert!((20..=30).contains(&n), "{n}");
+        }
+        let (lo, hi) = draw.z[..inside]
+            .iter()
+            .fold((DVec2::ONE, DVec2::ZERO), |(lo, hi), z| {
+                (lo.min(*z), hi.max(*z))
+            });
+        assert!(
+            lo.max_element() < 0.04 && hi.min_element() > 0.96,
+            "{lo} {hi}"
+        );
+        // Each neighbour lies one grid step away; those of the border's latents in the square.
+        let h = 1.0 / crate::planner::LatentGrid::PAPER_SIZE as f64;
+        for (k, (p, q)) in draw.z.iter().zip(&draw.z_next).enumerate() {
+            if k >= inside {
+                assert!(
+                    q.cmpge(DVec2::ZERO).all() && q.cmple(DVec2::ONE).all(),
+                    "{q}"
+                );
+            }
+            let d = (*q - *p).abs();
+            assert!(
+                d.max_element() <= h + 1e-12 && d.max_element() > 0.0,
+                "{p} {q}"
+            );
+        }
+        assert!(draw.teach.is_empty());
+    }
 
     #[test]
     fn the_objective_gradient_matches_finite_differences() {

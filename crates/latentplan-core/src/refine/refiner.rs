@@ -44,6 +44,11 @@ impl Refiner {
     /// Prepares the refinement of `map` (a generator folded on the scene whose 1° C-space is
     /// `truth`) toward `target`.
     pub fn new(map: &SceneGenerator, target: Target, config: RefineConfig) -> Refiner {
+        debug_assert!(
+            target.teacher.is_some()
+                || (config.lambda_teacher == 0.0 && config.lambda_shape == 0.0),
+            "teacher and shape weights need a target with a teacher (Target::with_teacher)"
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         let cover = target.cover_points(config.cover_depth_deg);
         let (start, started_from) = match config.start {

@@ -118,7 +118,8 @@ impl SceneGenerator {
     }
 
     /// The `[inputs, outputs]` of each dense layer a batch of latents passes through, in
-    /// order (the hidden layers, then the output and offset heads as two layers): the network's
+    /// order (the hidden layers, then the output and offset heads as two layers, and a
+    /// free-border head as a third): the network's
     /// layers, as burn's graph multiplies them; [`SceneGenerator::map_shapes`] are the fast
     /// path's products.
     pub fn layer_shapes(&self) -> Vec<[usize; 2]> {
@@ -126,6 +127,7 @@ impl SceneGenerator {
         net.layers
             .iter()
             .chain([&net.out, &net.residual])
+            .chain(net.border.iter())
             .map(|l| l.weight.dims())
             .collect()
     }
@@ -227,8 +229,9 @@ impl SceneGenerator {
     }
 
     /// Maps latents to normalised configurations: the network's forward pass on plain
-    /// matrices, chunk by chunk (the same values as [`SceneGenerator::forward`] to 1e-5, about
-    /// four times as fast natively, `benches/ratio.rs`; `folded.rs`).
+    /// matrices, chunk by chunk (the same values as [`SceneGenerator::map_normalized_burn`] to
+    /// 1e-5, and as [`SceneGenerator::forward`] but for a free-border head's clamp into the box;
+    /// about four times as fast natively, `benches/ratio.rs`; `folded.rs`).
     pub fn map_normalized(&self, z: &[DVec2]) -> Vec<DVec2> {
         self.folded.map(z)
     }
