@@ -29,6 +29,15 @@ pub enum MapKind {
     ChartAdapted,
 }
 
+impl MapKind {
+    /// Its name on the command line (`chart-adapted`).
+    pub fn name(self) -> String {
+        use clap::ValueEnum as _;
+        self.to_possible_value()
+            .map_or_else(String::new, |v| v.get_name().to_owned())
+    }
+}
+
 /// The map options of a command.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct RefineArgs {
@@ -66,11 +75,7 @@ impl RefineArgs {
         match self.map {
             Some(k @ (MapKind::Shipped | MapKind::Chart)) if adapting => Err(UserError(format!(
                 "--refine adapts the generator: it goes with --map adapted, not --map {}",
-                if k == MapKind::Chart {
-                    "chart"
-                } else {
-                    "shipped"
-                }
+                k.name()
             ))),
             Some(MapKind::ChartAdapted) if self.refine => Err(UserError(
                 "--refine adapts with the default objective: --map chart-adapted takes --refine-steps"
@@ -112,25 +117,29 @@ pub fn chosen_map(
             })
         }
         MapKind::ChartAdapted => {
+            let steps = args.steps().unwrap_or(refine::DEFAULT_STEPS);
+            if steps == 0 {
+                // As `--map adapted` with a budget of 0: the generator's own map, said so.
+                let (map, adapted) = scene_map(g, mask, query, Some(0))?;
+                return Ok(SceneMap {
+                    map: Box::new(map),
+                    adapted,
+                    chart: None,
+                });
+            }
             let checker = CollisionChecker::new(mask);
             let truth = CSpace::compute_with(&checker, JointGrid::EVALUATION);
             let piece = truth
                 .target_piece(query)
                 .ok_or_else(|| UserError("cannot chart the scene: no free space".to_owned()))?;
-            let steps = args.steps().unwrap_or(refine::DEFAULT_STEPS);
-            if steps == 0 {
-                eprintln!("latentplan: refinement budget 0: using the generator's own map");
-                return Ok(SceneMap {
-                    map: Box::new(g.scene(mask)),
-                    adapted: None,
-                    chart: None,
-                });
-            }
-            let (map, adapted, chart) = toward_chart(g, mask, &checker, piece, steps)?;
+            let chart = Chart::new(&checker, &piece)
+                .map_err(|e| UserError(format!("cannot chart the scene: {e}")))?;
+            let (map, mut adapted) = toward_chart(g, mask, piece, &chart, steps);
+            adapted.seconds += chart.stats().total_millis() / 1e3;
             Ok(SceneMap {
                 map: Box::new(map),
                 adapted: Some(adapted),
-                chart: Some(chart),
+                chart: Some(*chart.stats()),
             })
         }
         MapKind::Shipped | MapKind::Adapted => {
@@ -196,23 +205,18 @@ pub fn scene_map(
     Ok((if kept_adapted { adapted } else { map }, Some(info)))
 }
 
-/// `g` conditioned on `mask`, given a free-border head and regressed for `steps` toward the
-/// exact chart of `piece` (`RefineConfig::toward_chart`); what adaptation did (its time
-/// includes the chart's) and what building the chart did.
-///
-/// # Errors
-/// When the piece cannot be charted.
+/// `g` conditioned on `mask`, given a free-border head and regressed for `steps` toward
+/// `chart`, the exact chart of `piece` (`RefineConfig::toward_chart`); what adaptation did (its
+/// time not counting the chart's build).
 pub fn toward_chart(
     g: &Generator,
     mask: &Mask,
-    checker: &CollisionChecker,
     piece: latentplan_core::cspace::TargetPiece,
+    chart: &Chart,
     steps: usize,
-) -> Result<(SceneGenerator, Adapted, ChartStats), UserError> {
+) -> (SceneGenerator, Adapted) {
     let t0 = std::time::Instant::now();
-    let chart = Chart::new(checker, &piece)
-        .map_err(|e| UserError(format!("cannot chart the scene: {e}")))?;
-    let target = Target::from_piece(piece).with_teacher(&chart);
+    let target = Target::from_piece(piece).with_teacher(chart);
     let config = RefineConfig {
         steps,
         ..RefineConfig::toward_chart()
@@ -225,7 +229,7 @@ pub fn toward_chart(
         started_from: r.started_from(),
         kept_adapted: true,
     };
-    Ok((r.map(), info, *chart.stats()))
+    (r.map(), info)
 }
 
 #[cfg(test)]

@@ -295,9 +295,9 @@ impl Chart {
         if triangles.is_empty() || boundary.is_empty() {
             return Err(ChartError::Parts("no triangle or no boundary"));
         }
-        let in_square =
-            |z: &DVec2| z.is_finite() && z.cmpge(DVec2::ZERO).all() && z.cmple(DVec2::ONE).all();
-        if !harmonic.iter().all(in_square) || !joints.iter().all(|q| q.is_finite()) {
+        if !harmonic.iter().all(|&z| crate::latent::in_square(z))
+            || !joints.iter().all(|q| q.is_finite())
+        {
             return Err(ChartError::Parts(
                 "a latent outside the square or a value not finite",
             ));

@@ -37,6 +37,19 @@ impl<T: LatentMap + ?Sized> LatentMap for &T {
     }
 }
 
+/// Whether `z` lies in the closed latent square `[0, 1]²` (not for a NaN or infinite value).
+///
+/// # Example
+/// ```
+/// use glam::DVec2;
+/// use latentplan_core::latent::in_square;
+/// assert!(in_square(DVec2::ZERO) && in_square(DVec2::new(1.0, 0.3)));
+/// assert!(!in_square(DVec2::new(1.0 + 1e-12, 0.3)) && !in_square(DVec2::new(f64::NAN, 0.5)));
+/// ```
+pub fn in_square(z: DVec2) -> bool {
+    z.cmpge(DVec2::ZERO).all() && z.cmple(DVec2::ONE).all()
+}
+
 /// One latent per cell of an `n1 × n2` grid over `[0, 1]²`, at the cell centres
 /// `((i + 0.5) / n1, (j + 0.5) / n2)`, `i` (z1) in the outer loop.
 ///

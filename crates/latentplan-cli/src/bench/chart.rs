@@ -117,13 +117,12 @@ pub fn compare(
     let ctx = PlanContext::new(&mask, &chart as &dyn LatentMap);
     let after = map_row(&truth, &ctx, &pairs);
     let adapted = (adapt > 0).then(|| {
-        let (map, info, _) =
-            crate::adapt::toward_chart(g, &mask, &truth.checker, piece.clone(), adapt).ok()?;
+        let (map, info) = crate::adapt::toward_chart(g, &mask, piece.clone(), &chart, adapt);
         let ctx = PlanContext::new(&mask, &map as &dyn LatentMap);
-        Some((map_row(&truth, &ctx, &pairs), info.seconds * 1e3))
+        (map_row(&truth, &ctx, &pairs), chart_ms + info.seconds * 1e3)
     });
     Some(ChartRow {
-        adapted: adapted.flatten(),
+        adapted,
         set,
         name,
         pieces: truth.cspace.free_components().len(),
@@ -239,18 +238,22 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
             .iter()
             .filter_map(|r| r.adapted.as_ref().map(|a| &a.0))
             .collect();
+        // The third column, where every scene of the set has one.
         let with_adapted = adapted.len() == picked.len();
+        let third = |cell: String| {
+            if with_adapted {
+                format!(" {cell:>17}")
+            } else {
+                String::new()
+            }
+        };
         let _ = writeln!(
             s,
             "  {:<24} {:>17} {:>17}{}",
             "figure (mean / worst)",
             "shipped",
             "chart",
-            if with_adapted {
-                format!(" {:>17}", "chart-adapted")
-            } else {
-                String::new()
-            }
+            third("chart-adapted".to_owned())
         );
         for (name, f, worst_is_max) in FIGURES {
             let summary = |v: Vec<f64>| {
@@ -264,16 +267,12 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
             };
             let cell =
                 |pick: fn(&ChartRow) -> &MapRow| summary(finite(picked.iter().map(|r| f(pick(r)))));
-            let third = if with_adapted {
-                format!(" {:>17}", summary(finite(adapted.iter().map(|m| f(m)))))
-            } else {
-                String::new()
-            };
             let _ = writeln!(
                 s,
-                "  {name:<24} {:>17} {:>17}{third}",
+                "  {name:<24} {:>17} {:>17}{}",
                 cell(|r| &r.shipped),
-                cell(|r| &r.chart)
+                cell(|r| &r.chart),
+                third(summary(finite(adapted.iter().map(|m| f(m)))))
             );
         }
         let pooled_of = |rows: &mut dyn Iterator<Item = &MapRow>| {
@@ -285,17 +284,13 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
         };
         let pooled =
             |pick: fn(&ChartRow) -> &MapRow| pooled_of(&mut picked.iter().map(|r| pick(r)));
-        let third = if with_adapted {
-            format!(" {:>17.4}", pooled_of(&mut adapted.iter().copied()))
-        } else {
-            String::new()
-        };
         let _ = writeln!(
             s,
-            "  {:<24} {:>17.4} {:>17.4}{third}",
+            "  {:<24} {:>17.4} {:>17.4}{}",
             "A* valid, pooled pairs",
             pooled(|r| &r.shipped),
-            pooled(|r| &r.chart)
+            pooled(|r| &r.chart),
+            third(format!("{:.4}", pooled_of(&mut adapted.iter().copied())))
         );
         s.push_str(&build_line(&picked));
         if with_adapted {

@@ -271,19 +271,11 @@ pub fn arena_on_scene(
         vec![("shipped".to_owned(), Box::new(g.scene(&mask)))];
     match args.kind()? {
         crate::adapt::MapKind::Shipped => {}
-        crate::adapt::MapKind::Adapted if args.steps() == Some(0) => {}
-        crate::adapt::MapKind::Adapted => {
+        crate::adapt::MapKind::Adapted | crate::adapt::MapKind::ChartAdapted
+            if args.steps() == Some(0) => {}
+        kind => {
             let chosen = crate::adapt::chosen_map(g, &mask, query, args)?;
-            maps.push(("adapted".to_owned(), chosen.map));
-        }
-        crate::adapt::MapKind::Chart => {
-            let chosen = crate::adapt::chosen_map(g, &mask, query, args)?;
-            maps.push(("chart".to_owned(), chosen.map));
-        }
-        crate::adapt::MapKind::ChartAdapted if args.steps() == Some(0) => {}
-        crate::adapt::MapKind::ChartAdapted => {
-            let chosen = crate::adapt::chosen_map(g, &mask, query, args)?;
-            maps.push(("chart-adapted".to_owned(), chosen.map));
+            maps.push((kind.name(), chosen.map));
         }
     }
     let contexts: Vec<PlanContext<'_>> = maps

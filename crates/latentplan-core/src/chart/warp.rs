@@ -72,8 +72,7 @@ impl Warp {
         for i in 0..=r {
             for j in 0..=r {
                 let p = at(i, j);
-                let inside =
-                    p.is_finite() && p.cmpge(DVec2::ZERO).all() && p.cmple(DVec2::ONE).all();
+                let inside = crate::latent::in_square(p);
                 let sides = (i != 0 || p.x == 0.0)
                     && (i != r || p.x == 1.0)
                     && (j != 0 || p.y == 0.0)

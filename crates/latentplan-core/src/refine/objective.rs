@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::teacher::Teacher;
 use super::{RefineConfig, Target};
 use crate::field::DEG_PER_UNIT;
+use crate::latent::in_square;
 
 /// One step's objective, each term as weighted into the total.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -92,12 +93,12 @@ impl Draw {
             };
             let d = NEIGHBOURS[rng.random_range(0..NEIGHBOURS.len())] * h;
             let mut q = p + d;
-            if !(0.0..=1.0).contains(&q.x) || !(0.0..=1.0).contains(&q.y) {
+            if !in_square(q) {
                 q = p - d;
             }
             // At a corner both can leave the square: a latent drawn on the border takes a
             // neighbour along it instead (one drawn inside keeps the step it has).
-            if s >= inside && (!(0.0..=1.0).contains(&q.x) || !(0.0..=1.0).contains(&q.y)) {
+            if s >= inside && !in_square(q) {
                 q = (p + d).clamp(DVec2::ZERO, DVec2::ONE);
             }
             z.push(p);
@@ -312,10 +313,7 @@ mod tests {
         let h = 1.0 / crate::planner::LatentGrid::PAPER_SIZE as f64;
         for (k, (p, q)) in draw.z.iter().zip(&draw.z_next).enumerate() {
             if k >= inside {
-                assert!(
-                    q.cmpge(DVec2::ZERO).all() && q.cmple(DVec2::ONE).all(),
-                    "{q}"
-                );
+                assert!(in_square(*q), "{q}");
             }
             let d = (*q - *p).abs();
             assert!(
