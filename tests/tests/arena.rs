@@ -1,5 +1,6 @@
 //! The planner arena in the app, opened by a lesson link (`arena=N&seed=S`): it runs to the end
-//! (a few jobs a frame: `Arena::advance`'s budget, tested in the core), and its table is the one `latentplan_core::arena` gives — and so
+//! (planned off the UI thread, by the arena's own background), and its table is the one
+//! `latentplan_core::arena` gives — and so
 //! `latentplan bench success --scene FILE --seed S` prints (`crates/latentplan-cli/tests/`) —
 //! on the same scene, seed and map.
 

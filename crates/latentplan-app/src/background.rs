@@ -7,14 +7,18 @@
 //! died), the jobs run on the UI thread instead, as they did before there was a worker: slower
 //! frames, the same results.
 
+use std::sync::Arc;
+
+use latentplan_core::arena::{self, Arena};
 use latentplan_core::chart::Chart;
 use latentplan_core::collision::CollisionChecker;
 use latentplan_core::cspace::TargetPiece;
 use latentplan_core::kinematics::Joints;
+use latentplan_core::latent::IdentityMap;
 use latentplan_core::latent::LatentMap;
 use latentplan_core::mask::Mask;
 use latentplan_core::model::SceneGenerator;
-use latentplan_core::planner::LatentGrid;
+use latentplan_core::planner::{LatentGrid, PlanContext};
 use latentplan_core::refine::{Choice, RefineConfig, Refiner, Target};
 
 use crate::platform::now_ms;
@@ -35,6 +39,47 @@ pub use web::{prestart, worker_main};
 /// Called, from any thread, when the background has sent something for [`Background::take`]:
 /// the app asks for a frame then, so it need not draw frames to poll while a job runs.
 pub type Waker = std::sync::Arc<dyn Fn() + Send + Sync>;
+
+/// A scene's latent map as the app holds it: by its kind, so that a job can be sent its parts.
+#[derive(Clone)]
+pub enum SceneMap {
+    /// The identity (no model).
+    Identity,
+    /// The generator folded on the scene: the shipped one or an adapted one.
+    Generator(Arc<SceneGenerator>),
+    /// The exact chart of a free piece.
+    Chart(Arc<Chart>),
+}
+
+impl SceneMap {
+    /// The map.
+    pub fn latent(&self) -> Arc<dyn LatentMap> {
+        match self {
+            SceneMap::Identity => Arc::new(IdentityMap),
+            SceneMap::Generator(g) => g.clone(),
+            SceneMap::Chart(c) => c.clone(),
+        }
+    }
+
+    /// The map, borrowed.
+    pub fn as_latent(&self) -> &dyn LatentMap {
+        match self {
+            SceneMap::Identity => &IdentityMap,
+            SceneMap::Generator(g) => &**g,
+            SceneMap::Chart(c) => &**c,
+        }
+    }
+}
+
+impl std::fmt::Debug for SceneMap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SceneMap::Identity => "SceneMap::Identity",
+            SceneMap::Generator(_) => "SceneMap::Generator",
+            SceneMap::Chart(_) => "SceneMap::Chart",
+        })
+    }
+}
 
 /// A piece of work for the background.
 #[derive(Debug, Clone)]
@@ -61,6 +106,18 @@ pub enum Job {
         holds_query: bool,
         /// Refinement steps.
         steps: usize,
+    },
+    /// A planner arena ([`Arena`]) on the scene of `mask`: its queries drawn, then every
+    /// planner on every map, the outcomes sent every [`PROGRESS_MS`].
+    Arena {
+        /// The scene's obstacle mask.
+        mask: Mask,
+        /// The maps, by name.
+        maps: Vec<(String, SceneMap)>,
+        /// Queries to draw.
+        queries: usize,
+        /// The seed of the queries and of RRT-Connect.
+        seed: u64,
     },
 }
 
@@ -97,6 +154,8 @@ pub enum JobKind {
     Chart,
     /// [`Job::Adapt`].
     Adapt,
+    /// [`Job::Arena`].
+    Arena,
 }
 
 impl Job {
@@ -105,6 +164,7 @@ impl Job {
         match self {
             Job::Chart { .. } => JobKind::Chart,
             Job::Adapt { .. } => JobKind::Adapt,
+            Job::Arena { .. } => JobKind::Arena,
         }
     }
 }
@@ -115,6 +175,7 @@ impl JobKind {
         match self {
             JobKind::Chart => Outcome::Chart(Err(why)),
             JobKind::Adapt => Outcome::Adapted(Err(why)),
+            JobKind::Arena => Outcome::Arena(Err(why)),
         }
     }
 }
@@ -136,6 +197,19 @@ pub enum Outcome {
     },
     /// An adaptation's end, or why it failed.
     Adapted(Result<Adaptation, String>),
+    /// A part of an arena (its progress, or with [`Finished::last`] its end), or why it
+    /// could not run.
+    Arena(Result<ArenaPart, String>),
+}
+
+/// What an arena sends: its queries with its first message, then the outcomes planned since
+/// the last (in the arena's order, for [`Arena::extend`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArenaPart {
+    /// The queries drawn (the first message only; empty after).
+    pub queries: Vec<(Joints, Joints)>,
+    /// Outcomes planned since the last message.
+    pub outcomes: Vec<arena::Outcome>,
 }
 
 /// A chart built in the background.
@@ -223,6 +297,23 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
                 &mut sent,
             )))
         }
+        Job::Arena {
+            mask,
+            maps,
+            queries,
+            seed,
+        } => {
+            let mut sent = |part: ArenaPart| {
+                progress(Finished {
+                    ticket,
+                    outcome: Outcome::Arena(Ok(part)),
+                    ms: now_ms() - t,
+                    off_thread,
+                    last: false,
+                });
+            };
+            Outcome::Arena(run_arena(&mask, &maps, queries, seed, &mut sent))
+        }
         Job::Chart {
             mask,
             points,
@@ -300,6 +391,46 @@ fn adapt(
         grid: grid_images(&map),
         map: AdaptedMap::Map(Box::new(map)),
     }
+}
+
+/// Draws `n` queries on the scene of `mask` and plans them on `maps`, handing the queries and
+/// then the outcomes to `progress` about every [`PROGRESS_MS`]; returns the outcomes left.
+fn run_arena(
+    mask: &Mask,
+    maps: &[(String, SceneMap)],
+    n: usize,
+    seed: u64,
+    progress: &mut dyn FnMut(ArenaPart),
+) -> Result<ArenaPart, String> {
+    // One C-space for all (the first context computes it).
+    let mut contexts: Vec<PlanContext<'_>> = Vec::new();
+    for (_, m) in maps {
+        let ctx = PlanContext::new(mask, m.latent());
+        contexts.push(match contexts.first() {
+            Some(first) => ctx.with_cspace(first.cspace().clone()),
+            None => ctx,
+        });
+    }
+    let Some(first) = contexts.first() else {
+        return Err(arena::ArenaError::NoMap.to_string());
+    };
+    let names = maps.iter().map(|(name, _)| name.clone()).collect();
+    let mut arena = Arena::new(first, n, seed, names).map_err(|e| e.to_string())?;
+    let refs: Vec<&PlanContext<'_>> = contexts.iter().collect();
+    let mut queries = arena.queries.clone();
+    let mut sent = 0;
+    let slice = std::time::Duration::from_secs_f64(PROGRESS_MS / 1e3);
+    while !arena.advance(&refs, slice) {
+        progress(ArenaPart {
+            queries: std::mem::take(&mut queries),
+            outcomes: arena.outcomes[sent..].to_vec(),
+        });
+        sent = arena.outcomes.len();
+    }
+    Ok(ArenaPart {
+        queries,
+        outcomes: arena.outcomes[sent..].to_vec(),
+    })
 }
 
 /// The UI thread's handle on the background: jobs submitted, in order, one at a time.
@@ -483,6 +614,87 @@ mod tests {
         let done = wait_for_one(&mut bg);
         assert!(
             matches!(done.outcome, Outcome::Chart(Err(_))),
+            "{:?}",
+            done.outcome
+        );
+    }
+
+    #[test]
+    fn an_arena_in_the_background_is_the_arena_planned_here() {
+        let (mask, job) = chart_job();
+        let Job::Chart { points, .. } = job else {
+            unreachable!("a chart job")
+        };
+        let checker = CollisionChecker::new(&mask);
+        let piece = TargetPiece {
+            points,
+            holds_query: false,
+        };
+        let chart = Arc::new(Chart::new(&checker, &piece).expect("a chart"));
+        let maps = vec![
+            ("identity".to_owned(), SceneMap::Identity),
+            ("chart".to_owned(), SceneMap::Chart(chart.clone())),
+        ];
+        let names: Vec<String> = maps.iter().map(|(n, _)| n.clone()).collect();
+        let mut bg = Background::new();
+        let ticket = bg.submit(Job::Arena {
+            mask,
+            maps,
+            queries: 3,
+            seed: 7,
+        });
+        let mut copy: Option<Arena> = None;
+        let mut ended = false;
+        for _ in 0..600 {
+            bg.wait(100.0);
+            for f in bg.take() {
+                assert_eq!(f.ticket, ticket);
+                let Outcome::Arena(Ok(part)) = f.outcome else {
+                    panic!("not an arena's part: {:?}", f.outcome);
+                };
+                let mut a = match copy.take() {
+                    Some(a) => {
+                        assert!(part.queries.is_empty(), "queries come once");
+                        a
+                    }
+                    None => Arena::with_queries(part.queries, 7, names.clone()).expect("queries"),
+                };
+                a.extend(&part.outcomes).expect("in order");
+                copy = Some(a);
+                ended |= f.last;
+            }
+            if ended {
+                break;
+            }
+        }
+        let copy = copy.expect("the arena's parts");
+        assert!(ended && copy.is_done());
+        let identity = PlanContext::new(&mask, &IdentityMap);
+        let on_chart = PlanContext::new(&mask, &*chart);
+        let mut here = Arena::new(&identity, 3, 7, names).expect("queries");
+        here.finish(&[&identity, &on_chart]);
+        assert_eq!(copy.queries, here.queries);
+        assert_eq!(copy.summary().table(false), here.summary().table(false));
+    }
+
+    #[test]
+    fn an_arena_of_no_free_space_says_so() {
+        let mut full = Mask::EMPTY;
+        for r in 0..latentplan_core::mask::ROWS {
+            for c in 0..latentplan_core::mask::COLS {
+                full.set(r, c, true);
+            }
+        }
+        let mut bg = Background::new();
+        bg.submit(Job::Arena {
+            mask: full,
+            maps: vec![("identity".into(), SceneMap::Identity)],
+            queries: 3,
+            seed: 1,
+        });
+        let done = wait_for_one(&mut bg);
+        assert!(
+            matches!(&done.outcome, Outcome::Arena(Err(why)) if why.contains("no two connected")),
             "{:?}",
             done.outcome
         );

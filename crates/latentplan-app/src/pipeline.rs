@@ -24,14 +24,14 @@ use glam::DVec2;
 use latentplan_core::collision::CollisionChecker;
 use latentplan_core::cspace::{CSpace, JointGrid};
 use latentplan_core::kinematics::Joints;
-use latentplan_core::latent::{IdentityMap, LatentMap};
+use latentplan_core::latent::LatentMap;
 use latentplan_core::mask::Mask;
 use latentplan_core::metrics::{self, Metrics};
 use latentplan_core::model::{MapSource, SceneGenerator};
 use latentplan_core::planner::{LatentGrid, PlanContext, PlanError};
 use latentplan_core::refine::{self};
 
-use crate::background::{self, Background};
+use crate::background::{self, Background, SceneMap};
 use crate::plan::{Criterion, PlannedPath, PlannerKind};
 use crate::platform::now_ms;
 
@@ -54,10 +54,10 @@ pub const FULL: usize = 128;
 pub const COARSE: usize = 64;
 
 /// The map to show for the shipped generator folded on a scene, or the identity without one.
-fn shipped_map(shipped: Option<&SceneGenerator>) -> Arc<dyn LatentMap> {
+fn shipped_map(shipped: Option<&SceneGenerator>) -> SceneMap {
     match shipped {
-        Some(g) => Arc::new(g.clone()),
-        None => Arc::new(IdentityMap),
+        Some(g) => SceneMap::Generator(Arc::new(g.clone())),
+        None => SceneMap::Identity,
     }
 }
 
@@ -87,7 +87,7 @@ pub struct Inputs {
 /// The derived state of one scene.
 pub struct Pipeline {
     source: MapSource,
-    map: Arc<dyn LatentMap>,
+    map: SceneMap,
     /// The shipped generator folded on the current scene (none without a model).
     shipped: Option<SceneGenerator>,
     adapting: Option<Adapting>,
@@ -165,7 +165,7 @@ impl Pipeline {
         let map = shipped_map(shipped.as_ref());
         // The empty scene's C-space is all free: no collision checks at start-up.
         let grid = JointGrid::EVALUATION;
-        let ctx = PlanContext::new(&Mask::EMPTY, map.clone()).with_cspace(CSpace {
+        let ctx = PlanContext::new(&Mask::EMPTY, map.latent()).with_cspace(CSpace {
             grid,
             collides: vec![false; grid.len()],
         });
@@ -255,17 +255,17 @@ impl Pipeline {
 
     /// The current scene's latent map.
     pub fn map(&self) -> &dyn LatentMap {
-        &*self.map
+        self.map.as_latent()
     }
 
-    /// The current scene's latent map, shared (for a context of one's own: the arena's).
-    pub fn map_shared(&self) -> Arc<dyn LatentMap> {
-        self.map.clone()
+    /// The current scene's latent map by its kind (for a job of its own: the arena's).
+    pub fn scene_map(&self) -> &SceneMap {
+        &self.map
     }
 
     /// Configuration of a latent under the current scene.
     pub fn theta_of(&self, z: DVec2) -> Joints {
-        self.map.map_one(z.clamp(DVec2::ZERO, DVec2::ONE))
+        self.map().map_one(z.clamp(DVec2::ZERO, DVec2::ONE))
     }
 
     /// Latent of a configuration (nearest grid image, no refinement): cheap, for hovering.
@@ -473,7 +473,7 @@ impl Pipeline {
         self.shipped = self.source.scene(&mask);
         self.timings.condition = now_ms() - t;
         self.map = shipped_map(self.shipped.as_ref());
-        self.ctx = PlanContext::new(&mask, self.map.clone());
+        self.ctx = PlanContext::new(&mask, self.map.latent());
         self.ctx.cspace();
         let t_pieces = now_ms();
         let pieces = self.ctx.cspace().free_components();
@@ -516,11 +516,11 @@ impl Pipeline {
         let t = now_ms();
         let mapped = mapped.filter(|g| g.n() == n);
         self.timings.inference_in_background = mapped.is_some();
-        let grid = mapped.unwrap_or_else(|| LatentGrid::generate(&*self.map, n));
+        let grid = mapped.unwrap_or_else(|| LatentGrid::generate(self.map(), n));
         let count = grid.len();
         self.timings.inference = now_ms() - t;
         self.timings.inference_count = count;
-        self.ctx.set_map(self.map.clone(), Some(grid));
+        self.ctx.set_map(self.map.latent(), Some(grid));
         // Every node's collision, for the views and for replanning.
         let t_nodes = now_ms();
         self.ctx.node_collides();
@@ -534,7 +534,7 @@ impl Pipeline {
         let t = now_ms();
         let samples = match self.mapped_samples.take() {
             Some(s) if s.len() == JointGrid::EVALUATION.len() => s,
-            _ => metrics::samples(self.map.as_ref()),
+            _ => metrics::samples(self.map()),
         };
         self.metrics = Some(metrics::score(
             self.ctx.cspace(),

@@ -3,7 +3,8 @@
 //! menu on every latent map given (the shipped one, the adapted one), with the share valid
 //! without repair, the joint length relative to grid A*'s on the same query, and the time.
 //!
-//! The app runs it a few queries per frame ([`Arena::advance`]) and the CLI in one go
+//! The app runs it off its UI thread a slice at a time ([`Arena::advance`], the outcomes sent
+//! to a copy of the arena by [`Arena::extend`]) and the CLI in one go
 //! (`latentplan bench success --scene FILE --seed N`); both print [`Summary::table`], which is
 //! the same on the same scene, seed and maps except for the times.
 //!
@@ -46,8 +47,7 @@ pub const PLANNERS: [PlannerId; 4] = [
 /// `arena=` where it cannot be read.
 pub const DEFAULT_QUERIES: usize = 100;
 
-/// The most queries the page's arena runs (it plans a few jobs a frame, so that the page keeps
-/// drawing): the panel's range and a lesson link's `arena=`.
+/// The most queries the page's arena runs: the panel's range and a lesson link's `arena=`.
 pub const PAGE_MAX_QUERIES: usize = 1_000;
 
 /// The most queries an arena runs.
@@ -65,6 +65,9 @@ pub enum ArenaError {
     /// No map given.
     #[error("the arena needs at least one latent map")]
     NoMap,
+    /// An outcome handed to [`Arena::extend`] is not the next job's.
+    #[error("outcome {0} of the arena came out of order")]
+    OutOfOrder(usize),
 }
 
 /// A start and goal drawn uniformly among the free 1° grid points with the same path
@@ -229,6 +232,25 @@ impl Arena {
         let queries: Vec<_> = (0..n)
             .map_while(|_| connected_pair(cs, &labels, &mut rng))
             .collect();
+        Arena::with_queries(queries, seed, maps)
+    }
+
+    /// An arena of the queries `queries` (drawn elsewhere: another [`Arena::new`]'s, for a copy
+    /// that is sent the outcomes with [`Arena::extend`]), for the maps named `maps`.
+    ///
+    /// # Errors
+    /// More than [`MAX_QUERIES`] queries, none, or no map.
+    pub fn with_queries(
+        queries: Vec<(Joints, Joints)>,
+        seed: u64,
+        maps: Vec<String>,
+    ) -> Result<Arena, ArenaError> {
+        if queries.len() > MAX_QUERIES {
+            return Err(ArenaError::Queries(queries.len()));
+        }
+        if maps.is_empty() {
+            return Err(ArenaError::NoMap);
+        }
         if queries.is_empty() {
             return Err(ArenaError::NoQueries);
         }
@@ -295,6 +317,24 @@ impl Arena {
             }
         }
         self.is_done()
+    }
+
+    /// Takes outcomes planned elsewhere (by an arena of the same queries and maps, in its
+    /// order), as if this arena had planned them.
+    ///
+    /// # Errors
+    /// An outcome that is not this arena's next job (the arena keeps those before it).
+    pub fn extend(&mut self, outcomes: &[Outcome]) -> Result<(), ArenaError> {
+        for o in outcomes {
+            let n = self.jobs.len();
+            let next = (!self.is_done()).then(|| (self.next / n, self.jobs[self.next % n]));
+            if next != Some((o.query, (o.map, o.planner))) {
+                return Err(ArenaError::OutOfOrder(self.next));
+            }
+            self.outcomes.push(*o);
+            self.next += 1;
+        }
+        Ok(())
     }
 
     /// Plans every job left on `contexts` (as [`Arena::advance`] without a budget).
@@ -440,6 +480,39 @@ mod tests {
         // A different seed draws other queries.
         let other = Arena::new(&ctx, 6, 10, vec!["a".into()]).expect("runs");
         assert_ne!(other.queries, whole.queries);
+    }
+
+    #[test]
+    fn a_copy_extended_with_the_outcomes_is_the_arena() {
+        let mask = disk().mask();
+        let ctx = PlanContext::new(&mask, &IdentityMap).with_grid_size(32);
+        let mut planned = Arena::new(&ctx, 4, 3, vec!["a".into()]).expect("runs");
+        planned.finish(&[&ctx]);
+        let mut copy =
+            Arena::with_queries(planned.queries.clone(), 3, vec!["a".into()]).expect("a copy");
+        let (first, rest) = planned.outcomes.split_at(5);
+        copy.extend(first).expect("in order");
+        assert!(!copy.is_done());
+        assert_eq!(copy.queries_done(), 1, "one query has 4 jobs");
+        copy.extend(rest).expect("in order");
+        assert!(copy.is_done());
+        assert_eq!(copy.summary(), planned.summary());
+        assert_eq!(copy.csv(), planned.csv());
+        // An outcome out of order, or past the end, is refused.
+        let mut other =
+            Arena::with_queries(planned.queries.clone(), 3, vec!["a".into()]).expect("a copy");
+        assert_eq!(
+            other.extend(&planned.outcomes[1..2]),
+            Err(ArenaError::OutOfOrder(0))
+        );
+        assert_eq!(
+            copy.extend(&planned.outcomes[..1]),
+            Err(ArenaError::OutOfOrder(16))
+        );
+        assert_eq!(
+            Arena::with_queries(Vec::new(), 3, vec!["a".into()]).err(),
+            Some(ArenaError::NoQueries)
+        );
     }
 
     #[test]

@@ -270,6 +270,18 @@ impl Chart {
         }
     }
 
+    /// [`Chart::into_parts`] of a copy.
+    pub fn to_parts(&self) -> ChartParts {
+        ChartParts {
+            harmonic: self.harmonic.clone(),
+            joints: self.joints.clone(),
+            triangles: self.triangles.clone(),
+            boundary: self.boundary.clone(),
+            warps: self.warps.iter().map(|w| w.nodes().to_vec()).collect(),
+            stats: self.stats,
+        }
+    }
+
     /// The chart of [`Chart::into_parts`]'s arrays (the point location is built again).
     ///
     /// # Errors

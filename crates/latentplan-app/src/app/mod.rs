@@ -83,9 +83,9 @@ impl LatentPlanApp {
         // The background worker starts loading now, while the first frames are drawn; what it
         // sends asks for a frame (no frames are drawn only to poll it).
         let ctx = cc.egui_ctx.clone();
-        app.doc
-            .pipe
-            .set_background_waker(std::sync::Arc::new(move || ctx.request_repaint()));
+        let waker: crate::background::Waker = std::sync::Arc::new(move || ctx.request_repaint());
+        app.doc.pipe.set_background_waker(waker.clone());
+        app.sections.arena.set_waker(waker);
         app.doc.pipe.warm_up_background();
         app
     }
@@ -221,7 +221,7 @@ impl LatentPlanApp {
         } else {
             12.0
         };
-        if self.sections.arena.advance(&mut self.doc, budget) {
+        if self.sections.arena.advance(&mut self.doc) {
             ctx.request_repaint();
         }
         if self.doc.update_obstacle_colours(budget) {

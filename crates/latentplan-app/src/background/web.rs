@@ -10,15 +10,22 @@ use std::collections::VecDeque;
 use std::rc::Rc;
 
 use glam::DVec2;
+use std::sync::Arc;
+
 use js_sys::{Array, Float64Array, Uint8Array, Uint32Array};
+use latentplan_core::arena;
 use latentplan_core::chart::{Chart, ChartParts, ChartStats};
 use latentplan_core::geometry::ROWS;
 use latentplan_core::mask::Mask;
 use latentplan_core::model::SceneGenerator;
+use latentplan_core::planner::PlannerId;
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
 
-use super::{Adaptation, AdaptedMap, ChartMapped, Finished, Job, JobKind, Outcome, Waker, run};
+use super::{
+    Adaptation, AdaptedMap, ArenaPart, ChartMapped, Finished, Job, JobKind, Outcome, SceneMap,
+    Waker, run,
+};
 
 #[wasm_bindgen]
 extern "C" {
@@ -441,6 +448,8 @@ const CHART: &str = "chart";
 const ADAPT: &str = "adapt";
 const ADAPT_PROGRESS: &str = "adapt_progress";
 const ADAPTED: &str = "adapted";
+const ARENA: &str = "arena";
+const ARENA_PROGRESS: &str = "arena_progress";
 
 fn head(tag: &str, ticket: u64, ms: f64) -> Array {
     [
@@ -486,7 +495,67 @@ fn encode_job(ticket: u64, job: &Job) -> Result<Array, String> {
             msg.push(&Uint8Array::from(&bytes[..]));
             msg
         }
+        Job::Arena {
+            mask,
+            maps,
+            queries,
+            seed,
+        } => {
+            let msg = head(ARENA, ticket, 0.0);
+            msg.push(&rows(mask));
+            let encoded = Array::new();
+            for (name, map) in maps {
+                let map = encode_map(name, map)?;
+                encoded.push(&map);
+            }
+            msg.push(&encoded);
+            msg.push(&JsValue::from_f64(*queries as f64));
+            // A seed is any u64: as a string, which a float would round.
+            msg.push(&JsValue::from_str(&seed.to_string()));
+            msg
+        }
     })
+}
+
+/// A map of an arena job: `[name, "identity"]`, `[name, "generator", weights]` or
+/// `[name, "chart", parts]`.
+fn encode_map(name: &str, map: &SceneMap) -> Result<Array, String> {
+    let msg = Array::of1(&JsValue::from_str(name));
+    match map {
+        SceneMap::Identity => {
+            msg.push(&JsValue::from_str("identity"));
+        }
+        SceneMap::Generator(g) => {
+            let bytes = g.to_bytes().map_err(|e| e.to_string())?;
+            msg.push(&JsValue::from_str("generator"));
+            msg.push(&Uint8Array::from(&bytes[..]));
+        }
+        SceneMap::Chart(c) => {
+            msg.push(&JsValue::from_str("chart"));
+            msg.push(&encode_chart(&c.to_parts()));
+        }
+    }
+    Ok(msg)
+}
+
+fn decode_map(msg: &JsValue) -> Result<(String, SceneMap), String> {
+    let msg = msg.dyn_ref::<Array>().ok_or("a map that is not an array")?;
+    let name = msg.get(0).as_string().ok_or("a map without a name")?;
+    let map = match msg.get(1).as_string().as_deref() {
+        Some("identity") => SceneMap::Identity,
+        Some("generator") => SceneMap::Generator(Arc::new(generator_of(&typed_u8(&msg.get(2))?)?)),
+        Some("chart") => SceneMap::Chart(Arc::new(decode_chart_parts(&msg.get(2))?)),
+        other => return Err(format!("a map of an unknown kind {other:?}")),
+    };
+    Ok((name, map))
+}
+
+/// The generator of these weights (the worker's [`TEMPLATE`]'s architecture).
+fn generator_of(bytes: &[u8]) -> Result<SceneGenerator, String> {
+    TEMPLATE
+        .with(|t| t.as_ref().map(|t| t.with_bytes(bytes)))
+        .ok_or("the worker has no generator")?
+        .map_err(|e| e.to_string())
 }
 
 thread_local! {
@@ -501,32 +570,39 @@ fn decode_job(msg: &Array) -> Result<(u64, Job), String> {
         .try_into()
         .map_err(|_| "a mask of the wrong size")?;
     let mask = Mask::from_rows(rows);
-    let points = typed_u32(&msg.get(4))?
-        .into_iter()
-        .map(|p| p as usize)
-        .collect();
+    let points = || -> Result<Vec<usize>, String> {
+        Ok(typed_u32(&msg.get(4))?
+            .into_iter()
+            .map(|p| p as usize)
+            .collect())
+    };
     let holds_query = msg.get(5).as_bool().unwrap_or(false);
     let job = match msg.get(0).as_string().as_deref() {
         Some(CHART) => Job::Chart {
             mask,
-            points,
+            points: points()?,
             holds_query,
         },
-        Some(ADAPT) => {
-            let steps = msg.get(6).as_f64().ok_or("no steps")? as usize;
-            let bytes = typed_u8(&msg.get(7))?;
-            let shipped = TEMPLATE
-                .with(|t| t.as_ref().map(|t| t.with_bytes(&bytes)))
-                .ok_or("the worker has no generator")?
-                .map_err(|e| e.to_string())?;
-            Job::Adapt {
-                shipped: Box::new(shipped),
-                mask,
-                points,
-                holds_query,
-                steps,
-            }
-        }
+        Some(ADAPT) => Job::Adapt {
+            steps: msg.get(6).as_f64().ok_or("no steps")? as usize,
+            shipped: Box::new(generator_of(&typed_u8(&msg.get(7))?)?),
+            mask,
+            points: points()?,
+            holds_query,
+        },
+        Some(ARENA) => Job::Arena {
+            mask,
+            maps: Array::from(&msg.get(4))
+                .iter()
+                .map(|m| decode_map(&m))
+                .collect::<Result<_, _>>()?,
+            queries: msg.get(5).as_f64().ok_or("no query count")? as usize,
+            seed: msg
+                .get(6)
+                .as_string()
+                .and_then(|s| s.parse().ok())
+                .ok_or("no seed")?,
+        },
         other => return Err(format!("an unknown job {other:?}")),
     };
     Ok((ticket, job))
@@ -549,29 +625,8 @@ fn encode_finished(f: Finished) -> Array {
                     grid,
                     samples,
                 }) => {
-                    let parts = chart.into_parts();
-                    let vertices: Vec<f64> = parts
-                        .harmonic
-                        .iter()
-                        .zip(&parts.joints)
-                        .flat_map(|(z, q)| [z.x, z.y, q.x, q.y])
-                        .collect();
-                    let triangles: Vec<u32> = parts.triangles.iter().flatten().copied().collect();
                     msg.push(&JsValue::TRUE);
-                    msg.push(&Float64Array::from(&vertices[..]));
-                    msg.push(&Uint32Array::from(&triangles[..]));
-                    msg.push(&Uint32Array::from(&parts.boundary[..]));
-                    msg.push(&JsValue::from_str(
-                        &serde_json::to_string(&parts.stats).unwrap_or_default(),
-                    ));
-                    let warps: Vec<f64> = parts
-                        .warps
-                        .iter()
-                        .flatten()
-                        .flat_map(|p| [p.x, p.y])
-                        .collect();
-                    msg.push(&JsValue::from_f64(parts.warps.len() as f64));
-                    msg.push(&Float64Array::from(&warps[..]));
+                    msg.push(&encode_chart(&chart.into_parts()));
                     msg.push(&joints_array(&grid));
                     msg.push(&joints_array(&samples));
                 }
@@ -628,25 +683,145 @@ fn encode_finished(f: Finished) -> Array {
             }
             msg
         }
+        Outcome::Arena(part) => {
+            let tag = if f.last { ARENA } else { ARENA_PROGRESS };
+            let msg = head(tag, f.ticket, f.ms);
+            match part {
+                Ok(part) => {
+                    msg.push(&JsValue::TRUE);
+                    encode_arena_part(&msg, &part);
+                }
+                Err(why) => {
+                    msg.push(&JsValue::FALSE);
+                    msg.push(&JsValue::from_str(&why));
+                }
+            }
+            msg
+        }
     }
 }
 
+/// An arena's part after the head: queries (start and goal of each), then each outcome's
+/// query, map, planner, validity, joint length and time, column by column.
+fn encode_arena_part(msg: &Array, part: &ArenaPart) {
+    let queries: Vec<f64> = part
+        .queries
+        .iter()
+        .flat_map(|(a, b)| [a.x, a.y, b.x, b.y])
+        .collect();
+    msg.push(&Float64Array::from(&queries[..]));
+    let o = &part.outcomes;
+    let column_u32 = |f: &dyn Fn(&arena::Outcome) -> u32| -> Uint32Array {
+        Uint32Array::from(&o.iter().map(f).collect::<Vec<_>>()[..])
+    };
+    let column_f64 = |f: &dyn Fn(&arena::Outcome) -> f64| -> Float64Array {
+        Float64Array::from(&o.iter().map(f).collect::<Vec<_>>()[..])
+    };
+    msg.push(&column_u32(&|o| o.query as u32));
+    msg.push(&column_u32(&|o| o.map as u32));
+    msg.push(
+        &o.iter()
+            .map(|o| JsValue::from_str(o.planner.name()))
+            .collect::<Array>(),
+    );
+    msg.push(&column_u32(&|o| u32::from(o.valid)));
+    msg.push(&column_f64(&|o| o.joint_deg));
+    msg.push(&column_f64(&|o| o.ms));
+}
+
+fn decode_arena_part(msg: &Array) -> Result<ArenaPart, String> {
+    let queries = typed_f64(&msg.get(4))?
+        .chunks_exact(4)
+        .map(|q| (DVec2::new(q[0], q[1]), DVec2::new(q[2], q[3])))
+        .collect();
+    let query = typed_u32(&msg.get(5))?;
+    let map = typed_u32(&msg.get(6))?;
+    let planner = Array::from(&msg.get(7));
+    let valid = typed_u32(&msg.get(8))?;
+    let joint_deg = typed_f64(&msg.get(9))?;
+    let ms = typed_f64(&msg.get(10))?;
+    let n = query.len();
+    if [
+        map.len(),
+        planner.length() as usize,
+        valid.len(),
+        joint_deg.len(),
+        ms.len(),
+    ]
+    .iter()
+    .any(|&l| l != n)
+    {
+        return Err("arena outcomes of uneven columns".into());
+    }
+    let outcomes = (0..n)
+        .map(|i| {
+            let name = planner.get(i as u32).as_string().unwrap_or_default();
+            Ok(arena::Outcome {
+                query: query[i] as usize,
+                map: map[i] as usize,
+                planner: name.parse::<PlannerId>().map_err(|e| e.to_string())?,
+                valid: valid[i] != 0,
+                joint_deg: joint_deg[i],
+                ms: ms[i],
+            })
+        })
+        .collect::<Result<_, String>>()?;
+    Ok(ArenaPart { queries, outcomes })
+}
+
+/// A chart's parts as an array: vertices (latent and joints of each), triangles, boundary,
+/// stats, the warps' count and their nodes.
+fn encode_chart(parts: &ChartParts) -> Array {
+    let vertices: Vec<f64> = parts
+        .harmonic
+        .iter()
+        .zip(&parts.joints)
+        .flat_map(|(z, q)| [z.x, z.y, q.x, q.y])
+        .collect();
+    let triangles: Vec<u32> = parts.triangles.iter().flatten().copied().collect();
+    let warps: Vec<f64> = parts
+        .warps
+        .iter()
+        .flatten()
+        .flat_map(|p| [p.x, p.y])
+        .collect();
+    [
+        Float64Array::from(&vertices[..]).into(),
+        Uint32Array::from(&triangles[..]).into(),
+        Uint32Array::from(&parts.boundary[..]).into(),
+        JsValue::from_str(&serde_json::to_string(&parts.stats).unwrap_or_default()),
+        JsValue::from_f64(parts.warps.len() as f64),
+        Float64Array::from(&warps[..]).into(),
+    ]
+    .iter()
+    .collect()
+}
+
 fn decode_chart(msg: &Array) -> Result<ChartMapped, String> {
+    Ok(ChartMapped {
+        chart: Box::new(decode_chart_parts(&msg.get(4))?),
+        grid: joints_of(&msg.get(5))?,
+        samples: joints_of(&msg.get(6))?,
+    })
+}
+
+fn decode_chart_parts(msg: &JsValue) -> Result<Chart, String> {
+    let msg = msg
+        .dyn_ref::<Array>()
+        .ok_or("chart parts that are not an array")?;
     let vertices = msg
-        .get(4)
+        .get(0)
         .dyn_into::<Float64Array>()
         .map_err(|_| "no vertices")?
         .to_vec();
-    let flat = typed_u32(&msg.get(5))?;
-    let boundary = typed_u32(&msg.get(6))?;
-    let stats: ChartStats = serde_json::from_str(&msg.get(7).as_string().unwrap_or_default())
+    let flat = typed_u32(&msg.get(1))?;
+    let boundary = typed_u32(&msg.get(2))?;
+    let stats: ChartStats = serde_json::from_str(&msg.get(3).as_string().unwrap_or_default())
         .map_err(|e| e.to_string())?;
     let triangles = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-    let count = msg.get(8).as_f64().ok_or("no warp count")? as usize;
-    let grid = joints_of(&msg.get(10))?;
-    let samples = joints_of(&msg.get(11))?;
+    let count = msg.get(4).as_f64().ok_or("no warp count")? as usize;
     let nodes = msg
-        .get(9)
+        .get(5)
         .dyn_into::<Float64Array>()
         .map_err(|_| "no warps")?
         .to_vec();
@@ -672,11 +847,6 @@ fn decode_chart(msg: &Array) -> Result<ChartMapped, String> {
         boundary,
         warps,
         stats,
-    })
-    .map(|chart| ChartMapped {
-        chart: Box::new(chart),
-        grid,
-        samples,
     })
     .map_err(|e| e.to_string())
 }
@@ -707,6 +877,14 @@ fn decode_finished(msg: &Array) -> Result<Finished, String> {
         Some(ADAPTED) => (
             Outcome::Adapted(if ok { decode_adapted(msg) } else { Err(why()) }),
             true,
+        ),
+        Some(tag @ (ARENA | ARENA_PROGRESS)) => (
+            Outcome::Arena(if ok {
+                decode_arena_part(msg)
+            } else {
+                Err(why())
+            }),
+            tag == ARENA,
         ),
         Some(ADAPT_PROGRESS) => (
             Outcome::AdaptProgress {
@@ -750,6 +928,12 @@ fn typed_u8(v: &JsValue) -> Result<Vec<u8>, String> {
         .ok_or_else(|| "not a Uint8Array".into())
 }
 
+fn typed_f64(v: &JsValue) -> Result<Vec<f64>, String> {
+    v.dyn_ref::<Float64Array>()
+        .map(Float64Array::to_vec)
+        .ok_or_else(|| "not a Float64Array".into())
+}
+
 fn typed_u32(v: &JsValue) -> Result<Vec<u32>, String> {
     v.dyn_ref::<Uint32Array>()
         .map(Uint32Array::to_vec)
@@ -776,10 +960,10 @@ pub fn worker_main() {
                 }
                 // Only a bug sends such a job; its ticket fails, said so.
                 Err(why) => {
-                    let kind = if msg.get(0).as_string().as_deref() == Some(ADAPT) {
-                        JobKind::Adapt
-                    } else {
-                        JobKind::Chart
+                    let kind = match msg.get(0).as_string().as_deref() {
+                        Some(ADAPT) => JobKind::Adapt,
+                        Some(ARENA) => JobKind::Arena,
+                        _ => JobKind::Chart,
                     };
                     post(Finished {
                         ticket: msg.get(1).as_f64().unwrap_or(0.0) as u64,

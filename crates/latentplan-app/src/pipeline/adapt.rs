@@ -7,11 +7,10 @@
 use std::sync::Arc;
 
 use super::{Inputs, Pipeline, shipped_map};
-use crate::background::{Finished, Job, Outcome};
+use crate::background::{Finished, Job, Outcome, SceneMap};
 use crate::platform::now_ms;
 use latentplan_core::cspace::TargetPiece;
 use latentplan_core::kinematics::Joints;
-use latentplan_core::latent::LatentMap;
 use latentplan_core::planner::LatentGrid;
 use latentplan_core::refine::Choice;
 
@@ -202,7 +201,7 @@ impl Pipeline {
                 } else {
                     Adaptation::Running { steps, of }
                 };
-                self.show_map_with(Arc::new(map), true, Some(grid));
+                self.show_map_with(SceneMap::Generator(Arc::new(map)), true, Some(grid));
                 true
             }
             Outcome::Adapted(Ok(end)) => {
@@ -216,7 +215,13 @@ impl Pipeline {
                 };
                 let adapted = end.choice.keeps_adapted();
                 match adapted.then(|| end.map.into_map(shipped)) {
-                    Some(Ok(map)) => self.show_map_with(Arc::new(map), true, Some(end.grid)),
+                    Some(Ok(map)) => {
+                        self.show_map_with(
+                            SceneMap::Generator(Arc::new(map)),
+                            true,
+                            Some(end.grid),
+                        );
+                    }
                     Some(Err(why)) => {
                         log::error!("the adapted map could not be read: {why}");
                         self.show_map(shipped_map(Some(shipped)), false);
@@ -235,20 +240,20 @@ impl Pipeline {
                 }
                 false
             }
-            Outcome::Chart(_) => false,
+            Outcome::Chart(_) | Outcome::Arena(_) => false,
         }
     }
 
     /// Makes `map` the scene's map (`adapted`: the adapted one): the grid is mapped again, the
     /// path replanned, the metrics recomputed on later frames.
-    pub(super) fn show_map(&mut self, map: Arc<dyn LatentMap>, adapted: bool) {
+    pub(super) fn show_map(&mut self, map: SceneMap, adapted: bool) {
         self.show_map_with(map, adapted, None);
     }
 
     /// [`Pipeline::show_map`] with the grid's images `grid` where the background mapped them.
     pub(super) fn show_map_with(
         &mut self,
-        map: Arc<dyn LatentMap>,
+        map: SceneMap,
         adapted: bool,
         grid: Option<Vec<Joints>>,
     ) {

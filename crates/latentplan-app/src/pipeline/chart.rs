@@ -12,7 +12,7 @@ use latentplan_core::mask::Mask;
 use serde::{Deserialize, Serialize};
 
 use super::{Inputs, Pipeline, shipped_map};
-use crate::background::{ChartMapped, Finished, Job, Outcome};
+use crate::background::{ChartMapped, Finished, Job, Outcome, SceneMap};
 use crate::platform::now_ms;
 
 /// Which map the scene is planned on.
@@ -206,7 +206,7 @@ impl Pipeline {
                 "steps": chart.stats().millis,
             }),
         );
-        self.show_map_with(Arc::new(*chart), false, Some(grid));
+        self.show_map_with(SceneMap::Chart(Arc::from(chart)), false, Some(grid));
         self.mapped_samples = Some(samples);
         true
     }

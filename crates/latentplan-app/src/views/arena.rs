@@ -1,32 +1,43 @@
 //! The planner arena ([`latentplan_core::arena`]) in the page: N seeded connected queries on
-//! the current scene, every planner of the menu on the shipped map (and on the adapted one
-//! where it is shown), a few jobs a frame so the page stays responsive; a table, box plots of
-//! the joint length relative to grid A*, the table to copy and the outcomes as CSV.
+//! the current scene, every planner of the menu on the shipped map (and on the adapted one or
+//! the chart where it is shown), planned off the UI thread (its own [`Background`]: a second
+//! Web Worker in the browser) so the page keeps its frame rate; a table, box plots of the
+//! joint length relative to grid A*, the table to copy and the outcomes as CSV.
 
 use std::sync::Arc;
 
 use egui::{RichText, Ui};
 use egui_plot::{BoxElem, BoxPlot, BoxSpread, Legend, Plot};
 use latentplan_core::arena::{Arena, DEFAULT_QUERIES, PAGE_MAX_QUERIES, Summary};
-use latentplan_core::latent::LatentMap;
-use latentplan_core::planner::PlanContext;
 
 use super::section::{Header, Open, Section};
+use crate::background::{Background, Finished, Job, Outcome, SceneMap, Waker};
 use crate::doc::{Doc, Level};
 use crate::link::lesson::{Lesson, Panel};
 use crate::platform::{self, now_ms};
 
-/// An arena being run or done, with the contexts it plans on (its own, so that edits of the
-/// scene do not change it half-way).
+/// An arena being run or done.
 struct Run {
-    arena: Arena,
-    contexts: Vec<PlanContext<'static>>,
+    /// Its background job's ticket.
+    ticket: u64,
+    /// The maps' names.
+    maps: Vec<String>,
+    /// Its seed.
+    seed: u64,
+    /// The arena as far as its outcomes have arrived (once its queries have).
+    arena: Option<Arena>,
     /// The scene's C-space and map revisions when it started.
     started_on: (u64, u64),
-    /// Wall time of the frames' arena work (ms).
+    /// Time the background spent on it so far (ms).
     ms: f64,
     /// When it started, and when it finished (ms, [`now_ms`]).
     wall: (f64, Option<f64>),
+}
+
+impl Run {
+    fn done(&self) -> bool {
+        self.wall.1.is_some()
+    }
 }
 
 /// The arena panel.
@@ -36,6 +47,8 @@ pub struct ArenaView {
     run: Option<Run>,
     /// A link asked for a run once the map is ready.
     pub requested: bool,
+    /// Where the arenas run (started with the first).
+    background: Background,
 }
 
 impl Default for ArenaView {
@@ -44,34 +57,39 @@ impl Default for ArenaView {
             n: DEFAULT_QUERIES,
             run: None,
             requested: false,
+            background: Background::new(),
         }
     }
 }
 
 impl ArenaView {
+    /// Calls `waker` whenever the arena's background sends something (set before the first
+    /// run).
+    pub fn set_waker(&mut self, waker: Waker) {
+        self.background.set_waker(waker);
+    }
+
     /// Whether an arena is running.
     pub fn running(&self) -> bool {
-        self.run.as_ref().is_some_and(|r| !r.arena.is_done())
+        self.run.as_ref().is_some_and(|r| !r.done())
     }
 
-    /// A finished arena's queries, wall time from start to end and time spent planning (ms).
+    /// A finished arena's queries, wall time from start to end and the background's time on
+    /// it (ms).
     pub fn finished(&self) -> Option<(usize, f64, f64)> {
         let r = self.run.as_ref()?;
-        Some((r.arena.queries.len(), r.wall.1? - r.wall.0, r.ms))
+        Some((r.arena.as_ref()?.queries.len(), r.wall.1? - r.wall.0, r.ms))
     }
 
-    /// The summary of the current or last arena.
+    /// The summary of the current or last arena (once its queries are drawn).
     pub fn summary(&self) -> Option<Summary> {
-        self.run.as_ref().map(|r| r.arena.summary())
+        self.run.as_ref()?.arena.as_ref().map(Arena::summary)
     }
 
     /// Starts an arena on the scene and maps of `doc` (shipped, and the adapted map or the
-    /// exact chart where shown).
+    /// exact chart where shown): its queries are drawn and planned in the background.
     pub fn start(&mut self, doc: &mut Doc) {
         let pipe = &doc.pipe;
-        let mask = doc.scene().mask();
-        let cspace = pipe.cspace().clone();
-        let mut maps: Vec<(String, Arc<dyn LatentMap>)> = Vec::new();
         // The map shown, by its own name, beside the shipped generator's where it is another.
         let shown = if pipe.chart_shown() {
             Some("chart")
@@ -80,80 +98,106 @@ impl ArenaView {
         } else {
             None
         };
+        let mut maps: Vec<(String, SceneMap)> = Vec::new();
         match shown {
             Some(name) => {
                 if let Some(shipped) = pipe.shipped_scene() {
-                    maps.push(("shipped".into(), Arc::new(shipped.clone())));
+                    maps.push((
+                        "shipped".into(),
+                        SceneMap::Generator(Arc::new(shipped.clone())),
+                    ));
                 }
-                maps.push((name.into(), pipe.map_shared()));
+                maps.push((name.into(), pipe.scene_map().clone()));
             }
-            None => maps.push(("shipped".into(), pipe.map_shared())),
+            None => maps.push(("shipped".into(), pipe.scene_map().clone())),
         }
-        let contexts: Vec<PlanContext<'static>> = maps
-            .iter()
-            .map(|(_, m)| {
-                let mut ctx = PlanContext::new(&mask, m.clone()).with_cspace(cspace.clone());
-                if Arc::ptr_eq(m, &pipe.map_shared())
-                    && let Some(grid) = pipe.grid()
-                {
-                    ctx.set_map(m.clone(), Some(grid.clone()));
-                }
-                ctx
-            })
-            .collect();
-        let names = maps.into_iter().map(|(n, _)| n).collect();
-        let t = now_ms();
-        match Arena::new(&contexts[0], self.n, doc.seed(), names) {
-            Ok(arena) => {
-                crate::console::emit(
-                    "LP_ARENA_START",
-                    serde_json::json!({"queries": arena.queries.len(), "prepare": now_ms() - t}),
-                );
-                self.run = Some(Run {
-                    arena,
-                    contexts,
-                    started_on: (pipe.cspace_rev, pipe.map_rev),
-                    ms: 0.0,
-                    wall: (now_ms(), None),
-                });
-            }
-            Err(e) => doc.notify(Level::Warning, format!("arena: {e}")),
-        }
+        // A run still going is dropped with its job.
+        self.background.cancel();
+        let names = maps.iter().map(|(n, _)| n.clone()).collect();
+        let ticket = self.background.submit(Job::Arena {
+            mask: doc.scene().mask(),
+            maps,
+            queries: self.n,
+            seed: doc.seed(),
+        });
+        crate::console::emit(
+            "LP_ARENA_START",
+            serde_json::json!({"queries": self.n, "off_thread": self.background.off_thread()}),
+        );
+        self.run = Some(Run {
+            ticket,
+            maps: names,
+            seed: doc.seed(),
+            arena: None,
+            started_on: (pipe.cspace_rev, pipe.map_rev),
+            ms: 0.0,
+            wall: (now_ms(), None),
+        });
     }
 
-    /// Runs jobs for about `budget_ms` (one at least) and starts a requested run once the map
-    /// is settled; returns whether more frames have work.
-    pub fn advance(&mut self, doc: &mut Doc, budget_ms: f64) -> bool {
+    /// Stops the arena running; its table goes with it.
+    fn stop(&mut self) {
+        self.background.cancel();
+        self.run = None;
+    }
+
+    /// Takes what the background sent and starts a requested run once the map is settled;
+    /// returns whether the next frame has work (a run started, or one whose results come on
+    /// the UI thread).
+    pub fn advance(&mut self, doc: &mut Doc) -> bool {
         if self.requested && !doc.pipe.pending() && !doc.interacting() {
             self.requested = false;
-            // The queries are drawn in this frame, the planning starts in the next.
             self.start(doc);
-            return self.run.is_some();
+            return true;
         }
-        let Some(run) = &mut self.run else {
-            return self.requested;
-        };
-        if run.arena.is_done() {
+        let mut changed = false;
+        for f in self.background.take() {
+            changed |= self.receive(f, doc);
+        }
+        changed || (self.running() && !self.background.busy_off_thread())
+    }
+
+    /// Takes one message of the run's job.
+    fn receive(&mut self, f: Finished, doc: &mut Doc) -> bool {
+        let Some(run) = self.run.as_mut().filter(|r| r.ticket == f.ticket) else {
             return false;
-        }
-        let t = now_ms();
-        let refs: Vec<&PlanContext<'_>> = run.contexts.iter().collect();
-        let budget = std::time::Duration::from_secs_f64(budget_ms.max(0.0) / 1e3);
-        let done = run.arena.advance(&refs, budget);
-        run.ms += now_ms() - t;
-        if done {
+        };
+        run.ms = f.ms;
+        if f.last {
             run.wall.1 = Some(now_ms());
         }
-        !done
+        let part = match f.outcome {
+            Outcome::Arena(Ok(part)) => part,
+            Outcome::Arena(Err(why)) => {
+                doc.notify(Level::Warning, format!("arena: {why}"));
+                self.run = None;
+                return true;
+            }
+            _ => return false,
+        };
+        let arena = match run.arena.take() {
+            Some(a) => Ok(a),
+            None => Arena::with_queries(part.queries, run.seed, run.maps.clone()),
+        };
+        match arena.and_then(|mut a| a.extend(&part.outcomes).map(|()| a)) {
+            Ok(a) => run.arena = Some(a),
+            Err(e) => {
+                log::error!("the arena's outcomes were not read: {e}");
+                doc.notify(Level::Error, format!("arena: {e}"));
+                self.stop();
+            }
+        }
+        true
     }
 
     /// The panel.
     fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
         ui.weak(
             "Every planner of the menu on seeded random start/goal pairs joined by free space, \
-             on this scene: on the shipped map, and on the adapted one where it is shown. Valid \
-             raw: the planner's own path, no repair. The boxes: joint length over grid A*'s \
-             (quartiles, whiskers within 1.5 box heights).",
+             on this scene: on the shipped map, and on the chart or the adapted map where it is \
+             shown. Valid raw: the planner's own path, no repair. The boxes: joint length over \
+             grid A*'s (quartiles, whiskers within 1.5 box heights). It runs in the background: \
+             the page stays live.",
         );
         let ready = !doc.pipe.pending();
         ui.horizontal(|ui| {
@@ -162,7 +206,7 @@ impl ArenaView {
                 .labelled_by(label.id);
             if self.running() {
                 if ui.button("Stop").clicked() {
-                    self.run = None;
+                    self.stop();
                 }
             } else if ui
                 .add_enabled(ready, egui::Button::new("Run the arena"))
@@ -176,7 +220,10 @@ impl ArenaView {
         let Some(run) = &self.run else {
             return;
         };
-        let a = &run.arena;
+        let Some(a) = &run.arena else {
+            ui.add(egui::ProgressBar::new(0.0).text("drawing the queries…"));
+            return;
+        };
         let done = a.queries_done();
         ui.add(
             egui::ProgressBar::new(done as f32 / a.queries.len().max(1) as f32).text(format!(
