@@ -37,33 +37,67 @@ extern "C" {
     static IMPORT_META: ImportMeta;
 }
 
-/// The worker's script: imports the page's glue, says `hello`, instantiates the module it is
-/// sent first, and hands over to [`worker_main`] (exported by the app's binary as
-/// `latentplan_worker`), replaying to it the jobs that came meanwhile. So the page can send jobs
-/// as soon as it hears `hello`, with no round trip through its own (busy) thread once the module
-/// is instantiated.
-fn worker_script(glue_url: &str) -> String {
-    let glue = serde_json::to_string(glue_url).unwrap_or_else(|_| "\"\"".into());
+/// The worker's script: imports the page's glue, says `hello`, fetches and instantiates the
+/// page's wasm itself (from the browser's cache: the page fetched it), and hands over to
+/// [`worker_main`] (exported by the app's binary as `latentplan_worker`), replaying to it the
+/// jobs that came meanwhile. Where that fails (or `wasm_url` is not known) it asks the page for
+/// its compiled module (`need_module`) and instantiates that. So the worker starts with no
+/// round trip through the page's thread, which eframe's first frames hold for a second or more
+/// on a slow machine, and the page can send jobs as soon as it hears `hello`.
+fn worker_script(glue_url: &str, wasm_url: Option<&str>) -> String {
+    let quote = |s: &str| serde_json::to_string(s).unwrap_or_else(|_| "\"\"".into());
+    let glue = quote(glue_url);
+    let wasm = wasm_url.map_or_else(|| "null".to_owned(), quote);
     format!(
         "import init, {{ latentplan_worker }} from {glue};\n\
          const now = () => performance.timeOrigin + performance.now();\n\
          const loaded = now();\n\
          const early = [];\n\
-         let started = false;\n\
-         self.onmessage = async (event) => {{\n\
-           if (started) {{ early.push(event.data); return; }}\n\
-           started = true;\n\
-           const received = now();\n\
-           try {{\n\
-             await init({{ module_or_path: event.data }});\n\
-             self.postMessage([\"boot\", loaded, received, now()]);\n\
-             latentplan_worker();\n\
-             for (const data of early) self.onmessage(new MessageEvent(\"message\", {{ data }}));\n\
+         let waiting = false;\n\
+         self.onmessage = (event) => {{\n\
+           if (event.data instanceof WebAssembly.Module) {{\n\
+             if (waiting) {{ waiting = false; start(event.data, now()); }}\n\
+             return;\n\
            }}\n\
-           catch (e) {{ self.postMessage([\"failed\", String(e)]); }}\n\
+           early.push(event.data);\n\
          }};\n\
-         self.postMessage([\"hello\"]);\n"
+         const ask = (why) => {{ waiting = true; self.postMessage([\"need_module\", why]); }};\n\
+         async function start(source, received) {{\n\
+           try {{ await init({{ module_or_path: source }}); }}\n\
+           catch (e) {{\n\
+             if (typeof source === \"string\") ask(String(e));\n\
+             else self.postMessage([\"failed\", String(e)]);\n\
+             return;\n\
+           }}\n\
+           self.postMessage([\"boot\", loaded, received, now()]);\n\
+           latentplan_worker();\n\
+           for (const data of early) self.onmessage(new MessageEvent(\"message\", {{ data }}));\n\
+         }}\n\
+         self.postMessage([\"hello\"]);\n\
+         const wasm = {wasm};\n\
+         if (wasm) start(wasm, loaded); else ask(\"the page did not say where its wasm is\");\n"
     )
+}
+
+/// The page's wasm, as Trunk's page preloads it (else named after the glue script, as Trunk
+/// and wasm-bindgen name them: `x.js` beside `x_bg.wasm`).
+fn wasm_url(glue_url: &str) -> Option<String> {
+    let preloaded = web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| {
+            d.query_selector("link[rel=preload][type='application/wasm']")
+                .ok()
+                .flatten()
+        })
+        .and_then(|e| e.get_attribute("href"))
+        // Absolute: the worker's script is a blob, against which nothing resolves.
+        .and_then(|h| web_sys::Url::new_with_base(&h, glue_url).ok())
+        .map(|u| u.href());
+    preloaded.or_else(|| {
+        glue_url
+            .strip_suffix(".js")
+            .map(|stem| format!("{stem}_bg.wasm"))
+    })
 }
 
 /// What the worker's messages and errors left for the UI thread.
@@ -92,8 +126,11 @@ struct Shared {
     queued: Vec<(u64, Job)>,
     /// When the worker was started (ms).
     started: f64,
-    /// When, by the page's clock (ms), the worker's script had run, it had the module, and
-    /// the module was instantiated (the worker's `boot` message).
+    /// The worker asked for the page's module (it could not load the wasm itself).
+    asked_for_module: bool,
+    /// When, by the page's clock (ms), the worker's script had run, it began to instantiate
+    /// the wasm (it had the page's module, where it asked for it), and the module was
+    /// instantiated (the worker's `boot` message).
     boot: [Option<f64>; 3],
     /// Told after each message or error.
     waker: Option<Waker>,
@@ -118,7 +155,8 @@ impl Drop for Live {
 impl Live {
     fn start() -> Result<Live, String> {
         let fail = |e: JsValue| format!("{e:?}");
-        let script = worker_script(&IMPORT_META.with(ImportMeta::url));
+        let glue = IMPORT_META.with(ImportMeta::url);
+        let script = worker_script(&glue, wasm_url(&glue).as_deref());
         let props = web_sys::BlobPropertyBag::new();
         props.set_type("text/javascript");
         let blob = web_sys::Blob::new_with_str_sequence_and_options(
@@ -143,8 +181,11 @@ impl Live {
             Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
                 let waker = {
                     let mut s = shared.borrow_mut();
-                    on_message(&worker, &mut s, &e.data());
-                    s.waker.clone()
+                    // Only results (and failures) ask for a frame: a frame drawn for the
+                    // worker's own start costs this page's thread and the GPU for nothing.
+                    on_message(&worker, &mut s, &e.data())
+                        .then(|| s.waker.clone())
+                        .flatten()
                 };
                 if let Some(wake) = waker {
                     wake();
@@ -172,9 +213,9 @@ impl Live {
         };
         worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
-        // The module goes with `hello` (`on_message`): a message posted to a worker whose
-        // script has not run yet waits for a turn of this thread, which eframe's first frames
-        // hold for most of a second in headless Chromium.
+        // The worker fetches the wasm itself; the page's module goes only where it asks
+        // (`need_module`, in `on_message`): posting a compiled module to a worker waits for
+        // turns of this thread, which eframe's first frames hold for a second or more.
         Ok(Live {
             worker,
             shared,
@@ -184,7 +225,9 @@ impl Live {
     }
 }
 
-fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
+/// Takes one message of the worker; returns whether it brought something for
+/// [`Worker::take`] (a result or a failure).
+fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) -> bool {
     let msg = Array::from(data);
     match msg.get(0).as_string().as_deref() {
         Some("boot") => {
@@ -196,12 +239,20 @@ fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
         Some("hello") => {
             s.accepting = true;
             s.hello = Some(crate::platform::now_ms());
-            if let Err(e) = worker.post_message(&wasm_bindgen::module()) {
-                s.failed = Some(format!("could not send the module to the worker: {e:?}"));
-            }
             s.release_prestart();
             for (ticket, job) in std::mem::take(&mut s.queued) {
                 dispatch(worker, s, ticket, job);
+            }
+        }
+        Some("need_module") => {
+            log::info!(
+                "the background worker could not load the wasm itself ({}); sending it the module",
+                msg.get(1).as_string().unwrap_or_default()
+            );
+            s.asked_for_module = true;
+            if let Err(e) = worker.post_message(&wasm_bindgen::module()) {
+                s.failed = Some(format!("could not send the module to the worker: {e:?}"));
+                return true;
             }
         }
         Some("ready") => {
@@ -218,12 +269,14 @@ fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
                     "module": module,
                     "instantiated": instantiated,
                     "ready": crate::platform::now_ms(),
+                    "module_sent": s.asked_for_module,
                 }),
             );
         }
         Some("failed") => {
             s.failed = Some(msg.get(1).as_string().unwrap_or_default());
             s.release_prestart();
+            return true;
         }
         Some("skip") => {}
         Some(_) => match decode_finished(&msg) {
@@ -232,11 +285,13 @@ fn on_message(worker: &web_sys::Worker, s: &mut Shared, data: &JsValue) {
                     s.pending.retain(|(t, _)| *t != f.ticket);
                 }
                 s.done.push(f);
+                return true;
             }
             Err(why) => log::error!("a message from the background worker was not read: {why}"),
         },
         None => log::error!("a message from the background worker had no tag"),
     }
+    false
 }
 
 impl Shared {
