@@ -78,6 +78,8 @@ for (const [name, options] of [
       slowest: frames.slowest,
       first_ms: frames.first,
     },
+    // What the UI thread's stages cost while it adapts, on the frames that ran them.
+    adapt_stages: line("LP_ADAPT_STAGES"),
     errors: lines.filter((l) => !l.tag && /panicked|error/i.test(l.text)).map((l) => l.text),
   };
   await context.close();

@@ -191,9 +191,9 @@ pub enum Outcome {
         steps: usize,
         /// The map after them.
         map: AdaptedMap,
-        /// Its images of the planner's 128 × 128 latent grid ([`LatentGrid::generate`]), mapped
-        /// here so that the UI thread need not.
-        grid: Vec<Joints>,
+        /// Its images of the planner's 128 × 128 latent grid and their checks, done here so
+        /// that the UI thread need not.
+        grid: MappedGrid,
     },
     /// An adaptation's end, or why it failed.
     Adapted(Result<Adaptation, String>),
@@ -217,9 +217,9 @@ pub struct ArenaPart {
 pub struct ChartMapped {
     /// The chart.
     pub chart: Box<Chart>,
-    /// Its images of the planner's 128 × 128 latent grid, mapped here so that the UI thread
-    /// need not (the inverse through the chart's warps takes 10–13 ms natively).
-    pub grid: Vec<Joints>,
+    /// Its images of the planner's 128 × 128 latent grid and their checks, done here so that
+    /// the UI thread need not (the inverse through the chart's warps takes 10–13 ms natively).
+    pub grid: MappedGrid,
     /// Its images of the 181 × 146 metric samples (the cell centres of the evaluation grid),
     /// mapped here for the same reason.
     pub samples: Vec<Joints>,
@@ -238,15 +238,29 @@ pub struct Adaptation {
     pub choice: Choice,
     /// The adapted map.
     pub map: AdaptedMap,
-    /// Its images of the planner's 128 × 128 latent grid.
-    pub grid: Vec<Joints>,
+    /// Its images of the planner's 128 × 128 latent grid and their checks.
+    pub grid: MappedGrid,
 }
 
-/// The images of the planner's full latent grid under `map`.
-fn grid_images(map: &dyn LatentMap) -> Vec<Joints> {
-    LatentGrid::generate(map, crate::pipeline::FULL)
+/// The planner's full latent grid under a map, mapped and checked off the UI thread.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MappedGrid {
+    /// Each node's configuration ([`LatentGrid::generate`]).
+    pub thetas: Vec<Joints>,
+    /// Whether each collides or is not a number ([`PlanContext::node_collides`]).
+    pub collides: Vec<bool>,
+}
+
+/// The images of the planner's full latent grid under `map`, with their exact check.
+fn grid_images(map: &dyn LatentMap, checker: &CollisionChecker) -> MappedGrid {
+    let thetas = LatentGrid::generate(map, crate::pipeline::FULL)
         .thetas()
-        .to_vec()
+        .to_vec();
+    let collides = thetas
+        .iter()
+        .map(|q| !q.is_finite() || checker.collides(*q))
+        .collect();
+    MappedGrid { thetas, collides }
 }
 
 /// A finished job.
@@ -275,12 +289,13 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
             holds_query,
             steps,
         } => {
+            let checker = CollisionChecker::new(&mask);
             let mut sent = |steps: usize, map: SceneGenerator| {
                 progress(Finished {
                     ticket,
                     outcome: Outcome::AdaptProgress {
                         steps,
-                        grid: grid_images(&map),
+                        grid: grid_images(&map, &checker),
                         map: AdaptedMap::Map(Box::new(map)),
                     },
                     ms: now_ms() - t,
@@ -323,10 +338,11 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
                 points,
                 holds_query,
             };
+            let checker = CollisionChecker::new(&mask);
             Outcome::Chart(
-                Chart::new(&CollisionChecker::new(&mask), &piece)
+                Chart::new(&checker, &piece)
                     .map(|chart| ChartMapped {
-                        grid: grid_images(&chart),
+                        grid: grid_images(&chart, &checker),
                         samples: latentplan_core::metrics::samples(&chart),
                         chart: Box::new(chart),
                     })
@@ -377,18 +393,14 @@ fn adapt(
     let map = refiner.map();
     // The last steps' map, shown while both maps are scored.
     progress(refiner.steps(), map.clone());
-    let choice = Choice::between(
-        shipped,
-        &map,
-        &CollisionChecker::new(mask),
-        refiner.target(),
-    );
+    let checker = CollisionChecker::new(mask);
+    let choice = Choice::between(shipped, &map, &checker, refiner.target());
     Adaptation {
         steps: refiner.steps(),
         refine_ms,
         choose_ms: now_ms() - t,
         choice,
-        grid: grid_images(&map),
+        grid: grid_images(&map, &checker),
         map: AdaptedMap::Map(Box::new(map)),
     }
 }
@@ -583,8 +595,9 @@ mod tests {
         };
         let z = cell_centres(40, 30);
         assert_eq!(there.chart.map(&z), here.map(&z));
-        let grid = LatentGrid::generate(&here, crate::pipeline::FULL);
-        assert_eq!(there.grid, grid.thetas());
+        let ctx = PlanContext::new(&mask, &here);
+        assert_eq!(there.grid.thetas, ctx.latent_grid().thetas());
+        assert_eq!(there.grid.collides, ctx.node_collides());
     }
 
     #[test]

@@ -510,19 +510,25 @@ impl Pipeline {
         self.map_grid_from(n, None);
     }
 
-    /// Maps the `n × n` grid through the map, or takes its images `mapped` where they were
-    /// mapped already (by the background).
-    fn map_grid_from(&mut self, n: usize, mapped: Option<LatentGrid>) {
+    /// Maps the `n × n` grid through the map and checks its nodes, or takes its images and
+    /// their checks `mapped` where they were done already (by the background).
+    fn map_grid_from(&mut self, n: usize, mapped: Option<(LatentGrid, Vec<bool>)>) {
         let t = now_ms();
-        let mapped = mapped.filter(|g| g.n() == n);
+        let mapped = mapped.filter(|(g, _)| g.n() == n);
         self.timings.inference_in_background = mapped.is_some();
-        let grid = mapped.unwrap_or_else(|| LatentGrid::generate(self.map(), n));
+        let (grid, collides) = match mapped {
+            Some((grid, collides)) => (grid, Some(collides)),
+            None => (LatentGrid::generate(self.map(), n), None),
+        };
         let count = grid.len();
         self.timings.inference = now_ms() - t;
         self.timings.inference_count = count;
         self.ctx.set_map(self.map.latent(), Some(grid));
         // Every node's collision, for the views and for replanning.
         let t_nodes = now_ms();
+        if let Some(collides) = collides {
+            self.ctx.set_node_collides(collides);
+        }
         self.ctx.node_collides();
         self.timings.node_checks = now_ms() - t_nodes;
         // What a grid costs a latent: the map and the node's exact check.

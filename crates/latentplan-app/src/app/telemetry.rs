@@ -33,6 +33,10 @@ pub(super) struct Telemetry {
     adapted_logged: bool,
     /// The app's frame times while adaptation runs (logged when it ends).
     adapt_frames: Vec<f64>,
+    /// While adaptation runs, what the UI thread's stages cost on the frames that ran them:
+    /// node checks of an adapted map, plans, metrics (logged when it ends, `LP_ADAPT_STAGES`),
+    /// and the revisions seen last (map, path, samples).
+    adapt_stages: ([Vec<f64>; 3], (u64, u64, u64)),
     /// The app's frame times while the exact chart is built and nothing is dragged (logged
     /// when it is shown).
     chart_frames: Vec<f64>,
@@ -120,6 +124,69 @@ impl LatentPlanApp {
         }
     }
 
+    /// An adaptation's end (`LP_ADAPTED`), its frames (`LP_ADAPT_FRAMES`) and what the UI
+    /// thread's stages cost meanwhile (`LP_ADAPT_STAGES`).
+    fn log_adaptation(&mut self) {
+        let done = match self.doc.pipe.adaptation {
+            Adaptation::Done { steps, ms, choice } => Some((steps, ms, choice.keeps_adapted())),
+            _ => None,
+        };
+        if let (Some((steps, ms, kept)), false) = (done, self.telemetry.adapted_logged) {
+            console::emit(
+                "LP_ADAPTED",
+                json!({
+                    "at": now_ms(),
+                    "steps": steps,
+                    "refine": ms,
+                    "choose": self.doc.pipe.timings.choose,
+                    "kept_adapted": kept,
+                    "frame": self.telemetry.frame_ms,
+                }),
+            );
+        }
+        self.telemetry.adapted_logged = done.is_some();
+        let pipe = &self.doc.pipe;
+        let revs = (pipe.map_rev, pipe.path_rev, pipe.samples_rev);
+        let (stages, seen) = &mut self.telemetry.adapt_stages;
+        if matches!(
+            pipe.adaptation,
+            Adaptation::Running { .. } | Adaptation::Choosing { .. }
+        ) {
+            self.telemetry.adapt_frames.push(self.telemetry.frame_ms);
+            let t = pipe.timings;
+            for (i, (now, before, ms)) in [
+                (revs.0, seen.0, t.node_checks),
+                (revs.1, seen.1, t.plan),
+                (revs.2, seen.2, t.metrics),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                if now != before {
+                    stages[i].push(ms);
+                }
+            }
+        } else {
+            log_times(
+                "LP_ADAPT_FRAMES",
+                "frames",
+                &mut self.telemetry.adapt_frames,
+            );
+            if stages.iter().any(|v| !v.is_empty()) {
+                let [nodes, plan, metrics] = std::mem::take(stages);
+                console::emit(
+                    "LP_ADAPT_STAGES",
+                    json!({
+                        "nodes": times_body("n", nodes),
+                        "plan": times_body("n", plan),
+                        "metrics": times_body("n", metrics),
+                    }),
+                );
+            }
+        }
+        *seen = revs;
+    }
+
     /// Console lines a browser test reads: first frame, readiness, obstacle-edit timings and
     /// where the views are (CSS pixels), so a script can drag things.
     pub(super) fn log_frame(&mut self) {
@@ -147,36 +214,7 @@ impl LatentPlanApp {
                 log_yardstick(&self.doc.pipe);
             }
         }
-        let done = match self.doc.pipe.adaptation {
-            Adaptation::Done { steps, ms, choice } => Some((steps, ms, choice.keeps_adapted())),
-            _ => None,
-        };
-        if let (Some((steps, ms, kept)), false) = (done, self.telemetry.adapted_logged) {
-            console::emit(
-                "LP_ADAPTED",
-                json!({
-                    "at": now_ms(),
-                    "steps": steps,
-                    "refine": ms,
-                    "choose": self.doc.pipe.timings.choose,
-                    "kept_adapted": kept,
-                    "frame": self.telemetry.frame_ms,
-                }),
-            );
-        }
-        self.telemetry.adapted_logged = done.is_some();
-        if matches!(
-            self.doc.pipe.adaptation,
-            Adaptation::Running { .. } | Adaptation::Choosing { .. }
-        ) {
-            self.telemetry.adapt_frames.push(self.telemetry.frame_ms);
-        } else {
-            log_times(
-                "LP_ADAPT_FRAMES",
-                "frames",
-                &mut self.telemetry.adapt_frames,
-            );
-        }
+        self.log_adaptation();
         // The frames while the chart is built off the UI thread, once the edit has ended.
         if self.doc.pipe.chart == ChartState::Waiting && !self.doc.interacting() {
             self.telemetry.chart_frames.push(self.telemetry.frame_ms);

@@ -23,8 +23,8 @@ use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
 
 use super::{
-    Adaptation, AdaptedMap, ArenaPart, ChartMapped, Finished, Job, JobKind, Outcome, SceneMap,
-    Waker, run,
+    Adaptation, AdaptedMap, ArenaPart, ChartMapped, Finished, Job, JobKind, MappedGrid, Outcome,
+    SceneMap, Waker, run,
 };
 
 #[wasm_bindgen]
@@ -682,7 +682,7 @@ fn encode_finished(f: Finished) -> Array {
                 }) => {
                     msg.push(&JsValue::TRUE);
                     msg.push(&encode_chart(&chart.into_parts()));
-                    msg.push(&joints_array(&grid));
+                    msg.push(&grid_array(&grid));
                     msg.push(&joints_array(&samples));
                 }
                 Err(why) => {
@@ -697,7 +697,7 @@ fn encode_finished(f: Finished) -> Array {
                 let msg = head(ADAPT_PROGRESS, f.ticket, f.ms);
                 msg.push(&JsValue::from_f64(steps as f64));
                 msg.push(&Uint8Array::from(&bytes[..]));
-                msg.push(&joints_array(&grid));
+                msg.push(&grid_array(&grid));
                 msg
             }
             // Progress that cannot be sent is skipped; the end says what went wrong.
@@ -709,7 +709,7 @@ fn encode_finished(f: Finished) -> Array {
         Outcome::Adapted(end) => {
             let msg = head(ADAPTED, f.ticket, f.ms);
             let end = end.and_then(|a| {
-                let grid = joints_array(&a.grid);
+                let grid = grid_array(&a.grid);
                 Ok((
                     map_bytes(a.map)?,
                     a.steps,
@@ -855,7 +855,7 @@ fn encode_chart(parts: &ChartParts) -> Array {
 fn decode_chart(msg: &Array) -> Result<ChartMapped, String> {
     Ok(ChartMapped {
         chart: Box::new(decode_chart_parts(&msg.get(4))?),
-        grid: joints_of(&msg.get(5))?,
+        grid: grid_of(&msg.get(5))?,
         samples: joints_of(&msg.get(6))?,
     })
 }
@@ -914,7 +914,7 @@ fn decode_adapted(msg: &Array) -> Result<Adaptation, String> {
         choose_ms: msg.get(7).as_f64().unwrap_or(0.0),
         choice: serde_json::from_str(&msg.get(8).as_string().unwrap_or_default())
             .map_err(|e| e.to_string())?,
-        grid: joints_of(&msg.get(9))?,
+        grid: grid_of(&msg.get(9))?,
     })
 }
 
@@ -945,7 +945,7 @@ fn decode_finished(msg: &Array) -> Result<Finished, String> {
             Outcome::AdaptProgress {
                 steps: msg.get(3).as_f64().ok_or("no steps")? as usize,
                 map: AdaptedMap::Bytes(typed_u8(&msg.get(4))?),
-                grid: joints_of(&msg.get(5))?,
+                grid: grid_of(&msg.get(5))?,
             },
             false,
         ),
@@ -958,6 +958,25 @@ fn decode_finished(msg: &Array) -> Result<Finished, String> {
         off_thread: true,
         last,
     })
+}
+
+/// A mapped grid as `[configurations, collides]` (a Float64Array and a Uint8Array).
+fn grid_array(grid: &MappedGrid) -> Array {
+    let collides: Vec<u8> = grid.collides.iter().map(|&c| u8::from(c)).collect();
+    Array::of2(
+        &joints_array(&grid.thetas),
+        &Uint8Array::from(&collides[..]),
+    )
+}
+
+fn grid_of(v: &JsValue) -> Result<MappedGrid, String> {
+    let a = v.dyn_ref::<Array>().ok_or("a grid that is not an array")?;
+    let thetas = joints_of(&a.get(0))?;
+    let collides: Vec<bool> = typed_u8(&a.get(1))?.into_iter().map(|c| c != 0).collect();
+    if collides.len() != thetas.len() {
+        return Err("a grid's checks and nodes differ in count".into());
+    }
+    Ok(MappedGrid { thetas, collides })
 }
 
 /// Configurations as one Float64Array, θ1 and θ2 of each in turn.

@@ -7,10 +7,9 @@
 use std::sync::Arc;
 
 use super::{Inputs, Pipeline, shipped_map};
-use crate::background::{Finished, Job, Outcome, SceneMap};
+use crate::background::{Finished, Job, MappedGrid, Outcome, SceneMap};
 use crate::platform::now_ms;
 use latentplan_core::cspace::TargetPiece;
-use latentplan_core::kinematics::Joints;
 use latentplan_core::planner::LatentGrid;
 use latentplan_core::refine::Choice;
 
@@ -251,18 +250,15 @@ impl Pipeline {
     }
 
     /// [`Pipeline::show_map`] with the grid's images `grid` where the background mapped them.
-    pub(super) fn show_map_with(
-        &mut self,
-        map: SceneMap,
-        adapted: bool,
-        grid: Option<Vec<Joints>>,
-    ) {
+    pub(super) fn show_map_with(&mut self, map: SceneMap, adapted: bool, grid: Option<MappedGrid>) {
         self.map = map;
         self.adapted_shown = adapted;
         self.samples = None;
         self.mapped_samples = None;
         self.metrics = None;
-        let grid = grid.and_then(|g| LatentGrid::from_thetas(super::FULL, g));
+        let grid = grid.and_then(|g| {
+            LatentGrid::from_thetas(super::FULL, g.thetas).map(|grid| (grid, g.collides))
+        });
         self.map_grid_from(super::FULL, grid);
     }
 }

@@ -132,6 +132,14 @@ impl<'m> PlanContext<'m> {
         }
     }
 
+    /// Takes `collides`, each latent grid node's exact collision as [`PlanContext::node_collides`]
+    /// would find it, worked out elsewhere (another thread with this scene's checker); refused
+    /// (returns false) unless the grid is mapped, not yet checked, and of that many nodes.
+    pub fn set_node_collides(&mut self, collides: Vec<bool>) -> bool {
+        let fits = self.latent.get().is_some_and(|g| g.len() == collides.len());
+        fits && self.node_collides.set(collides).is_ok()
+    }
+
     fn forget_map(&mut self) {
         self.latent = OnceCell::new();
         self.clearance = OnceCell::new();

@@ -34,3 +34,33 @@ fn disk_scene() -> Scene {
     )
     .expect("the test scene should parse")
 }
+
+#[test]
+fn node_checks_done_elsewhere_are_taken_only_where_they_fit() {
+    use crate::planner::PlanContext;
+    let mask = disk_scene().mask();
+    let here = PlanContext::new(&mask, &Leaky).with_grid_size(16);
+    let checks = here.node_collides().to_vec();
+    assert!(
+        checks.iter().any(|&c| c),
+        "the disk is in the way of some nodes"
+    );
+    let mut ctx = PlanContext::new(&mask, &Leaky).with_grid_size(16);
+    assert!(
+        !ctx.set_node_collides(checks.clone()),
+        "refused before the grid is mapped"
+    );
+    let grid = here.latent_grid().clone();
+    ctx.set_map(&Leaky, Some(grid.clone()));
+    assert!(
+        !ctx.set_node_collides(vec![false; 3]),
+        "refused: wrong count"
+    );
+    assert!(ctx.set_node_collides(checks.clone()));
+    assert_eq!(ctx.node_collides(), &checks[..]);
+    assert!(
+        !ctx.set_node_collides(vec![false; checks.len()]),
+        "refused once checked"
+    );
+    assert_eq!(ctx.node_collides(), &checks[..]);
+}
