@@ -210,6 +210,9 @@ fn a_chart_taken_apart_and_made_again_maps_every_latent_the_same() {
     assert_eq!(again.map(&z), before);
     assert_eq!(again.stats(), chart.stats());
     assert!(again.boundary().eq(chart.boundary()));
+    // The parts of a borrowed chart are the same parts.
+    let copied = Chart::from_parts(chart.to_parts()).expect("its own parts");
+    assert_eq!(copied.map(&z), before);
 }
 
 #[test]
