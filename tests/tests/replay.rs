@@ -31,6 +31,14 @@ fn counts_line(h: &H) -> String {
 fn replay_of(planner: PlannerKind) -> H {
     let mut h = open(&scene("one-obstacle"), planner);
     click(&mut h, "▶ Replay the search");
+    // The search is recorded off the UI thread: it opens on the frame after it arrives.
+    for _ in 0..600 {
+        if h.state().doc.replay.is_some() {
+            break;
+        }
+        h.state_mut().doc.wait_for_recording(100.0);
+        h.step();
+    }
     assert!(h.state().doc.replay.is_some(), "the replay opened");
     click(&mut h, "⏸ Pause search");
     click(&mut h, "|◀ Restart");

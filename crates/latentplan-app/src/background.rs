@@ -18,7 +18,9 @@ use latentplan_core::latent::IdentityMap;
 use latentplan_core::latent::LatentMap;
 use latentplan_core::mask::Mask;
 use latentplan_core::model::SceneGenerator;
-use latentplan_core::planner::{LatentGrid, PlanContext};
+use latentplan_core::planner::{
+    self, LatentGrid, PlanContext, PlanError, PlannerId, Request, Trace,
+};
 use latentplan_core::refine::{Choice, RefineConfig, Refiner, Target};
 
 use crate::platform::now_ms;
@@ -119,6 +121,24 @@ pub enum Job {
         /// The seed of the queries and of RRT-Connect.
         seed: u64,
     },
+    /// A planner's first search from `start` to `goal` recorded for a replay
+    /// ([`Trace::recording`]).
+    Record {
+        /// The scene's obstacle mask.
+        mask: Mask,
+        /// The map shown.
+        map: SceneMap,
+        /// Its planner grid, mapped and checked already (else mapped here).
+        grid: Option<MappedGrid>,
+        /// Start.
+        start: Joints,
+        /// Goal.
+        goal: Joints,
+        /// The planner.
+        planner: PlannerId,
+        /// RRT-Connect's seed.
+        seed: u64,
+    },
 }
 
 /// How often an adaptation sends its map so far (ms of refinement; the first comes sooner).
@@ -156,6 +176,8 @@ pub enum JobKind {
     Adapt,
     /// [`Job::Arena`].
     Arena,
+    /// [`Job::Record`].
+    Record,
 }
 
 impl Job {
@@ -165,6 +187,7 @@ impl Job {
             Job::Chart { .. } => JobKind::Chart,
             Job::Adapt { .. } => JobKind::Adapt,
             Job::Arena { .. } => JobKind::Arena,
+            Job::Record { .. } => JobKind::Record,
         }
     }
 }
@@ -176,6 +199,7 @@ impl JobKind {
             JobKind::Chart => Outcome::Chart(Err(why)),
             JobKind::Adapt => Outcome::Adapted(Err(why)),
             JobKind::Arena => Outcome::Arena(Err(why)),
+            JobKind::Record => Outcome::Recorded(Err(why)),
         }
     }
 }
@@ -200,6 +224,8 @@ pub enum Outcome {
     /// A part of an arena (its progress, or with [`Finished::last`] its end), or why it
     /// could not run.
     Arena(Result<ArenaPart, String>),
+    /// A recorded search, or why there is none (the planner's error).
+    Recorded(Result<Trace, String>),
 }
 
 /// What an arena sends: its queries with its first message, then the outcomes planned since
@@ -329,6 +355,26 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
             };
             Outcome::Arena(run_arena(&mask, &maps, queries, seed, &mut sent))
         }
+        Job::Record {
+            mask,
+            map,
+            grid,
+            start,
+            goal,
+            planner,
+            seed,
+        } => {
+            let mut ctx = PlanContext::new(&mask, map.latent());
+            if let Some(grid) = grid
+                && let Some(mapped) = LatentGrid::from_thetas(crate::pipeline::FULL, grid.thetas)
+            {
+                ctx.set_map(map.latent(), Some(mapped));
+                ctx.set_node_collides(grid.collides);
+            }
+            Outcome::Recorded(
+                record_search(&ctx, start, goal, planner, seed).map_err(|e| e.to_string()),
+            )
+        }
         Job::Chart {
             mask,
             points,
@@ -403,6 +449,26 @@ fn adapt(
         grid: grid_images(&map, &checker),
         map: AdaptedMap::Map(Box::new(map)),
     }
+}
+
+/// Records `planner`'s first search from `start` to `goal` on `ctx` (no replanning), for a
+/// replay.
+///
+/// # Errors
+/// The endpoints' errors ([`PlanError`]: out of limits, in collision), or the planner's own.
+pub fn record_search(
+    ctx: &PlanContext<'_>,
+    start: Joints,
+    goal: Joints,
+    planner: PlannerId,
+    seed: u64,
+) -> Result<Trace, PlanError> {
+    planner::check_endpoints(ctx.checker(), start, goal)?;
+    let mut trace = Trace::recording();
+    planner
+        .build(seed)
+        .search_traced(ctx, &Request::new(start, goal), &mut trace)?;
+    Ok(trace)
 }
 
 /// Draws `n` queries on the scene of `mask` and plans them on `maps`, handing the queries and

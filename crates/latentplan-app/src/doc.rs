@@ -106,6 +106,10 @@ pub struct Doc {
     pub replay: Option<Replay>,
     /// A link asked for the replay: it opens once the map is ready.
     replay_requested: bool,
+    /// Where searches are recorded for the replay (started with the first).
+    recorder: crate::background::Background,
+    /// The recording in flight.
+    recording: Option<replay::Recording>,
     /// The mesh cell under the pointer in the previous frame (any view).
     manifold_hover: Option<usize>,
     /// The mesh cell under the pointer this frame.
@@ -149,6 +153,8 @@ impl Doc {
             anim: Animation::default(),
             replay: None,
             replay_requested: false,
+            recorder: crate::background::Background::new(),
+            recording: None,
             manifold_hover: None,
             manifold_hover_next: None,
             colour_by_obstacle: false,

@@ -85,7 +85,8 @@ impl LatentPlanApp {
         let ctx = cc.egui_ctx.clone();
         let waker: crate::background::Waker = std::sync::Arc::new(move || ctx.request_repaint());
         app.doc.pipe.set_background_waker(waker.clone());
-        app.sections.arena.set_waker(waker);
+        app.sections.arena.set_waker(waker.clone());
+        app.doc.set_recorder_waker(waker);
         app.doc.pipe.warm_up_background();
         app
     }

@@ -18,7 +18,7 @@ use latentplan_core::chart::{Chart, ChartParts, ChartStats};
 use latentplan_core::geometry::ROWS;
 use latentplan_core::mask::Mask;
 use latentplan_core::model::SceneGenerator;
-use latentplan_core::planner::PlannerId;
+use latentplan_core::planner::{Counts, PlannerId, Step, Trace, TracePoint};
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
 
@@ -503,6 +503,7 @@ const CHART: &str = "chart";
 const ADAPT: &str = "adapt";
 const ADAPT_PROGRESS: &str = "adapt_progress";
 const ADAPTED: &str = "adapted";
+const RECORD: &str = "record";
 const ARENA: &str = "arena";
 const ARENA_PROGRESS: &str = "arena_progress";
 
@@ -566,6 +567,29 @@ fn encode_job(ticket: u64, job: &Job) -> Result<Array, String> {
             msg.push(&encoded);
             msg.push(&JsValue::from_f64(*queries as f64));
             // A seed is any u64: as a string, which a float would round.
+            msg.push(&JsValue::from_str(&seed.to_string()));
+            msg
+        }
+        Job::Record {
+            mask,
+            map,
+            grid,
+            start,
+            goal,
+            planner,
+            seed,
+        } => {
+            let msg = head(RECORD, ticket, 0.0);
+            let map = encode_map("", map)?;
+            msg.push(&rows(mask));
+            msg.push(&map);
+            msg.push(
+                &grid
+                    .as_ref()
+                    .map_or(JsValue::NULL, |g| grid_array(g).into()),
+            );
+            msg.push(&joints_array(&[*start, *goal]));
+            msg.push(&JsValue::from_str(planner.name()));
             msg.push(&JsValue::from_str(&seed.to_string()));
             msg
         }
@@ -658,6 +682,35 @@ fn decode_job(msg: &Array) -> Result<(u64, Job), String> {
                 .and_then(|s| s.parse().ok())
                 .ok_or("no seed")?,
         },
+        Some(RECORD) => {
+            let ends = joints_of(&msg.get(6))?;
+            let [start, goal] = ends[..] else {
+                return Err("a recording without its two ends".into());
+            };
+            let grid = msg.get(5);
+            Job::Record {
+                mask,
+                map: decode_map(&msg.get(4))?.1,
+                grid: if grid.is_null() {
+                    None
+                } else {
+                    Some(grid_of(&grid)?)
+                },
+                start,
+                goal,
+                planner: msg
+                    .get(7)
+                    .as_string()
+                    .ok_or("no planner")?
+                    .parse::<PlannerId>()
+                    .map_err(|e| e.to_string())?,
+                seed: msg
+                    .get(8)
+                    .as_string()
+                    .and_then(|s| s.parse().ok())
+                    .ok_or("no seed")?,
+            }
+        }
         other => return Err(format!("an unknown job {other:?}")),
     };
     Ok((ticket, job))
@@ -738,6 +791,20 @@ fn encode_finished(f: Finished) -> Array {
             }
             msg
         }
+        Outcome::Recorded(trace) => {
+            let msg = head(RECORD, f.ticket, f.ms);
+            match trace {
+                Ok(trace) => {
+                    msg.push(&JsValue::TRUE);
+                    encode_trace(&msg, &trace);
+                }
+                Err(why) => {
+                    msg.push(&JsValue::FALSE);
+                    msg.push(&JsValue::from_str(&why));
+                }
+            }
+            msg
+        }
         Outcome::Arena(part) => {
             let tag = if f.last { ARENA } else { ARENA_PROGRESS };
             let msg = head(tag, f.ticket, f.ms);
@@ -754,6 +821,78 @@ fn encode_finished(f: Finished) -> Array {
             msg
         }
     }
+}
+
+/// A recorded search after the head: its points (θ1, θ2, z1, z2 each, the latent NaN where
+/// it has none), its steps (kind and three fields each) and its counts.
+fn encode_trace(msg: &Array, trace: &Trace) {
+    let points: Vec<f64> = trace
+        .points()
+        .iter()
+        .flat_map(|p| {
+            let z = p.z.unwrap_or(DVec2::NAN);
+            [p.theta.x, p.theta.y, z.x, z.y]
+        })
+        .collect();
+    let steps: Vec<u32> = trace
+        .steps()
+        .iter()
+        .flat_map(|s| match *s {
+            Step::Expand(p) => [0, p, 0, 0],
+            Step::Reach { from, to } => [1, from, to, 0],
+            Step::Grow { tree, from, to } => [2, from, to, u32::from(tree)],
+            Step::Reject { from, to } => [3, from, to, 0],
+            Step::Check(n) => [4, n, 0, 0],
+        })
+        .collect();
+    let c = trace.counts();
+    let counts = [c.expanded, c.reached, c.grown, c.checks, c.prepared_checks].map(|n| n as f64);
+    msg.push(&Float64Array::from(&points[..]));
+    msg.push(&Uint32Array::from(&steps[..]));
+    msg.push(&Float64Array::from(&counts[..]));
+}
+
+fn decode_trace(msg: &Array) -> Result<Trace, String> {
+    let points = typed_f64(&msg.get(4))?
+        .chunks_exact(4)
+        .map(|p| TracePoint {
+            theta: DVec2::new(p[0], p[1]),
+            z: (!p[2].is_nan()).then(|| DVec2::new(p[2], p[3])),
+        })
+        .collect();
+    let steps = typed_u32(&msg.get(5))?
+        .chunks_exact(4)
+        .map(|s| match s[0] {
+            0 => Ok(Step::Expand(s[1])),
+            1 => Ok(Step::Reach {
+                from: s[1],
+                to: s[2],
+            }),
+            2 => Ok(Step::Grow {
+                tree: u8::try_from(s[3]).map_err(|_| "a tree past 255")?,
+                from: s[1],
+                to: s[2],
+            }),
+            3 => Ok(Step::Reject {
+                from: s[1],
+                to: s[2],
+            }),
+            4 => Ok(Step::Check(s[1])),
+            _ => Err("a step of an unknown kind"),
+        })
+        .collect::<Result<_, _>>()?;
+    let c = typed_f64(&msg.get(6))?;
+    let [expanded, reached, grown, checks, prepared_checks] = c[..] else {
+        return Err("a search's counts of the wrong length".into());
+    };
+    let counts = Counts {
+        expanded: expanded as usize,
+        reached: reached as usize,
+        grown: grown as usize,
+        checks: checks as usize,
+        prepared_checks: prepared_checks as usize,
+    };
+    Trace::from_parts(points, steps, counts).ok_or_else(|| "a step past the search's points".into())
 }
 
 /// An arena's part after the head: queries (start and goal of each), then each outcome's
@@ -933,6 +1072,10 @@ fn decode_finished(msg: &Array) -> Result<Finished, String> {
             Outcome::Adapted(if ok { decode_adapted(msg) } else { Err(why()) }),
             true,
         ),
+        Some(RECORD) => (
+            Outcome::Recorded(if ok { decode_trace(msg) } else { Err(why()) }),
+            true,
+        ),
         Some(tag @ (ARENA | ARENA_PROGRESS)) => (
             Outcome::Arena(if ok {
                 decode_arena_part(msg)
@@ -1037,6 +1180,7 @@ pub fn worker_main() {
                     let kind = match msg.get(0).as_string().as_deref() {
                         Some(ADAPT) => JobKind::Adapt,
                         Some(ARENA) => JobKind::Arena,
+                        Some(RECORD) => JobKind::Record,
                         _ => JobKind::Chart,
                     };
                     post(Finished {

@@ -1,7 +1,7 @@
 //! Replaying a planner's search ([`Replay`]): the recorded [`Trace`], how far it has played,
 //! and the points' states at that step, updated incrementally as it plays.
 
-use latentplan_core::planner::{Counts, PlanError, PointState, Step, Trace};
+use latentplan_core::planner::{Counts, PointState, Step, Trace};
 
 use super::Doc;
 use crate::plan::PlannerKind;
@@ -184,29 +184,73 @@ impl Replay {
     }
 }
 
+/// A search being recorded off the UI thread for the replay.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Recording {
+    /// The recorder's ticket.
+    ticket: u64,
+    /// The path's and the scene's revisions it records.
+    revs: (u64, u64),
+    /// Whether it opens a replay (else it records the open one again).
+    opens: bool,
+}
+
 impl Doc {
     /// Records the current planner's search on the current scene (its first search, without
-    /// replanning) and opens it for replay from the start; a plain message where the endpoints
-    /// cannot be planned.
+    /// replanning) off the UI thread, and opens it for replay from the start once it arrives
+    /// ([`Doc::follow_replay`]); a plain message where the endpoints cannot be planned.
     pub fn start_replay(&mut self) {
-        match self.record_search() {
-            Ok(trace) => {
-                let mut r = Replay::new(trace, self.planner(), self.revs());
-                r.playing = true;
-                self.replay = Some(r);
+        self.record(true);
+    }
+
+    /// Sends the current search to the recorder (`opens`: a new replay, else the open one's
+    /// new recording), or says why it cannot be planned.
+    fn record(&mut self, opens: bool) {
+        self.recorder.cancel();
+        self.recording = None;
+        match self.pipe.record_job(&self.inputs()) {
+            Ok(job) => {
+                let ticket = self.recorder.submit(job);
+                self.recording = Some(Recording {
+                    ticket,
+                    revs: self.revs(),
+                    opens,
+                });
             }
-            Err(e) => {
-                self.replay = None;
-                self.notify(super::Level::Warning, format!("nothing to replay: {e}"));
-            }
+            Err(e) => self.no_replay(&e.to_string(), opens),
+        }
+    }
+
+    fn no_replay(&mut self, why: &str, say: bool) {
+        self.replay = None;
+        if say {
+            self.notify(super::Level::Warning, format!("nothing to replay: {why}"));
         }
     }
 
     /// Closes any open replay and asks for (or withdraws the request for) the replay of the
     /// search, opened once the map has settled ([`Doc::follow_replay`]).
     pub fn request_replay(&mut self, requested: bool) {
+        self.recorder.cancel();
+        self.recording = None;
         self.replay = None;
         self.replay_requested = requested;
+    }
+
+    /// Calls `waker` whenever the recorder sends a search (set before the first replay).
+    pub fn set_recorder_waker(&mut self, waker: crate::background::Waker) {
+        self.recorder.set_waker(waker);
+    }
+
+    /// Whether a search is being recorded for the replay.
+    pub fn recording_replay(&self) -> bool {
+        self.recording.is_some()
+    }
+
+    /// Waits up to `timeout_ms` for the search being recorded (natively; at once in the
+    /// browser): for tests, which run frames back to back.
+    pub fn wait_for_recording(&mut self, timeout_ms: f64) {
+        self.recorder.wait(timeout_ms);
     }
 
     /// The path's and the scene's revisions.
@@ -214,35 +258,59 @@ impl Doc {
         (self.pipe.path_rev, self.pipe.cspace_rev)
     }
 
-    fn record_search(&self) -> Result<Trace, PlanError> {
-        self.pipe.record_search(&self.inputs())
+    /// Takes a recorded search: opens its replay, or becomes the open one's new recording (the
+    /// same share of it shown). Returns whether anything changed.
+    fn take_recording(&mut self) -> bool {
+        let mut changed = false;
+        for f in self.recorder.take() {
+            let Some(rec) = self.recording.filter(|r| r.ticket == f.ticket && f.last) else {
+                continue;
+            };
+            self.recording = None;
+            changed = true;
+            let crate::background::Outcome::Recorded(trace) = f.outcome else {
+                continue;
+            };
+            match trace {
+                Ok(trace) if rec.opens => {
+                    let mut r = Replay::new(trace, self.planner(), rec.revs);
+                    r.playing = true;
+                    self.replay = Some(r);
+                }
+                Ok(trace) => {
+                    if let Some(r) = &self.replay {
+                        let next = r.rerecorded(trace, self.planner(), rec.revs);
+                        self.replay = Some(next);
+                    }
+                }
+                Err(why) => self.no_replay(&why, rec.opens),
+            }
+        }
+        changed
     }
 
     /// Opens the replay a link asked for once the map has settled (adapted, where it adapts),
     /// and keeps an open replay on the path shown: once the map has settled and nothing is
-    /// dragged, a path that changed is recorded again (the same share of it shown). Returns
-    /// whether it was.
+    /// dragged, a path that changed is recorded again (the same share of it shown), off the
+    /// UI thread. Returns whether the next frame has work: a replay opened or recorded again,
+    /// or a recording whose result comes on the UI thread.
     pub fn follow_replay(&mut self) -> bool {
+        let mut changed = self.take_recording();
         let settled = !self.pipe.pending() && !self.interacting;
         if self.replay_requested && settled {
             self.replay_requested = false;
             self.start_replay();
-            return true;
+            changed = true;
+        } else if let Some(r) = &self.replay
+            && r.for_path != self.pipe.path_rev
+            && settled
+            && self.recording.is_none_or(|rec| rec.revs != self.revs())
+        {
+            self.record(false);
+            changed = true;
         }
-        let Some(r) = &self.replay else {
-            return false;
-        };
-        if r.for_path == self.pipe.path_rev || !settled {
-            return false;
-        }
-        match self.record_search() {
-            Ok(trace) => {
-                let next = r.rerecorded(trace, self.planner(), self.revs());
-                self.replay = Some(next);
-            }
-            Err(_) => self.replay = None,
-        }
-        true
+        // Where the recorder runs on this thread, its result is there for the next frame.
+        changed || (self.recording.is_some() && !self.recorder.busy_off_thread())
     }
 
     /// A replay that is open and was recorded on the scene shown: what the views draw (while
@@ -271,6 +339,18 @@ mod tests {
 
     use crate::pipeline::Pipeline;
 
+    /// Runs the doc's replay frames until the search being recorded has arrived.
+    fn recorded(d: &mut Doc) {
+        for _ in 0..600 {
+            if !d.recording_replay() {
+                return;
+            }
+            d.wait_for_recording(100.0);
+            d.follow_replay();
+        }
+        panic!("no recording within a minute");
+    }
+
     fn doc_with(planner: PlannerKind) -> Doc {
         let mut d = Doc::new(Pipeline::new(MapSource::Identity));
         d.open(
@@ -290,6 +370,8 @@ mod tests {
     fn a_replay_steps_node_by_node_and_plays_to_the_end() {
         let mut d = doc_with(PlannerKind::LatentAstar);
         d.start_replay();
+        assert!(d.replay.is_none(), "recorded off the UI thread");
+        recorded(&mut d);
         let r = d.replay.as_mut().expect("a replay");
         assert!(r.playing && r.shown() == 0 && !r.is_empty());
         r.step_nodes(1);
@@ -325,6 +407,7 @@ mod tests {
     fn a_replay_follows_a_changed_path_once_the_drag_ends() {
         let mut d = doc_with(PlannerKind::GridAstar);
         d.start_replay();
+        recorded(&mut d);
         d.replay.as_mut().expect("a replay").pos = 5.0;
         assert!(d.path_hidden());
         let before = d.replay.as_ref().map(|r| r.trace.counts());
@@ -342,6 +425,8 @@ mod tests {
         );
         d.interacting = false;
         assert!(d.follow_replay());
+        assert!(d.recording_replay());
+        recorded(&mut d);
         let r = d.replay_shown().expect("recorded again");
         assert_ne!(Some(r.trace.counts()), before, "a new search");
         assert!(r.counts().prepared_checks > 0);
@@ -354,6 +439,7 @@ mod tests {
         assert!(d.pipe.settle(&inputs, 100));
         assert!(d.replay_shown().is_none());
         assert!(d.follow_replay());
+        recorded(&mut d);
         assert!(d.replay_shown().is_some());
     }
 
@@ -369,6 +455,7 @@ mod tests {
         let inputs = d.inputs();
         assert!(d.pipe.settle(&inputs, 100));
         assert!(d.follow_replay());
+        recorded(&mut d);
         assert!(d.replay.as_ref().is_some_and(|r| r.playing));
         assert!(d.shared().replay);
     }
@@ -383,6 +470,7 @@ mod tests {
         let inputs = d.inputs();
         assert!(d.pipe.settle(&inputs, 100));
         d.start_replay();
+        recorded(&mut d);
         assert!(d.replay.is_none());
         let m = d.messages.last().expect("a message");
         assert!(m.text.starts_with("nothing to replay"), "{}", m.text);

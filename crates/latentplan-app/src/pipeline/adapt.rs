@@ -239,7 +239,7 @@ impl Pipeline {
                 }
                 false
             }
-            Outcome::Chart(_) | Outcome::Arena(_) => false,
+            Outcome::Chart(_) | Outcome::Arena(_) | Outcome::Recorded(_) => false,
         }
     }
 

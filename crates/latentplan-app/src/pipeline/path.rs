@@ -2,7 +2,7 @@
 //! found, where the path first collides, and a recorded search for the replay.
 
 use latentplan_core::kinematics::Joints;
-use latentplan_core::planner::{self, PlanError, Request, Trace, Violation};
+use latentplan_core::planner::{self, PlanError, Trace, Violation};
 
 use super::{Inputs, Pipeline};
 use crate::plan;
@@ -27,15 +27,39 @@ impl Pipeline {
     /// The endpoints' errors ([`PlanError`]: out of limits, in collision), or the planner's
     /// own (no path).
     pub fn record_search(&self, inputs: &Inputs) -> Result<Trace, PlanError> {
-        planner::check_endpoints(self.ctx.checker(), inputs.start, inputs.goal)?;
-        let planner = inputs.planner.planner(inputs.criterion).build(inputs.seed);
-        let mut trace = Trace::recording();
-        planner.search_traced(
+        crate::background::record_search(
             &self.ctx,
-            &Request::new(inputs.start, inputs.goal),
-            &mut trace,
-        )?;
-        Ok(trace)
+            inputs.start,
+            inputs.goal,
+            inputs.planner.planner(inputs.criterion),
+            inputs.seed,
+        )
+    }
+
+    /// The job that records that search off the UI thread: the scene, the map shown and its
+    /// planner grid as mapped and checked here, the endpoints and the planner. The endpoints
+    /// are checked here first, so that an unplannable query gets its message at once.
+    ///
+    /// # Errors
+    /// The endpoints' errors ([`PlanError`]: out of limits, in collision).
+    pub fn record_job(&self, inputs: &Inputs) -> Result<crate::background::Job, PlanError> {
+        planner::check_endpoints(self.ctx.checker(), inputs.start, inputs.goal)?;
+        let grid =
+            self.grid()
+                .filter(|g| g.n() == super::FULL)
+                .map(|g| crate::background::MappedGrid {
+                    thetas: g.thetas().to_vec(),
+                    collides: self.ctx.node_collides().to_vec(),
+                });
+        Ok(crate::background::Job::Record {
+            mask: inputs.mask,
+            map: self.map.clone(),
+            grid,
+            start: inputs.start,
+            goal: inputs.goal,
+            planner: inputs.planner.planner(inputs.criterion),
+            seed: inputs.seed,
+        })
     }
 
     /// Replans and validates if anything changed; places the start and goal in the latent

@@ -170,6 +170,27 @@ impl Trace {
         }
     }
 
+    /// A recorded trace of these points, steps and counts (another [`Trace`]'s, sent from
+    /// elsewhere); `None` where a step names a point past `points`.
+    pub fn from_parts(points: Vec<TracePoint>, steps: Vec<Step>, counts: Counts) -> Option<Trace> {
+        let n = points.len();
+        let fits = |p: u32| (p as usize) < n;
+        let ok = steps.iter().all(|s| match *s {
+            Step::Expand(p) => fits(p),
+            Step::Reach { from, to } | Step::Grow { from, to, .. } | Step::Reject { from, to } => {
+                fits(from) && fits(to)
+            }
+            Step::Check(_) => true,
+        });
+        ok.then(|| Trace {
+            recording: true,
+            points,
+            keys: HashMap::new(),
+            steps,
+            counts,
+        })
+    }
+
     /// Whether steps are recorded.
     pub fn is_recording(&self) -> bool {
         self.recording
@@ -342,6 +363,28 @@ impl Trace {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_trace_made_of_its_parts_replays_the_same_and_bad_parts_are_refused() {
+        let point = TracePoint {
+            theta: DVec2::new(1.0, 2.0),
+            z: None,
+        };
+        let steps = vec![
+            Step::Expand(0),
+            Step::Reach { from: 0, to: 1 },
+            Step::Check(3),
+        ];
+        let t = Trace::from_parts(vec![point; 2], steps.clone(), Counts::default()).expect("fits");
+        assert!(t.is_recording());
+        assert_eq!(t.steps(), &steps[..]);
+        assert_eq!(t.counts_after(3).checks, 3);
+        assert_eq!(
+            t.states_after(2),
+            vec![PointState::Closed, PointState::Open]
+        );
+        assert!(Trace::from_parts(vec![point], steps, Counts::default()).is_none());
+    }
 
     fn at(x: f64) -> impl FnOnce() -> TracePoint {
         move || TracePoint {
