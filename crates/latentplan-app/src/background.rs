@@ -266,6 +266,9 @@ pub struct Adaptation {
     pub map: AdaptedMap,
     /// Its images of the planner's 128 × 128 latent grid and their checks.
     pub grid: MappedGrid,
+    /// The 181 × 146 metric samples' images under the map the choice keeps (the adapted one
+    /// or the shipped one), mapped here so that the UI thread only scores them.
+    pub samples: Vec<Joints>,
 }
 
 /// The planner's full latent grid under a map, mapped and checked off the UI thread.
@@ -441,10 +444,17 @@ fn adapt(
     progress(refiner.steps(), map.clone());
     let checker = CollisionChecker::new(mask);
     let choice = Choice::between(shipped, &map, &checker, refiner.target());
+    let choose_ms = now_ms() - t;
+    let kept: &dyn LatentMap = if choice.keeps_adapted() {
+        &map
+    } else {
+        shipped
+    };
     Adaptation {
         steps: refiner.steps(),
         refine_ms,
-        choose_ms: now_ms() - t,
+        choose_ms,
+        samples: latentplan_core::metrics::samples(kept),
         choice,
         grid: grid_images(&map, &checker),
         map: AdaptedMap::Map(Box::new(map)),
@@ -821,6 +831,13 @@ mod tests {
             panic!("no adaptation: {:?}", last.outcome);
         };
         assert_eq!(end.steps, 4);
+        // The metric samples of the map the choice keeps come with it.
+        let kept = if end.choice.keeps_adapted() {
+            end.map.clone().into_map(&shipped).expect("a map")
+        } else {
+            shipped.clone()
+        };
+        assert_eq!(end.samples, latentplan_core::metrics::samples(&kept));
         let adapted = end.map.into_map(&shipped).expect("a map");
         let z = cell_centres(20, 20);
         assert_ne!(adapted.map(&z), shipped.map(&z), "four steps moved nothing");

@@ -763,17 +763,18 @@ fn encode_finished(f: Finished) -> Array {
             let msg = head(ADAPTED, f.ticket, f.ms);
             let end = end.and_then(|a| {
                 let grid = grid_array(&a.grid);
+                let samples = joints_array(&a.samples);
                 Ok((
                     map_bytes(a.map)?,
                     a.steps,
                     a.refine_ms,
                     a.choose_ms,
                     a.choice,
-                    grid,
+                    (grid, samples),
                 ))
             });
             match end {
-                Ok((bytes, steps, refine_ms, choose_ms, choice, grid)) => {
+                Ok((bytes, steps, refine_ms, choose_ms, choice, (grid, samples))) => {
                     msg.push(&JsValue::TRUE);
                     msg.push(&Uint8Array::from(&bytes[..]));
                     msg.push(&JsValue::from_f64(steps as f64));
@@ -783,6 +784,7 @@ fn encode_finished(f: Finished) -> Array {
                         &serde_json::to_string(&choice).unwrap_or_default(),
                     ));
                     msg.push(&grid);
+                    msg.push(&samples);
                 }
                 Err(why) => {
                     msg.push(&JsValue::FALSE);
@@ -1054,6 +1056,7 @@ fn decode_adapted(msg: &Array) -> Result<Adaptation, String> {
         choice: serde_json::from_str(&msg.get(8).as_string().unwrap_or_default())
             .map_err(|e| e.to_string())?,
         grid: grid_of(&msg.get(9))?,
+        samples: joints_of(&msg.get(10))?,
     })
 }
 

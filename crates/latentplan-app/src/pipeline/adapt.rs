@@ -213,6 +213,7 @@ impl Pipeline {
                     choice: end.choice,
                 };
                 let adapted = end.choice.keeps_adapted();
+                // The samples are the kept map's: shown with it, for the metrics to score.
                 match adapted.then(|| end.map.into_map(shipped)) {
                     Some(Ok(map)) => {
                         self.show_map_with(
@@ -220,12 +221,16 @@ impl Pipeline {
                             true,
                             Some(end.grid),
                         );
+                        self.mapped_samples = Some(end.samples);
                     }
                     Some(Err(why)) => {
                         log::error!("the adapted map could not be read: {why}");
                         self.show_map(shipped_map(Some(shipped)), false);
                     }
-                    None => self.show_map(shipped_map(Some(shipped)), false),
+                    None => {
+                        self.show_map(shipped_map(Some(shipped)), false);
+                        self.mapped_samples = Some(end.samples);
+                    }
                 }
                 true
             }
