@@ -280,16 +280,27 @@ pub struct MappedGrid {
     pub collides: Vec<bool>,
 }
 
+impl MappedGrid {
+    /// `grid`'s images with their checks `collides`.
+    pub fn of(grid: &LatentGrid, collides: &[bool]) -> MappedGrid {
+        MappedGrid {
+            thetas: grid.thetas().to_vec(),
+            collides: collides.to_vec(),
+        }
+    }
+
+    /// The planner's full grid and its checks again; `None` where the images are not a full
+    /// grid's.
+    pub fn into_grid(self) -> Option<(LatentGrid, Vec<bool>)> {
+        LatentGrid::from_thetas(crate::pipeline::FULL, self.thetas).map(|g| (g, self.collides))
+    }
+}
+
 /// The images of the planner's full latent grid under `map`, with their exact check.
 fn grid_images(map: &dyn LatentMap, checker: &CollisionChecker) -> MappedGrid {
-    let thetas = LatentGrid::generate(map, crate::pipeline::FULL)
-        .thetas()
-        .to_vec();
-    let collides = thetas
-        .iter()
-        .map(|q| !q.is_finite() || checker.collides(*q))
-        .collect();
-    MappedGrid { thetas, collides }
+    let grid = LatentGrid::generate(map, crate::pipeline::FULL);
+    let collides = grid.collisions(checker);
+    MappedGrid::of(&grid, &collides)
 }
 
 /// A finished job.
@@ -334,7 +345,7 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
             };
             Outcome::Adapted(Ok(adapt(
                 &shipped,
-                &mask,
+                &checker,
                 points,
                 holds_query,
                 steps,
@@ -368,11 +379,9 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
             seed,
         } => {
             let mut ctx = PlanContext::new(&mask, map.latent());
-            if let Some(grid) = grid
-                && let Some(mapped) = LatentGrid::from_thetas(crate::pipeline::FULL, grid.thetas)
-            {
+            if let Some((mapped, collides)) = grid.and_then(MappedGrid::into_grid) {
                 ctx.set_map(map.latent(), Some(mapped));
-                ctx.set_node_collides(grid.collides);
+                ctx.set_node_collides(collides);
             }
             Outcome::Recorded(
                 record_search(&ctx, start, goal, planner, seed).map_err(|e| e.to_string()),
@@ -413,7 +422,7 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
 /// and once the steps are done, then scores both maps.
 fn adapt(
     shipped: &SceneGenerator,
-    mask: &Mask,
+    checker: &CollisionChecker,
     points: Vec<usize>,
     holds_query: bool,
     steps: usize,
@@ -442,8 +451,7 @@ fn adapt(
     let map = refiner.map();
     // The last steps' map, shown while both maps are scored.
     progress(refiner.steps(), map.clone());
-    let checker = CollisionChecker::new(mask);
-    let choice = Choice::between(shipped, &map, &checker, refiner.target());
+    let choice = Choice::between(shipped, &map, checker, refiner.target());
     let choose_ms = now_ms() - t;
     let kept: &dyn LatentMap = if choice.keeps_adapted() {
         &map
@@ -456,7 +464,7 @@ fn adapt(
         choose_ms,
         samples: latentplan_core::metrics::samples(kept),
         choice,
-        grid: grid_images(&map, &checker),
+        grid: grid_images(&map, checker),
         map: AdaptedMap::Map(Box::new(map)),
     }
 }
@@ -466,7 +474,7 @@ fn adapt(
 ///
 /// # Errors
 /// The endpoints' errors ([`PlanError`]: out of limits, in collision), or the planner's own.
-pub fn record_search(
+fn record_search(
     ctx: &PlanContext<'_>,
     start: Joints,
     goal: Joints,
@@ -768,12 +776,8 @@ mod tests {
 
     #[test]
     fn an_arena_of_no_free_space_says_so() {
-        let mut full = Mask::EMPTY;
-        for r in 0..latentplan_core::mask::ROWS {
-            for c in 0..latentplan_core::mask::COLS {
-                full.set(r, c, true);
-            }
-        }
+        use latentplan_core::mask::{COLS, ROWS};
+        let full = Mask::from_rows([(1 << COLS) - 1; ROWS]);
         let mut bg = Background::new();
         bg.submit(Job::Arena {
             mask: full,

@@ -566,8 +566,7 @@ fn encode_job(ticket: u64, job: &Job) -> Result<Array, String> {
             }
             msg.push(&encoded);
             msg.push(&JsValue::from_f64(*queries as f64));
-            // A seed is any u64: as a string, which a float would round.
-            msg.push(&JsValue::from_str(&seed.to_string()));
+            msg.push(&seed_value(*seed));
             msg
         }
         Job::Record {
@@ -590,10 +589,21 @@ fn encode_job(ticket: u64, job: &Job) -> Result<Array, String> {
             );
             msg.push(&joints_array(&[*start, *goal]));
             msg.push(&JsValue::from_str(planner.name()));
-            msg.push(&JsValue::from_str(&seed.to_string()));
+            msg.push(&seed_value(*seed));
             msg
         }
     })
+}
+
+/// A seed as sent: any u64, as a string (a float would round it).
+fn seed_value(seed: u64) -> JsValue {
+    JsValue::from_str(&seed.to_string())
+}
+
+fn seed_of(v: &JsValue) -> Result<u64, String> {
+    v.as_string()
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| "no seed".into())
 }
 
 /// A map of an arena job: `[name, "identity"]`, `[name, "generator", weights]` or
@@ -676,11 +686,7 @@ fn decode_job(msg: &Array) -> Result<(u64, Job), String> {
                 .map(|m| decode_map(&m))
                 .collect::<Result<_, _>>()?,
             queries: msg.get(5).as_f64().ok_or("no query count")? as usize,
-            seed: msg
-                .get(6)
-                .as_string()
-                .and_then(|s| s.parse().ok())
-                .ok_or("no seed")?,
+            seed: seed_of(&msg.get(6))?,
         },
         Some(RECORD) => {
             let ends = joints_of(&msg.get(6))?;
@@ -704,11 +710,7 @@ fn decode_job(msg: &Array) -> Result<(u64, Job), String> {
                     .ok_or("no planner")?
                     .parse::<PlannerId>()
                     .map_err(|e| e.to_string())?,
-                seed: msg
-                    .get(8)
-                    .as_string()
-                    .and_then(|s| s.parse().ok())
-                    .ok_or("no seed")?,
+                seed: seed_of(&msg.get(8))?,
             }
         }
         other => return Err(format!("an unknown job {other:?}")),
@@ -716,10 +718,10 @@ fn decode_job(msg: &Array) -> Result<(u64, Job), String> {
     Ok((ticket, job))
 }
 
-fn map_bytes(map: AdaptedMap) -> Result<Vec<u8>, String> {
+fn map_bytes(map: &AdaptedMap) -> Result<Vec<u8>, String> {
     match map {
         AdaptedMap::Map(g) => g.to_bytes().map_err(|e| e.to_string()),
-        AdaptedMap::Bytes(b) => Ok(b),
+        AdaptedMap::Bytes(b) => Ok(b.clone()),
     }
 }
 
@@ -727,25 +729,14 @@ fn encode_finished(f: Finished) -> Array {
     match f.outcome {
         Outcome::Chart(chart) => {
             let msg = head(CHART, f.ticket, f.ms);
-            match chart {
-                Ok(ChartMapped {
-                    chart,
-                    grid,
-                    samples,
-                }) => {
-                    msg.push(&JsValue::TRUE);
-                    msg.push(&encode_chart(&chart.into_parts()));
-                    msg.push(&grid_array(&grid));
-                    msg.push(&joints_array(&samples));
-                }
-                Err(why) => {
-                    msg.push(&JsValue::FALSE);
-                    msg.push(&JsValue::from_str(&why));
-                }
-            }
+            push_result(&msg, chart, |msg, c| {
+                msg.push(&encode_chart(&c.chart.into_parts()));
+                msg.push(&grid_array(&c.grid));
+                msg.push(&joints_array(&c.samples));
+            });
             msg
         }
-        Outcome::AdaptProgress { steps, map, grid } => match map_bytes(map) {
+        Outcome::AdaptProgress { steps, map, grid } => match map_bytes(&map) {
             Ok(bytes) => {
                 let msg = head(ADAPT_PROGRESS, f.ticket, f.ms);
                 msg.push(&JsValue::from_f64(steps as f64));
@@ -761,66 +752,45 @@ fn encode_finished(f: Finished) -> Array {
         },
         Outcome::Adapted(end) => {
             let msg = head(ADAPTED, f.ticket, f.ms);
-            let end = end.and_then(|a| {
-                let grid = grid_array(&a.grid);
-                let samples = joints_array(&a.samples);
-                Ok((
-                    map_bytes(a.map)?,
-                    a.steps,
-                    a.refine_ms,
-                    a.choose_ms,
-                    a.choice,
-                    (grid, samples),
-                ))
+            // The weights first: where they cannot be read, the end says so.
+            let end = end.and_then(|a| Ok((map_bytes(&a.map)?, a)));
+            push_result(&msg, end, |msg, (bytes, a)| {
+                msg.push(&Uint8Array::from(&bytes[..]));
+                msg.push(&JsValue::from_f64(a.steps as f64));
+                msg.push(&JsValue::from_f64(a.refine_ms));
+                msg.push(&JsValue::from_f64(a.choose_ms));
+                msg.push(&JsValue::from_str(
+                    &serde_json::to_string(&a.choice).unwrap_or_default(),
+                ));
+                msg.push(&grid_array(&a.grid));
+                msg.push(&joints_array(&a.samples));
             });
-            match end {
-                Ok((bytes, steps, refine_ms, choose_ms, choice, (grid, samples))) => {
-                    msg.push(&JsValue::TRUE);
-                    msg.push(&Uint8Array::from(&bytes[..]));
-                    msg.push(&JsValue::from_f64(steps as f64));
-                    msg.push(&JsValue::from_f64(refine_ms));
-                    msg.push(&JsValue::from_f64(choose_ms));
-                    msg.push(&JsValue::from_str(
-                        &serde_json::to_string(&choice).unwrap_or_default(),
-                    ));
-                    msg.push(&grid);
-                    msg.push(&samples);
-                }
-                Err(why) => {
-                    msg.push(&JsValue::FALSE);
-                    msg.push(&JsValue::from_str(&why));
-                }
-            }
             msg
         }
         Outcome::Recorded(trace) => {
             let msg = head(RECORD, f.ticket, f.ms);
-            match trace {
-                Ok(trace) => {
-                    msg.push(&JsValue::TRUE);
-                    encode_trace(&msg, &trace);
-                }
-                Err(why) => {
-                    msg.push(&JsValue::FALSE);
-                    msg.push(&JsValue::from_str(&why));
-                }
-            }
+            push_result(&msg, trace, |msg, trace| encode_trace(msg, &trace));
             msg
         }
         Outcome::Arena(part) => {
             let tag = if f.last { ARENA } else { ARENA_PROGRESS };
             let msg = head(tag, f.ticket, f.ms);
-            match part {
-                Ok(part) => {
-                    msg.push(&JsValue::TRUE);
-                    encode_arena_part(&msg, &part);
-                }
-                Err(why) => {
-                    msg.push(&JsValue::FALSE);
-                    msg.push(&JsValue::from_str(&why));
-                }
-            }
+            push_result(&msg, part, |msg, part| encode_arena_part(msg, &part));
             msg
+        }
+    }
+}
+
+/// A result after the head: `true` and what `ok` pushes of its value, or `false` and why.
+fn push_result<T>(msg: &Array, result: Result<T, String>, ok: impl FnOnce(&Array, T)) {
+    match result {
+        Ok(value) => {
+            msg.push(&JsValue::TRUE);
+            ok(msg, value);
+        }
+        Err(why) => {
+            msg.push(&JsValue::FALSE);
+            msg.push(&JsValue::from_str(&why));
         }
     }
 }
@@ -900,12 +870,8 @@ fn decode_trace(msg: &Array) -> Result<Trace, String> {
 /// An arena's part after the head: queries (start and goal of each), then each outcome's
 /// query, map, planner, validity, joint length and time, column by column.
 fn encode_arena_part(msg: &Array, part: &ArenaPart) {
-    let queries: Vec<f64> = part
-        .queries
-        .iter()
-        .flat_map(|(a, b)| [a.x, a.y, b.x, b.y])
-        .collect();
-    msg.push(&Float64Array::from(&queries[..]));
+    let ends: Vec<DVec2> = part.queries.iter().flat_map(|&(a, b)| [a, b]).collect();
+    msg.push(&joints_array(&ends));
     let o = &part.outcomes;
     let column_u32 = |f: &dyn Fn(&arena::Outcome) -> u32| -> Uint32Array {
         Uint32Array::from(&o.iter().map(f).collect::<Vec<_>>()[..])
@@ -926,9 +892,9 @@ fn encode_arena_part(msg: &Array, part: &ArenaPart) {
 }
 
 fn decode_arena_part(msg: &Array) -> Result<ArenaPart, String> {
-    let queries = typed_f64(&msg.get(4))?
-        .chunks_exact(4)
-        .map(|q| (DVec2::new(q[0], q[1]), DVec2::new(q[2], q[3])))
+    let queries = joints_of(&msg.get(4))?
+        .chunks_exact(2)
+        .map(|q| (q[0], q[1]))
         .collect();
     let query = typed_u32(&msg.get(5))?;
     let map = typed_u32(&msg.get(6))?;

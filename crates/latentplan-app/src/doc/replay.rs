@@ -206,8 +206,7 @@ impl Doc {
     /// Sends the current search to the recorder (`opens`: a new replay, else the open one's
     /// new recording), or says why it cannot be planned.
     fn record(&mut self, opens: bool) {
-        self.recorder.cancel();
-        self.recording = None;
+        self.drop_recording();
         match self.pipe.record_job(&self.inputs()) {
             Ok(job) => {
                 let ticket = self.recorder.submit(job);
@@ -221,6 +220,12 @@ impl Doc {
         }
     }
 
+    /// Forgets the recording in flight: its search never arrives.
+    fn drop_recording(&mut self) {
+        self.recorder.cancel();
+        self.recording = None;
+    }
+
     fn no_replay(&mut self, why: &str, say: bool) {
         self.replay = None;
         if say {
@@ -231,8 +236,7 @@ impl Doc {
     /// Closes any open replay and asks for (or withdraws the request for) the replay of the
     /// search, opened once the map has settled ([`Doc::follow_replay`]).
     pub fn request_replay(&mut self, requested: bool) {
-        self.recorder.cancel();
-        self.recording = None;
+        self.drop_recording();
         self.replay = None;
         self.replay_requested = requested;
     }

@@ -10,7 +10,6 @@ use super::{Inputs, Pipeline, shipped_map};
 use crate::background::{Finished, Job, MappedGrid, Outcome, SceneMap};
 use crate::platform::now_ms;
 use latentplan_core::cspace::TargetPiece;
-use latentplan_core::planner::LatentGrid;
 use latentplan_core::refine::Choice;
 
 /// How far the map's adaptation to the scene got.
@@ -261,9 +260,6 @@ impl Pipeline {
         self.samples = None;
         self.mapped_samples = None;
         self.metrics = None;
-        let grid = grid.and_then(|g| {
-            LatentGrid::from_thetas(super::FULL, g.thetas).map(|grid| (grid, g.collides))
-        });
-        self.map_grid_from(super::FULL, grid);
+        self.map_grid_from(super::FULL, grid.and_then(MappedGrid::into_grid));
     }
 }

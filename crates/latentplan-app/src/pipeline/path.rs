@@ -2,7 +2,7 @@
 //! found, where the path first collides, and a recorded search for the replay.
 
 use latentplan_core::kinematics::Joints;
-use latentplan_core::planner::{self, PlanError, Trace, Violation};
+use latentplan_core::planner::{self, PlanError, Violation};
 
 use super::{Inputs, Pipeline};
 use crate::plan;
@@ -20,23 +20,8 @@ pub struct Collision {
 }
 
 impl Pipeline {
-    /// Records the search `inputs`' planner makes on the current scene and map (its first
-    /// search, no replanning), for a replay.
-    ///
-    /// # Errors
-    /// The endpoints' errors ([`PlanError`]: out of limits, in collision), or the planner's
-    /// own (no path).
-    pub fn record_search(&self, inputs: &Inputs) -> Result<Trace, PlanError> {
-        crate::background::record_search(
-            &self.ctx,
-            inputs.start,
-            inputs.goal,
-            inputs.planner.planner(inputs.criterion),
-            inputs.seed,
-        )
-    }
-
-    /// The job that records that search off the UI thread: the scene, the map shown and its
+    /// The job that records the search `inputs`' planner makes on the current scene and map
+    /// (its first search, no replanning) off the UI thread, for a replay: the scene, the map shown and its
     /// planner grid as mapped and checked here, the endpoints and the planner. The endpoints
     /// are checked here first, so that an unplannable query gets its message at once.
     ///
@@ -44,13 +29,10 @@ impl Pipeline {
     /// The endpoints' errors ([`PlanError`]: out of limits, in collision).
     pub fn record_job(&self, inputs: &Inputs) -> Result<crate::background::Job, PlanError> {
         planner::check_endpoints(self.ctx.checker(), inputs.start, inputs.goal)?;
-        let grid =
-            self.grid()
-                .filter(|g| g.n() == super::FULL)
-                .map(|g| crate::background::MappedGrid {
-                    thetas: g.thetas().to_vec(),
-                    collides: self.ctx.node_collides().to_vec(),
-                });
+        let grid = self
+            .grid()
+            .filter(|g| g.n() == super::FULL)
+            .map(|g| crate::background::MappedGrid::of(g, self.ctx.node_collides()));
         Ok(crate::background::Job::Record {
             mask: inputs.mask,
             map: self.map.clone(),

@@ -184,13 +184,8 @@ impl<'m> PlanContext<'m> {
     /// Whether each node's generated configuration collides or is not a number (all nodes
     /// checked on first use).
     pub fn node_collides(&self) -> &[bool] {
-        self.node_collides.get_or_init(|| {
-            self.latent_grid()
-                .thetas()
-                .iter()
-                .map(|q| !q.is_finite() || self.checker.collides(*q))
-                .collect()
-        })
+        self.node_collides
+            .get_or_init(|| self.latent_grid().collisions(&self.checker))
     }
 
     /// The true C-space on the 1° evaluation grid (computed on first use).

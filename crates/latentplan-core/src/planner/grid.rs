@@ -2,6 +2,7 @@
 
 use glam::DVec2;
 
+use crate::collision::CollisionChecker;
 use crate::kinematics::Joints;
 use crate::latent::LatentMap;
 
@@ -86,6 +87,15 @@ impl LatentGrid {
     /// All generated configurations, node order.
     pub fn thetas(&self) -> &[Joints] {
         &self.theta
+    }
+
+    /// Whether each node's configuration collides or is not a number, by `checker`'s exact
+    /// check.
+    pub fn collisions(&self, checker: &CollisionChecker) -> Vec<bool> {
+        self.theta
+            .iter()
+            .map(|q| !q.is_finite() || checker.collides(*q))
+            .collect()
     }
 
     /// The up to 8 neighbours of node `k`.
