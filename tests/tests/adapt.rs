@@ -75,3 +75,53 @@ fn the_map_adapts_to_a_wild_scene_and_the_toggle_shows_the_shipped_one() {
         "the latent view should look different: {changed} pixels changed"
     );
 }
+
+#[test]
+fn the_gallerys_first_entry_shows_the_adapted_maps_membrane_beside_the_chart() {
+    let mut h = open_state(AppState::default(), WINDOW);
+    h.get_by_label_contains("Gallery").click();
+    settle(&mut h);
+    h.get_by_label("Why the map covers every obstacle")
+        .scroll_to_me();
+    h.run();
+    h.get_by_label("Why the map covers every obstacle").click();
+    // The scene is the one shown already: adaptation starts a frame after the options change.
+    for _ in 0..3 {
+        settle(&mut h);
+    }
+    let pipe = &h.state().doc.pipe;
+    assert!(
+        matches!(pipe.adaptation, Adaptation::Done { .. }),
+        "{:?}",
+        pipe.adaptation
+    );
+    let generator = pipe.metrics.expect("metrics once settled");
+    // The adapted map's border is still the joint box's: latents stay over the obstacles.
+    assert!(generator.sample_precision < 1.0, "{generator:?}");
+    let kept = if pipe.adapted_shown() {
+        "adapted"
+    } else {
+        "shipped"
+    };
+    let said = format!(
+        "{:.2} % under the generator's map ({kept})",
+        100.0 * (1.0 - generator.sample_precision)
+    );
+    assert!(h.query_by_label_contains(&said).is_some(), "{said}");
+    dump(&frame(&mut h), "gallery-cover-generator");
+
+    h.get_by_label("The exact chart").scroll_to_me();
+    h.run();
+    h.get_by_label("The exact chart").click();
+    settle(&mut h);
+    assert!(h.state().doc.pipe.chart_shown());
+    assert!(
+        h.query_by_label_contains("0.00 % under the exact chart")
+            .is_some()
+    );
+    assert!(
+        h.query_by_label_contains(&said).is_some(),
+        "the generator's figure is kept"
+    );
+    dump(&frame(&mut h), "gallery-cover-chart");
+}

@@ -1,5 +1,7 @@
 //! The failure gallery: built-in scenes of the wild family where the shipped generator fails,
-//! one click each; the metrics then show the shipped map scored and adapted to the scene.
+//! one click each; the metrics then show the shipped map scored and adapted to the scene. Its
+//! first entry is the failure no training removes: the generator's map covers every obstacle,
+//! shown beside the exact chart that does not.
 
 use egui::{RichText, Ui};
 use latentplan_core::Scene;
@@ -8,7 +10,7 @@ use latentplan_core::wild::{self, WildKind};
 use super::section::{Header, Open, Section};
 use crate::doc::{Doc, Level};
 use crate::link::lesson::{Lesson, Panel};
-use crate::pipeline::Adaptation;
+use crate::pipeline::{Adaptation, MapChoice};
 
 /// The seed of the wild scenes the gallery shows (the one `examples/wild/` was written with).
 const SEED: u64 = 2020;
@@ -16,6 +18,27 @@ const SEED: u64 = 2020;
 /// Wild scenes of seed 2020 on which `latentplan bench adapt` measured the shipped map at its
 /// worst (coverage of the free piece or free latent edges near zero), one per kind.
 const ENTRIES: [usize; 5] = [2, 25, 24, 28, 16];
+
+/// The first entry's title.
+const COVER_TITLE: &str = "Why the map covers every obstacle";
+
+/// The first entry's caption.
+const COVER_CAPTION: &str = "The generator's output squash keeps the latent square's border on \
+    the joint box's border, so its map runs once around the box and covers every point inside \
+    it, each C-space obstacle included: tick \"mesh\" in the joint view and the mesh spans \
+    the obstacles. Adapting to the scene thins that cover into a membrane; it cannot remove \
+    it. Yet every C-space obstacle of this arm reaches the box's border, so each free piece \
+    is a disk with no hole, and a chart of it exists: the square's border laid along the \
+    piece's own boundary. Switch to it and compare.";
+
+/// An entry of the gallery.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Entry {
+    /// The landing scene, the generator adapted to it, beside the exact chart.
+    Cover,
+    /// A wild scene of seed [`SEED`] (its index).
+    Wild(usize),
+}
 
 /// What goes wrong on a scene of `kind`, in a learner's words.
 fn caption(kind: WildKind) -> &'static str {
@@ -64,7 +87,11 @@ pub fn failure_scene() -> Option<Scene> {
 #[derive(Debug, Default)]
 pub struct GalleryView {
     /// The entry last loaded and the scene it loaded (to tell whether it is still shown).
-    loaded: Option<(usize, Scene)>,
+    loaded: Option<(Entry, Scene)>,
+    /// On the first entry's scene: the share of the latent samples over an obstacle last
+    /// measured under the generator's settled map (and whether it was the adapted one), and
+    /// under the chart.
+    over: (Option<(f64, bool)>, Option<f64>),
 }
 
 impl GalleryView {
@@ -72,21 +99,32 @@ impl GalleryView {
     /// planning, and turns adaptation on.
     fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
         ui.weak(
-            "Scenes unlike the training set, where the shipped map fails. Load one and watch \
-             the latent view and the metrics: the shipped map is scored first, then adapted to \
-             the scene. Untick \"Adapt to this scene\" to see the shipped map again.",
+            "The first entry is the failure no training removes. The others are scenes unlike \
+             the training set, where the shipped map fails. Load one and watch the latent view \
+             and the metrics: the shipped map is scored first, then adapted to the scene. \
+             Untick \"Adapt to this scene\" to see the shipped map again.",
         );
         let shown = self
             .loaded
             .as_ref()
             .filter(|(_, scene)| *scene == doc.full_scene())
-            .map(|(i, _)| *i);
+            .map(|(e, _)| *e);
+        if ui
+            .selectable_label(shown == Some(Entry::Cover), RichText::new(COVER_TITLE))
+            .on_hover_text(COVER_CAPTION)
+            .clicked()
+        {
+            self.load(Entry::Cover, doc);
+        }
+        if shown == Some(Entry::Cover) {
+            self.cover_ui(ui, doc);
+        }
         for index in ENTRIES {
             let kind = WildKind::of(index);
             ui.horizontal_wrapped(|ui| {
                 let label = RichText::new(title(kind));
                 let clicked = ui
-                    .selectable_label(shown == Some(index), label)
+                    .selectable_label(shown == Some(Entry::Wild(index)), label)
                     .on_hover_text(format!(
                         "{} (wild scene {} of seed {SEED}: examples/wild/{})",
                         caption(kind),
@@ -95,10 +133,10 @@ impl GalleryView {
                     ))
                     .clicked();
                 if clicked {
-                    self.load(index, doc);
+                    self.load(Entry::Wild(index), doc);
                 }
             });
-            if shown == Some(index) {
+            if shown == Some(Entry::Wild(index)) {
                 ui.label(caption(kind));
                 if let Adaptation::Done { choice, .. } = doc.pipe.adaptation {
                     let (s, a) = (choice.shipped, choice.adapted);
@@ -115,30 +153,84 @@ impl GalleryView {
         }
     }
 
-    fn load(&mut self, index: usize, doc: &mut Doc) {
-        match wild::with_query(wild::scene(SEED, index), SEED) {
-            Some(scene) => {
-                doc.load(scene);
-                // The gallery shows where the generator's map fails, and what adapting does.
-                *doc.options_mut() = crate::doc::Options {
-                    map: crate::pipeline::MapChoice::Generator,
-                    adapt: true,
-                    ..doc.options()
-                };
-                self.loaded = Some((index, doc.full_scene()));
-                doc.notify(
-                    Level::Info,
-                    format!(
-                        "loaded the gallery scene \"{}\"",
-                        title(WildKind::of(index))
-                    ),
-                );
+    /// The first entry, shown: its caption, the two maps to switch between, and the share of
+    /// latents each leaves over an obstacle, as measured here.
+    fn cover_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
+        ui.label(COVER_CAPTION);
+        self.note_cover(doc);
+        ui.horizontal_wrapped(|ui| {
+            let map = doc.options().map;
+            for (choice, label) in [
+                (MapChoice::Generator, "The generator's map"),
+                (MapChoice::Chart, "The exact chart"),
+            ] {
+                if ui.selectable_label(map == choice, label).clicked() && map != choice {
+                    doc.options_mut().map = choice;
+                }
             }
-            None => doc.notify(
-                Level::Error,
-                format!("gallery scene {index} has no connected start and goal"),
+        });
+        let generator = match self.over.0 {
+            Some((share, adapted)) => format!(
+                "{:.2} % under the generator's map ({})",
+                100.0 * share,
+                if adapted { "adapted" } else { "shipped" }
             ),
+            None => match doc.pipe.adaptation {
+                Adaptation::Running { .. } => "the generator's map is adapting".to_owned(),
+                _ => "the generator's map not measured yet".to_owned(),
+            },
+        };
+        let chart = self.over.1.map_or_else(
+            || "the chart not measured yet".to_owned(),
+            |share| format!("{:.2} % under the exact chart", 100.0 * share),
+        );
+        ui.weak(format!(
+            "Latent samples over an obstacle (of 26,426, exact check): {generator}; {chart}."
+        ));
+    }
+
+    /// Keeps the share of latent samples over an obstacle under the map shown, once its
+    /// metrics are in: the generator's only once it has settled (adapted, or kept shipped).
+    fn note_cover(&mut self, doc: &Doc) {
+        let pipe = &doc.pipe;
+        let Some(m) = &pipe.metrics else {
+            return;
+        };
+        let share = 1.0 - m.sample_precision;
+        if pipe.chart_shown() {
+            self.over.1 = Some(share);
+        } else if doc.options().map == MapChoice::Generator
+            && matches!(pipe.adaptation, Adaptation::Done { .. } | Adaptation::Off)
+        {
+            self.over.0 = Some((share, pipe.adapted_shown()));
         }
+    }
+
+    fn load(&mut self, entry: Entry, doc: &mut Doc) {
+        let (scene, name) = match entry {
+            Entry::Cover => (Some(crate::doc::default_scene()), COVER_TITLE),
+            Entry::Wild(index) => (
+                wild::with_query(wild::scene(SEED, index), SEED),
+                title(WildKind::of(index)),
+            ),
+        };
+        let Some(scene) = scene else {
+            doc.notify(
+                Level::Error,
+                format!("gallery scene \"{name}\" has no connected start and goal"),
+            );
+            return;
+        };
+        doc.load(scene);
+        // The gallery shows where the generator's map fails, and what adapting does.
+        *doc.options_mut() = crate::doc::Options {
+            map: MapChoice::Generator,
+            adapt: true,
+            ..doc.options()
+        };
+        self.loaded = Some((entry, doc.full_scene()));
+        self.over = (None, None);
+        doc.notify(Level::Info, format!("loaded the gallery scene \"{name}\""));
     }
 }
 
@@ -172,13 +264,48 @@ mod tests {
         doc.options_mut().adapt = false;
         let mut gallery = GalleryView::default();
         for index in ENTRIES {
-            gallery.load(index, &mut doc);
+            gallery.load(Entry::Wild(index), &mut doc);
             let scene = doc.full_scene();
             assert_eq!(scene.obstacles, wild::scene(SEED, index).obstacles);
             assert!(scene.start.is_some() && scene.goal.is_some());
             assert!(doc.options().adapt, "loading turns adaptation on");
-            assert_eq!(gallery.loaded.as_ref().map(|(i, _)| *i), Some(index));
+            assert_eq!(
+                gallery.loaded.as_ref().map(|(e, _)| *e),
+                Some(Entry::Wild(index))
+            );
         }
+        gallery.load(Entry::Cover, &mut doc);
+        assert_eq!(doc.full_scene(), crate::doc::default_scene());
+        assert_eq!(doc.options().map, MapChoice::Generator);
         assert!(doc.messages().iter().all(|m| m.level == Level::Info));
+    }
+
+    #[test]
+    fn the_cover_entry_measures_latents_over_obstacles_under_both_maps() {
+        let (source, failed) = crate::mapping_source();
+        assert!(failed.is_none(), "the shipped weights load");
+        let mut doc = Doc::new(crate::pipeline::Pipeline::new(source));
+        let mut gallery = GalleryView::default();
+        gallery.load(Entry::Cover, &mut doc);
+        // The shipped map, unadapted (adapting is another test's business, and slow here).
+        doc.options_mut().adapt = false;
+        let inputs = doc.inputs();
+        assert!(doc.pipe.settle(&inputs, 100));
+        gallery.note_cover(&doc);
+        let (share, adapted) = gallery.over.0.expect("the generator's map measured");
+        // Its border is the joint box's: some latents must lie over the obstacles.
+        assert!(share > 0.0 && !adapted, "{share}");
+        assert_eq!(gallery.over.1, None);
+        doc.options_mut().map = MapChoice::Chart;
+        let inputs = doc.inputs();
+        assert!(doc.pipe.settle(&inputs, 100));
+        assert!(doc.pipe.chart_shown());
+        gallery.note_cover(&doc);
+        assert_eq!(
+            gallery.over.1,
+            Some(0.0),
+            "no latent of the chart over an obstacle"
+        );
+        assert_eq!(gallery.over.0, Some((share, false)), "the generator's kept");
     }
 }
