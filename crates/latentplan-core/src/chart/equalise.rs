@@ -302,8 +302,8 @@ impl Incidence {
 /// would otherwise straddle an obstacle's tip. Measured on the wild scenes of seed 7 (the
 /// planner graph's edges whose joint segment collides, summed, and the mean coverage): every
 /// round whole 1,940 edges at 0.872, held back 84 at 0.853, no equalisation 93 at 0.827.
-/// `upright` says which triangles of `z` are not turned over already. `None` where holding
-/// takes more than [`HOLD_ROUNDS`].
+/// `upright` says which triangles of `z` are not turned over already. Returns the warp and
+/// `z` moved by it; `None` where holding takes more than [`HOLD_ROUNDS`].
 ///
 /// After the first try only what the held nodes touch is redone: a vertex's image depends on
 /// the four nodes of its cell alone, so the vertices of the cells around a changed node move,
@@ -315,8 +315,10 @@ fn held_warp(
     z: &[DVec2],
     triangles: &[[u32; 3]],
     upright: &[bool],
-    incidence: &Incidence,
-) -> Option<Warp> {
+    incidence: &std::cell::OnceCell<Incidence>,
+) -> Option<(Warp, Vec<DVec2>)> {
+    // Built on the first hold: most tries turn nothing over and never need it.
+    let incidence = || incidence.get_or_init(|| Incidence::new(r, z, triangles));
     let turns = |moved: &[DVec2], t: usize| {
         upright[t] && signed_area(moved, &triangles[t]) < -AREA_TOLERANCE
     };
@@ -350,10 +352,10 @@ fn held_warp(
                 let mut recheck = Vec::new();
                 for &c in &cells {
                     cell_seen[c] = false;
-                    for &v in incidence.in_cell(c) {
+                    for &v in incidence().in_cell(c) {
                         let v = v as usize;
                         moved[v] = warp.forward(z[v]);
-                        for &t in incidence.at_vertex(v) {
+                        for &t in incidence().at_vertex(v) {
                             let t = t as usize;
                             if !triangle_seen[t] {
                                 triangle_seen[t] = true;
@@ -369,12 +371,12 @@ fn held_warp(
             }
         }
         if !turned.contains(&true) {
-            return Some(warp.indexed());
+            return Some((warp.indexed(), moved));
         }
         let mut stopped = vec![false; nodes.len()];
         for (t, _) in turned.iter().enumerate().filter(|(_, on)| **on) {
             for &v in &triangles[t] {
-                let c = incidence.cell[v as usize] as usize;
+                let c = incidence().cell[v as usize] as usize;
                 let (i, j) = (c / r, c % r);
                 for (a, b) in [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)] {
                     stopped[a * (r + 1) + b] = true;
@@ -438,15 +440,13 @@ pub(crate) fn equalise(
             .iter()
             .map(|t| signed_area(z, t) >= -AREA_TOLERANCE)
             .collect();
-        let incidence = Incidence::new(r, z, triangles);
-        let Some((share, warp)) = SHARES.iter().find_map(|&a| {
+        let incidence = std::cell::OnceCell::new();
+        let Some((share, (warp, moved))) = SHARES.iter().find_map(|&a| {
             held_warp(r, &nodes, a, z, triangles, &upright, &incidence).map(|w| (a, w))
         }) else {
             break;
         };
-        for p in z.iter_mut() {
-            *p = warp.forward(*p);
-        }
+        z.copy_from_slice(&moved);
         out.shares.push(share);
         out.warps.push(warp);
     }

@@ -1,18 +1,20 @@
 //! The harmonic (Tutte) embedding of the piece's mesh in the latent square: the boundary loop
 //! laid along the square's perimeter by arc length between four canonical corners, every
-//! interior vertex a weighted mean of its neighbours (one sparse Cholesky solve, faer).
+//! interior vertex a weighted mean of its neighbours (one sparse Cholesky solve, faer, in a
+//! nested-dissection order of the pixels' corner lattice).
 //!
 //! With positive weights and a convex boundary no triangle folds (Tutte 1963, Floater 2003).
 //! The weights are those of the pixels' four-triangle fans with each centre eliminated: every
 //! pair of a pixel's corners is joined with weight ¼, its sides with a little more.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::perm::PermRef;
 use faer::prelude::*;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
 };
-use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
+use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Par, Side};
 use glam::DVec2;
 
@@ -113,23 +115,155 @@ pub(crate) fn boundary_latents(mesh: &PieceMesh, corners: [usize; 4]) -> Vec<DVe
     z
 }
 
+/// The most entries of a column of the lower triangle: the diagonal and a corner's eight
+/// lattice neighbours.
+const COLUMN_ENTRIES: usize = 9;
+
+/// The lower triangle of the embedding's matrix, column by column, summed as it is built (what
+/// faer's triplet constructor would do by sorting every entry, in a fifth of the time).
+struct LowerColumns {
+    rows: Vec<[u32; COLUMN_ENTRIES]>,
+    values: Vec<[f64; COLUMN_ENTRIES]>,
+    len: Vec<u8>,
+}
+
+impl LowerColumns {
+    fn new(n: usize) -> LowerColumns {
+        LowerColumns {
+            rows: vec![[0; COLUMN_ENTRIES]; n],
+            values: vec![[0.0; COLUMN_ENTRIES]; n],
+            len: vec![0; n],
+        }
+    }
+
+    /// Adds `w` at (`row`, `col`), `row ≥ col`.
+    fn add(&mut self, row: usize, col: usize, w: f64) -> Result<(), SolveError> {
+        let len = usize::from(self.len[col]);
+        let rows = &mut self.rows[col];
+        match rows[..len].iter().position(|&r| r as usize == row) {
+            Some(k) => self.values[col][k] += w,
+            None if len < COLUMN_ENTRIES => {
+                rows[len] = row as u32;
+                self.values[col][len] = w;
+                self.len[col] += 1;
+            }
+            None => {
+                return Err(SolveError(format!(
+                    "column {col} has more than {COLUMN_ENTRIES} entries"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The matrix, its rows sorted in each column.
+    fn into_matrix(self) -> SparseColMat<usize, f64> {
+        let n = self.len.len();
+        let total: usize = self.len.iter().map(|&l| usize::from(l)).sum();
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::with_capacity(total);
+        let mut values = Vec::with_capacity(total);
+        col_ptr.push(0);
+        for col in 0..n {
+            let len = usize::from(self.len[col]);
+            let mut entries: [(u32, f64); COLUMN_ENTRIES] = [(0, 0.0); COLUMN_ENTRIES];
+            for (k, e) in entries[..len].iter_mut().enumerate() {
+                *e = (self.rows[col][k], self.values[col][k]);
+            }
+            entries[..len].sort_unstable_by_key(|e| e.0);
+            for &(r, v) in &entries[..len] {
+                row_idx.push(r as usize);
+                values.push(v);
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        SparseColMat::new(symbolic, values)
+    }
+}
+
+/// Unknowns per part below which [`dissection_order`] stops splitting.
+const DISSECTION_LEAF: usize = 12;
+
+/// A nested-dissection order of unknowns by their places on the pixels' corner lattice: split
+/// the set across its longer side along one lattice line, order each half the same way, then
+/// the line. The pixels join only corners at most one lattice step apart, so the line separates
+/// the halves, and the factor fills in far less than in an order blind to the mesh's geometry.
+/// Returns, for each position of the order, the unknown placed there.
+fn dissection_order(place: &[[i32; 2]]) -> Vec<usize> {
+    fn dissect(items: &mut [usize], place: &[[i32; 2]], out: &mut Vec<usize>) {
+        if items.len() <= DISSECTION_LEAF {
+            out.extend_from_slice(items);
+            return;
+        }
+        let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
+        for &v in items.iter() {
+            for d in 0..2 {
+                lo[d] = lo[d].min(place[v][d]);
+                hi[d] = hi[d].max(place[v][d]);
+            }
+        }
+        let axis = usize::from(hi[1] - lo[1] > hi[0] - lo[0]);
+        if hi[axis] == lo[axis] {
+            out.extend_from_slice(items);
+            return;
+        }
+        let middle = items.len() / 2;
+        items.select_nth_unstable_by_key(middle, |&v| place[v][axis]);
+        let line = place[items[middle]][axis];
+        // Below the line, on it, above it (a three-way partition in place).
+        let (mut lt, mut i, mut gt) = (0, 0, items.len());
+        while i < gt {
+            match place[items[i]][axis].cmp(&line) {
+                std::cmp::Ordering::Less => {
+                    items.swap(lt, i);
+                    lt += 1;
+                    i += 1;
+                }
+                std::cmp::Ordering::Greater => {
+                    gt -= 1;
+                    items.swap(i, gt);
+                }
+                std::cmp::Ordering::Equal => i += 1,
+            }
+        }
+        let (below, rest) = items.split_at_mut(lt);
+        let (on, above) = rest.split_at_mut(gt - lt);
+        dissect(below, place, out);
+        dissect(above, place, out);
+        out.extend_from_slice(on);
+    }
+    let mut items: Vec<usize> = (0..place.len()).collect();
+    let mut out = Vec::with_capacity(place.len());
+    dissect(&mut items, place, &mut out);
+    out
+}
+
 /// Solves `a x = rhs` in place for the symmetric positive definite `a` given by its lower
-/// triangle: a sparse Cholesky factorisation in fill-reducing (AMD) order.
+/// triangle: a sparse Cholesky factorisation in the fill-reducing order `order` (each position's
+/// unknown, [`dissection_order`]).
 fn cholesky_solve(
     a: SparseColMatRef<'_, usize, f64>,
     rhs: MatMut<'_, f64>,
+    order: &[usize],
 ) -> Result<(), SolveError> {
     let fail = |e: &dyn std::fmt::Debug| SolveError(format!("{e:?}"));
-    // The supernodal factorisation, always: on the landing scene's piece (20,567 points) it
-    // runs in a third of the instructions of the simplicial one (callgrind: 97 M against
-    // 304 M), which faer's flop-ratio heuristic picks for meshes this flat.
+    // The supernodal factorisation, always: on the landing scene's piece (20,567 points, AMD
+    // order) it ran in a third of the instructions of the simplicial one (callgrind: 97 M
+    // against 304 M), which faer's flop-ratio heuristic picks for meshes this flat; in the
+    // dissection order the simplicial one still takes 1.6–1.9 times as long (fold 0's first 30
+    // test scenes, `bench chart`).
     let params = CholeskySymbolicParams {
         supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
         ..Default::default()
     };
-    let symbolic =
-        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
-            .map_err(|e| fail(&e))?;
+    let mut inverse = vec![0usize; order.len()];
+    for (k, &v) in order.iter().enumerate() {
+        inverse[v] = k;
+    }
+    let ordering = SymmetricOrdering::Custom(PermRef::new_checked(order, &inverse, order.len()));
+    let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ordering, params)
+        .map_err(|e| fail(&e))?;
     let par = Par::Seq;
     let mut buffer = MemBuffer::try_new(StackReq::any_of(&[
         symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
@@ -162,18 +296,23 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
     }
     // Unknowns: the corners off the boundary (the centres are eliminated).
     let mut unknown = vec![u32::MAX; n];
-    let mut count = 0usize;
+    let mut place = Vec::new();
+    let n2 = crate::cspace::JointGrid::EVALUATION.n2;
     for p in &mesh.pixels {
-        for &v in &p.corners {
+        let (i, j) = ((p.point / n2) as i32, (p.point % n2) as i32);
+        // Bottom-left, bottom-right, top-right, top-left on the corner lattice.
+        let corners = [[i, j], [i + 1, j], [i + 1, j + 1], [i, j + 1]];
+        for (&v, at) in p.corners.iter().zip(corners) {
             let v = v as usize;
             if !mesh.on_boundary[v] && unknown[v] == u32::MAX {
-                unknown[v] = count as u32;
-                count += 1;
+                unknown[v] = place.len() as u32;
+                place.push(at);
             }
         }
     }
+    let count = place.len();
     if count > 0 {
-        let mut triplets = Vec::with_capacity(mesh.pixels.len() * 16);
+        let mut columns = LowerColumns::new(count);
         let mut rhs = Mat::<f64>::zeros(count, 2);
         for p in &mesh.pixels {
             for a in 0..4 {
@@ -187,21 +326,20 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
                             continue;
                         }
                         let ix = ix as usize;
-                        triplets.push(Triplet::new(ix, ix, w));
+                        columns.add(ix, ix, w)?;
                         let iy = unknown[y];
                         if iy == u32::MAX {
                             rhs[(ix, 0)] += w * z[y].x;
                             rhs[(ix, 1)] += w * z[y].y;
                         } else if (iy as usize) < ix {
-                            triplets.push(Triplet::new(ix, iy as usize, -w));
+                            columns.add(ix, iy as usize, -w)?;
                         }
                     }
                 }
             }
         }
-        let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(count, count, &triplets)
-            .map_err(|e| SolveError(format!("{e:?}")))?;
-        cholesky_solve(matrix.as_ref(), rhs.as_mut())?;
+        let matrix = columns.into_matrix();
+        cholesky_solve(matrix.as_ref(), rhs.as_mut(), &dissection_order(&place))?;
         for v in 0..n {
             if unknown[v] != u32::MAX {
                 let k = unknown[v] as usize;
@@ -213,4 +351,31 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
         z[p.centre as usize] = p.corners.iter().map(|&v| z[v as usize]).sum::<DVec2>() / 4.0;
     }
     Ok(z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_dissection_order_is_a_permutation_that_puts_a_separating_line_last() {
+        // A 40 × 30 block of the corner lattice.
+        let place: Vec<[i32; 2]> = (0..40).flat_map(|i| (0..30).map(move |j| [i, j])).collect();
+        let order = dissection_order(&place);
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..place.len()).collect::<Vec<_>>());
+        // The first split runs across the longer side (θ1): the last 30 unknowns are one
+        // lattice line, and every unknown before them lies on one side of it or the other,
+        // the two sides one after the other.
+        let line = place[order[order.len() - 1]][0];
+        let tail = &order[order.len() - 30..];
+        assert!(tail.iter().all(|&v| place[v][0] == line));
+        let sides: Vec<bool> = order[..order.len() - 30]
+            .iter()
+            .map(|&v| place[v][0] < line)
+            .collect();
+        let switches = sides.windows(2).filter(|w| w[0] != w[1]).count();
+        assert_eq!(switches, 1, "one side, then the other");
+    }
 }
