@@ -317,7 +317,7 @@ fn held_warp(
     upright: &[bool],
     incidence: &std::cell::OnceCell<Incidence>,
 ) -> Option<(Warp, Vec<DVec2>)> {
-    // Built on the first hold: most tries turn nothing over and never need it.
+    // Built on the first hold: a try that turns nothing over never needs it.
     let incidence = || incidence.get_or_init(|| Incidence::new(r, z, triangles));
     let turns = |moved: &[DVec2], t: usize| {
         upright[t] && signed_area(moved, &triangles[t]) < -AREA_TOLERANCE

@@ -119,8 +119,8 @@ pub(crate) fn boundary_latents(mesh: &PieceMesh, corners: [usize; 4]) -> Vec<DVe
 /// lattice neighbours.
 const COLUMN_ENTRIES: usize = 9;
 
-/// The lower triangle of the embedding's matrix, column by column, summed as it is built (what
-/// faer's triplet constructor would do by sorting every entry, in a fifth of the time).
+/// The lower triangle of the embedding's matrix, column by column, summed as it is built. faer's
+/// triplet constructor sorts every entry instead, which took 12–18 ms of a fold-0 scene's solve.
 struct LowerColumns {
     rows: Vec<[u32; COLUMN_ENTRIES]>,
     values: Vec<[f64; COLUMN_ENTRIES]>,
@@ -188,8 +188,9 @@ const DISSECTION_LEAF: usize = 12;
 /// A nested-dissection order of unknowns by their places on the pixels' corner lattice: split
 /// the set across its longer side along one lattice line, order each half the same way, then
 /// the line. The pixels join only corners at most one lattice step apart, so the line separates
-/// the halves, and the factor fills in far less than in an order blind to the mesh's geometry.
-/// Returns, for each position of the order, the unknown placed there.
+/// the halves. On fold 0's first 12 test scenes the factorisation took two thirds of its time
+/// in AMD's order (`bench chart`). Returns, for each position of the order, the unknown placed
+/// there.
 fn dissection_order(place: &[[i32; 2]]) -> Vec<usize> {
     fn dissect(items: &mut [usize], place: &[[i32; 2]], out: &mut Vec<usize>) {
         if items.len() <= DISSECTION_LEAF {
