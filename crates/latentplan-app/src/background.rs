@@ -299,8 +299,10 @@ impl MappedGrid {
 /// The images of the planner's full latent grid under `map`, with their exact check.
 fn grid_images(map: &dyn LatentMap, checker: &CollisionChecker) -> MappedGrid {
     let grid = LatentGrid::generate(map, crate::pipeline::FULL);
-    let collides = grid.collisions(checker);
-    MappedGrid::of(&grid, &collides)
+    MappedGrid {
+        collides: grid.collisions(checker),
+        thetas: grid.thetas().to_vec(),
+    }
 }
 
 /// A finished job.

@@ -971,22 +971,14 @@ fn decode_chart_parts(msg: &JsValue) -> Result<Chart, String> {
     let msg = msg
         .dyn_ref::<Array>()
         .ok_or("chart parts that are not an array")?;
-    let vertices = msg
-        .get(0)
-        .dyn_into::<Float64Array>()
-        .map_err(|_| "no vertices")?
-        .to_vec();
+    let vertices = typed_f64(&msg.get(0)).map_err(|_| "no vertices")?;
     let flat = typed_u32(&msg.get(1))?;
     let boundary = typed_u32(&msg.get(2))?;
     let stats: ChartStats = serde_json::from_str(&msg.get(3).as_string().unwrap_or_default())
         .map_err(|e| e.to_string())?;
     let triangles = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
     let count = msg.get(4).as_f64().ok_or("no warp count")? as usize;
-    let nodes = msg
-        .get(5)
-        .dyn_into::<Float64Array>()
-        .map_err(|_| "no warps")?
-        .to_vec();
+    let nodes = typed_f64(&msg.get(5)).map_err(|_| "no warps")?;
     let per = nodes.len().checked_div(count).unwrap_or(0);
     let warps = if count == 0 {
         Vec::new()
