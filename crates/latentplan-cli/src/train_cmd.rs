@@ -311,8 +311,13 @@ fn train_in_pool(
             RunEvent::Step(s) => {
                 bar.set_position(s.step as u64);
                 if s.step % 10 == 0 {
+                    let teacher = if config.lambda_teacher > 0.0 {
+                        format!(" T {:.2e}", s.loss_teacher)
+                    } else {
+                        String::new()
+                    };
                     bar.set_message(format!(
-                        "D {:.3} G {:.3} fm {:.2e} id {:.2e} col {:.3} | {holdout}",
+                        "D {:.3} G {:.3} fm {:.2e} id {:.2e} col {:.3}{teacher} | {holdout}",
                         s.loss_d, s.loss_gan, s.loss_fm, s.loss_identity, s.loss_collision
                     ));
                 }

@@ -23,7 +23,7 @@ pub fn sibling_config(path: &Path) -> Result<Option<GeneratorConfig>, UserError>
         let v: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| UserError(format!("{}: {e}", p.display())))?;
         if let Some(arch) = v.get(key) {
-            let c: GeneratorConfig = serde_json::from_value(arch.clone()).map_err(|e| {
+            let c = GeneratorConfig::from_json(arch).map_err(|e| {
                 UserError(format!(
                     "{}: `{key}` is not a generator architecture: {e}",
                     p.display()

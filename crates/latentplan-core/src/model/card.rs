@@ -10,10 +10,32 @@ use serde_json::Value;
 use super::{DiscriminatorConfig, GeneratorConfig};
 use crate::metrics::Metrics;
 
+/// Reads a card's architecture through [`GeneratorConfig::from_json`].
+fn read_architecture<'de, D: serde::Deserializer<'de>>(d: D) -> Result<GeneratorConfig, D::Error> {
+    let value = Value::deserialize(d)?;
+    GeneratorConfig::from_json(&value).map_err(serde::de::Error::custom)
+}
+
+/// Writes a card's architecture, leaving out `free_border` where it is off (as every card
+/// from before the option has it).
+fn write_architecture<S: serde::Serializer>(c: &GeneratorConfig, s: S) -> Result<S::Ok, S::Error> {
+    let mut value = serde_json::to_value(c).map_err(serde::ser::Error::custom)?;
+    if let (false, Some(object)) = (c.free_border, value.as_object_mut()) {
+        object.remove("free_border");
+    }
+    value.serialize(s)
+}
+
 /// A trained generator's model card.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelCard {
-    /// The generator's architecture (what its weights decode into).
+    /// The generator's architecture (what its weights decode into); a card from before an
+    /// option existed reads with its default ([`GeneratorConfig::from_json`]), and
+    /// `free_border` is written only where it is on, so such a card writes back as it was.
+    #[serde(
+        deserialize_with = "read_architecture",
+        serialize_with = "write_architecture"
+    )]
     pub architecture: GeneratorConfig,
     /// Seed of the data set the fold was drawn from.
     pub dataset_seed: u64,

@@ -13,6 +13,12 @@
 //!   free configurations. With the gate (default) the last layer gives `[a, v]` and
 //!   `Δ = relu(a) · v`: where the gate is closed G is exactly the identity, which keeps the
 //!   1° grid covered without gaps (a stretch of only 0.6 % leaves grid points unhit).
+//! - With `free_border` (off for the paper's model and the shipped one) a further ungated head
+//!   `w` is added after the squash, `θ = clamp(sigmoid(logit(z) + Δ) + w, 0, 1)`: the squash
+//!   keeps the latent square's border on the joint box's border, so a map without `w` must
+//!   cover every C-space obstacle, while with it the border can follow the free piece's own
+//!   boundary, as a chart's does (`crate::chart`). Training toward charts uses it
+//!   (`TrainConfig::lambda_teacher`); it starts at zero, so the map is unchanged until trained.
 //!
 //! # Speed
 //! The condition depends on the scene only, so [`SceneGenerator`] computes it once and folds
@@ -72,6 +78,10 @@ pub struct GeneratorConfig {
     /// has [`GRID`] nodes (5° apart in joint units) and is sampled bilinearly at `z`.
     #[config(default = 2)]
     pub grid_channels: usize,
+    /// A free-border head `w` added after the squash (see the module docs), so that the
+    /// square's border can leave the joint box's.
+    #[config(default = false)]
+    pub free_border: bool,
 }
 
 pub use super::layers::GRID;
@@ -83,6 +93,29 @@ impl Default for GeneratorConfig {
 }
 
 impl GeneratorConfig {
+    /// Reads an architecture as written in a model card or a training configuration, filling
+    /// options it lacks (a file from before they existed, such as `free_border`) with their
+    /// defaults; an option the architecture does not have is an error naming it.
+    ///
+    /// # Errors
+    /// The option that is unknown or does not read.
+    pub fn from_json(value: &serde_json::Value) -> Result<GeneratorConfig, String> {
+        let mut filled = value.clone();
+        let (Some(v), Ok(serde_json::Value::Object(d))) = (
+            filled.as_object_mut(),
+            serde_json::to_value(GeneratorConfig::new()),
+        ) else {
+            return Err("a generator architecture should be an object".into());
+        };
+        if let Some(unknown) = v.keys().find(|k| !d.contains_key(*k)) {
+            return Err(format!("unknown option `{unknown}`"));
+        }
+        for (k, dv) in d {
+            v.entry(k).or_insert(dv);
+        }
+        serde_json::from_value(filled).map_err(|e| e.to_string())
+    }
+
     /// A freshly initialised generator, a pure function of `seed`.
     pub fn init(&self, seed: u64, device: &Device) -> Generator {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -115,12 +148,14 @@ impl GeneratorConfig {
                 device,
             )),
         };
+        let border = self.free_border.then(|| zero_head(self.width, device));
         Generator {
             encoder,
             film,
             grid,
             layers: layer_list,
             out,
+            border,
             width: self.width,
             bands: self.bands,
             slope: self.slope,
@@ -138,6 +173,8 @@ pub struct Generator {
     grid: Option<Linear>,
     layers: Vec<Linear>,
     out: Linear,
+    /// The free-border head `w` ([`GeneratorConfig::free_border`]), added after the squash.
+    border: Option<Linear>,
     width: usize,
     bands: usize,
     slope: f64,
@@ -181,12 +218,42 @@ impl Generator {
             let beta = film.clone().narrow(1, 2 * l * w + w, w);
             h = leaky_relu(layer.forward(h).mul(gamma).add(beta), self.slope); // [n, width]
         }
-        squash(z, offset(self.out.forward(h), self.gate))
+        let theta = squash(z, offset(self.out.forward(h.clone()), self.gate));
+        match &self.border {
+            Some(w) => theta.add(w.forward(h)).clamp(0.0, 1.0),
+            None => theta,
+        }
+    }
+
+    /// Whether G has a free-border head ([`GeneratorConfig::free_border`]).
+    pub fn has_free_border(&self) -> bool {
+        self.border.is_some()
+    }
+
+    /// The same generator with a free-border head (zero, so the same map until it is trained),
+    /// to train a generator without one toward charts.
+    pub fn with_free_border(self) -> Generator {
+        if self.border.is_some() {
+            return self;
+        }
+        let device = self.out.weight.device();
+        Generator {
+            border: Some(zero_head(self.width, &device)),
+            ..self
+        }
     }
 
     /// The generator with one scene's condition folded in.
     pub fn scene(&self, mask: &Mask) -> SceneGenerator {
         SceneGenerator::new(self, mask)
+    }
+}
+
+/// A dense layer `width → 2` of zeros.
+fn zero_head(width: usize, device: &Device) -> Linear {
+    Linear {
+        weight: layers::zeros([width, 2], device),
+        bias: Some(layers::zeros([2], device)),
     }
 }
 
@@ -244,6 +311,28 @@ mod tests {
             .with_depth(2)
             .with_cond_dim(16)
             .with_channels([4, 4, 4])
+    }
+
+    #[test]
+    fn an_architecture_from_before_the_free_border_reads_without_it() {
+        let mut v = serde_json::to_value(small().with_free_border(true)).expect("serialises");
+        assert_eq!(
+            GeneratorConfig::from_json(&v),
+            Ok(small().with_free_border(true))
+        );
+        v.as_object_mut().expect("an object").remove("free_border");
+        assert_eq!(GeneratorConfig::from_json(&v), Ok(small()));
+        v["fre_border"] = serde_json::json!(true);
+        let e = GeneratorConfig::from_json(&v).expect_err("a typo");
+        assert!(e.contains("fre_border"), "{e}");
+        // A free-border generator starts as the same map as one without the head.
+        let device = super::super::device();
+        let plain = small().init(3, &device).perturb_output(4, 0.5);
+        let free = plain.clone().with_free_border();
+        assert!(free.has_free_border() && !plain.has_free_border());
+        let mask = dataset::random_scene(5).mask();
+        let z = cell_centres(12, 9);
+        assert_eq!(free.scene(&mask).map(&z), plain.scene(&mask).map(&z));
     }
 
     #[test]

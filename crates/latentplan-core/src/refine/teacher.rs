@@ -15,32 +15,42 @@ const RASTER: usize = 256;
 /// (a chart maps one latent through its warps and a point location).
 #[derive(Debug, Clone)]
 pub struct Teacher {
-    /// Normalised configurations at `(i / RASTER, j / RASTER)`, `i · (RASTER + 1) + j`.
+    /// Raster intervals per side.
+    raster: usize,
+    /// Normalised configurations at `(i / raster, j / raster)`, `i · (raster + 1) + j`.
     values: Vec<DVec2>,
 }
 
 impl Teacher {
     /// Samples `map` on the raster.
     pub fn of_map(map: &dyn LatentMap) -> Teacher {
-        let n = RASTER + 1;
+        Teacher::of_map_with(map, RASTER)
+    }
+
+    /// Samples `map` on a raster of `raster` intervals per side (at least 1); training keeps
+    /// a coarser one for each of its thousands of scenes.
+    pub fn of_map_with(map: &dyn LatentMap, raster: usize) -> Teacher {
+        let raster = raster.max(1);
+        let n = raster + 1;
         let z: Vec<DVec2> = (0..n * n)
-            .map(|k| DVec2::new((k / n) as f64, (k % n) as f64) / RASTER as f64)
+            .map(|k| DVec2::new((k / n) as f64, (k % n) as f64) / raster as f64)
             .collect();
         let values = map
             .map(&z)
             .into_iter()
             .map(|q| kinematics::normalize(kinematics::clamp_to_limits(q)))
             .collect();
-        Teacher { values }
+        Teacher { raster, values }
     }
 
     /// The teacher's normalised configuration at latent `z` (clamped into the square).
     pub fn at(&self, z: DVec2) -> DVec2 {
-        let n = RASTER + 1;
-        let u = z.clamp(DVec2::ZERO, DVec2::ONE) * RASTER as f64;
+        let raster = self.raster;
+        let n = raster + 1;
+        let u = z.clamp(DVec2::ZERO, DVec2::ONE) * raster as f64;
         let (i, j) = (
-            (u.x as usize).min(RASTER - 1),
-            (u.y as usize).min(RASTER - 1),
+            (u.x as usize).min(raster - 1),
+            (u.y as usize).min(raster - 1),
         );
         let (fu, fv) = (u.x - i as f64, u.y - j as f64);
         let at = |a: usize, b: usize| self.values[(i + a) * n + j + b];

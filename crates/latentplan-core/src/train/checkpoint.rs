@@ -72,6 +72,32 @@ impl Trainer {
     }
 
     /// Loads the checkpoint in `dir`; returns the run's wall time so far, seconds.
+    /// Starts G from the weights at `path` ([`TrainConfig::init`](super::TrainConfig::init)):
+    /// of G's architecture, or of it without the free-border head, which then starts at zero.
+    pub(super) fn start_from(&mut self, path: &Path) -> Result<(), TrainError> {
+        let load = || -> Result<ModuleRecord, TrainError> {
+            Ok(ModuleRecord::from_bytes(read_bytes(path)?)
+                .map_err(|e| format_err(path, e))?
+                .cast_to_module_dtype())
+        };
+        let arch = &self.config.generator;
+        let same = arch
+            .init(self.config.seed, &self.device)
+            .try_load_record(load()?);
+        self.generator = match same {
+            Ok(g) => g,
+            Err(e) if arch.free_border => arch
+                .clone()
+                .with_free_border(false)
+                .init(self.config.seed, &self.device)
+                .try_load_record(load()?)
+                .map_err(|_| format_err(path, e))?
+                .with_free_border(),
+            Err(e) => return Err(format_err(path, e)),
+        };
+        Ok(())
+    }
+
     pub(super) fn load_checkpoint(&mut self, dir: &Path) -> Result<f64, TrainError> {
         let ck = dir.join(CHECKPOINT_DIR);
         let p = ck.join("state.json");

@@ -72,6 +72,20 @@ pub struct TrainConfig {
     /// The clearance the clearance loss asks of generated configurations, degrees.
     #[config(default = 1.0)]
     pub clearance_deg: f64,
+    /// Weight of G's chart-teacher loss: `|G(z, c) − C_c(z)|²` (normalised joints) on the
+    /// batch's latents, where `C_c` is the exact chart of the scene's largest free piece
+    /// ([`crate::chart`], sampled on a raster by [`crate::refine::Teacher`]). A chart's border
+    /// runs along the piece's boundary, which the paper's squash cannot reach: train it with
+    /// `generator.free_border`. Scenes without a chart have no teacher term. 0: the paper's
+    /// losses only.
+    #[config(default = 0.0)]
+    pub lambda_teacher: f64,
+    /// Weights (a `generator.bpk`) G starts from instead of its initialisation, e.g. the
+    /// shipped generator to fine-tune; their architecture must be `generator`'s, but for a
+    /// free-border head, which starts at zero where the weights have none. D starts fresh.
+    /// Empty: G's own initialisation.
+    #[config(default = "String::new()")]
+    pub init: String,
     /// Adam learning rate of G.
     #[config(default = 1e-3)]
     pub lr_g: f64,
@@ -120,7 +134,7 @@ impl TrainConfig {
     /// Reads a configuration written by [`Config::save`], filling options the file lacks
     /// (a file from before they existed) with their defaults. An option the configuration does
     /// not have is an error that names it, so a misspelt option is not silently dropped; so is
-    /// a missing `fold`, which has no default. (The configuration holds numbers, arrays and
+    /// a missing `fold`, which has no default. (The configuration holds numbers, strings, arrays and
     /// nested structs only; a future enum or map field would need its own rule here.)
     pub fn read(path: &std::path::Path) -> Result<TrainConfig, String> {
         let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
@@ -166,6 +180,12 @@ impl TrainConfig {
             return Err(TrainError::Invalid(format!(
                 "lambda_clearance must be a number ≥ 0, found {}",
                 self.lambda_clearance
+            )));
+        }
+        if !(self.lambda_teacher >= 0.0 && self.lambda_teacher.is_finite()) {
+            return Err(TrainError::Invalid(format!(
+                "lambda_teacher must be a number ≥ 0, found {}",
+                self.lambda_teacher
             )));
         }
         Ok(())

@@ -70,6 +70,9 @@ pub struct LogRow {
     /// Mean clearance loss of G (0 in a log from before it existed).
     #[serde(default, serialize_with = "text::fixed::<6, _>")]
     pub loss_clearance: f64,
+    /// Mean chart-teacher loss of G (0 in a log from before it existed).
+    #[serde(default, serialize_with = "text::fixed::<6, _>")]
+    pub loss_teacher: f64,
 }
 
 impl LogRow {
@@ -98,6 +101,7 @@ impl LogRow {
             holdout_precision: holdout.map(|h| h.1),
             holdout_sample_precision: holdout.map(|h| h.2),
             loss_clearance: means.loss_clearance,
+            loss_teacher: means.loss_teacher,
         }
     }
 
@@ -152,6 +156,7 @@ impl Means {
         sum.d_fake += s.d_fake;
         sum.d_colliding += s.d_colliding;
         sum.loss_clearance += s.loss_clearance;
+        sum.loss_teacher += s.loss_teacher;
         self.n += 1;
     }
 
@@ -171,6 +176,7 @@ impl Means {
             d_fake: sum.d_fake / n,
             d_colliding: sum.d_colliding / n,
             loss_clearance: sum.loss_clearance / n,
+            loss_teacher: sum.loss_teacher / n,
         }
     }
 }
@@ -210,10 +216,11 @@ mod tests {
     /// The header of every log written before the row became a struct.
     const LOG_HEADER: &str = "step,elapsed_s,lr_factor,loss_d,loss_gan,loss_fm,loss_identity,loss_collision,d_free,d_fake,d_colliding,holdout_iou,holdout_precision,holdout_sample_precision,loss_clearance";
 
-    /// The header and the rows of the shipped run's log read and write back to the same text.
+    /// The header and the rows of the shipped run's log read and write back to the same text,
+    /// with the chart-teacher loss (0) after it.
     #[test]
     fn the_shipped_log_reads_and_writes_back_byte_for_byte() {
-        assert_eq!(LogRow::header(), LOG_HEADER);
+        assert_eq!(LogRow::header(), format!("{LOG_HEADER},loss_teacher"));
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../trained");
         let text = fs::read_to_string(root.join(LOG_FILE)).expect("trained/log.csv");
         let mut lines = text.lines();
@@ -221,7 +228,7 @@ mod tests {
         let (mut rows, mut evaluated) = (0, 0);
         for line in lines {
             let row = LogRow::parse(LOG_HEADER, line).expect("a row of the shipped log");
-            assert_eq!(row.to_line(), line);
+            assert_eq!(row.to_line(), format!("{line},0.000000"));
             rows += 1;
             evaluated += usize::from(row.holdout_iou.is_some());
         }
@@ -233,7 +240,7 @@ mod tests {
 
     /// A row writes the format the log has always had: one decimal of seconds, four of the
     /// learning-rate factor, six of losses and outputs, five of hold-out figures (empty cells
-    /// off evaluation steps), the clearance loss last.
+    /// off evaluation steps), then the clearance and chart-teacher losses.
     #[test]
     fn a_row_writes_the_log_format() {
         let means = StepStats {
@@ -247,18 +254,19 @@ mod tests {
             d_fake: 0.6,
             d_colliding: 0.1,
             loss_clearance: 7.0,
+            loss_teacher: 0.25,
         };
         let plain = LogRow::new(50, 17.94, 1.0, &means, None);
         assert_eq!(
             plain.to_line(),
             "50,17.9,1.0000,1.250000,0.500000,0.333333,0.000000,2.000000,0.400000,0.600000,\
-             0.100000,,,,7.000000"
+             0.100000,,,,7.000000,0.250000"
         );
         let evaluated = LogRow::new(500, 185.5, 1.0, &means, Some((0.6556, 0.9719, 1.0)));
         assert!(
             evaluated
                 .to_line()
-                .ends_with(",0.100000,0.65560,0.97190,1.00000,7.000000"),
+                .ends_with(",0.100000,0.65560,0.97190,1.00000,7.000000,0.250000"),
             "{}",
             evaluated.to_line()
         );
@@ -271,8 +279,13 @@ mod tests {
         )
         .expect("an old row");
         assert_eq!(
-            (old.step, old.loss_clearance, old.holdout_iou),
-            (50, 0.0, None)
+            (
+                old.step,
+                old.loss_clearance,
+                old.loss_teacher,
+                old.holdout_iou
+            ),
+            (50, 0.0, 0.0, None)
         );
         assert!(LogRow::parse(LOG_HEADER, "50,17.9,1.0000").is_err());
         assert!(LogRow::parse(LOG_HEADER, &plain.to_line().replace("17.9", "x")).is_err());

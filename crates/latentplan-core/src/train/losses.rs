@@ -114,13 +114,49 @@ impl Trainer {
             // d(mean penetration)/d(fake) is `gradient`, known from the field: the product's
             // gradient with respect to G's parameters is the clearance loss's.
             stats.loss_clearance = value;
-            let surrogate = fake.mul(gradient).sum().div_scalar(n as f32);
+            let surrogate = fake.clone().mul(gradient).sum().div_scalar(n as f32);
             loss_g = loss_g.add(surrogate.mul_scalar(c.lambda_clearance));
+        }
+        if c.lambda_teacher > 0.0 {
+            let loss_t = self.teacher_loss(b, fake);
+            stats.loss_teacher = scalar(loss_t.clone().detach());
+            loss_g = loss_g.add(loss_t.mul_scalar(c.lambda_teacher));
         }
         let grads = GradientsParams::from_grads(loss_g.backward(), &self.generator);
         self.generator = self.opt_g.step(c.lr_g * lr, self.generator.clone(), grads);
         self.phase_s[3] += t.elapsed().as_secs_f64();
         stats
+    }
+
+    /// The chart-teacher loss of G's generated configurations `fake` (normalised, `S` per slot
+    /// of `b`): the mean squared distance to the scenes' teachers at the batch's latents, over
+    /// the rows whose scene has a chart.
+    fn teacher_loss(&self, b: &Batch, fake: Tensor<2>) -> Tensor<1> {
+        let s = self.config.samples_per_scene;
+        let mut target = Vec::with_capacity(2 * b.z.len());
+        let mut weight = Vec::with_capacity(b.z.len());
+        for (i, &z) in b.z.iter().enumerate() {
+            match self.teachers.at(b.scenes[i / s], z) {
+                Some(q) => {
+                    target.extend([q.x as f32, q.y as f32]);
+                    weight.push(1.0f32);
+                }
+                None => {
+                    target.extend([z.x as f32, z.y as f32]);
+                    weight.push(0.0);
+                }
+            }
+        }
+        let n = weight.len();
+        let count = weight.iter().filter(|&&w| w > 0.0).count();
+        let target = Tensor::<2>::from_data(TensorData::new(target, [n, 2]), &self.device);
+        let weight = Tensor::<2>::from_data(TensorData::new(weight, [n, 1]), &self.device);
+        fake.sub(target)
+            .square()
+            .sum_dim(1)
+            .mul(weight)
+            .sum()
+            .div_scalar(count.max(1) as f32)
     }
 
     /// The clearance loss at G's generated configurations `fake` (normalised, `S` per slot of
@@ -195,6 +231,48 @@ mod tests {
             last < 0.5 * first,
             "mean penetration {first:.3}° → {last:.3}°"
         );
+    }
+
+    /// With only the chart-teacher loss, a free-border G moves toward the scenes' charts: the
+    /// latent square's border leaves the joint box's where the chart's runs along obstacles,
+    /// and the mean distance to the teacher falls.
+    #[test]
+    fn the_chart_teacher_pulls_a_free_border_g_toward_the_charts() {
+        let e = envs(3);
+        let samplers: Vec<SceneSampler> = e.iter().map(SceneSampler::new).collect();
+        let mut config = tiny()
+            .with_lambda_gan(0.0)
+            .with_lambda_fm(0.0)
+            .with_lambda_identity(0.0)
+            .with_lambda_teacher(1.0)
+            .with_steps(120)
+            .with_decay_from(1.0)
+            .with_lr_g(3e-3);
+        config.generator = config.generator.with_free_border(true);
+        let mut t = Trainer::new(config, samplers, (1..4).collect(), device().autodiff());
+        let first: f64 = (0..5).map(|_| t.step().loss_teacher).sum::<f64>() / 5.0;
+        for _ in 5..115 {
+            t.step();
+        }
+        let last: f64 = (0..5).map(|_| t.step().loss_teacher).sum::<f64>() / 5.0;
+        assert_eq!(t.teachers_built(), (3, 3), "each scene's chart, once");
+        assert!(
+            first > 1e-3,
+            "G starts as the identity, off the charts ({first:.5})"
+        );
+        assert!(last < 0.5 * first, "teacher loss {first:.5} → {last:.5}");
+        // The free-border head moved the square's border: some border latent now maps inside
+        // the joint box, which the squash alone keeps on its border.
+        let g = t.inference_generator();
+        let border: Vec<DVec2> = (0..=20)
+            .map(|k| DVec2::new(k as f64 / 20.0, 1e-4))
+            .collect();
+        let inside = e[1..]
+            .iter()
+            .flat_map(|env| SceneGenerator::new(&g, &env.mask).map_normalized(&border))
+            .filter(|q| q.y > 0.01)
+            .count();
+        assert!(inside > 0, "the border stayed on the joint box's border");
     }
 
     /// With only the identity loss on the empty scene, a generator knocked off the identity

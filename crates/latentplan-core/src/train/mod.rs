@@ -7,7 +7,9 @@
 //!    λ_col · log(1 − D(θ_col, c))`, written as softplus losses on the logits.
 //! 3. `G` step against the updated `D`: the non-saturating `−log D(G(z, c), c)` (eq. 2),
 //!    feature matching (the mean of D's last hidden features over each scene's samples, real
-//!    against generated), and eq. 4 `‖G(θ, c) − θ‖²` on free `θ` only.
+//!    against generated), and eq. 4 `‖G(θ, c) − θ‖²` on free `θ` only; with
+//!    `lambda_teacher`, also the chart teacher `‖G(z, c) − C_c(z)‖²` toward the exact chart of
+//!    the scene's largest free piece (`teachers`).
 //!
 //! Both use Adam. Everything is a function of the seed: model initialisation, the batch
 //! sampler and the order of operations; a run resumed from a checkpoint continues exactly.
@@ -27,6 +29,7 @@ mod eval;
 mod log;
 mod losses;
 mod run;
+mod teachers;
 mod trainer;
 
 pub use augment::SHIFT_MAX;
@@ -36,6 +39,7 @@ pub use error::TrainError;
 pub use eval::EvalScene;
 pub use log::{LOG_EVERY, LOG_FILE, LogRow};
 pub use run::{RunEvent, RunSummary, run};
+pub use teachers::TEACHER_RASTER;
 pub use trainer::{StepStats, Trainer};
 
 #[cfg(test)]

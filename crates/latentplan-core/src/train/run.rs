@@ -123,6 +123,8 @@ pub fn run(
     let mut elapsed_before = 0.0;
     if resume && has_checkpoint {
         elapsed_before = trainer.load_checkpoint(out)?;
+    } else if !config.init.is_empty() {
+        trainer.start_from(Path::new(&config.init))?;
     }
     let log_path = out.join(LOG_FILE);
     let mut log = prepare_log(&log_path, trainer.step)?;
@@ -222,6 +224,61 @@ mod tests {
             other => panic!("expected the data set to be too short, got {other:?}"),
         }
         assert!(!out.exists(), "nothing was written");
+    }
+
+    /// A run with `init` starts from those weights: with no steps to take its generator is
+    /// theirs (the free-border head added at zero leaves the map unchanged), and weights of
+    /// another architecture are refused by file name.
+    #[test]
+    fn a_run_starts_from_its_init_weights() {
+        let data = Dataset {
+            seed: 0,
+            environments: envs(1000),
+        };
+        let base = tiny();
+        let g = base.generator.init(7, &device()).perturb_output(2, 0.5);
+        let dir = temp_dir("init");
+        std::fs::create_dir_all(&dir).expect("a folder");
+        let weights = dir.join("start.bpk");
+        std::fs::write(&weights, g.to_bytes().expect("encodes")).expect("written");
+        let mut config = base
+            .clone()
+            .with_steps(0)
+            .with_init(weights.display().to_string());
+        config.generator = config.generator.with_free_border(true);
+        let out = dir.join("run");
+        run(
+            config.clone(),
+            &data,
+            &out,
+            false,
+            device().autodiff(),
+            |_| {},
+        )
+        .expect("run");
+        let bytes = std::fs::read(out.join("generator.bpk")).expect("weights");
+        let trained = Generator::from_bytes_with(&config.generator, &bytes).expect("decode");
+        assert!(trained.has_free_border());
+        let mask = &data.environments[3].mask;
+        let z = cell_centres(16, 16);
+        let (a, b) = (
+            SceneGenerator::new(&trained, mask).map_normalized(&z),
+            SceneGenerator::new(&g, mask).map_normalized(&z),
+        );
+        assert!(a.iter().zip(&b).all(|(p, q)| (*p - *q).length() < 1e-6));
+        let mut wide = base.with_steps(0).with_init(weights.display().to_string());
+        wide.generator = wide.generator.with_width(24);
+        let e = run(
+            wide,
+            &data,
+            &dir.join("wide"),
+            false,
+            device().autodiff(),
+            |_| {},
+        )
+        .expect_err("another architecture");
+        assert!(e.to_string().contains("start.bpk"), "{e}");
+        let _ = std::fs::remove_dir_all(dir);
     }
 
     fn temp_dir(name: &str) -> std::path::PathBuf {

@@ -10,6 +10,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::TrainConfig;
 use super::data::{self, SceneSampler};
+use super::teachers::Teachers;
 use crate::model::{Discriminator, Generator};
 
 /// One step's losses and D's mean outputs (probabilities).
@@ -36,6 +37,9 @@ pub struct StepStats {
     /// G's clearance loss (mean penetration of generated configurations, degrees).
     #[serde(default)]
     pub loss_clearance: f64,
+    /// G's chart-teacher loss (mean squared distance to the teacher, normalised joints).
+    #[serde(default)]
+    pub loss_teacher: f64,
 }
 
 /// The two networks, their optimisers and the sampler state.
@@ -53,6 +57,8 @@ pub struct Trainer {
     pub(super) rng: ChaCha8Rng,
     pub(super) samplers: Vec<SceneSampler>,
     pub(super) pool: Vec<usize>,
+    /// The scenes' chart teachers, built as batches draw them (with `lambda_teacher`).
+    pub(super) teachers: Teachers,
     pub(super) device: Device,
     /// Seconds spent in sampling, G forward, D update and G update (for profiling).
     pub phase_s: [f64; 4],
@@ -102,6 +108,7 @@ impl Trainer {
             discriminator,
             step: 0,
             rng,
+            teachers: Teachers::new(samplers.len()),
             samplers,
             pool,
             device,
@@ -132,6 +139,9 @@ impl Trainer {
             c.jitter_deg,
             &mut self.rng,
         );
+        if c.lambda_teacher > 0.0 {
+            self.teachers.prepare(&self.samplers, &batch.scenes);
+        }
         self.phase_s[0] += t0.elapsed().as_secs_f64();
         let stats = self.update(&batch);
         self.step += 1;
@@ -139,6 +149,11 @@ impl Trainer {
             step: self.step,
             ..stats
         }
+    }
+
+    /// Scenes whose chart teacher was built so far, and of them those with a chart.
+    pub fn teachers_built(&self) -> (usize, usize) {
+        self.teachers.built()
     }
 
     /// The generator in inference mode (no autodiff, batch norm on running statistics).

@@ -38,9 +38,13 @@ impl burn::module::ModuleMapper for HalfWeights {
 
 impl Generator {
     /// Decodes burnpack bytes (as written by [`Generator::to_bytes`]) into the default
-    /// architecture, [`GeneratorConfig::default`], on the CPU.
+    /// architecture, [`GeneratorConfig::default`], or into it with a free-border head
+    /// ([`GeneratorConfig::free_border`]) where the bytes hold one, on the CPU.
     pub fn from_bytes(bytes: &[u8]) -> Result<Generator, ModelError> {
-        Generator::from_bytes_with(&GeneratorConfig::default(), bytes)
+        let plain = GeneratorConfig::default();
+        Generator::from_bytes_with(&plain, bytes).or_else(|e| {
+            Generator::from_bytes_with(&plain.with_free_border(true), bytes).map_err(|_| e)
+        })
     }
 
     /// Decodes burnpack bytes into the architecture `config`, on the CPU.
@@ -136,6 +140,24 @@ mod tests {
             twice.scene(&mask).map(&z) == b,
             "f16 rounding should be idempotent"
         );
+    }
+
+    /// The default architecture's bytes decode with or without a free-border head, each into
+    /// its own.
+    #[test]
+    fn default_weights_decode_with_their_own_border_head() {
+        let device = crate::model::device();
+        let mask = crate::dataset::random_scene(3).mask();
+        let z = crate::latent::cell_centres(9, 7);
+        for free in [false, true] {
+            let g = GeneratorConfig::default()
+                .with_free_border(free)
+                .init(6, &device)
+                .perturb_output(2, 0.3);
+            let back = Generator::from_bytes(&g.to_bytes().expect("encodes")).expect("decodes");
+            assert_eq!(back.has_free_border(), free);
+            assert_eq!(back.scene(&mask).map(&z), g.scene(&mask).map(&z));
+        }
     }
 
     #[test]

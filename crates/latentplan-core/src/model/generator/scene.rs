@@ -89,7 +89,7 @@ impl SceneGenerator {
                 weight: layers::zeros([w, 2], &device),
                 bias: Some(layers::zeros([2], &device)),
             },
-            border: None,
+            border: g.border.clone(),
             grid: cond.grid.map(Param::from_tensor),
             bands: g.bands,
             slope: g.slope,
