@@ -101,18 +101,8 @@ impl GeneratorConfig {
     /// The option that is unknown or does not read.
     pub fn from_json(value: &serde_json::Value) -> Result<GeneratorConfig, String> {
         let mut filled = value.clone();
-        let (Some(v), Ok(serde_json::Value::Object(d))) = (
-            filled.as_object_mut(),
-            serde_json::to_value(GeneratorConfig::new()),
-        ) else {
-            return Err("a generator architecture should be an object".into());
-        };
-        if let Some(unknown) = v.keys().find(|k| !d.contains_key(*k)) {
-            return Err(format!("unknown option `{unknown}`"));
-        }
-        for (k, dv) in d {
-            v.entry(k).or_insert(dv);
-        }
+        let defaults = serde_json::to_value(GeneratorConfig::new()).map_err(|e| e.to_string())?;
+        super::fill_defaults(&mut filled, &defaults, "")?;
         serde_json::from_value(filled).map_err(|e| e.to_string())
     }
 

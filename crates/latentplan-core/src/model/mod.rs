@@ -36,6 +36,32 @@ pub enum ModelError {
     Architecture(String),
 }
 
+/// Adds to the object `value` every key of `defaults` it lacks (recursively); a key of `value`
+/// that `defaults` lacks is an error naming it (`path` prefixes the names). Configuration files
+/// from before an option existed read with that option's default this way
+/// ([`GeneratorConfig::from_json`], `TrainConfig::read`).
+pub(crate) fn fill_defaults(
+    value: &mut serde_json::Value,
+    defaults: &serde_json::Value,
+    path: &str,
+) -> Result<(), String> {
+    let (Some(v), Some(d)) = (value.as_object_mut(), defaults.as_object()) else {
+        return Ok(());
+    };
+    if let Some(unknown) = v.keys().find(|k| !d.contains_key(*k)) {
+        return Err(format!("unknown option `{path}{unknown}`"));
+    }
+    for (k, dv) in d {
+        match v.get_mut(k) {
+            Some(vv) => fill_defaults(vv, dv, &format!("{path}{k}."))?,
+            None => {
+                v.insert(k.clone(), dv.clone());
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The inference device: burn's flex CPU backend.
 pub fn device() -> burn::tensor::Device {
     burn::tensor::Device::flex()

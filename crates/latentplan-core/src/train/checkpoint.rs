@@ -11,6 +11,7 @@ use burn::tensor::Bytes;
 
 use super::error::{format_err, io};
 use super::{TrainError, Trainer};
+use crate::model::Generator;
 
 /// The checkpoint folder's name.
 pub const CHECKPOINT_DIR: &str = "checkpoint";
@@ -75,11 +76,8 @@ impl Trainer {
     /// Starts G from the weights at `path` ([`TrainConfig::init`](super::TrainConfig::init)):
     /// of G's architecture, or of it without the free-border head, which then starts at zero.
     pub(super) fn start_from(&mut self, path: &Path) -> Result<(), TrainError> {
-        let load = || -> Result<ModuleRecord, TrainError> {
-            Ok(ModuleRecord::from_bytes(read_bytes(path)?)
-                .map_err(|e| format_err(path, e))?
-                .cast_to_module_dtype())
-        };
+        let bytes = fs::read(path).map_err(io(path))?;
+        let load = || Generator::record_of(&bytes).map_err(|e| format_err(path, e));
         let arch = &self.config.generator;
         let same = arch
             .init(self.config.seed, &self.device)

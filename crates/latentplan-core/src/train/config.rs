@@ -5,7 +5,7 @@
 use burn::config::Config;
 
 use super::TrainError;
-use crate::model::{DiscriminatorConfig, GeneratorConfig};
+use crate::model::{DiscriminatorConfig, GeneratorConfig, fill_defaults};
 
 /// The largest safety margin or clearance a run accepts, degrees (beyond it little free space
 /// is left).
@@ -190,30 +190,6 @@ impl TrainConfig {
         }
         Ok(())
     }
-}
-
-/// Adds to the object `value` every key of `defaults` it lacks (recursively); a key of `value`
-/// that `defaults` lacks is an error.
-fn fill_defaults(
-    value: &mut serde_json::Value,
-    defaults: &serde_json::Value,
-    path: &str,
-) -> Result<(), String> {
-    let (Some(v), Some(d)) = (value.as_object_mut(), defaults.as_object()) else {
-        return Ok(());
-    };
-    if let Some(unknown) = v.keys().find(|k| !d.contains_key(*k)) {
-        return Err(format!("unknown option `{path}{unknown}`"));
-    }
-    for (k, dv) in d {
-        match v.get_mut(k) {
-            Some(vv) => fill_defaults(vv, dv, &format!("{path}{k}."))?,
-            None => {
-                v.insert(k.clone(), dv.clone());
-            }
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

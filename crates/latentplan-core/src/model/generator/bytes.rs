@@ -52,16 +52,22 @@ impl Generator {
         config: &GeneratorConfig,
         bytes: &[u8],
     ) -> Result<Generator, ModelError> {
-        let record = burn::store::ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(
-            bytes.to_vec(),
-        ))
-        .map_err(|e| ModelError::Decode(e.to_string()))?
-        // Half-precision files (see `to_bytes_f16`) widen to the module's f32 on load.
-        .cast_to_module_dtype();
         config
             .init(0, &crate::model::device())
-            .try_load_record(record)
+            .try_load_record(Generator::record_of(bytes)?)
             .map_err(|e| ModelError::Architecture(e.to_string()))
+    }
+
+    /// The record of burnpack bytes, its tensors in the module's precision: half-precision files
+    /// (see [`Generator::to_bytes_f16`]) widen to f32 on load.
+    pub(crate) fn record_of(bytes: &[u8]) -> Result<burn::store::ModuleRecord, ModelError> {
+        Ok(
+            burn::store::ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(
+                bytes.to_vec(),
+            ))
+            .map_err(|e| ModelError::Decode(e.to_string()))?
+            .cast_to_module_dtype(),
+        )
     }
 
     /// The weights as burnpack bytes (inference mode first, so that batch-norm statistics are
