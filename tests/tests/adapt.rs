@@ -77,7 +77,7 @@ fn the_map_adapts_to_a_wild_scene_and_the_toggle_shows_the_shipped_one() {
 }
 
 #[test]
-fn the_gallerys_first_entry_shows_the_adapted_maps_membrane_beside_the_chart() {
+fn the_gallerys_first_entry_shows_the_shipped_maps_membrane_beside_the_chart_and_the_adapted_map() {
     let mut h = open_state(AppState::default(), WINDOW);
     h.get_by_label_contains("Gallery").click();
     settle(&mut h);
@@ -85,29 +85,52 @@ fn the_gallerys_first_entry_shows_the_adapted_maps_membrane_beside_the_chart() {
         .scroll_to_me();
     h.run();
     h.get_by_label("Why the map covers every obstacle").click();
-    // The scene is the one shown already: adaptation starts a frame after the options change.
+    settle(&mut h);
+    let pipe = &h.state().doc.pipe;
+    assert_eq!(pipe.adaptation, Adaptation::Off, "the paper's map first");
+    let shipped = pipe.metrics.expect("metrics once settled");
+    // The shipped map's border is the joint box's: latents lie over the obstacles.
+    assert!(shipped.sample_precision < 1.0, "{shipped:?}");
+    let over = |m: &latentplan_core::metrics::Metrics| 100.0 * (1.0 - m.sample_precision);
+    let said_shipped = format!("{:.2} % under the shipped generator's map", over(&shipped));
+    assert!(
+        h.query_by_label_contains(&said_shipped).is_some(),
+        "{said_shipped}"
+    );
+
+    // Adapted: its border freed and regressed toward the chart, the membrane thins or goes.
+    h.get_by_label("Adapt to this scene").scroll_to_me();
+    h.run();
+    h.get_by_label("Adapt to this scene").click();
     for _ in 0..3 {
         settle(&mut h);
     }
     let pipe = &h.state().doc.pipe;
     assert!(
-        matches!(pipe.adaptation, Adaptation::Done { .. }),
+        matches!(
+            pipe.adaptation,
+            Adaptation::Done {
+                toward_chart: true,
+                ..
+            }
+        ),
         "{:?}",
         pipe.adaptation
     );
-    let generator = pipe.metrics.expect("metrics once settled");
-    // The adapted map's border is still the joint box's: latents stay over the obstacles.
-    assert!(generator.sample_precision < 1.0, "{generator:?}");
-    let kept = if pipe.adapted_shown() {
-        "adapted"
-    } else {
-        "shipped"
-    };
-    let said = format!(
-        "{:.2} % under the generator's map ({kept})",
-        100.0 * (1.0 - generator.sample_precision)
+    assert!(pipe.adapted_shown());
+    let adapted = pipe.metrics.expect("metrics once settled");
+    assert!(
+        adapted.sample_precision > shipped.sample_precision,
+        "adapted {adapted:?}, shipped {shipped:?}"
     );
-    assert!(h.query_by_label_contains(&said).is_some(), "{said}");
+    let said_adapted = format!(
+        "{:.2} % under the generator adapted toward the chart",
+        over(&adapted)
+    );
+    assert!(
+        h.query_by_label_contains(&said_adapted).is_some(),
+        "{said_adapted}"
+    );
     dump(&frame(&mut h), "gallery-cover-generator");
 
     h.get_by_label("The exact chart").scroll_to_me();
@@ -119,9 +142,11 @@ fn the_gallerys_first_entry_shows_the_adapted_maps_membrane_beside_the_chart() {
         h.query_by_label_contains("0.00 % under the exact chart")
             .is_some()
     );
-    assert!(
-        h.query_by_label_contains(&said).is_some(),
-        "the generator's figure is kept"
-    );
+    for said in [&said_shipped, &said_adapted] {
+        assert!(
+            h.query_by_label_contains(said).is_some(),
+            "the generator's figures are kept: {said}"
+        );
+    }
     dump(&frame(&mut h), "gallery-cover-chart");
 }

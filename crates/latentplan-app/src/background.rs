@@ -256,12 +256,15 @@ pub struct ChartMapped {
 pub struct Adaptation {
     /// Steps done.
     pub steps: usize,
-    /// Refinement time (ms).
+    /// Refinement time (ms), the chart's build included.
     pub refine_ms: f64,
     /// Time scoring both maps (ms).
     pub choose_ms: f64,
     /// The shipped and the adapted map by the exact check.
     pub choice: Choice,
+    /// Whether the map was regressed toward the piece's exact chart (else by the cover
+    /// objective, where the piece has no chart).
+    pub toward_chart: bool,
     /// The adapted map.
     pub map: AdaptedMap,
     /// Its images of the planner's 128 × 128 latent grid and their checks.
@@ -422,6 +425,11 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
 /// Adapts `shipped` to the piece `points` of the scene of `mask` for `steps` steps, handing
 /// the map so far to `progress` about every [`PROGRESS_MS`] (the first after a third of that)
 /// and once the steps are done, then scores both maps.
+///
+/// The map is regressed toward the piece's exact chart ([`RefineConfig::toward_chart`], with a
+/// free-border head, as `latentplan … --map chart-adapted`), built here first; where the piece
+/// has no chart, toward the piece itself by the cover objective ([`RefineConfig::default`], as
+/// `--map adapted`).
 fn adapt(
     shipped: &SceneGenerator,
     checker: &CollisionChecker,
@@ -430,15 +438,31 @@ fn adapt(
     steps: usize,
     progress: &mut dyn FnMut(usize, SceneGenerator),
 ) -> Adaptation {
-    let target = Target::from_piece(TargetPiece {
+    let piece = TargetPiece {
         points,
         holds_query,
-    });
-    let config = RefineConfig {
-        steps,
-        ..RefineConfig::default()
     };
-    let mut refiner = Refiner::new(shipped, target, config);
+    let t = now_ms();
+    let chart = Chart::new(checker, &piece);
+    let chart_ms = now_ms() - t;
+    if let Err(why) = &chart {
+        log::warn!("adapting by the cover objective: the piece has no chart ({why})");
+    }
+    let toward_chart = chart.is_ok();
+    let (start, target, config) = match &chart {
+        Ok(chart) => (
+            shipped.with_free_border(),
+            Target::from_piece(piece).with_teacher(chart),
+            RefineConfig::toward_chart(),
+        ),
+        Err(_) => (
+            shipped.clone(),
+            Target::from_piece(piece),
+            RefineConfig::default(),
+        ),
+    };
+    let config = RefineConfig { steps, ..config };
+    let mut refiner = Refiner::new(&start, target, config);
     let mut slice = PROGRESS_MS / 3.0;
     while refiner.steps() < steps {
         let budget = std::time::Duration::from_secs_f64(slice / 1e3);
@@ -448,7 +472,7 @@ fn adapt(
         }
         slice = PROGRESS_MS;
     }
-    let refine_ms = refiner.elapsed().as_secs_f64() * 1e3;
+    let refine_ms = chart_ms + refiner.elapsed().as_secs_f64() * 1e3;
     let t = now_ms();
     let map = refiner.map();
     // The last steps' map, shown while both maps are scored.
@@ -464,6 +488,7 @@ fn adapt(
         steps: refiner.steps(),
         refine_ms,
         choose_ms,
+        toward_chart,
         samples: latentplan_core::metrics::samples(kept),
         choice,
         grid: grid_images(&map, checker),

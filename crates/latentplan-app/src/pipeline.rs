@@ -102,6 +102,9 @@ pub struct Pipeline {
     /// The chart's border while it is shown: latents around the square, each with whether its
     /// pose lies against an obstacle (else against a joint limit).
     pub chart_border: Vec<(DVec2, bool)>,
+    /// Whether the chart shown is of the piece holding start and goal (else of the largest
+    /// piece: start and goal are not in one piece, or one of them collides).
+    chart_holds_query: bool,
     /// The mask and target piece (its first grid point) of the chart built last.
     chart_key: Option<(Mask, usize)>,
     /// The chart being built off the UI thread.
@@ -175,6 +178,7 @@ impl Pipeline {
             pieces: vec![(0..grid.len()).collect()],
             chart: ChartState::Off,
             chart_border: Vec::new(),
+            chart_holds_query: false,
             chart_key: None,
             chart_job: None,
             background: Background::new(),

@@ -128,7 +128,9 @@ impl LatentPlanApp {
     /// thread's stages cost meanwhile (`LP_ADAPT_STAGES`).
     fn log_adaptation(&mut self) {
         let done = match self.doc.pipe.adaptation {
-            Adaptation::Done { steps, ms, choice } => Some((steps, ms, choice.keeps_adapted())),
+            Adaptation::Done {
+                steps, ms, choice, ..
+            } => Some((steps, ms, choice.keeps_adapted())),
             _ => None,
         };
         if let (Some((steps, ms, kept)), false) = (done, self.telemetry.adapted_logged) {

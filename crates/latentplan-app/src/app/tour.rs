@@ -68,9 +68,10 @@ impl TourStep {
                  a latent path leaks through the obstacles (the red ×)."
             }
             TourStep::Adapt => {
-                "The page fine-tunes a copy of the generator on this scene's exact C-space, a \
-                 few steps a frame: watch the darkened latents give way and the metrics climb. \
-                 Untick \"Adapt to this scene\" to compare with the shipped map."
+                "The page fine-tunes a copy of the generator on this scene in the background: \
+                 its border freed from the joint box's, regressed toward the scene's exact \
+                 chart. Watch the darkened latents give way and the metrics climb. Untick \
+                 \"Adapt to this scene\" to compare with the shipped map."
             }
             TourStep::Chart => {
                 "Why some latents always land in obstacles: the generator's output squash keeps \

@@ -764,6 +764,7 @@ fn encode_finished(f: Finished) -> Array {
                 ));
                 msg.push(&grid_array(&a.grid));
                 msg.push(&joints_array(&a.samples));
+                msg.push(&JsValue::from_bool(a.toward_chart));
             });
             msg
         }
@@ -1015,6 +1016,7 @@ fn decode_adapted(msg: &Array) -> Result<Adaptation, String> {
             .map_err(|e| e.to_string())?,
         grid: grid_of(&msg.get(9))?,
         samples: joints_of(&msg.get(10))?,
+        toward_chart: msg.get(11).as_bool() == Some(true),
     })
 }
 

@@ -35,8 +35,11 @@ pub enum Adaptation {
     Done {
         /// Steps done.
         steps: usize,
-        /// Refinement time (ms).
+        /// Refinement time (ms), the chart's build included.
         ms: f64,
+        /// Whether the map was regressed toward the piece's exact chart (else by the cover
+        /// objective, where the piece has no chart).
+        toward_chart: bool,
         /// The shipped and the adapted map by the exact check; the shipped one is kept where
         /// it already holds ([`Choice::keeps_adapted`]).
         choice: Choice,
@@ -209,6 +212,7 @@ impl Pipeline {
                 self.adaptation = Adaptation::Done {
                     steps: end.steps,
                     ms: end.refine_ms,
+                    toward_chart: end.toward_chart,
                     choice: end.choice,
                 };
                 let adapted = end.choice.keeps_adapted();

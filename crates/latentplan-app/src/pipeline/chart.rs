@@ -34,6 +34,8 @@ pub(super) struct ChartJob {
     pub(super) key: (Mask, usize),
     /// The piece's grid points.
     points: usize,
+    /// Whether the piece holds start and goal.
+    holds_query: bool,
     /// When it was submitted (ms).
     submitted: f64,
 }
@@ -121,15 +123,17 @@ impl Pipeline {
             return changed;
         }
         let piece = &self.pieces[index];
+        let holds_query = self.same_piece(inputs.start, inputs.goal) == Some(true);
         let ticket = self.background.submit(Job::Chart {
             mask: inputs.mask,
             points: piece.clone(),
-            holds_query: self.same_piece(inputs.start, inputs.goal) == Some(true),
+            holds_query,
         });
         self.chart_job = Some(ChartJob {
             ticket,
             key,
             points: piece.len(),
+            holds_query,
             submitted: now_ms(),
         });
         // Where the job ran at once (no worker), its chart is shown on this frame.
@@ -187,6 +191,7 @@ impl Pipeline {
             }
         };
         self.chart_ms = Some(ms);
+        self.chart_holds_query = job.holds_query;
         self.timings.chart = ms;
         self.chart = ChartState::Shown(*chart.stats());
         let (lo, hi) = kinematics::LIMITS;
@@ -220,5 +225,14 @@ impl Pipeline {
     /// Whether the map shown is the exact chart.
     pub fn chart_shown(&self) -> bool {
         matches!(self.chart, ChartState::Shown(_))
+    }
+
+    /// Which piece the chart shown charts, in a user's words.
+    pub fn chart_piece(&self) -> &'static str {
+        if self.chart_holds_query {
+            "the free piece holding start and goal"
+        } else {
+            "the largest free piece (start and goal do not lie free in one piece)"
+        }
     }
 }

@@ -1,7 +1,8 @@
 //! The failure gallery: built-in scenes of the wild family where the shipped generator fails,
 //! one click each; the metrics then show the shipped map scored and adapted to the scene. Its
-//! first entry is the failure no training removes: the generator's map covers every obstacle,
-//! shown beside the exact chart that does not.
+//! first entry is the failure no training of the paper's map removes: that map covers every
+//! obstacle, shown beside the generator adapted with its border freed and the exact chart,
+//! which do not.
 
 use egui::{RichText, Ui};
 use latentplan_core::Scene;
@@ -26,15 +27,17 @@ const COVER_TITLE: &str = "Why the map covers every obstacle";
 const COVER_CAPTION: &str = "The generator's output squash keeps the latent square's border on \
     the joint box's border, so its map runs once around the box and covers every point inside \
     it, each C-space obstacle included: tick \"mesh\" in the joint view and the mesh spans \
-    the obstacles. Adapting to the scene thins that cover into a membrane; it cannot remove \
-    it. Yet every C-space obstacle of this arm reaches the box's border, so each free piece \
-    is a disk with no hole, and a chart of it exists: the square's border laid along the \
-    piece's own boundary. Switch to it and compare.";
+    the obstacles. Training can thin that cover into a membrane; it cannot remove it. Yet \
+    every C-space obstacle of this arm reaches the box's border, so each free piece is a disk \
+    with no hole, and a chart of it exists: the square's border laid along the piece's own \
+    boundary. Switch to it and compare. Then tick \"Adapt to this scene\": the page frees \
+    the generator's border from the box's and regresses a copy of it toward the chart.";
 
 /// An entry of the gallery.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Entry {
-    /// The landing scene, the generator adapted to it, beside the exact chart.
+    /// The landing scene: the shipped generator, beside the exact chart and the generator
+    /// adapted toward it.
     Cover,
     /// A wild scene of seed [`SEED`] (its index).
     Wild(usize),
@@ -89,9 +92,20 @@ pub struct GalleryView {
     /// The entry last loaded and the scene it loaded (to tell whether it is still shown).
     loaded: Option<(Entry, Scene)>,
     /// On the first entry's scene: the share of the latent samples over an obstacle last
-    /// measured under the generator's settled map (and whether it was the adapted one), and
-    /// under the chart.
-    over: (Option<(f64, bool)>, Option<f64>),
+    /// measured under each map once it settled.
+    over: Over,
+}
+
+/// The share of the latent samples over an obstacle under each map of the first entry, as
+/// last measured ([`GalleryView::note_cover`]).
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+struct Over {
+    /// The shipped generator's map.
+    shipped: Option<f64>,
+    /// The generator adapted to the scene (toward the chart).
+    adapted: Option<f64>,
+    /// The exact chart.
+    chart: Option<f64>,
 }
 
 impl GalleryView {
@@ -169,40 +183,48 @@ impl GalleryView {
                 }
             }
         });
-        let generator = match self.over.0 {
-            Some((share, adapted)) => format!(
-                "{:.2} % under the generator's map ({})",
-                100.0 * share,
-                if adapted { "adapted" } else { "shipped" }
-            ),
-            None => match doc.pipe.adaptation {
-                Adaptation::Running { .. } => "the generator's map is adapting".to_owned(),
-                _ => "the generator's map not measured yet".to_owned(),
-            },
+        let measured = |share: Option<f64>, map: &str| {
+            share.map(|share| format!("{:.2} % under {map}", 100.0 * share))
         };
-        let chart = self.over.1.map_or_else(
-            || "the chart not measured yet".to_owned(),
-            |share| format!("{:.2} % under the exact chart", 100.0 * share),
-        );
+        let mut said: Vec<String> = [
+            measured(self.over.shipped, "the shipped generator's map"),
+            measured(self.over.adapted, "the generator adapted toward the chart"),
+            measured(self.over.chart, "the exact chart"),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        if matches!(
+            doc.pipe.adaptation,
+            Adaptation::Running { .. } | Adaptation::Choosing { .. }
+        ) {
+            said.push("the generator's map is adapting".to_owned());
+        }
+        if said.is_empty() {
+            said.push("not measured yet".to_owned());
+        }
+        let said = said.join("; ");
         ui.weak(format!(
-            "Latent samples over an obstacle (of 26,426, exact check): {generator}; {chart}."
+            "Latent samples over an obstacle (of 26,426, exact check): {said}."
         ));
     }
 
     /// Keeps the share of latent samples over an obstacle under the map shown, once its
-    /// metrics are in: the generator's only once it has settled (adapted, or kept shipped).
+    /// metrics are in: the generator's adapted map only once adaptation is done.
     fn note_cover(&mut self, doc: &Doc) {
         let pipe = &doc.pipe;
         let Some(m) = &pipe.metrics else {
             return;
         };
-        let share = 1.0 - m.sample_precision;
+        let share = Some(1.0 - m.sample_precision);
         if pipe.chart_shown() {
-            self.over.1 = Some(share);
-        } else if doc.options().map == MapChoice::Generator
-            && matches!(pipe.adaptation, Adaptation::Done { .. } | Adaptation::Off)
-        {
-            self.over.0 = Some((share, pipe.adapted_shown()));
+            self.over.chart = share;
+        } else if doc.options().map == MapChoice::Generator {
+            if !pipe.adapted_shown() {
+                self.over.shipped = share;
+            } else if matches!(pipe.adaptation, Adaptation::Done { .. }) {
+                self.over.adapted = share;
+            }
         }
     }
 
@@ -222,14 +244,15 @@ impl GalleryView {
             return;
         };
         doc.load(scene);
-        // The gallery shows where the generator's map fails, and what adapting does.
+        // The gallery shows where the generator's map fails, and what adapting does; the first
+        // entry shows the paper's map first, adapted only when asked.
         *doc.options_mut() = crate::doc::Options {
             map: MapChoice::Generator,
-            adapt: true,
+            adapt: entry != Entry::Cover,
             ..doc.options()
         };
         self.loaded = Some((entry, doc.full_scene()));
-        self.over = (None, None);
+        self.over = Over::default();
         doc.notify(Level::Info, format!("loaded the gallery scene \"{name}\""));
     }
 }
@@ -281,31 +304,34 @@ mod tests {
     }
 
     #[test]
-    fn the_cover_entry_measures_latents_over_obstacles_under_both_maps() {
+    fn the_cover_entry_measures_latents_over_obstacles_under_each_map() {
         let (source, failed) = crate::mapping_source();
         assert!(failed.is_none(), "the shipped weights load");
         let mut doc = Doc::new(crate::pipeline::Pipeline::new(source));
         let mut gallery = GalleryView::default();
         gallery.load(Entry::Cover, &mut doc);
-        // The shipped map, unadapted (adapting is another test's business, and slow here).
-        doc.options_mut().adapt = false;
+        // The paper's map first, unadapted (adapting is the harness's business, and slow here).
+        assert!(
+            !doc.options().adapt,
+            "the first entry opens on the shipped map"
+        );
         let inputs = doc.inputs();
         assert!(doc.pipe.settle(&inputs, 100));
         gallery.note_cover(&doc);
-        let (share, adapted) = gallery.over.0.expect("the generator's map measured");
+        let share = gallery.over.shipped.expect("the shipped map measured");
         // Its border is the joint box's: some latents must lie over the obstacles.
-        assert!(share > 0.0 && !adapted, "{share}");
-        assert_eq!(gallery.over.1, None);
+        assert!(share > 0.0, "{share}");
+        assert_eq!((gallery.over.adapted, gallery.over.chart), (None, None));
         doc.options_mut().map = MapChoice::Chart;
         let inputs = doc.inputs();
         assert!(doc.pipe.settle(&inputs, 100));
         assert!(doc.pipe.chart_shown());
         gallery.note_cover(&doc);
         assert_eq!(
-            gallery.over.1,
+            gallery.over.chart,
             Some(0.0),
             "no latent of the chart over an obstacle"
         );
-        assert_eq!(gallery.over.0, Some((share, false)), "the generator's kept");
+        assert_eq!(gallery.over.shipped, Some(share), "the generator's kept");
     }
 }

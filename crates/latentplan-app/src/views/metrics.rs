@@ -22,17 +22,19 @@ pub struct AdaptView;
 impl AdaptView {
     /// The *Adapt to this scene* toggle and how far adaptation got.
     fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
-        let hint = "Fine-tune a copy of the generator on this scene's exact C-space (a few steps a \
-                    frame once an edit ends): it moves generated poses and the joint segments \
-                    between neighbouring latents out of the obstacles, spreads the map over the \
-                    free piece holding start and goal, and keeps it smooth. Off: the shipped \
-                    generator as trained, which is what the paper evaluates.";
+        let hint = "Fine-tune a copy of the generator on this scene (in the background once an \
+                    edit ends): its border is freed from the joint box's and the copy is \
+                    regressed toward the exact chart of the target piece, with generated poses \
+                    and the joint segments between neighbouring latents kept out of the \
+                    obstacles. Off: the shipped generator as trained, which is what the paper \
+                    evaluates.";
         ui.horizontal(|ui| {
             let map = &mut doc.options_mut().map;
             ui.label("Map:");
             ui.radio_value(map, MapChoice::Chart, "exact chart")
                 .on_hover_text(
-                    "The chart of the free piece holding start and goal: the latent square's \
+                    "The chart of the free piece holding start and goal (else of the largest \
+                     piece): the latent square's \
                      border runs along the piece's own boundary, so every latent maps to a \
                      collision-free pose and every latent path is a free joint path.",
                 );
@@ -72,45 +74,63 @@ impl AdaptView {
         }
         ui.checkbox(&mut doc.options_mut().adapt, "Adapt to this scene")
             .on_hover_text(hint);
-        match doc.pipe.adaptation {
-            Adaptation::Running { steps, of } => {
-                ui.add(
-                    egui::ProgressBar::new(steps as f32 / of.max(1) as f32)
-                        .text(format!("adapting: step {steps} of {of}")),
-                );
-            }
-            Adaptation::Choosing { steps } => {
-                ui.add(
-                    egui::ProgressBar::new(1.0)
-                        .text(format!("{steps} steps done: checking both maps exactly")),
-                )
-                .on_hover_text(
-                    "Every latent edge of the shipped and of the adapted map against the exact \
-                     collision check, a part each frame; the better map is kept.",
-                );
-            }
-            Adaptation::Done { steps, ms, choice } => {
-                let (s, a) = (choice.shipped, choice.adapted);
-                let scores = format!(
-                    "Free latent edges {:.3} shipped, {:.3} adapted; coverage of the target piece {:.3} shipped, {:.3} adapted.",
-                    s.edge_precision, a.edge_precision, s.coverage, a.coverage
-                );
-                if choice.keeps_adapted() {
-                    ui.weak(format!("adapted in {steps} steps ({:.1} s)", ms / 1e3))
-                        .on_hover_text(scores);
-                } else {
-                    ui.weak("kept the shipped map: it already covers the free piece and more of its latent edges are free")
-                        .on_hover_text(format!("Adapted for {steps} steps ({:.1} s). {scores}", ms / 1e3));
-                }
-            }
-            Adaptation::Waiting => {
-                ui.weak("adapts once the edit ends");
-            }
-            Adaptation::Failed(why) => {
-                ui.colored_label(ui.visuals().warn_fg_color, format!("cannot adapt: {why}"));
-            }
-            Adaptation::Off => {}
+        adaptation_ui(ui, doc.pipe.adaptation);
+    }
+}
+
+/// How far adaptation got, under the *Adapt to this scene* toggle.
+fn adaptation_ui(ui: &mut Ui, adaptation: Adaptation) {
+    match adaptation {
+        Adaptation::Running { steps, of } => {
+            ui.add(
+                egui::ProgressBar::new(steps as f32 / of.max(1) as f32)
+                    .text(format!("adapting: step {steps} of {of}")),
+            );
         }
+        Adaptation::Choosing { steps } => {
+            ui.add(
+                egui::ProgressBar::new(1.0)
+                    .text(format!("{steps} steps done: checking both maps exactly")),
+            )
+            .on_hover_text(
+                "Every latent edge of the shipped and of the adapted map against the exact \
+                 collision check, a part each frame; the better map is kept.",
+            );
+        }
+        Adaptation::Done {
+            steps,
+            ms,
+            toward_chart,
+            choice,
+        } => {
+            let (s, a) = (choice.shipped, choice.adapted);
+            let scores = format!(
+                "Free latent edges {:.3} shipped, {:.3} adapted; coverage of the target piece {:.3} shipped, {:.3} adapted.",
+                s.edge_precision, a.edge_precision, s.coverage, a.coverage
+            );
+            let toward = if toward_chart {
+                "toward the exact chart"
+            } else {
+                "toward the target piece (no chart of it)"
+            };
+            if choice.keeps_adapted() {
+                ui.weak(format!(
+                    "adapted {toward} in {steps} steps ({:.1} s)",
+                    ms / 1e3
+                ))
+                .on_hover_text(scores);
+            } else {
+                ui.weak("kept the shipped map: it already covers the free piece and more of its latent edges are free")
+                    .on_hover_text(format!("Adapted {toward} for {steps} steps ({:.1} s). {scores}", ms / 1e3));
+            }
+        }
+        Adaptation::Waiting => {
+            ui.weak("adapts once the edit ends");
+        }
+        Adaptation::Failed(why) => {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("cannot adapt: {why}"));
+        }
+        Adaptation::Off => {}
     }
 }
 
@@ -126,7 +146,10 @@ impl MetricsView {
             (false, _) => "",
         };
         if pipe.chart_shown() {
-            ui.weak("Mapping: the exact chart of the free piece holding start and goal");
+            ui.weak(format!(
+                "Mapping: the exact chart of {}",
+                pipe.chart_piece()
+            ));
         } else {
             ui.weak(format!("Mapping: {}{adapted}", pipe.source_name()));
         }

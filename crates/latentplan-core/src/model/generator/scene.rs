@@ -181,21 +181,28 @@ impl SceneGenerator {
     }
 
     /// This network with the weights of `bytes` ([`SceneGenerator::to_bytes`] of a network of
-    /// the same architecture, e.g. this one refined).
+    /// the same architecture, e.g. this one refined), or of this network with a free-border
+    /// head ([`SceneGenerator::with_free_border`]) where the bytes hold one and this network
+    /// has none (this one refined toward a chart).
     ///
     /// # Errors
     /// [`ModelError::Decode`] for bytes that are not a burnpack record,
     /// [`ModelError::Architecture`] for a record of another architecture.
     pub fn with_bytes(&self, bytes: &[u8]) -> Result<SceneGenerator, ModelError> {
-        let record = burn::store::ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(
-            bytes.to_vec(),
-        ))
-        .map_err(|e| ModelError::Decode(e.to_string()))?;
-        let net = self
-            .net
-            .clone()
-            .try_load_record(record)
-            .map_err(|e| ModelError::Architecture(e.to_string()))?;
+        let load = |net: SceneNet| {
+            let record = burn::store::ModuleRecord::from_bytes(
+                burn::tensor::Bytes::from_bytes_vec(bytes.to_vec()),
+            )
+            .map_err(|e| ModelError::Decode(e.to_string()))?;
+            net.try_load_record(record)
+                .map_err(|e| ModelError::Architecture(e.to_string()))
+        };
+        let net = load(self.net.clone()).or_else(|e| match e {
+            ModelError::Architecture(_) if self.net.border.is_none() => {
+                load(self.with_free_border().net).map_err(|_| e)
+            }
+            e => Err(e),
+        })?;
         Ok(SceneGenerator::wrap(net))
     }
 
@@ -332,6 +339,33 @@ mod tests {
             shipped.with_bytes(b"not a burnpack record"),
             Err(ModelError::Decode(_))
         ));
+    }
+
+    #[test]
+    fn a_map_refined_with_a_free_border_reads_back_into_the_shipped_maps_template() {
+        let device = crate::model::device();
+        let mask = dataset::random_scene(2).mask();
+        let shipped = small().init(4, &device).perturb_output(5, 0.5).scene(&mask);
+        // A free-border head that moves every pose, as refinement toward a chart leaves it.
+        let freed = shipped.with_free_border();
+        let [w, d] = freed.net.border.as_ref().expect("a head").weight.dims();
+        let weight: Vec<f32> = (0..w * d).map(|k| 0.01 * (k % 7) as f32 - 0.03).collect();
+        let mut net = freed.net.clone();
+        net.border = Some(Linear {
+            weight: Param::from_data(TensorData::new(weight, [w, d]), &device),
+            bias: Some(Param::from_data(
+                TensorData::new(vec![0.05f32, -0.02], [d]),
+                &device,
+            )),
+        });
+        let refined = SceneGenerator::wrap(net);
+        let z = cell_centres(20, 15);
+        assert_ne!(refined.map_normalized(&z), shipped.map_normalized(&z));
+        let back = shipped
+            .with_bytes(&refined.to_bytes().expect("encodes"))
+            .expect("the head is read too");
+        assert!(back.has_free_border());
+        assert_eq!(back.map_normalized(&z), refined.map_normalized(&z));
     }
 
     #[test]
