@@ -90,6 +90,16 @@ impl Conv {
     }
 }
 
+/// `leaky_relu(x, slope)` for `0 ≤ slope ≤ 1`, bit for bit but for the sign of a zero (and the
+/// gradient at 0, `slope` here, 1 in burn's), as `r + (x − r) · slope` with
+/// `r = relu(x)`: elementwise ops whose backward passes are as plain, where burn's own leaky ReLU
+/// is a `mask_where` whose backward on the flex backend took a sixth of a refinement's time
+/// (`perf`, 300 steps toward the chart on the landing scene).
+pub fn leaky_relu_exact<const D: usize>(x: Tensor<D>, slope: f64) -> Tensor<D> {
+    let r = burn::tensor::activation::relu(x.clone());
+    r.clone().add(x.sub(r).mul_scalar(slope))
+}
+
 /// Fourier features of points `[n, 2]` in `[0, 1]²`: `[p, sin(π k p), cos(π k p)]` for
 /// `k = 1..=bands`, shape `[n, 2 + 4·bands]`. They let a small MLP draw sharp boundaries.
 pub fn fourier(p: Tensor<2>, bands: usize) -> Tensor<2> {
@@ -193,6 +203,53 @@ pub fn bilinear(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(feature = "refine")]
+    #[test]
+    fn the_exact_leaky_relu_is_burns_to_the_bit_and_so_is_its_gradient() {
+        let device = crate::model::device();
+        let values: Vec<f32> = vec![-3.5, -1e-30, -0.0, 0.0, 1e-30, 0.7, 123.456, -7.25e3];
+        let n = values.len();
+        let pass = |exact: bool| {
+            let x = Tensor::<1>::from_data(TensorData::new(values.clone(), [n]), &device)
+                .autodiff()
+                .require_grad();
+            let y = if exact {
+                leaky_relu_exact(x.clone(), 0.2)
+            } else {
+                burn::tensor::activation::leaky_relu(x.clone(), 0.2)
+            };
+            let weights = Tensor::<1>::from_data(
+                TensorData::new((1..=n).map(|k| k as f32).collect::<Vec<_>>(), [n]),
+                &device,
+            );
+            let grads = y.clone().mul(weights).sum().backward();
+            let grad = x.grad(&grads).expect("a gradient");
+            (
+                y.into_data().try_to_vec::<f32>().expect("f32"),
+                grad.into_data().try_to_vec::<f32>().expect("f32"),
+            )
+        };
+        let (exact, burn) = (pass(true), pass(false));
+        // Equal as numbers, bit for bit but for the sign of a zero (−0 gives +0 here), which
+        // no later layer can tell apart.
+        for (k, (a, b)) in exact.0.iter().zip(&burn.0).enumerate() {
+            assert!(
+                a == b && (*a != 0.0 || values[k] == 0.0),
+                "at {}",
+                values[k]
+            );
+            if *a != 0.0 {
+                assert_eq!(a.to_bits(), b.to_bits(), "at {}", values[k]);
+            }
+        }
+        // At exactly zero the two may pick either side's slope; elsewhere they agree.
+        for (k, (a, b)) in exact.1.iter().zip(&burn.1).enumerate() {
+            if values[k] != 0.0 {
+                assert_eq!(a, b, "at {}", values[k]);
+            }
+        }
+    }
 
     #[test]
     fn bilinear_interpolates_each_scene_s_grid() {

@@ -3,7 +3,6 @@
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
-use burn::tensor::activation::leaky_relu;
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use glam::DVec2;
 
@@ -281,7 +280,7 @@ impl SceneNet {
         let grid = self.grid.as_ref().map(Param::val);
         let mut h = layers::point_inputs(z.clone(), self.bands, grid, slot);
         for layer in &self.layers {
-            h = leaky_relu(layer.forward(h), self.slope);
+            h = layers::leaky_relu_exact(layer.forward(h), self.slope);
         }
         let delta =
             offset(self.out.forward(h.clone()), self.gate).add(self.residual.forward(h.clone()));
