@@ -131,6 +131,9 @@ fn the_gallerys_first_entry_shows_the_shipped_maps_membrane_beside_the_chart_and
         h.query_by_label_contains(&said_adapted).is_some(),
         "{said_adapted}"
     );
+    h.get_by_label_contains("Latent samples over an obstacle")
+        .scroll_to_me();
+    h.run();
     dump(&frame(&mut h), "gallery-cover-generator");
 
     h.get_by_label("The exact chart").scroll_to_me();
@@ -148,5 +151,8 @@ fn the_gallerys_first_entry_shows_the_shipped_maps_membrane_beside_the_chart_and
             "the generator's figures are kept: {said}"
         );
     }
+    h.get_by_label_contains("Latent samples over an obstacle")
+        .scroll_to_me();
+    h.run();
     dump(&frame(&mut h), "gallery-cover-chart");
 }

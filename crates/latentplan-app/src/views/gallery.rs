@@ -110,13 +110,13 @@ struct Over {
 
 impl GalleryView {
     /// Shows the panel; a click loads an entry's scene, with a start and goal that need
-    /// planning, and turns adaptation on.
+    /// planning, and turns adaptation on (off for the first entry).
     fn panel_ui(&mut self, ui: &mut Ui, doc: &mut Doc) {
         ui.weak(
-            "The first entry is the failure no training removes. The others are scenes unlike \
-             the training set, where the shipped map fails. Load one and watch the latent view \
-             and the metrics: the shipped map is scored first, then adapted to the scene. \
-             Untick \"Adapt to this scene\" to see the shipped map again.",
+            "The first entry is the failure no training of the paper's map removes. The others \
+             are scenes unlike the training set, where the shipped map fails. Load one and \
+             watch the latent view and the metrics: the shipped map is scored first, then \
+             adapted to the scene. Untick \"Adapt to this scene\" to see the shipped map again.",
         );
         let shown = self
             .loaded
