@@ -427,9 +427,9 @@ fn run(ticket: u64, job: Job, off_thread: bool, progress: &mut dyn FnMut(Finishe
 /// and once the steps are done, then scores both maps.
 ///
 /// The map is regressed toward the piece's exact chart ([`RefineConfig::toward_chart`], with a
-/// free-border head, as `latentplan … --map chart-adapted`), built here first; where the piece
-/// has no chart, toward the piece itself by the cover objective ([`RefineConfig::default`], as
-/// `--map adapted`).
+/// free-border head, as `latentplan … --map chart-adapted`, which keeps the adapted map
+/// without a choice), built here first; where the piece has no chart, toward the piece itself
+/// by the cover objective ([`RefineConfig::default`], as `--map adapted`).
 fn adapt(
     shipped: &SceneGenerator,
     checker: &CollisionChecker,

@@ -751,6 +751,36 @@ mod tests {
     }
 
     #[test]
+    fn the_chart_says_whether_its_piece_holds_start_and_goal_as_the_goal_moves() {
+        let mask = latentplan_core::wild::scene(2020, 24).mask();
+        let mut p = Pipeline::new(MapSource::Identity);
+        let probe = inputs(mask, PlannerKind::LatentAstar, MapChoice::Chart, false);
+        assert!(p.settle(&probe, 100));
+        let cs = p.cspace();
+        let pieces = cs.free_components();
+        let (largest, other) = (&pieces[0], pieces[1][0]);
+        let inside = Inputs {
+            start: cs.grid.point(largest[0]),
+            goal: cs.grid.point(largest[largest.len() / 2]),
+            ..probe
+        };
+        let other = cs.grid.point(other);
+        assert!(p.settle(&inside, 100));
+        assert!(p.chart_shown(), "{:?}", p.chart);
+        assert_eq!(p.chart_piece(), "the free piece holding start and goal");
+        // The goal leaves for another piece: the chart stays the largest piece's.
+        let apart = Inputs {
+            goal: other,
+            ..inside
+        };
+        assert!(p.settle(&apart, 100));
+        assert!(p.chart_shown(), "{:?}", p.chart);
+        assert!(p.chart_piece().starts_with("the largest free piece"));
+        assert!(p.settle(&inside, 100));
+        assert_eq!(p.chart_piece(), "the free piece holding start and goal");
+    }
+
+    #[test]
     fn a_colliding_start_is_a_plan_error() {
         let scene = Scene::from_json(
             r#"{"version": 1, "obstacles": [{"rect": {"min": [0.6, -0.2], "max": [0.9, 0.2]}}]}"#,

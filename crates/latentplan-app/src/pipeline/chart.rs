@@ -100,6 +100,8 @@ impl Pipeline {
         let key = (inputs.mask, self.pieces[index][0]);
         let changed = false;
         if self.chart_key == Some(key) {
+            // The same piece charted: start or goal may have moved into it or out of it.
+            self.chart_holds_query = self.same_piece(inputs.start, inputs.goal) == Some(true);
             return changed;
         }
         // The chart shown (if any) is another piece's: coming back to that piece asks again.

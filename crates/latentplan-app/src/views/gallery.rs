@@ -30,8 +30,9 @@ const COVER_CAPTION: &str = "The generator's output squash keeps the latent squa
     the obstacles. Training can thin that cover into a membrane; it cannot remove it. Yet \
     every C-space obstacle of this arm reaches the box's border, so each free piece is a disk \
     with no hole, and a chart of it exists: the square's border laid along the piece's own \
-    boundary. Switch to it and compare. Then tick \"Adapt to this scene\": the page frees \
-    the generator's border from the box's and regresses a copy of it toward the chart.";
+    boundary. Switch to it and compare. Then switch back to the generator's map and tick \
+    \"Adapt to this scene\" (this entry turns it off): the page frees the generator's border \
+    from the box's and regresses a copy of it toward the chart.";
 
 /// An entry of the gallery.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -102,8 +103,8 @@ pub struct GalleryView {
 struct Over {
     /// The shipped generator's map.
     shipped: Option<f64>,
-    /// The generator adapted to the scene (toward the chart).
-    adapted: Option<f64>,
+    /// The generator adapted to the scene, and whether toward the chart.
+    adapted: Option<(f64, bool)>,
     /// The exact chart.
     chart: Option<f64>,
 }
@@ -116,7 +117,8 @@ impl GalleryView {
             "The first entry is the failure no training of the paper's map removes. The others \
              are scenes unlike the training set, where the shipped map fails. Load one and \
              watch the latent view and the metrics: the shipped map is scored first, then \
-             adapted to the scene. Untick \"Adapt to this scene\" to see the shipped map again.",
+             adapted to the scene (on the first entry, once you ask). Untick \"Adapt to this \
+             scene\" to see the shipped map again.",
         );
         let shown = self
             .loaded
@@ -152,14 +154,20 @@ impl GalleryView {
             });
             if shown == Some(Entry::Wild(index)) {
                 ui.label(caption(kind));
-                if let Adaptation::Done { choice, .. } = doc.pipe.adaptation {
+                if let Adaptation::Done {
+                    choice,
+                    toward_chart,
+                    ..
+                } = doc.pipe.adaptation
+                {
                     let (s, a) = (choice.shipped, choice.adapted);
                     ui.weak(format!(
-                        "Free latent edges {:.0} % → {:.0} %, coverage of the free piece {:.0} % → {:.0} % (shipped → adapted); {} kept.",
+                        "Free latent edges {:.0} % → {:.0} %, coverage of the free piece {:.0} % → {:.0} % (shipped → adapted {}); {} kept.",
                         100.0 * s.edge_precision,
                         100.0 * a.edge_precision,
                         100.0 * s.coverage,
                         100.0 * a.coverage,
+                        if toward_chart { "toward the exact chart" } else { "toward the free piece" },
                         if choice.keeps_adapted() { "the adapted map" } else { "the shipped map" }
                     ));
                 }
@@ -188,17 +196,29 @@ impl GalleryView {
         };
         let mut said: Vec<String> = [
             measured(self.over.shipped, "the shipped generator's map"),
-            measured(self.over.adapted, "the generator adapted toward the chart"),
+            self.over.adapted.and_then(|(share, toward_chart)| {
+                measured(
+                    Some(share),
+                    if toward_chart {
+                        "the generator adapted toward the chart"
+                    } else {
+                        "the generator adapted toward the free piece"
+                    },
+                )
+            }),
             measured(self.over.chart, "the exact chart"),
         ]
         .into_iter()
         .flatten()
         .collect();
-        if matches!(
-            doc.pipe.adaptation,
-            Adaptation::Running { .. } | Adaptation::Choosing { .. }
-        ) {
-            said.push("the generator's map is adapting".to_owned());
+        match doc.pipe.adaptation {
+            Adaptation::Running { .. } | Adaptation::Choosing { .. } => {
+                said.push("the generator's map is adapting".to_owned());
+            }
+            Adaptation::Done { choice, .. } if !choice.keeps_adapted() => {
+                said.push("adapting kept the shipped map".to_owned());
+            }
+            _ => {}
         }
         if said.is_empty() {
             said.push("not measured yet".to_owned());
@@ -222,8 +242,8 @@ impl GalleryView {
         } else if doc.options().map == MapChoice::Generator {
             if !pipe.adapted_shown() {
                 self.over.shipped = share;
-            } else if matches!(pipe.adaptation, Adaptation::Done { .. }) {
-                self.over.adapted = share;
+            } else if let Adaptation::Done { toward_chart, .. } = pipe.adaptation {
+                self.over.adapted = share.map(|s| (s, toward_chart));
             }
         }
     }

@@ -175,7 +175,7 @@ impl MetricsView {
             };
             row(ui, "Inference", inference, "The map on the latent grid (16,384 latents when refined); an adapting map's grid and the exact chart's are mapped in the background, with the map.");
             row(ui, "Planning", format!("{:.1} ms", t.plan), "Planner run on the latent grid.");
-            row(ui, "Adaptation", format!("{:.1} ms ({} steps)", t.adapt, t.adapt_steps), "Refinement of the generator on this scene so far, in the background: time and steps.");
+            row(ui, "Adaptation", format!("{:.1} ms ({} steps)", t.adapt, t.adapt_steps), "Refinement of the generator on this scene so far, in the background: time (with the exact chart's build, which it regresses toward) and steps.");
             row(ui, "Validation", format!("{:.1} ms", t.validate), "Continuous exact check of the joint path.");
             row(ui, "Metrics", format!("{:.1} ms", t.metrics), "Inference of 26,426 samples and scoring.");
             row(ui, "Obstacle update", format!("{:.1} ms", t.mask_update), "Everything after an obstacle edit, in the frame it happened: C-space, mapping, inversion, plan, validation.");

@@ -90,8 +90,9 @@ impl Conv {
     }
 }
 
-/// `leaky_relu(x, slope)` for `0 ≤ slope ≤ 1`, bit for bit but for the sign of a zero (and the
-/// gradient at 0, `slope` here, 1 in burn's), as `r + (x − r) · slope` with
+/// `leaky_relu(x, slope)` for `0 ≤ slope ≤ 1`, its values bit for bit but for the sign of a
+/// zero, its gradient to rounding (`s·g + (g − s·g)` for `x > 0`, an ulp off `g` at times; at
+/// exactly 0, `slope` here, 1 in burn's), as `r + (x − r) · slope` with
 /// `r = relu(x)`: elementwise ops whose backward passes are as plain, where burn's own leaky ReLU
 /// is a `mask_where` whose backward on the flex backend took a sixth of a refinement's time
 /// (`perf`, 300 steps toward the chart on the landing scene).
@@ -206,7 +207,7 @@ mod tests {
 
     #[cfg(feature = "refine")]
     #[test]
-    fn the_exact_leaky_relu_is_burns_to_the_bit_and_so_is_its_gradient() {
+    fn the_exact_leaky_relu_has_burns_values_to_the_bit_and_its_gradient_to_rounding() {
         let device = crate::model::device();
         let values: Vec<f32> = vec![-3.5, -1e-30, -0.0, 0.0, 1e-30, 0.7, 123.456, -7.25e3];
         let n = values.len();
@@ -219,8 +220,12 @@ mod tests {
             } else {
                 burn::tensor::activation::leaky_relu(x.clone(), 0.2)
             };
+            // Upstream gradients that do not round exactly.
             let weights = Tensor::<1>::from_data(
-                TensorData::new((1..=n).map(|k| k as f32).collect::<Vec<_>>(), [n]),
+                TensorData::new(
+                    (1..=n).map(|k| 0.1 + k as f32 / 3.0).collect::<Vec<_>>(),
+                    [n],
+                ),
                 &device,
             );
             let grads = y.clone().mul(weights).sum().backward();
@@ -243,10 +248,14 @@ mod tests {
                 assert_eq!(a.to_bits(), b.to_bits(), "at {}", values[k]);
             }
         }
-        // At exactly zero the two may pick either side's slope; elsewhere they agree.
+        // At exactly zero the two may pick either side's slope; elsewhere they agree to an ulp.
         for (k, (a, b)) in exact.1.iter().zip(&burn.1).enumerate() {
             if values[k] != 0.0 {
-                assert_eq!(a, b, "at {}", values[k]);
+                assert!(
+                    (a - b).abs() <= b.abs() * f32::EPSILON,
+                    "at {}: {a} {b}",
+                    values[k]
+                );
             }
         }
     }
