@@ -724,14 +724,20 @@ mod tests {
         assert_eq!(p.same_piece(a, cs.grid.point(occupied)), None);
     }
 
-    #[test]
-    fn moving_an_end_to_another_piece_and_back_settles_on_the_first_piece_s_chart() {
-        // The wild family's "pieces" scene: the free space falls apart.
+    /// A pipeline settled on the chart of the wild family's "pieces" scene (the free space
+    /// falls apart), and its inputs.
+    fn settled_on_pieces() -> (Pipeline, Inputs) {
         let mask = latentplan_core::wild::scene(2020, 24).mask();
         let mut p = Pipeline::new(MapSource::Identity);
         let first = inputs(mask, PlannerKind::LatentAstar, MapChoice::Chart, false);
         assert!(p.settle(&first, 100));
         assert!(p.chart_shown(), "{:?}", p.chart);
+        (p, first)
+    }
+
+    #[test]
+    fn moving_an_end_to_another_piece_and_back_settles_on_the_first_piece_s_chart() {
+        let (mut p, first) = settled_on_pieces();
         let cs = p.cspace();
         let other = cs.free_components()[1][0];
         let there = Inputs {
@@ -752,10 +758,7 @@ mod tests {
 
     #[test]
     fn the_chart_says_whether_its_piece_holds_start_and_goal_as_the_goal_moves() {
-        let mask = latentplan_core::wild::scene(2020, 24).mask();
-        let mut p = Pipeline::new(MapSource::Identity);
-        let probe = inputs(mask, PlannerKind::LatentAstar, MapChoice::Chart, false);
-        assert!(p.settle(&probe, 100));
+        let (mut p, probe) = settled_on_pieces();
         let cs = p.cspace();
         let pieces = cs.free_components();
         let (largest, other) = (&pieces[0], pieces[1][0]);
