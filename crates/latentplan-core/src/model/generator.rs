@@ -240,7 +240,7 @@ impl Generator {
 }
 
 /// A dense layer `width → 2` of zeros.
-fn zero_head(width: usize, device: &Device) -> Linear {
+pub(super) fn zero_head(width: usize, device: &Device) -> Linear {
     Linear {
         weight: layers::zeros([width, 2], device),
         bias: Some(layers::zeros([2], device)),

@@ -7,7 +7,7 @@ use burn::tensor::{Device, Int, Tensor, TensorData};
 use glam::DVec2;
 
 use super::folded::FoldedMlp;
-use super::{Generator, offset, squash};
+use super::{Generator, offset, squash, zero_head};
 use crate::kinematics::{self, Joints};
 use crate::latent::LatentMap;
 use crate::mask::Mask;
@@ -84,10 +84,7 @@ impl SceneGenerator {
         let net = SceneNet {
             layers,
             out: g.out.clone(),
-            residual: Linear {
-                weight: layers::zeros([w, 2], &device),
-                bias: Some(layers::zeros([2], &device)),
-            },
+            residual: zero_head(w, &device),
             border: g.border.clone(),
             grid: cond.grid.map(Param::from_tensor),
             bands: g.bands,
@@ -141,10 +138,7 @@ impl SceneGenerator {
         let device = self.net.out.weight.device();
         let w = self.net.out.weight.dims()[0];
         SceneGenerator::wrap(SceneNet {
-            border: Some(Linear {
-                weight: layers::zeros([w, 2], &device),
-                bias: Some(layers::zeros([2], &device)),
-            }),
+            border: Some(zero_head(w, &device)),
             ..self.net.clone()
         })
     }
