@@ -124,7 +124,7 @@ fn the_gallerys_first_entry_shows_the_shipped_maps_membrane_beside_the_chart_and
         "adapted {adapted:?}, shipped {shipped:?}"
     );
     let said_adapted = format!(
-        "{:.2} % under the generator adapted toward the chart",
+        "{:.2} % under the generator adapted toward the exact chart",
         over(&adapted)
     );
     assert!(

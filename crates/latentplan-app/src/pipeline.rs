@@ -42,8 +42,8 @@ pub mod manifold;
 mod path;
 mod timings;
 
-pub use adapt::Adaptation;
 use adapt::Adapting;
+pub use adapt::{Adaptation, toward};
 pub use chart::{ChartState, MapChoice};
 pub use path::Collision;
 pub use timings::Timings;
@@ -102,9 +102,6 @@ pub struct Pipeline {
     /// The chart's border while it is shown: latents around the square, each with whether its
     /// pose lies against an obstacle (else against a joint limit).
     pub chart_border: Vec<(DVec2, bool)>,
-    /// Whether the chart shown is of the piece holding start and goal (else of the largest
-    /// piece: start and goal are not in one piece, or one of them collides).
-    chart_holds_query: bool,
     /// The mask and target piece (its first grid point) of the chart built last.
     chart_key: Option<(Mask, usize)>,
     /// The chart being built off the UI thread.
@@ -178,7 +175,6 @@ impl Pipeline {
             pieces: vec![(0..grid.len()).collect()],
             chart: ChartState::Off,
             chart_border: Vec::new(),
-            chart_holds_query: false,
             chart_key: None,
             chart_job: None,
             background: Background::new(),
@@ -770,7 +766,10 @@ mod tests {
         let other = cs.grid.point(other);
         assert!(p.settle(&inside, 100));
         assert!(p.chart_shown(), "{:?}", p.chart);
-        assert_eq!(p.chart_piece(), "the free piece holding start and goal");
+        assert_eq!(
+            p.chart_piece(inside.start, inside.goal),
+            "the free piece holding start and goal"
+        );
         // The goal leaves for another piece: the chart stays the largest piece's.
         let apart = Inputs {
             goal: other,
@@ -778,9 +777,15 @@ mod tests {
         };
         assert!(p.settle(&apart, 100));
         assert!(p.chart_shown(), "{:?}", p.chart);
-        assert!(p.chart_piece().starts_with("the largest free piece"));
+        assert!(
+            p.chart_piece(apart.start, apart.goal)
+                .starts_with("the largest free piece")
+        );
         assert!(p.settle(&inside, 100));
-        assert_eq!(p.chart_piece(), "the free piece holding start and goal");
+        assert_eq!(
+            p.chart_piece(inside.start, inside.goal),
+            "the free piece holding start and goal"
+        );
     }
 
     #[test]

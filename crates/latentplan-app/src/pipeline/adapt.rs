@@ -48,6 +48,16 @@ pub enum Adaptation {
     Failed(&'static str),
 }
 
+/// Toward what a map was adapted, in a user's words: the exact chart, or (`toward_chart`
+/// false) the free piece by the cover objective, where the piece has no chart.
+pub fn toward(toward_chart: bool) -> &'static str {
+    if toward_chart {
+        "toward the exact chart"
+    } else {
+        "toward the free piece (it has no chart)"
+    }
+}
+
 /// The scene's adaptation, under way in the background or done: its ticket, the start's and
 /// goal's nearest 1° grid points its target piece was last checked for, and that piece.
 pub(super) struct Adapting {

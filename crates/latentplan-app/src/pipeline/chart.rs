@@ -34,8 +34,6 @@ pub(super) struct ChartJob {
     pub(super) key: (Mask, usize),
     /// The piece's grid points.
     points: usize,
-    /// Whether the piece holds start and goal.
-    holds_query: bool,
     /// When it was submitted (ms).
     submitted: f64,
 }
@@ -100,8 +98,6 @@ impl Pipeline {
         let key = (inputs.mask, self.pieces[index][0]);
         let changed = false;
         if self.chart_key == Some(key) {
-            // The same piece charted: start or goal may have moved into it or out of it.
-            self.chart_holds_query = self.same_piece(inputs.start, inputs.goal) == Some(true);
             return changed;
         }
         // The chart shown (if any) is another piece's: coming back to that piece asks again.
@@ -125,17 +121,15 @@ impl Pipeline {
             return changed;
         }
         let piece = &self.pieces[index];
-        let holds_query = self.same_piece(inputs.start, inputs.goal) == Some(true);
         let ticket = self.background.submit(Job::Chart {
             mask: inputs.mask,
             points: piece.clone(),
-            holds_query,
+            holds_query: self.same_piece(inputs.start, inputs.goal) == Some(true),
         });
         self.chart_job = Some(ChartJob {
             ticket,
             key,
             points: piece.len(),
-            holds_query,
             submitted: now_ms(),
         });
         // Where the job ran at once (no worker), its chart is shown on this frame.
@@ -193,7 +187,6 @@ impl Pipeline {
             }
         };
         self.chart_ms = Some(ms);
-        self.chart_holds_query = job.holds_query;
         self.timings.chart = ms;
         self.chart = ChartState::Shown(*chart.stats());
         let (lo, hi) = kinematics::LIMITS;
@@ -229,9 +222,10 @@ impl Pipeline {
         matches!(self.chart, ChartState::Shown(_))
     }
 
-    /// Which piece the chart shown charts, in a user's words.
-    pub fn chart_piece(&self) -> &'static str {
-        if self.chart_holds_query {
+    /// Which piece the chart shown charts, for start and goal at `start` and `goal`, in a
+    /// user's words: the chart is of the target piece, theirs where they lie free in one.
+    pub fn chart_piece(&self, start: Joints, goal: Joints) -> &'static str {
+        if self.same_piece(start, goal) == Some(true) {
             "the free piece holding start and goal"
         } else {
             "the largest free piece (start and goal do not lie free in one piece)"

@@ -167,7 +167,7 @@ impl GalleryView {
                         100.0 * a.edge_precision,
                         100.0 * s.coverage,
                         100.0 * a.coverage,
-                        if toward_chart { "toward the exact chart" } else { "toward the free piece" },
+                        crate::pipeline::toward(toward_chart),
                         if choice.keeps_adapted() { "the adapted map" } else { "the shipped map" }
                     ));
                 }
@@ -191,22 +191,21 @@ impl GalleryView {
                 }
             }
         });
-        let measured = |share: Option<f64>, map: &str| {
-            share.map(|share| format!("{:.2} % under {map}", 100.0 * share))
-        };
+        let measured = |share: f64, map: &str| format!("{:.2} % under {map}", 100.0 * share);
         let mut said: Vec<String> = [
-            measured(self.over.shipped, "the shipped generator's map"),
-            self.over.adapted.and_then(|(share, toward_chart)| {
-                measured(
-                    Some(share),
-                    if toward_chart {
-                        "the generator adapted toward the chart"
-                    } else {
-                        "the generator adapted toward the free piece"
-                    },
-                )
+            self.over
+                .shipped
+                .map(|share| measured(share, "the shipped generator's map")),
+            self.over.adapted.map(|(share, toward_chart)| {
+                let map = format!(
+                    "the generator adapted {}",
+                    crate::pipeline::toward(toward_chart)
+                );
+                measured(share, &map)
             }),
-            measured(self.over.chart, "the exact chart"),
+            self.over
+                .chart
+                .map(|share| measured(share, "the exact chart")),
         ]
         .into_iter()
         .flatten()

@@ -4,7 +4,7 @@
 use egui::Ui;
 
 use super::section::{Header, Open, Section};
-use crate::doc::Doc;
+use crate::doc::{Doc, End};
 use crate::link::lesson::{Lesson, Panel};
 use crate::pipeline::{Adaptation, ChartState, MapChoice};
 
@@ -108,11 +108,7 @@ fn adaptation_ui(ui: &mut Ui, adaptation: Adaptation) {
                 "Free latent edges {:.3} shipped, {:.3} adapted; coverage of the target piece {:.3} shipped, {:.3} adapted.",
                 s.edge_precision, a.edge_precision, s.coverage, a.coverage
             );
-            let toward = if toward_chart {
-                "toward the exact chart"
-            } else {
-                "toward the target piece (no chart of it)"
-            };
+            let toward = crate::pipeline::toward(toward_chart);
             if choice.keeps_adapted() {
                 ui.weak(format!(
                     "adapted {toward} in {steps} steps ({:.1} s)",
@@ -148,7 +144,7 @@ impl MetricsView {
         if pipe.chart_shown() {
             ui.weak(format!(
                 "Mapping: the exact chart of {}",
-                pipe.chart_piece()
+                pipe.chart_piece(doc.end(End::Start), doc.end(End::Goal))
             ));
         } else {
             ui.weak(format!("Mapping: {}{adapted}", pipe.source_name()));
