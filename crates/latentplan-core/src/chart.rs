@@ -206,11 +206,16 @@ impl Chart {
         let t_solve = clock.elapsed().as_secs_f64() * 1e3;
 
         let clock = Instant::now();
+        let normalized: Vec<DVec2> = mesh
+            .joints
+            .iter()
+            .map(|&q| kinematics::normalize(q))
+            .collect();
         let weight: Vec<f64> = mesh
             .triangles
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|v| kinematics::normalize(mesh.joints[v as usize]));
+                let [a, b, c] = t.map(|v| normalized[v as usize]);
                 ((b - a).perp_dot(c - a) / 2.0).max(0.0)
             })
             .collect();

@@ -19,6 +19,10 @@ use crate::mask::{self, Aabb, CELL, COLS, Mask, ROWS, X_MIN, Y_MAX};
 /// the conventions let such ties fall either way.
 pub const CONTACT_TOLERANCE: f64 = 1e-6;
 
+/// How far (a factor on squared distances) a run's lower bound must exceed the nearest distance
+/// found before [`CollisionChecker::link_clearances`] skips the run.
+const BOUND_SLACK: f64 = 1.0 + 1e-9;
+
 /// Slack added to computed segment extents so that rounding never turns a touch into a miss.
 const EXTENT_SLACK: f64 = 1e-12;
 
@@ -140,10 +144,20 @@ impl CollisionChecker {
             return [0.0; 2];
         }
         pose.links().map(|(a, b)| {
-            self.runs
-                .iter()
-                .map(|run| segment_box_distance(a, b, run))
-                .fold(f64::INFINITY, f64::min)
+            // The nearest run, skipping those whose box lies farther from the link's bounding
+            // box than the nearest found so far (a lower bound of their distance, with slack
+            // so that rounding never skips the nearest): the same minimum, in a fraction of
+            // the exact distances.
+            let (lo, hi) = (a.min(b), a.max(b));
+            let mut nearest = f64::INFINITY;
+            for run in &self.runs {
+                let gap = (run.min - hi).max(lo - run.max).max(DVec2::ZERO);
+                if gap.length_squared() > nearest * nearest * BOUND_SLACK {
+                    continue;
+                }
+                nearest = nearest.min(segment_box_distance(a, b, run));
+            }
+            nearest
         })
     }
 
@@ -292,6 +306,34 @@ mod tests {
             .first_collision_on_segment(a, Joints::new(-20.0, 10.0))
             .expect("link 1 sweeps the cell");
         assert!(ch.clearance(hit) < CONTACT_TOLERANCE);
+    }
+
+    #[test]
+    fn clearance_is_the_nearest_run_of_all_though_far_runs_are_skipped() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..20 {
+            let mut m = Mask::EMPTY;
+            for _ in 0..rng.random_range(1..40) {
+                m.set(rng.random_range(0..ROWS), rng.random_range(0..COLS), true);
+            }
+            let ch = CollisionChecker::new(&m);
+            for _ in 0..200 {
+                let q = Joints::new(rng.random_range(-90.0..90.0), rng.random_range(5.0..150.0));
+                let pose = kinematics::forward(q);
+                let brute = if ch.pose_collides(&pose) {
+                    [0.0; 2]
+                } else {
+                    pose.links().map(|(a, b)| {
+                        ch.runs
+                            .iter()
+                            .map(|run| segment_box_distance(a, b, run))
+                            .fold(f64::INFINITY, f64::min)
+                    })
+                };
+                assert_eq!(ch.link_clearances(q), brute, "{q}");
+            }
+        }
     }
 
     #[test]

@@ -8,7 +8,6 @@
 //! pair of a pixel's corners is joined with weight ¼, its sides with a little more.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::perm::PermRef;
 use faer::prelude::*;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
@@ -115,28 +114,28 @@ pub(crate) fn boundary_latents(mesh: &PieceMesh, corners: [usize; 4]) -> Vec<DVe
     z
 }
 
-/// The most entries of a column of the lower triangle: the diagonal and a corner's eight
+/// The most entries of a column of the upper triangle: the diagonal and a corner's eight
 /// lattice neighbours.
 const COLUMN_ENTRIES: usize = 9;
 
-/// The lower triangle of the embedding's matrix, column by column, summed as it is built. faer's
+/// The upper triangle of the embedding's matrix, column by column, summed as it is built. faer's
 /// triplet constructor sorts every entry instead, which took 12–18 ms of a fold-0 scene's solve.
-struct LowerColumns {
+struct UpperColumns {
     rows: Vec<[u32; COLUMN_ENTRIES]>,
     values: Vec<[f64; COLUMN_ENTRIES]>,
     len: Vec<u8>,
 }
 
-impl LowerColumns {
-    fn new(n: usize) -> LowerColumns {
-        LowerColumns {
+impl UpperColumns {
+    fn new(n: usize) -> UpperColumns {
+        UpperColumns {
             rows: vec![[0; COLUMN_ENTRIES]; n],
             values: vec![[0.0; COLUMN_ENTRIES]; n],
             len: vec![0; n],
         }
     }
 
-    /// Adds `w` at (`row`, `col`), `row ≥ col`.
+    /// Adds `w` at (`row`, `col`), `row ≤ col`.
     fn add(&mut self, row: usize, col: usize, w: f64) -> Result<(), SolveError> {
         let len = usize::from(self.len[col]);
         let rows = &mut self.rows[col];
@@ -240,13 +239,13 @@ fn dissection_order(place: &[[i32; 2]]) -> Vec<usize> {
     out
 }
 
-/// Solves `a x = rhs` in place for the symmetric positive definite `a` given by its lower
-/// triangle: a sparse Cholesky factorisation in the fill-reducing order `order` (each position's
-/// unknown, [`dissection_order`]).
+/// Solves `a x = rhs` in place for the symmetric positive definite `a` given by its upper
+/// triangle, its unknowns already numbered in a fill-reducing order ([`dissection_order`]): a
+/// sparse Cholesky factorisation in that order, so faer permutes neither the matrix nor the
+/// right-hand sides.
 fn cholesky_solve(
     a: SparseColMatRef<'_, usize, f64>,
     rhs: MatMut<'_, f64>,
-    order: &[usize],
 ) -> Result<(), SolveError> {
     let fail = |e: &dyn std::fmt::Debug| SolveError(format!("{e:?}"));
     // The supernodal factorisation, always: on the landing scene's piece (20,567 points, AMD
@@ -258,13 +257,13 @@ fn cholesky_solve(
         supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
         ..Default::default()
     };
-    let mut inverse = vec![0usize; order.len()];
-    for (k, &v) in order.iter().enumerate() {
-        inverse[v] = k;
-    }
-    let ordering = SymmetricOrdering::Custom(PermRef::new_checked(order, &inverse, order.len()));
-    let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ordering, params)
-        .map_err(|e| fail(&e))?;
+    let symbolic = factorize_symbolic_cholesky(
+        a.symbolic(),
+        Side::Upper,
+        SymmetricOrdering::Identity,
+        params,
+    )
+    .map_err(|e| fail(&e))?;
     let par = Par::Seq;
     let mut buffer = MemBuffer::try_new(StackReq::any_of(&[
         symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
@@ -277,7 +276,7 @@ fn cholesky_solve(
         .factorize_numeric_llt(
             &mut values,
             a,
-            Side::Lower,
+            Side::Upper,
             Default::default(),
             par,
             stack,
@@ -312,8 +311,16 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
         }
     }
     let count = place.len();
+    // Number the unknowns in the dissection order from here on.
+    let mut position = vec![0u32; count];
+    for (k, u) in dissection_order(&place).into_iter().enumerate() {
+        position[u] = k as u32;
+    }
+    for u in unknown.iter_mut().filter(|u| **u != u32::MAX) {
+        *u = position[*u as usize];
+    }
     if count > 0 {
-        let mut columns = LowerColumns::new(count);
+        let mut columns = UpperColumns::new(count);
         let mut rhs = Mat::<f64>::zeros(count, 2);
         for p in &mesh.pixels {
             for a in 0..4 {
@@ -333,14 +340,15 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
                             rhs[(ix, 0)] += w * z[y].x;
                             rhs[(ix, 1)] += w * z[y].y;
                         } else if (iy as usize) < ix {
-                            columns.add(ix, iy as usize, -w)?;
+                            // The upper triangle: row iy of column ix.
+                            columns.add(iy as usize, ix, -w)?;
                         }
                     }
                 }
             }
         }
         let matrix = columns.into_matrix();
-        cholesky_solve(matrix.as_ref(), rhs.as_mut(), &dissection_order(&place))?;
+        cholesky_solve(matrix.as_ref(), rhs.as_mut())?;
         for v in 0..n {
             if unknown[v] != u32::MAX {
                 let k = unknown[v] as usize;

@@ -48,15 +48,32 @@ pub(crate) fn group(
 /// `((i0, i1), (j0, j1))` (inclusive): `(start, items)`, bucket `b`'s items at
 /// `items[start[b]..start[b + 1]]`.
 pub(crate) fn bucket_lists(ranges: &[BucketRange], buckets: usize) -> (Vec<u32>, Vec<u32>) {
-    group(
-        buckets * buckets,
-        ranges
-            .iter()
-            .enumerate()
-            .flat_map(|(t, &((i0, i1), (j0, j1)))| {
-                (i0..=i1).flat_map(move |i| (j0..=j1).map(move |j| (i * buckets + j, t as u32)))
-            }),
-    )
+    // `group` over the ranges' buckets, with the loops written out: the iterator of every
+    // (bucket, item) pair, walked twice, took most of the chart's point-location step.
+    let keys = buckets * buckets;
+    let mut start = vec![0u32; keys + 1];
+    for &((i0, i1), (j0, j1)) in ranges {
+        for i in i0..=i1 {
+            for j in j0..=j1 {
+                start[i * buckets + j + 1] += 1;
+            }
+        }
+    }
+    for k in 0..keys {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut items = vec![0u32; start[keys] as usize];
+    for (t, &((i0, i1), (j0, j1))) in ranges.iter().enumerate() {
+        for i in i0..=i1 {
+            for j in j0..=j1 {
+                let b = i * buckets + j;
+                items[fill[b] as usize] = t as u32;
+                fill[b] += 1;
+            }
+        }
+    }
+    (start, items)
 }
 
 /// The barycentric weights of `q` in `triangle` at positions `z`; `None` for a triangle of no

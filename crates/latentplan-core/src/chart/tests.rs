@@ -16,6 +16,8 @@ fn the_empty_scene_charts_to_the_identity_stretched_by_half_a_degree() {
         (26_426, 26_426, 0)
     );
     assert_eq!(s.colliding_boundary_segments, 0);
+    // The harmonic embedding of the whole box is already even: no equalising round is taken.
+    assert_eq!(s.equalise_rounds, 0, "{s:?}");
     let z = latent::cell_centres(37, 30);
     for (q, id) in chart.map(&z).iter().zip(IdentityMap.map(&z)) {
         // θ1 = -90.5 + 181 z1 against -90 + 180 z1: at most 0.5° apart (θ2 likewise).
@@ -217,7 +219,9 @@ fn a_chart_taken_apart_and_made_again_maps_every_latent_the_same() {
 
 #[test]
 fn parts_that_do_not_make_a_mesh_are_refused() {
-    let mask = scene(r#"{"version": 1, "obstacles": []}"#);
+    let mask = scene(
+        r#"{"version": 1, "obstacles": [{"circle": {"center": [1.4, 0.3], "radius": 0.3}}]}"#,
+    );
     let parts = Chart::of_mask(&mask, None)
         .expect("free space")
         .into_parts();
@@ -255,7 +259,10 @@ fn parts_that_do_not_make_a_mesh_are_refused() {
         Err(ChartError::Parts(_))
     ));
     // A warp that turns a raster cell over, or one of the wrong size.
-    assert!(!parts.warps.is_empty(), "the empty scene is equalised too");
+    assert!(
+        !parts.warps.is_empty(),
+        "a scene with an obstacle is equalised"
+    );
     assert!(matches!(
         broken(&|p| p.warps[0][2 * 33 + 2] = DVec2::new(0.9, 0.9)),
         Err(ChartError::Parts(_))
