@@ -51,7 +51,8 @@ use crate::mask::Mask;
 pub use margin::CLEARANCE;
 pub use trim::{RIDGE, TRIM};
 
-/// Rounds of density equalisation (the cartogram flow of step 4).
+/// The most rounds of density equalisation (the cartogram flow of step 4; fewer where the
+/// density is even already, or where no share of a round's flow makes a one-to-one map).
 pub const EQUALISE_ROUNDS: usize = 6;
 
 /// Why no chart could be made.

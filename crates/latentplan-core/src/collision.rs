@@ -19,9 +19,11 @@ use crate::mask::{self, Aabb, CELL, COLS, Mask, ROWS, X_MIN, Y_MAX};
 /// the conventions let such ties fall either way.
 pub const CONTACT_TOLERANCE: f64 = 1e-6;
 
-/// How far (a factor on squared distances) a run's lower bound must exceed the nearest distance
-/// found before [`CollisionChecker::link_clearances`] skips the run.
-const BOUND_SLACK: f64 = 1.0 + 1e-9;
+/// How far a run's lower bound must exceed the nearest distance found before
+/// [`CollisionChecker::link_clearances`] skips the run: a relative share, and an absolute one
+/// for clearances near contact, where the exact distance's rounding (about 1e-16 at the
+/// workspace's scale) is larger than any relative share.
+const BOUND_SLACK: (f64, f64) = (1e-9, 1e-12);
 
 /// Slack added to computed segment extents so that rounding never turns a touch into a miss.
 const EXTENT_SLACK: f64 = 1e-12;
@@ -146,13 +148,14 @@ impl CollisionChecker {
         pose.links().map(|(a, b)| {
             // The nearest run, skipping those whose box lies farther from the link's bounding
             // box than the nearest found so far (a lower bound of their distance, with slack
-            // so that rounding never skips the nearest): the same minimum, in a fraction of
-            // the exact distances.
+            // so that rounding never skips the nearest, [`BOUND_SLACK`]): the same minimum,
+            // in a fraction of the exact distances.
             let (lo, hi) = (a.min(b), a.max(b));
             let mut nearest = f64::INFINITY;
             for run in &self.runs {
                 let gap = (run.min - hi).max(lo - run.max).max(DVec2::ZERO);
-                if gap.length_squared() > nearest * nearest * BOUND_SLACK {
+                let bound = nearest * (1.0 + BOUND_SLACK.0) + BOUND_SLACK.1;
+                if gap.length_squared() > bound * bound {
                     continue;
                 }
                 nearest = nearest.min(segment_box_distance(a, b, run));

@@ -91,7 +91,8 @@ impl Flow {
         Flow { r, rho, gx, gy }
     }
 
-    /// Bilinear interpolation of a field sampled at `(i + ox, j + oy) / r` on an `nx × ny` grid.
+    /// Bilinear interpolation of a field sampled at `(i + ox, j + oy) / r` on an `nx × ny` grid
+    /// (`nx, ny ≥ 2`: the raster's fields have `r` and `r + 1` samples a side).
     fn sample(values: &[f64], nx: usize, ny: usize, u: f64, v: f64) -> f64 {
         let u = u.clamp(0.0, (nx - 1) as f64);
         let v = v.clamp(0.0, (ny - 1) as f64);
@@ -460,16 +461,16 @@ pub(crate) struct Equalised {
     pub warps: Vec<Warp>,
     /// The share of each round's motion that was taken.
     pub shares: Vec<f64>,
-    /// The spread of the density over the raster after the last round (the largest cell's
-    /// over the mean; 1 is uniform).
+    /// The density's peak over the raster after the last round (the largest cell's over the
+    /// mean; 1 is uniform).
     pub peak: f64,
 }
 
 /// Flows the latent square so that each triangle's latent area tends to its share of the total
 /// `weight`, starting from the latent positions `z` (moved in place through every round's
 /// warp). A round whose raster would not make a one-to-one map is taken in part, or not at all;
-/// its shares are tried from twice the last round's down. Rounds stop early once the density's
-/// spread is under [`SETTLED`].
+/// its shares are tried from twice the last round's down, and where none of those makes one,
+/// equalisation ends. Rounds stop early once the density's spread is under [`SETTLED`].
 pub(crate) fn equalise(
     z: &mut [DVec2],
     triangles: &[[u32; 3]],

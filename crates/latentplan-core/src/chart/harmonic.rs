@@ -242,7 +242,9 @@ fn dissection_order(place: &[[i32; 2]]) -> Vec<usize> {
 /// Solves `a x = rhs` in place for the symmetric positive definite `a` given by its upper
 /// triangle, its unknowns already numbered in a fill-reducing order ([`dissection_order`]): a
 /// sparse Cholesky factorisation in that order, so faer permutes neither the matrix nor the
-/// right-hand sides.
+/// right-hand sides (its supernodal factorisation still copies the matrix once, into the lower
+/// triangle it works on). With `SymmetricOrdering::Identity` faer reads the upper triangle
+/// whatever side it is told, so the matrix must be the upper one.
 fn cholesky_solve(
     a: SparseColMatRef<'_, usize, f64>,
     rhs: MatMut<'_, f64>,
