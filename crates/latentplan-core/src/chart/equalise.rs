@@ -510,8 +510,9 @@ pub(crate) fn equalise(
             .filter(|&&a| a <= 2.0 * last_share)
             .find_map(|&a| held_warp(r, &nodes, a, &mesh).map(|w| (a, w)));
         drop(mesh);
-        rho = flow.rho;
         let Some((share, (warp, moved))) = found else {
+            // Nothing moved: the peak is this round's density.
+            rho = flow.rho;
             break;
         };
         z.copy_from_slice(&moved);

@@ -22,58 +22,75 @@ fn bucket_range(lo: f64, hi: f64) -> (usize, usize) {
 /// The buckets an item spans, `((i0, i1), (j0, j1))`, inclusive.
 pub(crate) type BucketRange = ((usize, usize), (usize, usize));
 
-/// Counting sort of `(key, item)` pairs with keys below `keys`: `(start, sorted)`, key `k`'s
-/// items at `sorted[start[k]..start[k + 1]]`, in the pairs' order.
+/// A counting sort as [`group_by`] runs it: the first pass counts each key's items, the second
+/// places them.
+pub(crate) struct Sorting {
+    start: Vec<u32>,
+    fill: Vec<u32>,
+    sorted: Vec<u32>,
+    placing: bool,
+}
+
+impl Sorting {
+    /// Item `item` under key `key`.
+    pub fn push(&mut self, key: usize, item: u32) {
+        if self.placing {
+            self.sorted[self.fill[key] as usize] = item;
+            self.fill[key] += 1;
+        } else {
+            self.start[key + 1] += 1;
+        }
+    }
+}
+
+/// Counting sort of the `(key, item)` pairs that `walk` pushes (twice, the same each time), with
+/// keys below `keys`: `(start, sorted)`, key `k`'s items at `sorted[start[k]..start[k + 1]]`, in
+/// the order pushed.
+pub(crate) fn group_by(keys: usize, walk: impl Fn(&mut Sorting)) -> (Vec<u32>, Vec<u32>) {
+    let mut sorting = Sorting {
+        start: vec![0u32; keys + 1],
+        fill: Vec::new(),
+        sorted: Vec::new(),
+        placing: false,
+    };
+    walk(&mut sorting);
+    for k in 0..keys {
+        sorting.start[k + 1] += sorting.start[k];
+    }
+    sorting.fill = sorting.start.clone();
+    sorting.sorted = vec![0u32; sorting.start[keys] as usize];
+    sorting.placing = true;
+    walk(&mut sorting);
+    (sorting.start, sorting.sorted)
+}
+
+/// [`group_by`] of the pairs of an iterator.
 pub(crate) fn group(
     keys: usize,
     pairs: impl Iterator<Item = (usize, u32)> + Clone,
 ) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; keys + 1];
-    for (k, _) in pairs.clone() {
-        start[k + 1] += 1;
-    }
-    for k in 0..keys {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut sorted = vec![0u32; start[keys] as usize];
-    for (k, item) in pairs {
-        sorted[fill[k] as usize] = item;
-        fill[k] += 1;
-    }
-    (start, sorted)
+    group_by(keys, |sorting| {
+        for (k, item) in pairs.clone() {
+            sorting.push(k, item);
+        }
+    })
 }
 
 /// The items of a `buckets × buckets` grid, each item listed in every bucket of its range
 /// `((i0, i1), (j0, j1))` (inclusive): `(start, items)`, bucket `b`'s items at
 /// `items[start[b]..start[b + 1]]`.
 pub(crate) fn bucket_lists(ranges: &[BucketRange], buckets: usize) -> (Vec<u32>, Vec<u32>) {
-    // `group` over the ranges' buckets, with the loops written out: the iterator of every
-    // (bucket, item) pair, walked twice, took most of the chart's point-location step.
-    let keys = buckets * buckets;
-    let mut start = vec![0u32; keys + 1];
-    for &((i0, i1), (j0, j1)) in ranges {
-        for i in i0..=i1 {
-            for j in j0..=j1 {
-                start[i * buckets + j + 1] += 1;
+    // The loops written out rather than an iterator of every (bucket, item) pair: walked twice,
+    // that iterator took most of the chart's point-location step.
+    group_by(buckets * buckets, |sorting| {
+        for (t, &((i0, i1), (j0, j1))) in ranges.iter().enumerate() {
+            for i in i0..=i1 {
+                for j in j0..=j1 {
+                    sorting.push(i * buckets + j, t as u32);
+                }
             }
         }
-    }
-    for k in 0..keys {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut items = vec![0u32; start[keys] as usize];
-    for (t, &((i0, i1), (j0, j1))) in ranges.iter().enumerate() {
-        for i in i0..=i1 {
-            for j in j0..=j1 {
-                let b = i * buckets + j;
-                items[fill[b] as usize] = t as u32;
-                fill[b] += 1;
-            }
-        }
-    }
-    (start, items)
+    })
 }
 
 /// The barycentric weights of `q` in `triangle` at positions `z`; `None` for a triangle of no

@@ -68,10 +68,13 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
         if !free(mesh.joints[v]) {
             // An obstacle's tip between the pixels' centres: onto the freest centre itself (a
             // free grid point of the piece).
-            if let Some(&c) = centres[v].iter().max_by(|a, b| {
-                let d = |q: DVec2| checker.clearance(kinematics::clamp_to_limits(q));
-                d(**a).total_cmp(&d(**b))
-            }) {
+            // Each centre's clearance once (a comparison of two would compute both again).
+            let clearance = |q: DVec2| checker.clearance(kinematics::clamp_to_limits(q));
+            if let Some((_, c)) = centres[v]
+                .iter()
+                .map(|&c| (clearance(c), c))
+                .max_by(|a, b| a.0.total_cmp(&b.0))
+            {
                 mesh.joints[v] = c;
                 rung[v] = PULLS.len() - 1;
             }
