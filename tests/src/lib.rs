@@ -170,23 +170,37 @@ fn lavapipe() -> egui_wgpu::WgpuSetup {
     setup
 }
 
-/// Steps frames until the pipeline has nothing pending and the arm is not animating.
+/// Steps frames until the pipeline has nothing pending, no search is being recorded for the
+/// replay and the arm is not animating, before a frame and after it (a frame that finishes the
+/// plan may start the replay's recording).
 ///
 /// # Panics
 /// When that takes more than [`MAX_SETTLE_FRAMES`] frames.
 pub fn settle(harness: &mut Harness<'_, LatentPlanApp>) {
+    fn quiet(harness: &Harness<'_, LatentPlanApp>) -> bool {
+        let doc = &harness.state().doc;
+        !doc.pipe.pending() && !doc.anim.playing && !doc.recording_replay()
+    }
     // A few frames first: an input event takes a frame to reach the document.
     for _ in 0..3 {
         harness.step();
     }
     for _ in 0..MAX_SETTLE_FRAMES {
-        let doc = &harness.state().doc;
-        if !doc.pipe.pending() && !doc.anim.playing {
+        if quiet(harness) {
             harness.step();
-            return;
+            if quiet(harness) {
+                return;
+            }
+            continue;
         }
-        // A chart being built off the UI thread: its frame comes once it is in.
-        harness.state_mut().doc.pipe.wait_for_background(1e3);
+        // A chart being built, or a search being recorded for the replay, off the UI thread:
+        // its frame comes once it is in.
+        let doc = &mut harness.state_mut().doc;
+        if doc.recording_replay() {
+            doc.wait_for_recording(1e3);
+        } else {
+            doc.pipe.wait_for_background(1e3);
+        }
         harness.step();
     }
     panic!("the app did not settle within {MAX_SETTLE_FRAMES} frames");
