@@ -369,6 +369,8 @@ fn held_warp(
     let mut own = vec![1.0f64; nodes.len()];
     let mut moved: Vec<DVec2> = Vec::new();
     let mut turned: Vec<bool> = Vec::new();
+    // The triangles turned over, each once (some no longer, after a recheck).
+    let mut turned_list: Vec<u32> = Vec::new();
     // The nodes whose share changed since the last try (`None`: the first try).
     let mut changed: Option<Vec<usize>> = None;
     let mut cell_seen = vec![false; r * r];
@@ -379,6 +381,9 @@ fn held_warp(
             None => {
                 moved = z.iter().map(|&p| warp.forward(p)).collect();
                 turned = (0..triangles.len()).map(|t| turns(&moved, t)).collect();
+                turned_list = (0..triangles.len() as u32)
+                    .filter(|&t| turned[t as usize])
+                    .collect();
             }
             Some(changed) => {
                 let mut cells = Vec::new();
@@ -410,16 +415,21 @@ fn held_warp(
                 }
                 for t in recheck {
                     triangle_seen[t] = false;
-                    turned[t] = turns(&moved, t);
+                    let now = turns(&moved, t);
+                    if now && !turned[t] {
+                        turned_list.push(t as u32);
+                    }
+                    turned[t] = now;
                 }
+                turned_list.retain(|&t| turned[t as usize]);
             }
         }
-        if !turned.contains(&true) {
+        if turned_list.is_empty() {
             return Some((warp.indexed(), moved));
         }
         let mut stopped = vec![false; nodes.len()];
-        for (t, _) in turned.iter().enumerate().filter(|(_, on)| **on) {
-            for &v in &triangles[t] {
+        for &t in &turned_list {
+            for &v in &triangles[t as usize] {
                 let c = incidence().cell[v as usize] as usize;
                 let (i, j) = (c / r, c % r);
                 for (a, b) in [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)] {
@@ -427,30 +437,36 @@ fn held_warp(
                 }
             }
         }
-        let before = own.clone();
-        for (k, &s) in stopped.iter().enumerate() {
-            if !s {
-                continue;
-            }
-            let (i, j) = ((k / (r + 1)) as isize, (k % (r + 1)) as isize);
-            for di in -1..=1 {
-                for dj in -1..=1 {
-                    let (a, b) = (i + di, j + dj);
-                    if (0..=r as isize).contains(&a) && (0..=r as isize).contains(&b) {
-                        let m = a as usize * (r + 1) + b as usize;
-                        own[m] = own[m].min(0.5);
-                    }
+        changed = Some(hold_back(r, &mut own, &stopped));
+    }
+    None
+}
+
+/// Stops the raster nodes `stopped` (their share in `own` to 0) and halves the motion of the
+/// ring around them; returns the nodes whose share changed.
+fn hold_back(r: usize, own: &mut [f64], stopped: &[bool]) -> Vec<usize> {
+    let before = own.to_vec();
+    for (k, &s) in stopped.iter().enumerate() {
+        if !s {
+            continue;
+        }
+        let (i, j) = ((k / (r + 1)) as isize, (k % (r + 1)) as isize);
+        for di in -1..=1 {
+            for dj in -1..=1 {
+                let (a, b) = (i + di, j + dj);
+                if (0..=r as isize).contains(&a) && (0..=r as isize).contains(&b) {
+                    let m = a as usize * (r + 1) + b as usize;
+                    own[m] = own[m].min(0.5);
                 }
             }
         }
-        for (k, &s) in stopped.iter().enumerate() {
-            if s {
-                own[k] = 0.0;
-            }
-        }
-        changed = Some((0..own.len()).filter(|&k| own[k] != before[k]).collect());
     }
-    None
+    for (k, &s) in stopped.iter().enumerate() {
+        if s {
+            own[k] = 0.0;
+        }
+    }
+    (0..own.len()).filter(|&k| own[k] != before[k]).collect()
 }
 
 /// What equalisation did.

@@ -114,60 +114,63 @@ pub(crate) fn boundary_latents(mesh: &PieceMesh, corners: [usize; 4]) -> Vec<DVe
     z
 }
 
-/// The most entries of a column of the upper triangle: the diagonal and a corner's eight
-/// lattice neighbours.
+/// The entries of a column of the upper triangle: one slot per lattice step from the column's
+/// corner to the row's, `(di + 1) · 3 + (dj + 1)`, the diagonal in the middle one. A corner's
+/// neighbour one step away is one vertex (two pixels meeting across that step share an edge),
+/// so no slot is asked for by two rows.
 const COLUMN_ENTRIES: usize = 9;
 
-/// The upper triangle of the embedding's matrix, column by column, summed as it is built. faer's
-/// triplet constructor sorts every entry instead, which took 12–18 ms of a fold-0 scene's solve.
+/// The slot of the diagonal.
+const DIAGONAL: usize = 4;
+
+/// A slot that no row has taken.
+const FREE_SLOT: u32 = u32::MAX;
+
+/// The upper triangle of the embedding's matrix, column by column, summed as it is built in
+/// slots by lattice step. faer's triplet constructor sorts every entry instead, which took
+/// 12–18 ms of a fold-0 scene's solve; looking each entry up among the column's took 3–4 ms.
 struct UpperColumns {
     rows: Vec<[u32; COLUMN_ENTRIES]>,
     values: Vec<[f64; COLUMN_ENTRIES]>,
-    len: Vec<u8>,
 }
 
 impl UpperColumns {
     fn new(n: usize) -> UpperColumns {
         UpperColumns {
-            rows: vec![[0; COLUMN_ENTRIES]; n],
+            rows: vec![[FREE_SLOT; COLUMN_ENTRIES]; n],
             values: vec![[0.0; COLUMN_ENTRIES]; n],
-            len: vec![0; n],
         }
     }
 
-    /// Adds `w` at (`row`, `col`), `row ≤ col`.
-    fn add(&mut self, row: usize, col: usize, w: f64) -> Result<(), SolveError> {
-        let len = usize::from(self.len[col]);
-        let rows = &mut self.rows[col];
-        match rows[..len].iter().position(|&r| r as usize == row) {
-            Some(k) => self.values[col][k] += w,
-            None if len < COLUMN_ENTRIES => {
-                rows[len] = row as u32;
-                self.values[col][len] = w;
-                self.len[col] += 1;
-            }
-            None => {
-                return Err(SolveError(format!(
-                    "column {col} has more than {COLUMN_ENTRIES} entries"
-                )));
-            }
+    /// Adds `w` at (`row`, `col`), `row ≤ col`, in `slot` (see [`COLUMN_ENTRIES`]).
+    fn add(&mut self, row: usize, col: usize, slot: usize, w: f64) -> Result<(), SolveError> {
+        let taken = &mut self.rows[col][slot];
+        if *taken == FREE_SLOT {
+            *taken = row as u32;
+        } else if *taken as usize != row {
+            return Err(SolveError(format!(
+                "column {col} has two rows one lattice step apart in the same direction"
+            )));
         }
+        self.values[col][slot] += w;
         Ok(())
     }
 
     /// The matrix, its rows sorted in each column.
     fn into_matrix(self) -> SparseColMat<usize, f64> {
-        let n = self.len.len();
-        let total: usize = self.len.iter().map(|&l| usize::from(l)).sum();
+        let n = self.rows.len();
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::with_capacity(total);
-        let mut values = Vec::with_capacity(total);
+        let mut row_idx = Vec::with_capacity(n * 5);
+        let mut values = Vec::with_capacity(n * 5);
         col_ptr.push(0);
-        for col in 0..n {
-            let len = usize::from(self.len[col]);
-            let mut entries: [(u32, f64); COLUMN_ENTRIES] = [(0, 0.0); COLUMN_ENTRIES];
-            for (k, e) in entries[..len].iter_mut().enumerate() {
-                *e = (self.rows[col][k], self.values[col][k]);
+        for (rows, vals) in self.rows.iter().zip(&self.values) {
+            let mut entries: [(u32, f64); COLUMN_ENTRIES] = [(FREE_SLOT, 0.0); COLUMN_ENTRIES];
+            let mut len = 0;
+            for (&r, &v) in rows.iter().zip(vals) {
+                if r != FREE_SLOT {
+                    entries[len] = (r, v);
+                    len += 1;
+                }
             }
             entries[..len].sort_unstable_by_key(|e| e.0);
             for &(r, v) in &entries[..len] {
@@ -179,6 +182,13 @@ impl UpperColumns {
         let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         SparseColMat::new(symbolic, values)
     }
+}
+
+/// The slot of the step from corner `a` of a pixel to its corner `b` (bottom-left,
+/// bottom-right, top-right, top-left; see [`COLUMN_ENTRIES`]).
+const fn step_slot(a: usize, b: usize) -> usize {
+    const AT: [[i32; 2]; 4] = [[0, 0], [1, 0], [1, 1], [0, 1]];
+    ((AT[b][0] - AT[a][0] + 1) * 3 + (AT[b][1] - AT[a][1] + 1)) as usize
 }
 
 /// Unknowns per part below which [`dissection_order`] stops splitting.
@@ -330,20 +340,20 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
                     let side = b == a + 1 || (a == 0 && b == 3);
                     let w = 0.25 + if side { SIDE_WEIGHT } else { 0.0 };
                     let (u, v) = (p.corners[a] as usize, p.corners[b] as usize);
-                    for (x, y) in [(u, v), (v, u)] {
+                    for (x, y, slot) in [(u, v, step_slot(a, b)), (v, u, step_slot(b, a))] {
                         let ix = unknown[x];
                         if ix == u32::MAX {
                             continue;
                         }
                         let ix = ix as usize;
-                        columns.add(ix, ix, w)?;
+                        columns.add(ix, ix, DIAGONAL, w)?;
                         let iy = unknown[y];
                         if iy == u32::MAX {
                             rhs[(ix, 0)] += w * z[y].x;
                             rhs[(ix, 1)] += w * z[y].y;
                         } else if (iy as usize) < ix {
                             // The upper triangle: row iy of column ix.
-                            columns.add(iy as usize, ix, -w)?;
+                            columns.add(iy as usize, ix, slot, -w)?;
                         }
                     }
                 }
@@ -367,6 +377,39 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_steps_between_a_pixels_corners_take_every_slot_but_the_diagonals() {
+        let mut seen = std::collections::BTreeSet::new();
+        for a in 0..4 {
+            for b in (0..4).filter(|&b| b != a) {
+                let slot = step_slot(a, b);
+                // The step back is the mirrored one.
+                assert_eq!(step_slot(b, a), COLUMN_ENTRIES - 1 - slot);
+                seen.insert(slot);
+            }
+        }
+        let all_but_diagonal: std::collections::BTreeSet<usize> =
+            (0..COLUMN_ENTRIES).filter(|&s| s != DIAGONAL).collect();
+        assert_eq!(seen, all_but_diagonal);
+    }
+
+    #[test]
+    fn a_slot_takes_one_row_and_sums_what_it_is_given() {
+        let mut columns = UpperColumns::new(3);
+        columns.add(2, 2, DIAGONAL, 1.0).expect("free slot");
+        columns.add(0, 2, 0, -0.25).expect("free slot");
+        columns.add(0, 2, 0, -0.25).expect("the same row");
+        assert!(
+            columns.add(1, 2, 0, -0.25).is_err(),
+            "another row in a taken slot"
+        );
+        columns.add(1, 2, 1, -0.3).expect("free slot");
+        let m = columns.into_matrix();
+        let col = m.as_ref().col_range(2);
+        assert_eq!(m.as_ref().symbolic().row_idx()[col.clone()], [0, 1, 2]);
+        assert_eq!(m.as_ref().val()[col], [-0.5, -0.3, 1.0]);
+    }
 
     #[test]
     fn the_dissection_order_is_a_permutation_that_puts_a_separating_line_last() {

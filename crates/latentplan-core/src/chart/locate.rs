@@ -14,8 +14,16 @@ pub(crate) struct Locator {
     items: Vec<u32>,
 }
 
+/// `x` truncated and clamped into `0..n` (`1 ≤ n ≤ i32::MAX`; 0 for NaN): the floor for
+/// `x ≥ 0`, as `(x as usize).min(n - 1)` is, through `i32`, whose saturating conversion takes
+/// a few instructions on x86-64 where `usize`'s takes a dozen or more (the cell and bucket
+/// lookups of the warps and of point location make it millions of times a chart).
+pub(crate) fn clamped_index(x: f64, n: usize) -> usize {
+    (x as i32).clamp(0, n as i32 - 1) as usize
+}
+
 fn bucket_range(lo: f64, hi: f64) -> (usize, usize) {
-    let cell = |x: f64| ((x * BUCKETS as f64) as usize).min(BUCKETS - 1);
+    let cell = |x: f64| clamped_index(x * BUCKETS as f64, BUCKETS);
     (cell(lo), cell(hi))
 }
 
@@ -174,5 +182,31 @@ impl Locator {
             let s = w[0] + w[1] + w[2];
             (t, w.map(|x| x / s))
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clamped_index;
+
+    #[test]
+    fn clamped_index_is_the_saturating_usize_floor_it_replaces() {
+        let mut xs = vec![
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -1e300,
+            1e300,
+            -0.0,
+        ];
+        for k in -2000..2000 {
+            let x = f64::from(k) * 0.0731;
+            xs.extend([x, x.next_up(), x.next_down()]);
+        }
+        for n in [1, 32, 128] {
+            for &x in &xs {
+                assert_eq!(clamped_index(x, n), (x as usize).min(n - 1), "{x} {n}");
+            }
+        }
     }
 }

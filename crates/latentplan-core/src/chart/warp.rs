@@ -11,6 +11,8 @@
 
 use glam::DVec2;
 
+use super::locate::clamped_index;
+
 /// Buckets per side of the inverse's cell lookup.
 const BUCKETS: usize = 128;
 
@@ -45,12 +47,12 @@ pub(crate) fn grid_node(r: usize, i: usize, j: usize) -> DVec2 {
 /// (`as` truncates toward zero and saturates: the floor for a coordinate in the square, 0
 /// below it.)
 pub(crate) fn cell_of(r: usize, z: DVec2) -> (usize, usize) {
-    let c = |x: f64| ((x * r as f64) as usize).min(r - 1);
+    let c = |x: f64| clamped_index(x * r as f64, r);
     (c(z.x), c(z.y))
 }
 
 fn bucket(x: f64) -> usize {
-    ((x * BUCKETS as f64) as usize).min(BUCKETS - 1)
+    clamped_index(x * BUCKETS as f64, BUCKETS)
 }
 
 impl Warp {
@@ -131,8 +133,10 @@ impl Warp {
     }
 
     fn corners(&self, i: usize, j: usize) -> [DVec2; 4] {
-        let at = |a: usize, b: usize| self.nodes[(i + a) * (self.r + 1) + j + b];
-        [at(0, 0), at(1, 0), at(0, 1), at(1, 1)]
+        // The cell's two rows of nodes as one slice: one bounds check, not four.
+        let row = self.r + 1;
+        let at = &self.nodes[i * row + j..i * row + j + row + 2];
+        [at[0], at[row], at[1], at[row + 1]]
     }
 
     /// Where the warp takes `z`: bilinear between the moved nodes of the cell holding it.
