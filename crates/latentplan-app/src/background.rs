@@ -474,8 +474,12 @@ fn adapt(
     }
     let refine_ms = chart_ms + refiner.elapsed().as_secs_f64() * 1e3;
     let t = now_ms();
-    let map = refiner.map();
-    // The last steps' map, shown while both maps are scored.
+    // The last steps' map, or the best checkpoint's where the run diverged.
+    let (map, from_checkpoint) = refiner.result();
+    if from_checkpoint {
+        log::info!("adaptation diverged: its best checkpoint is handed over");
+    }
+    // The adapted map, shown while both maps are scored.
     progress(refiner.steps(), map.clone());
     let choice = Choice::between(shipped, &map, checker, refiner.target());
     let choose_ms = now_ms() - t;

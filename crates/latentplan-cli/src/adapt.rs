@@ -164,6 +164,9 @@ pub struct Adapted {
     pub started_from: refine::Start,
     /// Whether the adapted map was kept (else the shipped one: `refine::Choice`).
     pub kept_adapted: bool,
+    /// Whether the run diverged and handed over its best checkpoint instead of its last map
+    /// (`Refiner::result`; toward the chart only).
+    pub from_checkpoint: bool,
 }
 
 /// `g` conditioned on `mask`, adapted for `steps` when asked (the target piece chosen for
@@ -201,13 +204,15 @@ pub fn scene_map(
         seconds: t0.elapsed().as_secs_f64(),
         started_from: r.started_from(),
         kept_adapted,
+        from_checkpoint: false,
     };
     Ok((if kept_adapted { adapted } else { map }, Some(info)))
 }
 
 /// `g` conditioned on `mask`, given a free-border head and regressed for `steps` toward
-/// `chart`, the exact chart of `piece` (`RefineConfig::toward_chart`); what adaptation did (its
-/// time not counting the chart's build).
+/// `chart`, the exact chart of `piece` (`RefineConfig::toward_chart`; a run that diverged hands
+/// over its best checkpoint, `Refiner::result`); what adaptation did (its time not counting the
+/// chart's build).
 pub fn toward_chart(
     g: &Generator,
     mask: &Mask,
@@ -223,13 +228,15 @@ pub fn toward_chart(
     };
     let mut r = Refiner::new(&g.scene(mask).with_free_border(), target, config);
     r.run(steps, None);
+    let (map, from_checkpoint) = r.result();
     let info = Adapted {
         steps: r.steps(),
         seconds: t0.elapsed().as_secs_f64(),
         started_from: r.started_from(),
         kept_adapted: true,
+        from_checkpoint,
     };
-    (r.map(), info)
+    (map, info)
 }
 
 #[cfg(test)]

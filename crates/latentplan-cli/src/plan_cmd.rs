@@ -95,8 +95,14 @@ impl PlanCli {
                 let name = crate::weights::name(self.weights.as_deref());
                 let name = match (kind, chosen.adapted, chosen.chart) {
                     (crate::adapt::MapKind::ChartAdapted, Some(a), _) => format!(
-                        "{name}, regressed toward the exact chart ({} steps, {:.2} s)",
-                        a.steps, a.seconds
+                        "{name}, regressed toward the exact chart ({} steps, {:.2} s{})",
+                        a.steps,
+                        a.seconds,
+                        if a.from_checkpoint {
+                            "; it diverged, so its best checkpoint"
+                        } else {
+                            ""
+                        }
                     ),
                     (_, Some(a), _) => format!(
                         "{name}, adapted to the scene ({} steps, {:.2} s)",

@@ -69,6 +69,11 @@
 //! ([`RefineConfig::border_share`]), where the planner's graph has a row of nodes that the
 //! strata inside would never draw. `docs/planning.md` gives what it reaches.
 //!
+//! Toward a teacher the loop also keeps a checkpoint of the map every ten steps where the
+//! teacher term's level (its median over the last five steps) is the lowest yet; a run that
+//! ends more than [`DIVERGED`] times that level has diverged and hands the checkpoint's map over
+//! instead ([`Refiner::result`]).
+//!
 //! # Start
 //! [`Start::Shipped`] starts from `G`'s own map, [`Start::Identity`] from `θ = z` with `G`'s
 //! hidden features ([`SceneGenerator::identity_like`]), and [`Start::Auto`] from whichever of
@@ -98,7 +103,7 @@ mod teacher;
 pub use choice::{Choice, Choosing, KEEP_SHIPPED_COVERAGE, MapScore};
 pub use config::{DEFAULT_STEPS, RefineConfig, Start};
 pub use objective::RefineStats;
-pub use refiner::Refiner;
+pub use refiner::{DIVERGED, Refiner};
 pub use target::{RefineError, Target};
 pub use teacher::Teacher;
 

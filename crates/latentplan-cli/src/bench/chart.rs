@@ -77,6 +77,8 @@ pub struct ChartRow {
     /// The generator regressed toward the chart (`--adapt`), and the milliseconds that took
     /// (the chart's build included).
     pub adapted: Option<(MapRow, f64)>,
+    /// Whether that run diverged and handed over its best checkpoint (`Refiner::result`).
+    pub from_checkpoint: bool,
     /// What building the chart did: holes cut, boundary segments left colliding, rim points
     /// trimmed, the milliseconds of each step.
     pub stats: ChartStats,
@@ -116,13 +118,16 @@ pub fn compare(
     let stats = *chart.stats();
     let ctx = PlanContext::new(&mask, &chart as &dyn LatentMap);
     let after = map_row(&truth, &ctx, &pairs);
+    let mut from_checkpoint = false;
     let adapted = (adapt > 0).then(|| {
         let (map, info) = crate::adapt::toward_chart(g, &mask, piece.clone(), &chart, adapt);
+        from_checkpoint = info.from_checkpoint;
         let ctx = PlanContext::new(&mask, &map as &dyn LatentMap);
         (map_row(&truth, &ctx, &pairs), chart_ms + info.seconds * 1e3)
     });
     Some(ChartRow {
         adapted,
+        from_checkpoint,
         set,
         name,
         pieces: truth.cspace.free_components().len(),
@@ -297,10 +302,11 @@ pub fn table(rows: &[ChartRow], generator: &str, args: &ChartArgs) -> String {
             let times = finite(picked.iter().filter_map(|r| r.adapted.map(|a| a.1)));
             let _ = writeln!(
                 s,
-                "  chart-adapted ({} steps)  median {:.2} s, max {:.2} s (the chart's build included)",
+                "  chart-adapted ({} steps)  median {:.2} s, max {:.2} s (the chart's build included); diverged, best checkpoint handed over: {}",
                 args.adapt,
                 median(times.clone()) / 1e3,
-                times.iter().copied().fold(0.0, f64::max) / 1e3
+                times.iter().copied().fold(0.0, f64::max) / 1e3,
+                picked.iter().filter(|r| r.from_checkpoint).count()
             );
         }
     }

@@ -28,6 +28,48 @@ pub struct Refiner {
     started_from: Start,
     last: Option<RefineStats>,
     elapsed: Duration,
+    /// The guard against a run that diverges ([`DIVERGED`]).
+    guard: Guard,
+}
+
+/// A run toward a teacher that ends with the teacher term's level (the median of its last
+/// five steps', each step's latents drawn afresh) more than this many times the lowest
+/// level of its checkpoints is taken to have diverged, and hands over that checkpoint's map
+/// instead ([`Refiner::result`]). Adam's steps can blow up a map that was converging: wild
+/// 10-clutter toward its chart had the teacher term at 1.6–2.7°² over steps 140–158, then 4.3,
+/// 10.9, 13.2 and 135°², and ended 76 times its best level, with a fifth of its samples over
+/// obstacles. Spikes alone do not tell: on the 60 wild scenes of seeds 7 and 8 the level rose
+/// up to 90-fold over its running mean and came back by itself, and every run ended within
+/// 1.15 times its best checkpoint.
+pub const DIVERGED: f64 = 4.0;
+
+/// Steps whose teacher terms make the level.
+const WINDOW: usize = 5;
+
+/// Steps between checkpoints.
+const CHECKPOINT_EVERY: usize = 10;
+
+/// Steps before the first checkpoint (the objective falls fastest at the start).
+const CHECKPOINT_AFTER: usize = 20;
+
+/// The divergence guard's state: the last steps' teacher terms and the checkpoint of the lowest
+/// level (the network as it stood, and that level).
+#[derive(Default)]
+struct Guard {
+    window: std::collections::VecDeque<f64>,
+    best: Option<(SceneNet, f64)>,
+}
+
+impl Guard {
+    /// The level of the last [`WINDOW`] steps (`None` before there are that many).
+    fn level(&self) -> Option<f64> {
+        if self.window.len() < WINDOW {
+            return None;
+        }
+        let mut sorted: Vec<f64> = self.window.iter().copied().collect();
+        sorted.sort_by(f64::total_cmp);
+        Some(sorted[WINDOW / 2])
+    }
 }
 
 impl std::fmt::Debug for Refiner {
@@ -82,6 +124,7 @@ impl Refiner {
             started_from,
             last: None,
             elapsed: Duration::ZERO,
+            guard: Guard::default(),
             config,
         }
     }
@@ -124,6 +167,9 @@ impl Refiner {
         let out = self.net.forward(draw.input(&self.device)); // [2n, 2]
         let values = to_points(out.clone().detach());
         let (mut stats, grad) = objective(c, &self.target, &draw, &values);
+        if self.target.teacher.is_some() {
+            self.watch(stats.teacher);
+        }
         // Undo the squash's p(1 − p) where it would pin the latents along the border.
         let flat: Vec<f32> = grad
             .iter()
@@ -146,6 +192,35 @@ impl Refiner {
         self.last = Some(stats);
         self.elapsed += t0.elapsed();
         stats
+    }
+
+    /// Takes the step about to be taken's teacher term `teacher` (of the map as it stands) into
+    /// the guard's level, and every [`CHECKPOINT_EVERY`] steps keeps the map as a checkpoint
+    /// where the level is the lowest yet.
+    fn watch(&mut self, teacher: f64) {
+        let g = &mut self.guard;
+        g.window.push_back(teacher);
+        if g.window.len() > WINDOW {
+            g.window.pop_front();
+        }
+        let Some(level) = g.level() else { return };
+        let lowest = g.best.as_ref().is_none_or(|(_, best)| level < *best);
+        if self.steps >= CHECKPOINT_AFTER && self.steps.is_multiple_of(CHECKPOINT_EVERY) && lowest {
+            g.best = Some((self.net.clone(), level));
+        }
+    }
+
+    /// The map to hand over once the steps are done: the map so far ([`Refiner::map`]), or,
+    /// toward a teacher, the checkpoint with the lowest teacher level where the run ended more
+    /// than [`DIVERGED`] times that level (it diverged); and whether it was the checkpoint.
+    pub fn result(&self) -> (SceneGenerator, bool) {
+        let g = &self.guard;
+        match (&g.best, g.level()) {
+            (Some((net, best)), Some(level)) if level > DIVERGED * best => {
+                (SceneGenerator::from_net(net), true)
+            }
+            _ => (self.map(), false),
+        }
     }
 
     /// Up to `steps` more steps, stopping early once `budget` has passed (`None`: no time
@@ -315,5 +390,54 @@ mod tests {
         let target = Target::new(&truth.cspace, None).expect("free space");
         let r = Refiner::new(&collapsed, target, quick());
         assert_eq!(r.started_from(), Start::Identity);
+    }
+
+    #[test]
+    fn a_run_that_ends_far_above_its_best_checkpoint_hands_that_checkpoint_over() {
+        let mask = obstacle_scene();
+        let truth = SceneTruth::new(&mask, None);
+        let target = Target::new(&truth.cspace, None)
+            .expect("free space")
+            .with_teacher(&crate::latent::IdentityMap);
+        let mut r = Refiner::new(&small_generator(&mask), target, quick());
+        let z = crate::latent::cell_centres(5, 5);
+        let before = r.map().map(&z);
+        // A run whose teacher term falls to 1 by step 30 (one bad draw at step 33 aside)...
+        for step in 0..40 {
+            r.steps = step;
+            r.watch(if step == 33 {
+                100.0
+            } else {
+                1.0 + 30.0 / (1.0 + step as f64)
+            });
+        }
+        assert!(
+            !r.result().1,
+            "ending at its best level keeps the map so far"
+        );
+        // ... whose map then moves on, and whose term ends 3 times the best level: the map so
+        // far; 10 times: the best checkpoint's (the first map, which the steps left).
+        r.net = small_generator(&obstacle_scene())
+            .with_constant_offset([2.0, 2.0])
+            .net()
+            .clone()
+            .fork(&r.device)
+            .train();
+        let moved = r.map().map(&z);
+        let end = |r: &mut Refiner, value: f64| {
+            for step in 41..46 {
+                r.steps = step;
+                r.watch(value);
+            }
+            let (map, checkpoint) = r.result();
+            (map.map(&z), checkpoint)
+        };
+        let best = r.guard.best.as_ref().map(|b| b.1).expect("a checkpoint");
+        assert_eq!(end(&mut r, 3.0 * best), (moved.clone(), false));
+        let (map, checkpoint) = end(&mut r, 10.0 * best);
+        assert!(checkpoint);
+        for (a, b) in map.iter().zip(&before) {
+            assert!((*a - *b).length() < 1e-9, "{a} vs {b}");
+        }
     }
 }
