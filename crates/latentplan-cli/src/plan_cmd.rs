@@ -99,7 +99,7 @@ impl PlanCli {
                         a.steps,
                         a.seconds,
                         if a.from_checkpoint {
-                            "; it diverged, so its best checkpoint"
+                            "; it diverged: its best checkpoint is used"
                         } else {
                             ""
                         }

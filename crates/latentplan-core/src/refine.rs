@@ -69,8 +69,9 @@
 //! ([`RefineConfig::border_share`]), where the planner's graph has a row of nodes that the
 //! strata inside would never draw. `docs/planning.md` gives what it reaches.
 //!
-//! Toward a teacher the loop also keeps a checkpoint of the map every ten steps where the
-//! teacher term's level (its median over the last five steps) is the lowest yet; a run that
+//! Toward a teacher the loop also keeps a checkpoint of the map every ten steps from step 20
+//! where the teacher term's level (its median over the last five steps) is the lowest of the
+//! checkpoints yet; a run that
 //! ends more than [`DIVERGED`] times that level has diverged and hands the checkpoint's map over
 //! instead ([`Refiner::result`]).
 //!

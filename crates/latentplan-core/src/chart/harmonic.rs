@@ -187,9 +187,13 @@ impl UpperColumns {
 /// The slot of the step from corner `a` of a pixel to its corner `b` (bottom-left,
 /// bottom-right, top-right, top-left; see [`COLUMN_ENTRIES`]).
 const fn step_slot(a: usize, b: usize) -> usize {
-    const AT: [[i32; 2]; 4] = [[0, 0], [1, 0], [1, 1], [0, 1]];
-    ((AT[b][0] - AT[a][0] + 1) * 3 + (AT[b][1] - AT[a][1] + 1)) as usize
+    let (p, q) = (CORNER_AT[a], CORNER_AT[b]);
+    ((q[0] - p[0] + 1) * 3 + (q[1] - p[1] + 1)) as usize
 }
+
+/// A pixel's corners (bottom-left, bottom-right, top-right, top-left, the order of the mesh's
+/// pixel corners) as steps from its bottom-left one on the corner lattice.
+const CORNER_AT: [[i32; 2]; 4] = [[0, 0], [1, 0], [1, 1], [0, 1]];
 
 /// Unknowns per part below which [`dissection_order`] stops splitting.
 const DISSECTION_LEAF: usize = 12;
@@ -312,8 +316,7 @@ pub(crate) fn embed(mesh: &PieceMesh, boundary_z: &[DVec2]) -> Result<Vec<DVec2>
     let n2 = crate::cspace::JointGrid::EVALUATION.n2;
     for p in &mesh.pixels {
         let (i, j) = ((p.point / n2) as i32, (p.point % n2) as i32);
-        // Bottom-left, bottom-right, top-right, top-left on the corner lattice.
-        let corners = [[i, j], [i + 1, j], [i + 1, j + 1], [i, j + 1]];
+        let corners = CORNER_AT.map(|[di, dj]| [i + di, j + dj]);
         for (&v, at) in p.corners.iter().zip(corners) {
             let v = v as usize;
             if !mesh.on_boundary[v] && unknown[v] == u32::MAX {
@@ -398,17 +401,18 @@ mod tests {
     fn a_slot_takes_one_row_and_sums_what_it_is_given() {
         let mut columns = UpperColumns::new(3);
         columns.add(2, 2, DIAGONAL, 1.0).expect("free slot");
-        columns.add(0, 2, 0, -0.25).expect("free slot");
-        columns.add(0, 2, 0, -0.25).expect("the same row");
+        columns.add(1, 2, 0, -0.25).expect("free slot");
+        columns.add(1, 2, 0, -0.25).expect("the same row");
         assert!(
-            columns.add(1, 2, 0, -0.25).is_err(),
+            columns.add(0, 2, 0, -0.25).is_err(),
             "another row in a taken slot"
         );
-        columns.add(1, 2, 1, -0.3).expect("free slot");
+        columns.add(0, 2, 1, -0.3).expect("free slot");
+        // Rows come out sorted, whatever their slots.
         let m = columns.into_matrix();
         let col = m.as_ref().col_range(2);
         assert_eq!(m.as_ref().symbolic().row_idx()[col.clone()], [0, 1, 2]);
-        assert_eq!(m.as_ref().val()[col], [-0.5, -0.3, 1.0]);
+        assert_eq!(m.as_ref().val()[col], [-0.3, -0.5, 1.0]);
     }
 
     #[test]

@@ -216,7 +216,8 @@ impl Refiner {
     pub fn result(&self) -> (SceneGenerator, bool) {
         let g = &self.guard;
         match (&g.best, g.level()) {
-            (Some((net, best)), Some(level)) if level > DIVERGED * best => {
+            // A level gone to NaN has diverged too.
+            (Some((net, best)), Some(level)) if level.is_nan() || level > DIVERGED * best => {
                 (SceneGenerator::from_net(net), true)
             }
             _ => (self.map(), false),
@@ -402,10 +403,11 @@ mod tests {
         let mut r = Refiner::new(&small_generator(&mask), target, quick());
         let z = crate::latent::cell_centres(5, 5);
         let before = r.map().map(&z);
-        // A run whose teacher term falls to 1 by step 30 (one bad draw at step 33 aside)...
+        // A run whose teacher term falls toward 1 (one bad draw at step 29, in the window of
+        // step 30's checkpoint, aside)...
         for step in 0..40 {
             r.steps = step;
-            r.watch(if step == 33 {
+            r.watch(if step == 29 {
                 100.0
             } else {
                 1.0 + 30.0 / (1.0 + step as f64)
@@ -434,10 +436,12 @@ mod tests {
         };
         let best = r.guard.best.as_ref().map(|b| b.1).expect("a checkpoint");
         assert_eq!(end(&mut r, 3.0 * best), (moved.clone(), false));
-        let (map, checkpoint) = end(&mut r, 10.0 * best);
-        assert!(checkpoint);
-        for (a, b) in map.iter().zip(&before) {
-            assert!((*a - *b).length() < 1e-9, "{a} vs {b}");
+        for value in [10.0 * best, f64::NAN] {
+            let (map, checkpoint) = end(&mut r, value);
+            assert!(checkpoint, "{value}");
+            for (a, b) in map.iter().zip(&before) {
+                assert!((*a - *b).length() < 1e-9, "{a} vs {b}");
+            }
         }
     }
 }
