@@ -71,9 +71,8 @@
 //!
 //! Toward a teacher the loop also keeps a checkpoint of the map every ten steps from step 20
 //! where the teacher term's level (its median over the last five steps) is the lowest of the
-//! checkpoints yet; a run that
-//! ends more than [`DIVERGED`] times that level has diverged and hands the checkpoint's map over
-//! instead ([`Refiner::result`]).
+//! checkpoints yet; a run that ends more than [`DIVERGED`] times that level has diverged and
+//! hands the checkpoint's map over instead ([`Refiner::result`]).
 //!
 //! # Start
 //! [`Start::Shipped`] starts from `G`'s own map, [`Start::Identity`] from `θ = z` with `G`'s

@@ -195,8 +195,8 @@ impl Refiner {
     }
 
     /// Takes the step about to be taken's teacher term `teacher` (of the map as it stands) into
-    /// the guard's level, and every [`CHECKPOINT_EVERY`] steps keeps the map as a checkpoint
-    /// where the level is the lowest yet.
+    /// the guard's level, and every [`CHECKPOINT_EVERY`] steps from [`CHECKPOINT_AFTER`] keeps
+    /// the map as a checkpoint where the level is the lowest of the checkpoints yet.
     fn watch(&mut self, teacher: f64) {
         let g = &mut self.guard;
         g.window.push_back(teacher);
