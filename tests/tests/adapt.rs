@@ -39,7 +39,7 @@ fn the_map_adapts_to_a_wild_scene_and_the_toggle_shows_the_shipped_one() {
     let pipe = &h.state().doc.pipe;
     match pipe.adaptation {
         Adaptation::Done { steps, choice, .. } => {
-            assert_eq!(steps, refine::DEFAULT_STEPS);
+            assert_eq!(steps, refine::CHART_STEPS);
             assert!(choice.keeps_adapted(), "{choice:?}");
         }
         other => panic!("adaptation did not finish: {other:?}"),

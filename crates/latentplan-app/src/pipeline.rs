@@ -184,7 +184,7 @@ impl Pipeline {
             shipped,
             adapting: None,
             adapted_shown: false,
-            adapt_budget: refine::DEFAULT_STEPS,
+            adapt_budget: refine::CHART_STEPS,
             adaptation: Adaptation::Off,
             source,
             mask: None,

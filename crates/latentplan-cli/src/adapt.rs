@@ -46,8 +46,8 @@ pub struct RefineArgs {
     /// `chart-adapted` (the generator regressed toward that chart).
     #[arg(long, value_enum, value_name = "MAP")]
     pub map: Option<MapKind>,
-    /// Adapt the generator to the scene first, with the app's default budget
-    /// (300 steps of `latentplan_core::refine`).
+    /// Adapt the generator to the scene first, with the default budget (300 steps of
+    /// `latentplan_core::refine`).
     #[arg(long)]
     pub refine: bool,
     /// Adapt the generator to the scene first, for N steps (0: no adaptation).
@@ -56,13 +56,18 @@ pub struct RefineArgs {
 }
 
 impl RefineArgs {
-    /// The adaptation steps asked for, if any (`--map adapted` or `chart-adapted` alone: the
-    /// default budget).
+    /// The adaptation steps asked for, if any (`--map adapted` alone: the default budget;
+    /// `--map chart-adapted` alone: the budget toward a chart, the app's).
     pub fn steps(&self) -> Option<usize> {
+        let budget = if self.map == Some(MapKind::ChartAdapted) {
+            refine::CHART_STEPS
+        } else {
+            refine::DEFAULT_STEPS
+        };
         let adapting = matches!(self.map, Some(MapKind::Adapted | MapKind::ChartAdapted));
         self.refine_steps
             .map(|n| n as usize)
-            .or((self.refine || adapting).then_some(refine::DEFAULT_STEPS))
+            .or((self.refine || adapting).then_some(budget))
     }
 
     /// The map asked for.
@@ -117,7 +122,7 @@ pub fn chosen_map(
             })
         }
         MapKind::ChartAdapted => {
-            let steps = args.steps().unwrap_or(refine::DEFAULT_STEPS);
+            let steps = args.steps().unwrap_or(refine::CHART_STEPS);
             if steps == 0 {
                 // As `--map adapted` with a budget of 0: the generator's own map, said so.
                 let (map, adapted) = scene_map(g, mask, query, Some(0))?;
@@ -257,7 +262,11 @@ mod tests {
         assert_eq!(args(None, true, None).kind().ok(), Some(MapKind::Adapted));
         let toward = args(Some(MapKind::ChartAdapted), false, None);
         assert_eq!(toward.kind().ok(), Some(MapKind::ChartAdapted));
-        assert_eq!(toward.steps(), Some(refine::DEFAULT_STEPS));
+        assert_eq!(toward.steps(), Some(refine::CHART_STEPS));
+        assert_eq!(
+            args(Some(MapKind::Adapted), false, None).steps(),
+            Some(refine::DEFAULT_STEPS)
+        );
         assert_eq!(
             args(Some(MapKind::ChartAdapted), false, Some(7)).steps(),
             Some(7)

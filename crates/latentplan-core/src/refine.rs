@@ -67,7 +67,18 @@
 //! only comes near it), the border gain is off (the free-border head's gradient is not
 //! squashed), and a tenth of each step's latents lie on the square's border
 //! ([`RefineConfig::border_share`]), where the planner's graph has a row of nodes that the
-//! strata inside would never draw. `docs/planning.md` gives what it reaches.
+//! strata inside would never draw.
+//!
+//! A small piece needs two more things. Its area-equalised chart has latent cells a fraction
+//! of a degree across (0.2° and 0.14° on seed 7's wild scenes 12 and 10), and `G`, whose errors
+//! toward the chart were 0.2–0.4° there, folded a fifth of their latent cells. So the map is
+//! first placed in the frame of the piece's bounding box, 3° wider
+//! ([`RefineConfig::frame_to_piece`], [`SceneGenerator::with_frame`]):
+//! `θ = lo + span · (sigmoid(logit(z) + Δ) + w)`, where the network's errors are a share of the
+//! frame instead of the joint box. And the shape term's weight is divided by the piece's share
+//! of the box ([`RefineConfig::shape_per_share`]). The budget toward a chart is
+//! [`CHART_STEPS`] (500) steps of 512 latents rather than 300 of 1024: more, smaller steps fold
+//! fewer cells. `docs/planning.md` gives what it reaches.
 //!
 //! Toward a teacher the loop also keeps a checkpoint of the map every ten steps from step 20
 //! where the teacher term's level (its median over the last five steps) is the lowest of the
@@ -88,6 +99,7 @@
 //! shipped and the adapted map ([`Choice`], [`Choosing`], `choice`).
 //!
 //! [`SceneGenerator`]: crate::model::SceneGenerator
+//! [`SceneGenerator::with_frame`]: crate::model::SceneGenerator::with_frame
 //! [`SceneGenerator::identity_like`]: crate::model::SceneGenerator::identity_like
 //! [`SceneGenerator::with_free_border`]: crate::model::SceneGenerator::with_free_border
 //! [`CSpace::target_piece`]: crate::cspace::CSpace::target_piece
@@ -101,7 +113,9 @@ mod target;
 mod teacher;
 
 pub use choice::{Choice, Choosing, KEEP_SHIPPED_COVERAGE, MapScore};
-pub use config::{DEFAULT_STEPS, RefineConfig, Start};
+pub use config::{
+    CHART_STEPS, DEFAULT_STEPS, FRAME_PAD_DEG, RefineConfig, SHAPE_SHARE_FLOOR, Start,
+};
 pub use objective::RefineStats;
 pub use refiner::{DIVERGED, Refiner};
 pub use target::{RefineError, Target};

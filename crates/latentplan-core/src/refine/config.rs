@@ -3,8 +3,20 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Refinement steps of the default budget (the app's, and the CLI's `--refine`).
+/// Refinement steps of the default budget (the CLI's `--refine`).
 pub const DEFAULT_STEPS: usize = 300;
+
+/// Refinement steps of the default budget toward a chart (the app's, and the CLI's `--map
+/// chart-adapted`), each at half the batch of [`DEFAULT_STEPS`]'
+/// ([`RefineConfig::toward_chart`]): more, smaller steps fold fewer latent cells.
+pub const CHART_STEPS: usize = 500;
+
+/// The least share of the joint box that [`RefineConfig::shape_per_share`] divides by.
+pub const SHAPE_SHARE_FLOOR: f64 = 0.002;
+
+/// Degrees the frame of [`RefineConfig::frame_to_piece`] reaches past the piece's bounding
+/// box on every side.
+pub const FRAME_PAD_DEG: f64 = 3.0;
 
 /// Where refinement starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -68,10 +80,21 @@ pub struct RefineConfig {
     /// latent edge's joint step under `G` and under the teacher, over the edge's length (a guard
     /// against folds: a map whose every edge turns as the unfolded teacher's does folds nothing).
     pub lambda_shape: f64,
+    /// Whether the shape term's weight is divided by the target piece's share of the joint box
+    /// (at least [`SHAPE_SHARE_FLOOR`]): an area-equalised chart of a small piece takes steps
+    /// of about the square root of that share of the identity's, so its latent cells are that
+    /// much smaller, and an error in a step that would not fold a large piece's cell folds a
+    /// small one's.
+    pub shape_per_share: bool,
     /// The share of each step's latents drawn on the square's border (0: none; the strata
     /// cover the inside only). The planner's graph has its border nodes at `z = 0` and `1`,
     /// which a map with a free-border head must place inside the piece too.
     pub border_share: f64,
+    /// Whether a map with a free-border head is placed in the frame of the target piece's
+    /// bounding box before it is refined (padded by [`FRAME_PAD_DEG`];
+    /// [`SceneGenerator::with_frame`](crate::model::SceneGenerator::with_frame)): the network's
+    /// errors then scale with the piece, which a small piece's chart needs.
+    pub frame_to_piece: bool,
     /// Where to start.
     pub start: Start,
     /// Seed of every draw.
@@ -97,7 +120,9 @@ impl Default for RefineConfig {
             max_stretch: 3.0,
             lambda_teacher: 0.0,
             lambda_shape: 0.0,
+            shape_per_share: false,
             border_share: 0.0,
+            frame_to_piece: false,
             start: Start::Auto,
             seed: 0,
         }
@@ -110,13 +135,20 @@ impl RefineConfig {
     /// place of the cover term, the pose and edge penalties kept (a generator's smooth map only
     /// comes near the chart, and the chart's border runs close to the obstacles), no border
     /// gain (the free-border head's gradient is not squashed).
+    /// The map is placed in the piece's frame first ([`RefineConfig::frame_to_piece`]), and
+    /// the shape term weighs in per the piece's share of the box
+    /// ([`RefineConfig::shape_per_share`]); the budget is [`CHART_STEPS`] steps of 512 latents.
     pub fn toward_chart() -> RefineConfig {
         RefineConfig {
+            batch: 512,
+            steps: CHART_STEPS,
             lambda_cover: 0.0,
             lambda_teacher: 1.0,
-            lambda_shape: 40.0,
+            lambda_shape: 150.0,
+            shape_per_share: true,
             border_share: 0.1,
             border_gain: 1.0,
+            frame_to_piece: true,
             ..RefineConfig::default()
         }
     }

@@ -232,6 +232,7 @@ pub(super) fn objective(
     // Teacher and shape: the distance to the teacher's map, and each edge's step against the
     // teacher's step along it.
     let (mut teacher, mut shape) = (0.0, 0.0);
+    let lambda_shape = shape_weight(c, target);
     if draw.teach.len() == 2 * n && (c.lambda_teacher > 0.0 || c.lambda_shape > 0.0) {
         for (k, (q, t)) in out.iter().zip(&draw.teach).enumerate() {
             let r = deg(*q - *t);
@@ -244,7 +245,7 @@ pub(super) fn objective(
             let h = h_deg(i);
             let d = deg((p_next[i] - p[i]) - (t_next[i] - t[i])) / h;
             shape += d.length_squared();
-            let g = c.lambda_shape * 2.0 * d * DEG_PER_UNIT / (h * n as f64);
+            let g = lambda_shape * 2.0 * d * DEG_PER_UNIT / (h * n as f64);
             grad[n + i] += g;
             grad[i] -= g;
         }
@@ -257,7 +258,7 @@ pub(super) fn objective(
             + c.lambda_edge * edge
             + c.lambda_stretch * stretch
             + c.lambda_teacher * teacher
-            + c.lambda_shape * shape,
+            + lambda_shape * shape,
         cover,
         pose,
         edge,
@@ -266,6 +267,15 @@ pub(super) fn objective(
         shape,
     };
     (stats, grad)
+}
+
+/// The shape term's weight on `target` ([`RefineConfig::shape_per_share`]).
+fn shape_weight(c: &RefineConfig, target: &Target) -> f64 {
+    if c.shape_per_share {
+        c.lambda_shape / target.area_share().max(super::config::SHAPE_SHARE_FLOOR)
+    } else {
+        c.lambda_shape
+    }
 }
 
 /// The rows of an `[n, 2]` tensor as points.
@@ -338,6 +348,7 @@ mod tests {
             max_stretch: 0.5,
             lambda_teacher: 0.5,
             lambda_shape: 2.0,
+            shape_per_share: true,
             border_share: 0.1,
             ..RefineConfig::default()
         };
@@ -353,6 +364,9 @@ mod tests {
             .map(|k| DVec2::new(0.3 + 0.02 * k as f64, 0.2 + 0.011 * k as f64))
             .collect();
         let (stats, grad) = objective(&c, &target, &draw, &out);
+        // The shape term weighs in over the piece's share of the box.
+        let share = target.area_share();
+        assert!(share < 1.0 && shape_weight(&c, &target) == c.lambda_shape / share);
         assert!(
             stats.pose > 0.0
                 && stats.edge > 0.0

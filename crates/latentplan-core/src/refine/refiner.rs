@@ -93,6 +93,14 @@ impl Refiner {
         );
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         let cover = target.cover_points(config.cover_depth_deg);
+        let framed;
+        let map = if config.frame_to_piece {
+            let (lo, span) = target.frame(super::config::FRAME_PAD_DEG);
+            framed = map.with_frame(lo, span);
+            &framed
+        } else {
+            map
+        };
         let (start, started_from) = match config.start {
             Start::Shipped => (map.clone(), Start::Shipped),
             Start::Identity => (map.identity_like(), Start::Identity),
@@ -378,6 +386,58 @@ mod tests {
         for (a, b) in r.map().map_normalized(&border).iter().zip(&burn) {
             assert!((*a - *b).length() < 1e-5, "{a} vs {b}");
         }
+        assert_eq!(r.map().frame(), (DVec2::ZERO, DVec2::ONE));
+    }
+
+    #[test]
+    fn toward_a_small_pieces_chart_the_map_is_placed_and_stays_in_the_pieces_frame() {
+        // Seed 7's wild scene 12 (an obstacle next to the base): its target piece is about
+        // 3 % of the joint box, a strip a tenth of θ1's range wide.
+        let mask = crate::wild::scene(7, 12).mask();
+        let truth = SceneTruth::new(&mask, None);
+        let piece = truth.piece.clone().expect("free space");
+        let chart = crate::chart::Chart::new(&truth.checker, &piece).expect("a chart");
+        let target = Target::from_piece(piece).with_teacher(&chart);
+        let (lo, span) = target.frame(super::super::config::FRAME_PAD_DEG);
+        assert!(span.x < 0.2, "{span}");
+        let start = small_generator(&mask).identity_like();
+        let config = RefineConfig {
+            start: Start::Identity,
+            frame_to_piece: true,
+            ..RefineConfig::toward_chart()
+        };
+        let mut r = Refiner::new(
+            &start,
+            target,
+            RefineConfig {
+                batch: 256,
+                ..config
+            },
+        );
+        let (flo, fspan) = r.map().frame();
+        let close = |a: DVec2, b: DVec2| (a - b).abs().max_element() < 1e-6;
+        assert!(close(flo, lo) && close(fspan, span), "{flo} {fspan}");
+        let z = crate::latent::cell_centres(16, 16);
+        let off = |g: &SceneGenerator| {
+            let (a, b) = (g.map(&z), chart.map(&z));
+            a.iter()
+                .zip(&b)
+                .map(|(p, q)| (*p - *q).length())
+                .sum::<f64>()
+                / z.len() as f64
+        };
+        let before = off(&r.map());
+        r.run(60, None);
+        let map = r.map();
+        assert_eq!(map.frame(), (flo, fspan));
+        for q in map.map_normalized(&z) {
+            let t = (q - flo) / fspan;
+            assert!(
+                t.min_element() >= -1e-6 && t.max_element() <= 1.0 + 1e-6,
+                "{q}"
+            );
+        }
+        assert!(off(&map) < 0.6 * before, "{} → {}", before, off(&map));
     }
 
     #[test]

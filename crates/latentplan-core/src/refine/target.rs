@@ -66,6 +66,32 @@ impl Target {
         }
     }
 
+    /// The piece's bounding box, `pad_deg` degrees wider on every side and clipped to the joint
+    /// box, as a frame `(lo, span)` of normalised configurations
+    /// ([`SceneGenerator::with_frame`](crate::model::SceneGenerator::with_frame)).
+    pub fn frame(&self, pad_deg: f64) -> (DVec2, DVec2) {
+        let grid = JointGrid::EVALUATION;
+        let (lo, hi) = self.piece.points.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &k| {
+                let q = grid.point(k);
+                (lo.min(q), hi.max(q))
+            },
+        );
+        if lo.x > hi.x {
+            return (DVec2::ZERO, DVec2::ONE);
+        }
+        let pad = DVec2::splat(pad_deg);
+        let lo = kinematics::normalize(lo - pad).clamp(DVec2::ZERO, DVec2::ONE);
+        let hi = kinematics::normalize(hi + pad).clamp(DVec2::ZERO, DVec2::ONE);
+        (lo, (hi - lo).max(DVec2::splat(1e-3)))
+    }
+
+    /// The piece's share of the joint box: its grid points over the 1° grid's.
+    pub(super) fn area_share(&self) -> f64 {
+        self.piece.points.len() as f64 / JointGrid::EVALUATION.len() as f64
+    }
+
     /// The piece's grid points at least `depth` degrees inside it (by its signed distance),
     /// the samples the cover term pulls the map toward; all of them where none is that deep.
     pub(super) fn cover_points(&self, depth: f64) -> Vec<usize> {
@@ -118,6 +144,41 @@ mod tests {
         );
         // Deeper than any point: the whole piece, not nothing to sample.
         assert_eq!(&target.cover_points(1e9), all);
+    }
+
+    #[test]
+    fn the_frame_is_the_pieces_bounding_box_padded_and_clipped_to_the_box() {
+        let mask = super::super::testing::obstacle_scene();
+        let truth = crate::cspace::CSpace::compute_with(
+            &CollisionChecker::new(&mask),
+            JointGrid::EVALUATION,
+        );
+        let mut target = Target::new(&truth, None).expect("free space");
+        // Keep the piece's points in a window of the box, so that the padding shows.
+        let grid = JointGrid::EVALUATION;
+        target.piece.points.retain(|&k| {
+            let q = grid.point(k);
+            (-40.0..=30.0).contains(&q.x) && (40.0..=90.0).contains(&q.y)
+        });
+        assert!(!target.piece.points.is_empty());
+        let (lo, span) = target.frame(3.0);
+        let (lo, hi) = (
+            kinematics::denormalize(lo),
+            kinematics::denormalize(lo + span),
+        );
+        let (plo, phi) = target.piece.points.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(a, b), &k| (a.min(grid.point(k)), b.max(grid.point(k))),
+        );
+        assert!((lo - (plo - 3.0)).abs().max_element() < 1e-9, "{lo} {plo}");
+        assert!((hi - (phi + 3.0)).abs().max_element() < 1e-9, "{hi} {phi}");
+        // The whole piece reaches the box's edges: the frame is the box, clipped.
+        let whole = Target::new(&truth, None).expect("free space");
+        let (lo, span) = whole.frame(3.0);
+        assert!(lo.min_element() >= 0.0 && (lo + span).max_element() <= 1.0 + 1e-12);
+        // No points: the whole box.
+        target.piece.points.clear();
+        assert_eq!(target.frame(3.0), (DVec2::ZERO, DVec2::ONE));
     }
 
     #[test]

@@ -105,6 +105,8 @@ pub(super) struct FoldedMlp {
     heads: Dense,
     /// Whether the last two heads' columns are a free-border head `w`.
     border: bool,
+    /// The frame `[lo1, lo2, span1, span2]` the output is placed in (`[0, 0, 1, 1]`: none).
+    frame: [f64; 4],
     /// The feature grid `[37·30, channels]`, when the generator has one.
     grid: Option<Vec<f32>>,
     grid_channels: usize,
@@ -138,12 +140,22 @@ impl FoldedMlp {
                 }
             },
             border: net.border.is_some(),
+            frame: net.frame.as_ref().map_or([0.0, 0.0, 1.0, 1.0], |f| {
+                let v = values(f);
+                std::array::from_fn(|k| f64::from(v[k]))
+            }),
             grid,
             grid_channels,
             bands: net.bands,
             slope: net.slope as f32,
             gate: net.gate,
         }
+    }
+
+    /// The frame `(lo, span)` the output is placed in.
+    pub(super) fn frame(&self) -> (DVec2, DVec2) {
+        let f = self.frame;
+        (DVec2::new(f[0], f[1]), DVec2::new(f[2], f[3]))
     }
 
     /// The `[inputs, outputs]` of each product [`FoldedMlp::map`] runs on a chunk: the hidden
@@ -200,7 +212,8 @@ impl FoldedMlp {
                 );
                 if self.border {
                     let w = DVec2::new(f64::from(h[k - 2]), f64::from(h[k - 1]));
-                    (theta + w).clamp(DVec2::ZERO, DVec2::ONE)
+                    let (lo, span) = self.frame();
+                    (lo + span * (theta + w)).clamp(DVec2::ZERO, DVec2::ONE)
                 } else {
                     theta
                 }

@@ -41,6 +41,10 @@ pub struct SceneNet {
     pub(super) residual: Linear,
     /// The free-border head `w` ([`SceneGenerator::with_free_border`]), added after the squash.
     pub(super) border: Option<Linear>,
+    /// With a free-border head, the frame `[lo1, lo2, span1, span2]` (normalised) that the
+    /// output is placed in, `θ = lo + span · (sigmoid(logit(z) + Δ) + w)`
+    /// ([`SceneGenerator::with_frame`]); fixed, not trained.
+    pub(super) frame: Option<Param<Tensor<1>>>,
     pub(super) grid: Option<Param<Tensor<2>>>,
     pub(super) bands: usize,
     pub(super) slope: f64,
@@ -86,6 +90,7 @@ impl SceneGenerator {
             out: g.out.clone(),
             residual: zero_head(w, &device),
             border: g.border.clone(),
+            frame: g.border.as_ref().map(|_| identity_frame(&device)),
             grid: cond.grid.map(Param::from_tensor),
             bands: g.bands,
             slope: g.slope,
@@ -139,8 +144,29 @@ impl SceneGenerator {
         let w = self.net.out.weight.dims()[0];
         SceneGenerator::wrap(SceneNet {
             border: Some(zero_head(w, &device)),
+            frame: Some(identity_frame(&device)),
             ..self.net.clone()
         })
+    }
+
+    /// The same map placed in the frame `lo + span · θ` of the joint box (normalised, each in
+    /// `[0, 1]`): with a free-border head, the map's errors then scale with the frame, as a
+    /// small piece's chart needs (an error of a fraction of a degree folds its latent cells).
+    /// A map without a free-border head is given one first.
+    pub fn with_frame(&self, lo: DVec2, span: DVec2) -> SceneGenerator {
+        let net = self.with_free_border().net;
+        let device = net.out.weight.device();
+        let frame = [lo.x, lo.y, span.x, span.y].map(|v| v as f32).to_vec();
+        SceneGenerator::wrap(SceneNet {
+            frame: Some(Param::from_data(TensorData::new(frame, [4]), &device)),
+            ..net
+        })
+    }
+
+    /// The frame `(lo, span)` the map is placed in ([`SceneGenerator::with_frame`]); the whole
+    /// box, `(0, 1)`, where none was set.
+    pub fn frame(&self) -> (DVec2, DVec2) {
+        self.folded.frame()
     }
 
     /// Whether the map has a free-border head ([`SceneGenerator::with_free_border`]).
@@ -200,7 +226,8 @@ impl SceneGenerator {
     }
 
     /// The same hidden features with the output silenced: exactly the identity map
-    /// `θ = denormalize(z)`, a start for refinement where G's own map is collapsed.
+    /// `θ = denormalize(z)` (placed in the map's frame where it has one,
+    /// [`SceneGenerator::with_frame`]), a start for refinement where G's own map is collapsed.
     pub fn identity_like(&self) -> SceneGenerator {
         let silence = |l: &Linear, keep_first: bool| {
             let [d_in, d_out] = l.weight.dims();
@@ -279,11 +306,25 @@ impl SceneNet {
         let delta =
             offset(self.out.forward(h.clone()), self.gate).add(self.residual.forward(h.clone()));
         let theta = squash(z, delta);
-        match &self.border {
+        let theta = match &self.border {
             Some(w) => theta.add(w.forward(h)),
+            None => theta,
+        };
+        match &self.frame {
+            Some(f) => {
+                let f = f.val().detach();
+                let lo = f.clone().narrow(0, 0, 2).unsqueeze_dim::<2>(0);
+                let span = f.narrow(0, 2, 2).unsqueeze_dim::<2>(0);
+                theta.mul(span).add(lo)
+            }
             None => theta,
         }
     }
+}
+
+/// The frame of the whole box, `lo = 0`, `span = 1`.
+fn identity_frame(device: &Device) -> Param<Tensor<1>> {
+    Param::from_data(TensorData::new(vec![0.0f32, 0.0, 1.0, 1.0], [4]), device)
 }
 
 impl LatentMap for SceneGenerator {
@@ -359,6 +400,36 @@ mod tests {
             .expect("the head is read too");
         assert!(back.has_free_border());
         assert_eq!(back.map_normalized(&z), refined.map_normalized(&z));
+    }
+
+    #[test]
+    fn a_framed_map_is_the_free_border_map_placed_in_its_frame_and_keeps_it_through_bytes() {
+        let device = crate::model::device();
+        let mask = dataset::random_scene(2).mask();
+        let shipped = small().init(4, &device).perturb_output(5, 0.5).scene(&mask);
+        assert_eq!(shipped.frame(), (DVec2::ZERO, DVec2::ONE));
+        let (lo, span) = (DVec2::new(0.2, 0.1), DVec2::new(0.5, 0.25));
+        let framed = shipped.with_frame(lo, span);
+        assert!(framed.has_free_border());
+        let (flo, fspan) = framed.frame();
+        assert!((flo - lo).abs().max_element() < 1e-7 && (fspan - span).abs().max_element() < 1e-7);
+        let z = cell_centres(20, 15);
+        let free = shipped.with_free_border().map_normalized(&z);
+        let placed = framed.map_normalized(&z);
+        let burn = framed.map_normalized_burn(&z);
+        for ((p, q), b) in free.iter().zip(&placed).zip(&burn) {
+            assert!((lo + span * *p - *q).abs().max_element() < 1e-6, "{p} {q}");
+            assert!((*q - *b).abs().max_element() < 1e-5, "{q} {b}");
+        }
+        let back = shipped
+            .with_bytes(&framed.to_bytes().expect("encodes"))
+            .expect("the frame is read too");
+        assert_eq!(back.map_normalized(&z), placed);
+        // A framed map framed again takes the new frame, not the product of the two.
+        let again = framed
+            .with_frame(DVec2::ZERO, DVec2::ONE)
+            .map_normalized(&z);
+        assert_eq!(again, free);
     }
 
     #[test]
