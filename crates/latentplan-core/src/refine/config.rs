@@ -90,10 +90,11 @@ pub struct RefineConfig {
     /// cover the inside only). The planner's graph has its border nodes at `z = 0` and `1`,
     /// which a map with a free-border head must place inside the piece too.
     pub border_share: f64,
-    /// Whether a map with a free-border head is placed in the frame of the target piece's
-    /// bounding box before it is refined (padded by [`FRAME_PAD_DEG`];
-    /// [`SceneGenerator::with_frame`](crate::model::SceneGenerator::with_frame)): the network's
-    /// errors then scale with the piece, which a small piece's chart needs.
+    /// Whether the map is placed in the frame of the target piece's bounding box (padded by
+    /// [`FRAME_PAD_DEG`]) before it is refined, given a free-border head where it has none
+    /// ([`SceneGenerator::with_frame`](crate::model::SceneGenerator::with_frame)): the network's
+    /// errors then scale with the piece, which a small piece's chart needs. Either start
+    /// ([`Start`]) is then placed in the frame: `G`'s map or the identity squeezed into it.
     pub frame_to_piece: bool,
     /// Where to start.
     pub start: Start,

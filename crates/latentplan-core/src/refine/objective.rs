@@ -366,7 +366,13 @@ mod tests {
         let (stats, grad) = objective(&c, &target, &draw, &out);
         // The shape term weighs in over the piece's share of the box.
         let share = target.area_share();
-        assert!(share < 1.0 && shape_weight(&c, &target) == c.lambda_shape / share);
+        let flat = RefineConfig {
+            shape_per_share: false,
+            ..c.clone()
+        };
+        let plain = objective(&flat, &target, &draw, &out).0;
+        let extra = (c.lambda_shape / share - c.lambda_shape) * stats.shape;
+        assert!(share < 1.0 && (stats.total - plain.total - extra).abs() < 1e-9 * stats.total);
         assert!(
             stats.pose > 0.0
                 && stats.edge > 0.0

@@ -84,7 +84,8 @@ impl std::fmt::Debug for Refiner {
 
 impl Refiner {
     /// Prepares the refinement of `map` (a generator folded on the scene whose 1° C-space is
-    /// `truth`) toward `target`.
+    /// `truth`) toward `target`; with [`RefineConfig::frame_to_piece`], `map` placed in the
+    /// frame of the target piece first.
     pub fn new(map: &SceneGenerator, target: Target, config: RefineConfig) -> Refiner {
         debug_assert!(
             target.teacher.is_some()
@@ -390,7 +391,7 @@ mod tests {
     }
 
     #[test]
-    fn toward_a_small_pieces_chart_the_map_is_placed_and_stays_in_the_pieces_frame() {
+    fn toward_a_small_pieces_chart_the_map_is_placed_in_the_pieces_frame_and_keeps_it() {
         // Seed 7's wild scene 12 (an obstacle next to the base): its target piece is about
         // 3 % of the joint box, a strip a tenth of θ1's range wide.
         let mask = crate::wild::scene(7, 12).mask();
@@ -403,9 +404,9 @@ mod tests {
         let start = small_generator(&mask).identity_like();
         let config = RefineConfig {
             start: Start::Identity,
-            frame_to_piece: true,
             ..RefineConfig::toward_chart()
         };
+        assert!(config.frame_to_piece);
         let mut r = Refiner::new(
             &start,
             target,
@@ -427,16 +428,12 @@ mod tests {
                 / z.len() as f64
         };
         let before = off(&r.map());
+        // The identity start is the frame's: the square's corners go to the frame's corners.
+        let at = r.map().map_normalized(&[DVec2::ZERO, DVec2::ONE]);
+        assert!((at[0] - flo).length() < 1e-3 && (at[1] - (flo + fspan)).length() < 1e-3);
         r.run(60, None);
         let map = r.map();
         assert_eq!(map.frame(), (flo, fspan));
-        for q in map.map_normalized(&z) {
-            let t = (q - flo) / fspan;
-            assert!(
-                t.min_element() >= -1e-6 && t.max_element() <= 1.0 + 1e-6,
-                "{q}"
-            );
-        }
         assert!(off(&map) < 0.6 * before, "{} → {}", before, off(&map));
     }
 

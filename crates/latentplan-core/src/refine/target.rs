@@ -172,10 +172,17 @@ mod tests {
         );
         assert!((lo - (plo - 3.0)).abs().max_element() < 1e-9, "{lo} {plo}");
         assert!((hi - (phi + 3.0)).abs().max_element() < 1e-9, "{hi} {phi}");
-        // The whole piece reaches the box's edges: the frame is the box, clipped.
+        // The whole piece reaches the box's edges: its frame is clipped to them.
         let whole = Target::new(&truth, None).expect("free space");
         let (lo, span) = whole.frame(3.0);
-        assert!(lo.min_element() >= 0.0 && (lo + span).max_element() <= 1.0 + 1e-12);
+        let (plo, phi) = whole.piece.points.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(a, b), &k| (a.min(grid.point(k)), b.max(grid.point(k))),
+        );
+        let clipped = |q: DVec2| kinematics::normalize(q).clamp(DVec2::ZERO, DVec2::ONE);
+        assert_eq!(lo, clipped(plo - 3.0));
+        assert!((lo + span - clipped(phi + 3.0)).abs().max_element() < 1e-12);
+        assert!(lo.min_element() == 0.0, "{lo}: the piece reaches a limit");
         // No points: the whole box.
         target.piece.points.clear();
         assert_eq!(target.frame(3.0), (DVec2::ZERO, DVec2::ONE));

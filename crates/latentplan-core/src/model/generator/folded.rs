@@ -210,12 +210,12 @@ impl FoldedMlp {
                     f64::from(squash(q[0], v[0] + u[0])),
                     f64::from(squash(q[1], v[1] + u[1])),
                 );
+                let (lo, span) = self.frame();
                 if self.border {
                     let w = DVec2::new(f64::from(h[k - 2]), f64::from(h[k - 1]));
-                    let (lo, span) = self.frame();
                     (lo + span * (theta + w)).clamp(DVec2::ZERO, DVec2::ONE)
                 } else {
-                    theta
+                    lo + span * theta
                 }
             }));
         }

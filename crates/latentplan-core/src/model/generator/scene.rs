@@ -22,7 +22,8 @@ use crate::model::{ModelError, condition, layers};
 /// and passes no gradient; the offset head lets refinement move those latents too.
 ///
 /// [`SceneGenerator::with_free_border`] adds a third head `w`, added *after* the squash:
-/// `θ = sigmoid(logit(z) + Δ) + w`, clamped into the joint box. The squash keeps the square's
+/// `θ = sigmoid(logit(z) + Δ) + w`, clamped into the joint box (and placed in a frame of it,
+/// `lo + span · θ` before the clamp, by [`SceneGenerator::with_frame`]). The squash keeps the square's
 /// border on the joint box's border, so a map with it must cover every C-space obstacle; with
 /// `w` the border can follow the free piece's own boundary, as a chart's does
 /// ([`crate::chart`]), and refinement toward a chart can reach it.
@@ -149,10 +150,10 @@ impl SceneGenerator {
         })
     }
 
-    /// The same map placed in the frame `lo + span · θ` of the joint box (normalised, each in
-    /// `[0, 1]`): with a free-border head, the map's errors then scale with the frame, as a
-    /// small piece's chart needs (an error of a fraction of a degree folds its latent cells).
-    /// A map without a free-border head is given one first.
+    /// The map placed in the frame `lo + span · θ` of the joint box (normalised, each in
+    /// `[0, 1]`), replacing any frame it had: the network's errors then scale with the frame,
+    /// as a small piece's chart needs (an error of a fraction of a degree folds its latent
+    /// cells). A map without a free-border head is given one first.
     pub fn with_frame(&self, lo: DVec2, span: DVec2) -> SceneGenerator {
         let net = self.with_free_border().net;
         let device = net.out.weight.device();
