@@ -289,9 +289,8 @@ pub(super) fn to_points(t: Tensor<2>) -> Vec<DVec2> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testing::obstacle_scene;
+    use super::super::testing::identity_taught_target;
     use super::*;
-    use crate::metrics::SceneTruth;
     use rand::SeedableRng;
 
     #[test]
@@ -336,11 +335,7 @@ mod tests {
 
     #[test]
     fn the_objective_gradient_matches_finite_differences() {
-        let mask = obstacle_scene();
-        let truth = SceneTruth::new(&mask, None);
-        let target = Target::new(&truth.cspace, None)
-            .expect("free space")
-            .with_teacher(&crate::latent::IdentityMap);
+        let target = identity_taught_target();
         let c = RefineConfig {
             batch: 16,
             projections: 4,

@@ -253,7 +253,7 @@ impl Refiner {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testing::{obstacle_scene, quick, small_generator};
+    use super::super::testing::{identity_taught_target, obstacle_scene, quick, small_generator};
     use super::*;
     use crate::kinematics;
     use crate::latent::LatentMap;
@@ -452,12 +452,8 @@ mod tests {
 
     #[test]
     fn a_run_that_ends_far_above_its_best_checkpoint_hands_that_checkpoint_over() {
-        let mask = obstacle_scene();
-        let truth = SceneTruth::new(&mask, None);
-        let target = Target::new(&truth.cspace, None)
-            .expect("free space")
-            .with_teacher(&crate::latent::IdentityMap);
-        let mut r = Refiner::new(&small_generator(&mask), target, quick());
+        let target = identity_taught_target();
+        let mut r = Refiner::new(&small_generator(&obstacle_scene()), target, quick());
         let z = crate::latent::cell_centres(5, 5);
         let before = r.map().map(&z);
         // A run whose teacher term falls toward 1 (one bad draw at step 29, in the window of

@@ -70,17 +70,9 @@ impl Target {
     /// box, as a frame `(lo, span)` of normalised configurations
     /// ([`SceneGenerator::with_frame`](crate::model::SceneGenerator::with_frame)).
     pub fn frame(&self, pad_deg: f64) -> (DVec2, DVec2) {
-        let grid = JointGrid::EVALUATION;
-        let (lo, hi) = self.piece.points.iter().fold(
-            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-            |(lo, hi), &k| {
-                let q = grid.point(k);
-                (lo.min(q), hi.max(q))
-            },
-        );
-        if lo.x > hi.x {
+        let Some((lo, hi)) = bounds(&self.piece.points) else {
             return (DVec2::ZERO, DVec2::ONE);
-        }
+        };
         let pad = DVec2::splat(pad_deg);
         let lo = kinematics::normalize(lo - pad).clamp(DVec2::ZERO, DVec2::ONE);
         let hi = kinematics::normalize(hi + pad).clamp(DVec2::ZERO, DVec2::ONE);
@@ -119,6 +111,14 @@ pub(super) fn sample(points: &[usize], rng: &mut ChaCha8Rng) -> DVec2 {
     kinematics::normalize(kinematics::clamp_to_limits(q))
 }
 
+/// The bounding box `(lo, hi)` of `points` of the 1° evaluation grid (`None` for no points).
+fn bounds(points: &[usize]) -> Option<(Joints, Joints)> {
+    let grid = JointGrid::EVALUATION;
+    let mut q = points.iter().map(|&k| grid.point(k));
+    let first = q.next()?;
+    Some(q.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,11 +127,7 @@ mod tests {
 
     #[test]
     fn cover_points_lie_deep_inside_the_piece_or_are_the_whole_piece() {
-        let mask = super::super::testing::obstacle_scene();
-        let truth = crate::cspace::CSpace::compute_with(
-            &CollisionChecker::new(&mask),
-            JointGrid::EVALUATION,
-        );
+        let truth = super::super::testing::obstacle_cspace();
         let target = Target::new(&truth, None).expect("free space");
         let all = &target.piece.points;
         assert_eq!(&target.cover_points(0.0), all);
@@ -148,11 +144,7 @@ mod tests {
 
     #[test]
     fn the_frame_is_the_pieces_bounding_box_padded_and_clipped_to_the_box() {
-        let mask = super::super::testing::obstacle_scene();
-        let truth = crate::cspace::CSpace::compute_with(
-            &CollisionChecker::new(&mask),
-            JointGrid::EVALUATION,
-        );
+        let truth = super::super::testing::obstacle_cspace();
         let mut target = Target::new(&truth, None).expect("free space");
         // Keep the piece's points in a window of the box, so that the padding shows.
         let grid = JointGrid::EVALUATION;
@@ -166,19 +158,13 @@ mod tests {
             kinematics::denormalize(lo),
             kinematics::denormalize(lo + span),
         );
-        let (plo, phi) = target.piece.points.iter().fold(
-            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-            |(a, b), &k| (a.min(grid.point(k)), b.max(grid.point(k))),
-        );
+        let (plo, phi) = bounds(&target.piece.points).expect("points");
         assert!((lo - (plo - 3.0)).abs().max_element() < 1e-9, "{lo} {plo}");
         assert!((hi - (phi + 3.0)).abs().max_element() < 1e-9, "{hi} {phi}");
         // The whole piece reaches the box's edges: its frame is clipped to them.
         let whole = Target::new(&truth, None).expect("free space");
         let (lo, span) = whole.frame(3.0);
-        let (plo, phi) = whole.piece.points.iter().fold(
-            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-            |(a, b), &k| (a.min(grid.point(k)), b.max(grid.point(k))),
-        );
+        let (plo, phi) = bounds(&whole.piece.points).expect("points");
         let clipped = |q: DVec2| kinematics::normalize(q).clamp(DVec2::ZERO, DVec2::ONE);
         assert_eq!(lo, clipped(plo - 3.0));
         assert!((lo + span - clipped(phi + 3.0)).abs().max_element() < 1e-12);

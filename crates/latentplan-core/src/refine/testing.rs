@@ -1,8 +1,10 @@
-//! Helpers of the refinement tests: a small generator, a scene with one obstacle and a quick
-//! configuration.
+//! Helpers of the refinement tests: a small generator, a scene with one obstacle (its C-space,
+//! and its target with the identity map as teacher) and a quick configuration.
 
-use super::RefineConfig;
+use super::{RefineConfig, Target};
 use crate::Scene;
+use crate::collision::CollisionChecker;
+use crate::cspace::{CSpace, JointGrid};
 use crate::mask::Mask;
 use crate::model::{self, GeneratorConfig, SceneGenerator};
 
@@ -39,4 +41,19 @@ pub(super) fn quick() -> RefineConfig {
         lambda_edge: 1.0,
         ..RefineConfig::default()
     }
+}
+
+/// The 1° C-space of [`obstacle_scene`].
+pub(super) fn obstacle_cspace() -> CSpace {
+    CSpace::compute_with(
+        &CollisionChecker::new(&obstacle_scene()),
+        JointGrid::EVALUATION,
+    )
+}
+
+/// The target of [`obstacle_scene`] with the identity map as its teacher.
+pub(super) fn identity_taught_target() -> Target {
+    Target::new(&obstacle_cspace(), None)
+        .expect("free space")
+        .with_teacher(&crate::latent::IdentityMap)
 }

@@ -105,8 +105,8 @@ pub(super) struct FoldedMlp {
     heads: Dense,
     /// Whether the last two heads' columns are a free-border head `w`.
     border: bool,
-    /// The frame `[lo1, lo2, span1, span2]` the output is placed in (`[0, 0, 1, 1]`: none).
-    frame: [f64; 4],
+    /// The frame `(lo, span)` the output is placed in (`(0, 1)`: none).
+    frame: (DVec2, DVec2),
     /// The feature grid `[37·30, channels]`, when the generator has one.
     grid: Option<Vec<f32>>,
     grid_channels: usize,
@@ -140,9 +140,9 @@ impl FoldedMlp {
                 }
             },
             border: net.border.is_some(),
-            frame: net.frame.as_ref().map_or([0.0, 0.0, 1.0, 1.0], |f| {
-                let v = values(f);
-                std::array::from_fn(|k| f64::from(v[k]))
+            frame: net.frame.as_ref().map_or((DVec2::ZERO, DVec2::ONE), |f| {
+                let v: Vec<f64> = values(f).into_iter().map(f64::from).collect();
+                (DVec2::new(v[0], v[1]), DVec2::new(v[2], v[3]))
             }),
             grid,
             grid_channels,
@@ -154,8 +154,7 @@ impl FoldedMlp {
 
     /// The frame `(lo, span)` the output is placed in.
     pub(super) fn frame(&self) -> (DVec2, DVec2) {
-        let f = self.frame;
-        (DVec2::new(f[0], f[1]), DVec2::new(f[2], f[3]))
+        self.frame
     }
 
     /// The `[inputs, outputs]` of each product [`FoldedMlp::map`] runs on a chunk: the hidden
@@ -181,6 +180,7 @@ impl FoldedMlp {
         let mut a = vec![0.0f32; CHUNK * width.max(self.heads.d_out)];
         let mut b = vec![0.0f32; CHUNK * width.max(self.heads.d_out)];
         let mut out = Vec::with_capacity(z.len());
+        let (lo, span) = self.frame;
         for chunk in z.chunks(CHUNK) {
             let rows = chunk.len();
             let p: Vec<[f32; 2]> = chunk.iter().map(|q| [q.x as f32, q.y as f32]).collect();
@@ -210,7 +210,6 @@ impl FoldedMlp {
                     f64::from(squash(q[0], v[0] + u[0])),
                     f64::from(squash(q[1], v[1] + u[1])),
                 );
-                let (lo, span) = self.frame();
                 if self.border {
                     let w = DVec2::new(f64::from(h[k - 2]), f64::from(h[k - 1]));
                     (lo + span * (theta + w)).clamp(DVec2::ZERO, DVec2::ONE)

@@ -23,9 +23,9 @@ use crate::model::{ModelError, condition, layers};
 ///
 /// [`SceneGenerator::with_free_border`] adds a third head `w`, added *after* the squash:
 /// `θ = sigmoid(logit(z) + Δ) + w`, clamped into the joint box (and placed in a frame of it,
-/// `lo + span · θ` before the clamp, by [`SceneGenerator::with_frame`]). The squash keeps the square's
-/// border on the joint box's border, so a map with it must cover every C-space obstacle; with
-/// `w` the border can follow the free piece's own boundary, as a chart's does
+/// `lo + span · θ` before the clamp, by [`SceneGenerator::with_frame`]). The squash keeps the
+/// square's border on the joint box's border, so a map with it must cover every C-space
+/// obstacle; with `w` the border can follow the free piece's own boundary, as a chart's does
 /// ([`crate::chart`]), and refinement toward a chart can reach it.
 #[derive(Debug, Clone)]
 pub struct SceneGenerator {
