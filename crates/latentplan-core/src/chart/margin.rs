@@ -1,7 +1,8 @@
 //! Keeping the mesh inside the exact free space: the boundary loop's vertices sit on pixel
 //! corners, up to 0.5° past the piece's last free grid points, where an obstacle may already
 //! begin; each is pulled toward the centres of its pixels until the exact check finds it free
-//! with a margin, and until every segment of the loop is free.
+//! with a margin, and until every segment of the loop is free; then the pulls are spread over
+//! the rings of vertices behind the loop.
 
 use glam::DVec2;
 
@@ -16,6 +17,11 @@ const PULLS: [f64; 6] = [0.3, 0.5, 0.65, 0.8, 0.9, 1.0];
 /// a cell: at the arm's full reach about 1.4° of joint motion; chosen on the wild scenes of
 /// seed 7, not on the benchmark's).
 pub const CLEARANCE: f64 = 0.05;
+
+/// Rings of the mesh's vertices (triangle edges away from a pulled vertex) that share a pull
+/// ([`spread`]; chosen on the wild scenes of seed 7: 1, 2 and 3 rings left 0.0018, 0.0012 and
+/// 0.0012 of the latent cells folded, against 0.0052 with none).
+const SPREAD_RINGS: u32 = 2;
 
 /// Rounds of pulling both ends of a boundary segment that the exact check finds colliding.
 const SEGMENT_ROUNDS: usize = 4;
@@ -33,7 +39,8 @@ pub(crate) struct Pulled {
 }
 
 /// Moves the mesh's boundary (and any colliding interior corner) into the free space of
-/// `checker`; positions stay unclamped (the chart clamps them into the joint limits).
+/// `checker`, and spreads the moves inward ([`spread`]); positions stay unclamped (the chart
+/// clamps them into the joint limits).
 pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pulled {
     let n = mesh.len();
     // The mean of the centres of the pixels around each corner.
@@ -114,7 +121,111 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
         }
     }
     pulled.interior_moved = free_interior_corners(mesh, &corner, &free, checker);
+    spread(mesh, &corner, checker);
     pulled
+}
+
+/// Spreads the pulls into the mesh: each vertex within [`SPREAD_RINGS`] triangle edges of a
+/// pulled one (and not pulled itself) moves by the harmonic extension of the pulls, zero past
+/// the last ring, so that a pull narrows a few rings of pixels instead of flattening the
+/// boundary's own. (A boundary pixel whose corners are pulled onto its centre has triangles of
+/// no area; the latents over them map onto a line, and four latent samples there make a
+/// quadrilateral of either sign.) A move that would turn a triangle over in joint space, or
+/// make its vertex collide, is not made. `before` holds the positions before any pull.
+fn spread(mesh: &mut PieceMesh, before: &[DVec2], checker: &CollisionChecker) {
+    let n = mesh.len();
+    let neighbours = Neighbours::new(n, &mesh.triangles);
+    // Rings of triangle edges from the pulled vertices (ring 0).
+    let mut ring = vec![u32::MAX; n];
+    let mut frontier: Vec<usize> = (0..n).filter(|&v| mesh.joints[v] != before[v]).collect();
+    for &v in &frontier {
+        ring[v] = 0;
+    }
+    let mut band = Vec::new();
+    for r in 1..=SPREAD_RINGS {
+        let mut next = Vec::new();
+        for &v in &frontier {
+            for &w in neighbours.of(v) {
+                let w = w as usize;
+                if ring[w] == u32::MAX {
+                    ring[w] = r;
+                    next.push(w);
+                }
+            }
+        }
+        band.extend_from_slice(&next);
+        frontier = next;
+    }
+    // Gauss–Seidel sweeps of the mean of the neighbours' moves (zero outside the band).
+    let mut d: Vec<DVec2> = (0..n).map(|v| mesh.joints[v] - before[v]).collect();
+    for _ in 0..4 * SPREAD_RINGS {
+        for &v in &band {
+            let around = neighbours.of(v);
+            let sum: DVec2 = around.iter().map(|&w| d[w as usize]).sum();
+            d[v] = sum / around.len() as f64;
+        }
+    }
+    let old = mesh.joints.clone();
+    for &v in &band {
+        mesh.joints[v] = before[v] + d[v];
+    }
+    let area = |j: &[DVec2], t: &[u32; 3]| {
+        let [a, b, c] = t.map(|v| j[v as usize]);
+        (b - a).perp_dot(c - a)
+    };
+    let in_band = |v: u32| (1..=SPREAD_RINGS).contains(&ring[v as usize]);
+    let touched: Vec<[u32; 3]> = mesh
+        .triangles
+        .iter()
+        .filter(|t| t.iter().any(|&v| in_band(v)))
+        .copied()
+        .collect();
+    // Undo the band's moves around a triangle they turn over, until none does.
+    loop {
+        let mut undone = false;
+        for t in &touched {
+            if area(&mesh.joints, t) <= 0.0 && area(&old, t) > 0.0 {
+                for &v in t.iter().filter(|&&v| in_band(v)) {
+                    undone |= mesh.joints[v as usize] != old[v as usize];
+                    mesh.joints[v as usize] = old[v as usize];
+                }
+            }
+        }
+        if !undone {
+            break;
+        }
+    }
+    for &v in &band {
+        if mesh.joints[v] != old[v] && checker.collides(kinematics::clamp_to_limits(mesh.joints[v]))
+        {
+            mesh.joints[v] = old[v];
+        }
+    }
+}
+
+/// Each vertex's neighbours along the triangles' edges (a vertex inside the mesh appears twice
+/// per edge, once per triangle on either side; the mean weighs them alike).
+struct Neighbours {
+    start: Vec<u32>,
+    list: Vec<u32>,
+}
+
+impl Neighbours {
+    fn new(n: usize, triangles: &[[u32; 3]]) -> Neighbours {
+        let (start, list) = super::locate::group_by(n, |sorting| {
+            for t in triangles {
+                for k in 0..3 {
+                    sorting.push(t[k] as usize, t[(k + 1) % 3]);
+                    sorting.push(t[k] as usize, t[(k + 2) % 3]);
+                }
+            }
+        });
+        Neighbours { start, list }
+    }
+
+    fn of(&self, v: usize) -> &[u32] {
+        &self.list[self.start[v] as usize..self.start[v + 1] as usize]
+    }
 }
 
 /// Moves each interior corner that collides (an obstacle's tip can reach between four free grid

@@ -305,3 +305,16 @@ fn every_vertex_maps_to_its_own_pose_through_the_warps_and_no_edge_cuts_the_obst
         .count();
     assert_eq!(cut, 0, "planner-graph edges through the obstacle");
 }
+
+#[test]
+fn pulls_spread_over_rings_of_pixels_leave_no_flattened_border_to_fold() {
+    // Wild scene 24 of seed 2020: its boundary pulled onto the pixels' centres left 5 % of the
+    // latent cells folded along the square's border before the pulls were spread.
+    let mask = crate::wild::scene(2020, 24).mask();
+    let chart = Chart::of_mask(&mask, None).expect("free space");
+    let thetas = chart.map(&crate::metrics::map::edge_latents());
+    let folded = folded_share_of(&thetas);
+    assert!(folded < 0.001, "{folded}");
+    let truth = SceneTruth::new(&mask, None);
+    assert!(thetas.iter().all(|&q| !truth.checker.collides(q)));
+}
