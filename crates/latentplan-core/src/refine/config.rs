@@ -7,9 +7,11 @@ use serde::{Deserialize, Serialize};
 pub const DEFAULT_STEPS: usize = 300;
 
 /// Refinement steps of the default budget toward a chart (the app's, and the CLI's `--map
-/// chart-adapted`), each at half the batch of [`DEFAULT_STEPS`]'
-/// ([`RefineConfig::toward_chart`]): more, smaller steps fold fewer latent cells.
-pub const CHART_STEPS: usize = 500;
+/// chart-adapted`), each at a quarter of the batch of [`DEFAULT_STEPS`]'
+/// ([`RefineConfig::toward_chart`]): more, smaller steps fold fewer latent cells (on the wild
+/// scenes of seed 7, in about the same time: 512 × 500 folded 1.24 % of the cells, 256 × 800
+/// 0.99 %).
+pub const CHART_STEPS: usize = 800;
 
 /// The least share of the joint box that [`RefineConfig::shape_per_share`] divides by.
 pub const SHAPE_SHARE_FLOOR: f64 = 0.002;
@@ -138,10 +140,10 @@ impl RefineConfig {
     /// gain (the free-border head's gradient is not squashed).
     /// The map is placed in the piece's frame first ([`RefineConfig::frame_to_piece`]), and
     /// the shape term weighs in per the piece's share of the box
-    /// ([`RefineConfig::shape_per_share`]); the budget is [`CHART_STEPS`] steps of 512 latents.
+    /// ([`RefineConfig::shape_per_share`]); the budget is [`CHART_STEPS`] steps of 256 latents.
     pub fn toward_chart() -> RefineConfig {
         RefineConfig {
-            batch: 512,
+            batch: 256,
             steps: CHART_STEPS,
             lambda_cover: 0.0,
             lambda_teacher: 1.0,
