@@ -22,6 +22,7 @@ use faer::Mat;
 use glam::DVec2;
 
 use super::locate::group;
+use super::mesh::doubled_area;
 use super::warp::{Warp, cell_of, grid_node, on_border};
 
 /// Raster cells per side.
@@ -255,11 +256,6 @@ fn blend(r: usize, nodes: &[DVec2], share: f64, own: &[f64]) -> Vec<DVec2> {
         .collect()
 }
 
-fn signed_area(z: &[DVec2], t: &[u32; 3]) -> f64 {
-    let [a, b, c] = t.map(|v| z[v as usize]);
-    (b - a).perp_dot(c - a)
-}
-
 /// The triangles at each vertex (a counting-sorted list), the same for every round.
 struct VertexTriangles {
     /// `start[v]..start[v + 1]` indexes `triangles` for vertex `v`.
@@ -364,7 +360,7 @@ fn held_warp(
     let incidence = || incidence.get_or_init(|| Incidence::new(r, z));
     let at_vertex = || at_vertex.get_or_init(|| VertexTriangles::new(z.len(), triangles));
     let turns = |moved: &[DVec2], t: usize| {
-        upright[t] && signed_area(moved, &triangles[t]) < -AREA_TOLERANCE
+        upright[t] && doubled_area(moved, &triangles[t]) < -AREA_TOLERANCE
     };
     let mut own = vec![1.0f64; nodes.len()];
     let mut moved: Vec<DVec2> = Vec::new();
@@ -509,7 +505,7 @@ pub(crate) fn equalise(
         // only the others are looked at again.
         for (t, up) in upright.iter_mut().enumerate() {
             if !*up {
-                *up = signed_area(z, &triangles[t]) >= -AREA_TOLERANCE;
+                *up = doubled_area(z, &triangles[t]) >= -AREA_TOLERANCE;
             }
         }
         let mesh = RoundMesh {

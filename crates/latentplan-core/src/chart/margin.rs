@@ -6,7 +6,7 @@
 
 use glam::DVec2;
 
-use super::mesh::PieceMesh;
+use super::mesh::{PieceMesh, doubled_area};
 use crate::collision::CollisionChecker;
 use crate::kinematics;
 
@@ -130,8 +130,8 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
 /// the last ring, so that a pull narrows a few rings of pixels instead of flattening the
 /// boundary's own. (A boundary pixel whose corners are pulled onto its centre has triangles of
 /// no area; the latents over them map onto a line, and four latent samples there make a
-/// quadrilateral of either sign.) A move that would turn a triangle over in joint space, or
-/// make its vertex collide, is not made. `before` holds the positions before any pull.
+/// quadrilateral of either sign.) A move that would make its vertex collide, or turn a
+/// triangle over in joint space, is not made. `before` holds the positions before any pull.
 fn spread(mesh: &mut PieceMesh, before: &[DVec2], checker: &CollisionChecker) {
     let n = mesh.len();
     let neighbours = Neighbours::new(n, &mesh.triangles);
@@ -167,12 +167,11 @@ fn spread(mesh: &mut PieceMesh, before: &[DVec2], checker: &CollisionChecker) {
     }
     let old = mesh.joints.clone();
     for &v in &band {
-        mesh.joints[v] = before[v] + d[v];
+        let moved = before[v] + d[v];
+        if !checker.collides(kinematics::clamp_to_limits(moved)) {
+            mesh.joints[v] = moved;
+        }
     }
-    let area = |j: &[DVec2], t: &[u32; 3]| {
-        let [a, b, c] = t.map(|v| j[v as usize]);
-        (b - a).perp_dot(c - a)
-    };
     let in_band = |v: u32| (1..=SPREAD_RINGS).contains(&ring[v as usize]);
     let touched: Vec<[u32; 3]> = mesh
         .triangles
@@ -184,7 +183,7 @@ fn spread(mesh: &mut PieceMesh, before: &[DVec2], checker: &CollisionChecker) {
     loop {
         let mut undone = false;
         for t in &touched {
-            if area(&mesh.joints, t) <= 0.0 && area(&old, t) > 0.0 {
+            if doubled_area(&mesh.joints, t) <= 0.0 && doubled_area(&old, t) > 0.0 {
                 for &v in t.iter().filter(|&&v| in_band(v)) {
                     undone |= mesh.joints[v as usize] != old[v as usize];
                     mesh.joints[v as usize] = old[v as usize];
@@ -193,12 +192,6 @@ fn spread(mesh: &mut PieceMesh, before: &[DVec2], checker: &CollisionChecker) {
         }
         if !undone {
             break;
-        }
-    }
-    for &v in &band {
-        if mesh.joints[v] != old[v] && checker.collides(kinematics::clamp_to_limits(mesh.joints[v]))
-        {
-            mesh.joints[v] = old[v];
         }
     }
 }

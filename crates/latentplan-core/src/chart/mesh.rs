@@ -294,6 +294,12 @@ pub(crate) fn signed_area(points: impl Iterator<Item = DVec2>) -> f64 {
         / 2.0
 }
 
+/// Twice the signed area of triangle `t` at positions `pos` (positive counter-clockwise).
+pub(crate) fn doubled_area(pos: &[DVec2], t: &[u32; 3]) -> f64 {
+    let [a, b, c] = t.map(|v| pos[v as usize]);
+    (b - a).perp_dot(c - a)
+}
+
 /// Marks every inside point outside the largest 4-connected piece as outside.
 fn keep_largest_piece(inside: &mut [bool]) {
     let grid = JointGrid::EVALUATION;

@@ -315,6 +315,6 @@ fn pulls_spread_over_rings_of_pixels_leave_no_flattened_border_to_fold() {
     let thetas = chart.map(&crate::metrics::map::edge_latents());
     let folded = folded_share_of(&thetas);
     assert!(folded < 0.001, "{folded}");
-    let truth = SceneTruth::new(&mask, None);
-    assert!(thetas.iter().all(|&q| !truth.checker.collides(q)));
+    let checker = CollisionChecker::new(&mask);
+    assert!(thetas.iter().all(|&q| !checker.collides(q)));
 }
