@@ -7,7 +7,7 @@
 //! A chart exists for every piece of this arm: each C-space obstacle reaches the joint box's
 //! border (the poses where link 2 touches a point form a curve whose ends lie at θ2 = 0° or
 //! 180°, outside the limits, and link 1's contacts are whole θ2 columns), so no piece has a
-//! hole and every piece is a disk. It is built in five steps:
+//! hole and every piece is a disk. It is built in six steps:
 //!
 //! 1. *mesh*: the piece's 1° grid points as pixels, four triangles each; a disk with one
 //!    boundary loop (where the 1° grid sees an obstacle as an island, a chain of pixels from it
@@ -27,10 +27,15 @@
 //! 5. *locate*: any latent is taken back through the warps onto the harmonic embedding and
 //!    mapped through the triangle holding it there (barycentric weights). The chart is the
 //!    composition of one-to-one maps, so it folds nothing, however thin a triangle.
+//! 6. *chords*: latent A* joins neighbouring nodes of its 128 × 128 grid by straight joint
+//!    segments, which can cut an obstacle's tip where a latent cell's image bends around it;
+//!    the chart checks them exactly and, while any collides, equalises again with more weight
+//!    around them (up to three rounds), keeping the chart with the fewest.
 //!
 //! On the empty scene the chart is the identity stretched by half a degree at each border
 //! (the pixels of the border points reach 0.5° past the limits and are clamped back).
 
+mod chords;
 mod equalise;
 mod harmonic;
 mod locate;
@@ -47,6 +52,7 @@ use crate::cspace::{CSpace, JointGrid, TargetPiece};
 use crate::kinematics::{self, Joints};
 use crate::latent::LatentMap;
 use crate::mask::Mask;
+use crate::planner::LatentGrid;
 
 pub use margin::CLEARANCE;
 pub use trim::{RIDGE, TRIM};
@@ -123,8 +129,17 @@ pub struct ChartStats {
     pub equalise_share: f64,
     /// The largest raster cell's density after equalisation, over the mean (1 is uniform).
     pub density_peak: f64,
-    /// Milliseconds: mesh and margin, harmonic solve, equalisation, point location.
-    pub millis: [f64; 4],
+    /// Chords of the planner's grid (straight joint segments between neighbouring nodes'
+    /// images) that still touch an obstacle (0 for a chart whose latent A* paths all hold).
+    #[serde(default)]
+    pub colliding_chords: usize,
+    /// Rounds of equalisation focused on colliding chords that the chart keeps (0: the first
+    /// equalisation's chords were all free, or no round had fewer colliding).
+    #[serde(default)]
+    pub focus_rounds: usize,
+    /// Milliseconds: mesh and margin, harmonic solve, equalisation, point location, and the
+    /// chords' check with any focused equalisation.
+    pub millis: [f64; 5],
 }
 
 impl ChartStats {
@@ -244,14 +259,16 @@ impl Chart {
             equalise_rounds: equalised.warps.len(),
             equalise_share: equalised.shares.iter().product(),
             density_peak: equalised.peak,
-            millis: [t_mesh, t_solve, t_equalise, t_locate],
+            colliding_chords: 0,
+            focus_rounds: 0,
+            millis: [t_mesh, t_solve, t_equalise, t_locate, 0.0],
         };
         let joints = mesh
             .joints
             .iter()
             .map(|&q| kinematics::clamp_to_limits(q))
             .collect();
-        Ok(Chart {
+        let mut chart = Chart {
             latent,
             harmonic,
             warps: equalised.warps,
@@ -261,7 +278,47 @@ impl Chart {
             locator,
             near,
             stats,
-        })
+        };
+        chart.focus_on_chords(checker, weight);
+        Ok(chart)
+    }
+
+    /// Step 6 ([`chords`]): checks the planner grid's chords and, while any collides, equalises
+    /// again from the harmonic embedding with more weight around them, keeping the chart with
+    /// the fewest.
+    fn focus_on_chords(&mut self, checker: &CollisionChecker, mut weight: Vec<f64>) {
+        let clock = Instant::now();
+        let grid = LatentGrid::latents(chords::GRID);
+        let mut last = chords::colliding(&self.map(&grid), checker);
+        let mut fewest = last.len();
+        for round in 1..=chords::ROUNDS {
+            if last.is_empty() {
+                break;
+            }
+            // The weight keeps every round's raise: where a chord still collides, it grows.
+            weight = chords::focus(&weight, &self.joints, &self.triangles, &last);
+            let mut latent = self.harmonic.clone();
+            let equalised =
+                equalise::equalise(&mut latent, &self.triangles, &weight, EQUALISE_ROUNDS);
+            let mut candidate = Chart {
+                near: locate::Locator::new(&latent, &self.triangles),
+                latent,
+                warps: equalised.warps,
+                ..self.clone()
+            };
+            last = chords::colliding(&candidate.map(&grid), checker);
+            if last.len() < fewest {
+                fewest = last.len();
+                let s = &mut candidate.stats;
+                s.equalise_rounds = candidate.warps.len();
+                s.equalise_share = equalised.shares.iter().product();
+                s.density_peak = equalised.peak;
+                s.focus_rounds = round;
+                *self = candidate;
+            }
+        }
+        self.stats.colliding_chords = fewest;
+        self.stats.millis[4] = clock.elapsed().as_secs_f64() * 1e3;
     }
 
     /// The chart as plain arrays; [`Chart::from_parts`] makes the same chart again.

@@ -318,3 +318,33 @@ fn pulls_spread_over_rings_of_pixels_leave_no_flattened_border_to_fold() {
     let checker = CollisionChecker::new(&mask);
     assert!(thetas.iter().all(|&q| !checker.collides(q)));
 }
+
+#[test]
+fn the_chords_left_colliding_are_those_the_full_check_finds_on_the_planners_grid() {
+    // Wild scene 10 of seed 2020: a cluttered piece whose chart keeps chords that cut an
+    // obstacle's tip however the equalisation is focused.
+    let mask = crate::wild::scene(2020, 10).mask();
+    let chart = Chart::of_mask(&mask, None).expect("free space");
+    let checker = CollisionChecker::new(&mask);
+    let n = crate::planner::LatentGrid::PAPER_SIZE;
+    let theta = chart.map(&crate::planner::LatentGrid::latents(n));
+    let mut cut = 0;
+    for i in 0..n {
+        for j in 0..n {
+            let ends = [(i + 1, j), (i, j + 1), (i + 1, j + 1)]
+                .into_iter()
+                .chain(j.checked_sub(1).map(|j2| (i + 1, j2)));
+            for (i2, j2) in ends.filter(|&(a, b)| a < n && b < n) {
+                let (a, b) = (theta[i * n + j], theta[i2 * n + j2]);
+                cut += usize::from(checker.first_collision_on_segment(a, b).is_some());
+            }
+        }
+    }
+    let stats = chart.stats();
+    assert!(
+        cut > 0,
+        "this scene's chart should keep some colliding chords"
+    );
+    assert_eq!(stats.colliding_chords, cut);
+    assert!(stats.focus_rounds <= 3);
+}
