@@ -96,49 +96,49 @@ pub(crate) fn focus(
         .collect()
 }
 
+/// The chords of `theta` (as for [`colliding`]) that the continuous check alone finds
+/// colliding, every one checked in full: what [`colliding`] must agree with.
+#[cfg(test)]
+pub(crate) fn colliding_by_full_check(theta: &[Joints], checker: &CollisionChecker) -> usize {
+    let n = GRID;
+    let mut cut = 0;
+    for i in 0..n {
+        for j in 0..n {
+            for (di, dj) in STEPS {
+                let (i2, j2) = (i as isize + di, j as isize + dj);
+                if i2 < 0 || j2 < 0 || i2 >= n as isize || j2 >= n as isize {
+                    continue;
+                }
+                let (a, b) = (theta[i * n + j], theta[i2 as usize * n + j2 as usize]);
+                cut += usize::from(checker.first_collision_on_segment(a, b).is_some());
+            }
+        }
+    }
+    cut
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::latent::IdentityMap;
-    use crate::latent::LatentMap;
+    use crate::latent::{IdentityMap, LatentMap};
     use crate::scene::Scene;
 
     #[test]
-    fn the_identity_on_a_scene_with_a_wall_has_exactly_the_chords_the_full_check_finds() {
-        let scene = Scene::from_json(
+    fn the_identity_on_a_scene_with_a_disk_has_exactly_the_chords_the_full_check_finds() {
+        let mask = Scene::from_json(
             r#"{"version": 1, "obstacles": [{"circle": {"center": [1.2, 0.5], "radius": 0.25}}]}"#,
         )
-        .expect("a valid scene");
-        let checker = CollisionChecker::new(&scene.mask());
+        .expect("a valid scene")
+        .mask();
+        let checker = CollisionChecker::new(&mask);
         let theta = IdentityMap.map(&LatentGrid::latents(GRID));
-        let found = colliding(&theta, &checker);
-        // Every edge checked in full, without the clearance shortcut.
-        let n = GRID;
-        let mut full = 0;
-        for i in 0..n {
-            for j in 0..n {
-                for (di, dj) in STEPS {
-                    let (i2, j2) = (i as isize + di, j as isize + dj);
-                    if i2 < 0 || j2 < 0 || i2 >= n as isize || j2 >= n as isize {
-                        continue;
-                    }
-                    let b = i2 as usize * n + j2 as usize;
-                    if checker
-                        .first_collision_on_segment(theta[i * n + j], theta[b])
-                        .is_some()
-                    {
-                        full += 1;
-                    }
-                }
-            }
-        }
+        let full = colliding_by_full_check(&theta, &checker);
         assert!(
             full > 100,
             "the disk should cut many of the identity's chords"
         );
-        assert_eq!(found.len(), full);
+        assert_eq!(colliding(&theta, &checker).len(), full);
     }
-
     #[test]
     fn focus_raises_only_the_triangles_near_a_chord() {
         let joints = vec![

@@ -326,20 +326,8 @@ fn the_chords_left_colliding_are_those_the_full_check_finds_on_the_planners_grid
     let mask = crate::wild::scene(2020, 10).mask();
     let chart = Chart::of_mask(&mask, None).expect("free space");
     let checker = CollisionChecker::new(&mask);
-    let n = crate::planner::LatentGrid::PAPER_SIZE;
-    let theta = chart.map(&crate::planner::LatentGrid::latents(n));
-    let mut cut = 0;
-    for i in 0..n {
-        for j in 0..n {
-            let ends = [(i + 1, j), (i, j + 1), (i + 1, j + 1)]
-                .into_iter()
-                .chain(j.checked_sub(1).map(|j2| (i + 1, j2)));
-            for (i2, j2) in ends.filter(|&(a, b)| a < n && b < n) {
-                let (a, b) = (theta[i * n + j], theta[i2 * n + j2]);
-                cut += usize::from(checker.first_collision_on_segment(a, b).is_some());
-            }
-        }
-    }
+    let theta = chart.map(&crate::planner::LatentGrid::latents(chords::GRID));
+    let cut = chords::colliding_by_full_check(&theta, &checker);
     let stats = chart.stats();
     assert!(
         cut > 0,
