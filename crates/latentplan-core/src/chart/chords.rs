@@ -14,6 +14,7 @@ use glam::DVec2;
 
 use crate::collision::{CONTACT_TOLERANCE, CollisionChecker, point_segment_distance};
 use crate::kinematics::{self, Joints};
+use crate::metrics::map::edges_leaving;
 use crate::planner::LatentGrid;
 
 /// Nodes per side of the grid whose chords are checked: the planner's
@@ -30,9 +31,6 @@ const GAIN: f64 = 4.0;
 /// weight is raised.
 const RADIUS: f64 = 4.0;
 
-/// The 8-neighbour steps of the grid, each undirected edge once: right, up and both diagonals.
-const STEPS: [(isize, isize); 4] = [(1, 0), (0, 1), (1, 1), (1, -1)];
-
 /// The chords of the `GRID × GRID` node images `theta` (node `i · GRID + j` at latent
 /// `(i, j) / (GRID − 1)`, [`LatentGrid::latents`]) that touch an obstacle, as joint segments.
 pub(crate) fn colliding(theta: &[Joints], checker: &CollisionChecker) -> Vec<(Joints, Joints)> {
@@ -43,15 +41,7 @@ pub(crate) fn colliding(theta: &[Joints], checker: &CollisionChecker) -> Vec<(Jo
     for i in 0..n {
         for j in 0..n {
             let a = i * n + j;
-            for (di, dj) in STEPS {
-                let (Some(i2), Some(j2)) = (i.checked_add_signed(di), j.checked_add_signed(dj))
-                else {
-                    continue;
-                };
-                if i2 >= n || j2 >= n {
-                    continue;
-                }
-                let b = i2 * n + j2;
+            for b in edges_leaving(n, i, j) {
                 let (qa, qb) = (theta[a], theta[b]);
                 // Free outright where neither link can travel its clearance (less the contact
                 // tolerance) from one end: the continuous check's own bound, from the node
@@ -96,31 +86,11 @@ pub(crate) fn focus(
         .collect()
 }
 
-/// The chords of `theta` (as for [`colliding`]) that the continuous check alone finds
-/// colliding, every one checked in full: what [`colliding`] must agree with.
-#[cfg(test)]
-pub(crate) fn colliding_by_full_check(theta: &[Joints], checker: &CollisionChecker) -> usize {
-    let n = GRID;
-    let mut cut = 0;
-    for i in 0..n {
-        for j in 0..n {
-            for (di, dj) in STEPS {
-                let (i2, j2) = (i as isize + di, j as isize + dj);
-                if i2 < 0 || j2 < 0 || i2 >= n as isize || j2 >= n as isize {
-                    continue;
-                }
-                let (a, b) = (theta[i * n + j], theta[i2 as usize * n + j2 as usize]);
-                cut += usize::from(checker.first_collision_on_segment(a, b).is_some());
-            }
-        }
-    }
-    cut
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::latent::{IdentityMap, LatentMap};
+    use crate::metrics::map::EdgeTally;
     use crate::scene::Scene;
 
     #[test]
@@ -132,13 +102,17 @@ mod tests {
         .mask();
         let checker = CollisionChecker::new(&mask);
         let theta = IdentityMap.map(&LatentGrid::latents(GRID));
-        let full = colliding_by_full_check(&theta, &checker);
+        // Every edge checked in full, without the clearance shortcut.
+        let mut tally = EdgeTally::new(theta.clone(), &checker);
+        tally.advance(&checker, GRID);
+        let full = tally.colliding().expect("every row checked");
         assert!(
             full > 100,
             "the disk should cut many of the identity's chords"
         );
         assert_eq!(colliding(&theta, &checker).len(), full);
     }
+
     #[test]
     fn focus_raises_only_the_triangles_near_a_chord() {
         let joints = vec![

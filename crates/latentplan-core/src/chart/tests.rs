@@ -289,20 +289,10 @@ fn every_vertex_maps_to_its_own_pose_through_the_warps_and_no_edge_cuts_the_obst
         assert!(g.distance(*q) < 1e-6, "vertex {v}: {g} against {q}");
     }
     let checker = CollisionChecker::new(&mask);
-    let graph = crate::planner::LatentGrid::generate(&chart, 128);
-    let cut = (0..graph.len())
-        .flat_map(|k| {
-            graph
-                .neighbours(k)
-                .filter(move |&m| m > k)
-                .map(move |m| (k, m))
-        })
-        .filter(|&(k, m)| {
-            checker
-                .first_collision_on_segment(graph.theta(k), graph.theta(m))
-                .is_some()
-        })
-        .count();
+    let graph = crate::planner::LatentGrid::generate(&chart, chords::GRID);
+    let mut tally = crate::metrics::map::EdgeTally::new(graph.thetas().to_vec(), &checker);
+    tally.advance(&checker, chords::GRID);
+    let cut = tally.colliding().expect("every row checked");
     assert_eq!(cut, 0, "planner-graph edges through the obstacle");
 }
 
@@ -327,7 +317,9 @@ fn the_chords_left_colliding_are_those_the_full_check_finds_on_the_planners_grid
     let chart = Chart::of_mask(&mask, None).expect("free space");
     let checker = CollisionChecker::new(&mask);
     let theta = chart.map(&crate::planner::LatentGrid::latents(chords::GRID));
-    let cut = chords::colliding_by_full_check(&theta, &checker);
+    let mut tally = crate::metrics::map::EdgeTally::new(theta, &checker);
+    tally.advance(&checker, chords::GRID);
+    let cut = tally.colliding().expect("every row checked");
     let stats = chart.stats();
     assert!(
         cut > 0,

@@ -54,6 +54,20 @@ pub fn edge_precision_of(thetas: &[Joints], checker: &CollisionChecker) -> f64 {
         .expect("every row of the grid was checked")
 }
 
+/// The nodes that node `(i, j)` of an `n × n` grid (node `i · n + j`) shares an 8-neighbour edge
+/// with, each undirected edge once over the grid: `(i + 1, j)`, `(i, j + 1)`, `(i + 1, j + 1)`
+/// and `(i + 1, j − 1)`, those inside the grid.
+pub(crate) fn edges_leaving(n: usize, i: usize, j: usize) -> impl Iterator<Item = usize> {
+    [
+        (i + 1 < n).then(|| (i + 1) * n + j),
+        (j + 1 < n).then(|| i * n + j + 1),
+        (i + 1 < n && j + 1 < n).then(|| (i + 1) * n + j + 1),
+        (i + 1 < n && j > 0).then(|| (i + 1) * n + j - 1),
+    ]
+    .into_iter()
+    .flatten()
+}
+
 /// [`edge_precision_of`], a few latent rows at a time: an interactive caller spreads the
 /// 64,770 exact segment checks over frames ([`EdgeTally::advance`]) and reads the same figure.
 #[derive(Debug, Clone)]
@@ -105,13 +119,7 @@ impl EdgeTally {
         for i in self.row..end {
             for j in 0..n {
                 let a = i * n + j;
-                let others = [
-                    (i + 1 < n).then(|| (i + 1) * n + j),
-                    (j + 1 < n).then(|| i * n + j + 1),
-                    (i + 1 < n && j + 1 < n).then(|| (i + 1) * n + j + 1),
-                    (i + 1 < n && j > 0).then(|| (i + 1) * n + j - 1),
-                ];
-                for b in others.into_iter().flatten() {
+                for b in edges_leaving(n, i, j) {
                     self.total += 1;
                     if self.free_pose[a]
                         && self.free_pose[b]
@@ -131,6 +139,11 @@ impl EdgeTally {
     /// Whether every row's edges are checked.
     pub fn is_done(&self) -> bool {
         self.row >= EDGE_GRID
+    }
+
+    /// The edges that are not free, once every row is done.
+    pub fn colliding(&self) -> Option<usize> {
+        self.is_done().then(|| self.total - self.free)
     }
 
     /// The share of free edges, once every row is done.
