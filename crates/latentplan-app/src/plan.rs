@@ -176,6 +176,9 @@ pub struct PlannedPath {
     /// Rounds of replanning in the latent square that made the path valid (0: the planner's
     /// own first path).
     pub replans: usize,
+    /// Where latent A*'s path follows the map's image of each latent edge (the chart asks
+    /// for it): the most degrees between its samples.
+    pub followed_deg: Option<f64>,
 }
 
 /// Plans with the core planner `kind`/`criterion` (RRT-Connect seeded with `seed`) on `ctx` and
@@ -229,6 +232,10 @@ pub fn plan(
         search_ms: t.search.as_secs_f64() * 1e3,
         validate_ms: (t.validate + t.repair).as_secs_f64() * 1e3,
         replans,
+        followed_deg: ctx
+            .map()
+            .follow_step_deg()
+            .filter(|_| planner.name().starts_with("astar")),
     })
 }
 

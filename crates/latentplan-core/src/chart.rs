@@ -27,15 +27,15 @@
 //! 5. *locate*: any latent is taken back through the warps onto the harmonic embedding and
 //!    mapped through the triangle holding it there (barycentric weights). The chart is the
 //!    composition of one-to-one maps, so it folds nothing, however thin a triangle.
-//! 6. *chords*: latent A* joins neighbouring nodes of its 128 × 128 grid by straight joint
-//!    segments, which can cut an obstacle's tip where a latent cell's image bends around it;
-//!    the chart checks them exactly and, while any collides, equalises again with more weight
-//!    around them (up to three rounds), keeping the chart with the fewest.
+//!
+//! A latent cell's image can bend around an obstacle's tip, so the straight joint segment
+//! between two neighbouring nodes' images can cut the tip where the chart's own image of the
+//! latent edge does not; the chart asks latent grid planners to follow its image
+//! ([`LatentMap::follow_step_deg`], [`FOLLOW_STEP_DEG`]).
 //!
 //! On the empty scene the chart is the identity stretched by half a degree at each border
 //! (the pixels of the border points reach 0.5° past the limits and are clamped back).
 
-mod chords;
 mod equalise;
 mod harmonic;
 mod locate;
@@ -52,7 +52,6 @@ use crate::cspace::{CSpace, JointGrid, TargetPiece};
 use crate::kinematics::{self, Joints};
 use crate::latent::LatentMap;
 use crate::mask::Mask;
-use crate::planner::LatentGrid;
 
 pub use margin::CLEARANCE;
 pub use trim::{RIDGE, TRIM};
@@ -60,6 +59,10 @@ pub use trim::{RIDGE, TRIM};
 /// The most rounds of density equalisation (the cartogram flow of step 4; fewer where the
 /// density is even already, or where no share of a round's flow makes a one-to-one map).
 pub const EQUALISE_ROUNDS: usize = 6;
+
+/// The most degrees between the samples of the chart's image of a latent segment that a
+/// latent grid planner's joint path follows ([`LatentMap::follow_step_deg`]).
+pub const FOLLOW_STEP_DEG: f64 = 0.5;
 
 /// Why no chart could be made.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -129,17 +132,8 @@ pub struct ChartStats {
     pub equalise_share: f64,
     /// The largest raster cell's density after equalisation, over the mean (1 is uniform).
     pub density_peak: f64,
-    /// Chords of the planner's grid (straight joint segments between neighbouring nodes'
-    /// images) that still touch an obstacle (0 for a chart whose latent A* paths all hold).
-    #[serde(default)]
-    pub colliding_chords: usize,
-    /// Rounds of equalisation focused on colliding chords that the chart keeps (0: the first
-    /// equalisation's chords were all free, or no round had fewer colliding).
-    #[serde(default)]
-    pub focus_rounds: usize,
-    /// Milliseconds: mesh and margin, harmonic solve, equalisation, point location, and the
-    /// chords' check with any focused equalisation.
-    pub millis: [f64; 5],
+    /// Milliseconds: mesh and margin, harmonic solve, equalisation, point location.
+    pub millis: [f64; 4],
 }
 
 impl ChartStats {
@@ -259,16 +253,14 @@ impl Chart {
             equalise_rounds: equalised.warps.len(),
             equalise_share: equalised.shares.iter().product(),
             density_peak: equalised.peak,
-            colliding_chords: 0,
-            focus_rounds: 0,
-            millis: [t_mesh, t_solve, t_equalise, t_locate, 0.0],
+            millis: [t_mesh, t_solve, t_equalise, t_locate],
         };
         let joints = mesh
             .joints
             .iter()
             .map(|&q| kinematics::clamp_to_limits(q))
             .collect();
-        let mut chart = Chart {
+        Ok(Chart {
             latent,
             harmonic,
             warps: equalised.warps,
@@ -278,47 +270,7 @@ impl Chart {
             locator,
             near,
             stats,
-        };
-        chart.focus_on_chords(checker, weight);
-        Ok(chart)
-    }
-
-    /// Step 6 ([`chords`]): checks the planner grid's chords and, while any collides, equalises
-    /// again from the harmonic embedding with more weight around them, keeping the chart with
-    /// the fewest.
-    fn focus_on_chords(&mut self, checker: &CollisionChecker, mut weight: Vec<f64>) {
-        let clock = Instant::now();
-        let grid = LatentGrid::latents(chords::GRID);
-        let mut last = chords::colliding(&self.map(&grid), checker);
-        let mut fewest = last.len();
-        for round in 1..=chords::ROUNDS {
-            if last.is_empty() {
-                break;
-            }
-            // The weight keeps every round's raise: where a chord still collides, it grows.
-            weight = chords::focus(&weight, &self.joints, &self.triangles, &last);
-            let mut latent = self.harmonic.clone();
-            let equalised =
-                equalise::equalise(&mut latent, &self.triangles, &weight, EQUALISE_ROUNDS);
-            let mut candidate = Chart {
-                near: locate::Locator::new(&latent, &self.triangles),
-                latent,
-                warps: equalised.warps,
-                ..self.clone()
-            };
-            last = chords::colliding(&candidate.map(&grid), checker);
-            if last.len() < fewest {
-                fewest = last.len();
-                let s = &mut candidate.stats;
-                s.equalise_rounds = candidate.warps.len();
-                s.equalise_share = equalised.shares.iter().product();
-                s.density_peak = equalised.peak;
-                s.focus_rounds = round;
-                *self = candidate;
-            }
-        }
-        self.stats.colliding_chords = fewest;
-        self.stats.millis[4] = clock.elapsed().as_secs_f64() * 1e3;
+        })
     }
 
     /// The chart as plain arrays; [`Chart::from_parts`] makes the same chart again.
@@ -452,6 +404,13 @@ impl LatentMap for Chart {
     fn map(&self, z: &[DVec2]) -> Vec<Joints> {
         let mut hints = vec![0; self.warps.len()];
         z.iter().map(|&z| self.map_point(z, &mut hints)).collect()
+    }
+
+    /// [`FOLLOW_STEP_DEG`]: the chart's image of a latent segment is a curve through its mesh's
+    /// triangles, which stay clear of the obstacles where the chord between its ends' images
+    /// can cut an obstacle's tip that a latent cell's image bends around.
+    fn follow_step_deg(&self) -> Option<f64> {
+        Some(FOLLOW_STEP_DEG)
     }
 }
 

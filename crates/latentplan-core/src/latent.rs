@@ -16,6 +16,18 @@ pub trait LatentMap {
     fn map_one(&self, z: DVec2) -> Joints {
         self.map(&[z])[0]
     }
+
+    /// How a latent grid planner's joint path runs between the images of its path's latents.
+    ///
+    /// `None` (the default, and the paper's): straight joint segments between the images of the
+    /// path's vertices. `Some(step)`: the map's own image of each latent segment, sampled at
+    /// latents evenly spaced along it, enough that the images of the segment's ends lie at most
+    /// `step` degrees apart per piece (the pieces joined by straight segments). A map whose image
+    /// of a latent segment stays in the free space where the chord between its ends' images need
+    /// not (the [chart](crate::chart::Chart), around an obstacle's tip) asks for it.
+    fn follow_step_deg(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// The identity map `θ = denormalize(z)`: what the identity loss pulls the generator toward,
@@ -35,6 +47,100 @@ impl<T: LatentMap + ?Sized> LatentMap for &T {
     fn map(&self, z: &[DVec2]) -> Vec<Joints> {
         (**self).map(z)
     }
+
+    fn follow_step_deg(&self) -> Option<f64> {
+        (**self).follow_step_deg()
+    }
+}
+
+/// The most halvings of a piece of a followed path ([`follow`]).
+const FOLLOW_HALVINGS: usize = 12;
+
+/// A latent path and its joint path with the map's image of each latent segment sampled in,
+/// so that consecutive configurations lie at most `step` degrees apart: each segment is cut
+/// into evenly spaced pieces by the distance between its ends' configurations, and each piece
+/// whose configurations still lie farther apart is halved in latent, up to 12 times (an end
+/// the map does not reach, a requested start the inversion missed, stays a longer piece).
+///
+/// `theta` is the joint path of `z` (usually `map(z)`, but its ends may be the requested
+/// configurations); every input vertex is kept. Returns the latents, their configurations, and
+/// for each the index of the input vertex it is (`None` for a sample between two). One batched
+/// map call per round of halving.
+///
+/// # Example
+/// ```
+/// use glam::DVec2;
+/// use latentplan_core::latent::{self, IdentityMap, LatentMap};
+/// let z = [DVec2::new(0.1, 0.1), DVec2::new(0.9, 0.2)];
+/// let theta = IdentityMap.map(&z);
+/// let (zs, qs, from) = latent::follow(&IdentityMap, 2.0, &z, &theta);
+/// assert_eq!((zs.len(), qs.len(), from.first(), from.last()), (qs.len(), zs.len(), Some(&Some(0)), Some(&Some(1))));
+/// assert!(qs.windows(2).all(|w| w[0].distance(w[1]) <= 2.0 + 1e-9));
+/// ```
+pub fn follow(
+    map: &dyn LatentMap,
+    step: f64,
+    z: &[DVec2],
+    theta: &[Joints],
+) -> (Vec<DVec2>, Vec<Joints>, Vec<Option<usize>>) {
+    let n = z.len().min(theta.len());
+    let pieces = |a: Joints, b: Joints| {
+        let k = (a.distance(b) / step).ceil();
+        if k.is_finite() {
+            (k as usize).clamp(1, 256)
+        } else {
+            1
+        }
+    };
+    let inner: Vec<DVec2> = (1..n)
+        .flat_map(|k| {
+            let m = pieces(theta[k - 1], theta[k]);
+            (1..m).map(move |i| z[k - 1].lerp(z[k], i as f64 / m as f64))
+        })
+        .collect();
+    let mut images = map.map(&inner).into_iter();
+    let mut inner = inner.into_iter();
+    let mut out: Vec<(DVec2, Joints, Option<usize>)> = Vec::new();
+    for k in 0..n {
+        if k > 0 {
+            for _ in 1..pieces(theta[k - 1], theta[k]) {
+                let (zi, qi) = (inner.next(), images.next());
+                out.push((zi.unwrap_or(DVec2::NAN), qi.unwrap_or(Joints::NAN), None));
+            }
+        }
+        out.push((z[k], theta[k], Some(k)));
+    }
+    for _ in 0..FOLLOW_HALVINGS {
+        let long: Vec<usize> = (1..out.len())
+            .filter(|&i| out[i - 1].1.distance(out[i].1) > step)
+            .collect();
+        if long.is_empty() {
+            break;
+        }
+        let mids: Vec<DVec2> = long
+            .iter()
+            .map(|&i| out[i - 1].0.lerp(out[i].0, 0.5))
+            .collect();
+        let images = map.map(&mids);
+        let mut next = Vec::with_capacity(out.len() + long.len());
+        let mut at = long.iter().zip(mids.iter().zip(images)).peekable();
+        for (i, v) in out.into_iter().enumerate() {
+            if let Some((_, (m, q))) = at.next_if(|(l, _)| **l == i) {
+                next.push((*m, q, None));
+            }
+            next.push(v);
+        }
+        out = next;
+    }
+    let mut zs = Vec::with_capacity(out.len());
+    let mut qs = Vec::with_capacity(out.len());
+    let mut from = Vec::with_capacity(out.len());
+    for (z, q, k) in out {
+        zs.push(z);
+        qs.push(q);
+        from.push(k);
+    }
+    (zs, qs, from)
 }
 
 /// Whether `z` lies in the closed latent square `[0, 1]²` (not for a NaN or infinite value).

@@ -197,11 +197,16 @@ impl PlanningView {
         } else {
             String::new()
         };
-        ui.weak(format!(
+        let label = ui.weak(format!(
             "{} vertices, joint length {:.0}°{grid}",
             path.joints.len(),
             len
         ));
+        if let Some(step) = path.followed_deg {
+            label.on_hover_text(format!(
+                "The path follows the map's own image of each latent edge, sampled at most {step}° apart, rather than the straight joint segment between the nodes' poses, which can cut the tip of an obstacle that a latent cell's image bends around."
+            ));
+        }
         if let Some([s, g]) = path.inversion_residual_deg {
             ui.weak(format!("start/goal reached from the latent square within {s:.2}° / {g:.2}°"))
                 .on_hover_text("The planner inverts the generator: it looks for the latent whose configuration is nearest to the start (goal). A large residual means the generator never produces that pose.");

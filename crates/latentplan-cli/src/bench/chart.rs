@@ -212,7 +212,7 @@ fn build_line(picked: &[&ChartRow]) -> String {
     let stage = |k: usize| median(picked.iter().map(|r| r.stats.millis[k]).collect());
     format!(
         "  chart build time         median {:.1} ms, max {:.1} ms; holes cut {}, boundary segments colliding {}, rim points trimmed {}\n  \
-         build steps (median ms)  mesh {:.1}, solve {:.1}, equalise {:.1}, locate {:.1}, chords {:.1}; chords colliding {}, focused {}\n",
+         build steps (median ms)  mesh {:.1}, solve {:.1}, equalise {:.1}, locate {:.1}\n",
         median(times.clone()),
         times.iter().copied().fold(0.0, f64::max),
         sum(|r| r.holes_cut),
@@ -222,9 +222,6 @@ fn build_line(picked: &[&ChartRow]) -> String {
         stage(1),
         stage(2),
         stage(3),
-        stage(4),
-        sum(|r| r.colliding_chords),
-        sum(|r| r.focus_rounds.min(1))
     )
 }
 

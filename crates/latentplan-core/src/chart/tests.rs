@@ -289,9 +289,10 @@ fn every_vertex_maps_to_its_own_pose_through_the_warps_and_no_edge_cuts_the_obst
         assert!(g.distance(*q) < 1e-6, "vertex {v}: {g} against {q}");
     }
     let checker = CollisionChecker::new(&mask);
-    let graph = crate::planner::LatentGrid::generate(&chart, chords::GRID);
+    let graph =
+        crate::planner::LatentGrid::generate(&chart, crate::planner::LatentGrid::PAPER_SIZE);
     let mut tally = crate::metrics::map::EdgeTally::new(graph.thetas().to_vec(), &checker);
-    tally.advance(&checker, chords::GRID);
+    tally.advance(&checker, crate::planner::LatentGrid::PAPER_SIZE);
     let cut = tally.colliding().expect("every row checked");
     assert_eq!(cut, 0, "planner-graph edges through the obstacle");
 }
@@ -310,21 +311,42 @@ fn pulls_spread_over_rings_of_pixels_leave_no_flattened_border_to_fold() {
 }
 
 #[test]
-fn the_chords_left_colliding_are_those_the_full_check_finds_on_the_planners_grid() {
-    // Wild scene 10 of seed 2020: a cluttered piece whose chart keeps chords that cut an
-    // obstacle's tip however the equalisation is focused.
+fn where_a_planner_chord_cuts_an_obstacle_the_charts_own_image_of_the_latent_edge_does_not() {
+    // Wild scene 10 of seed 2020: a cluttered piece whose latent cells' images bend around
+    // obstacles' tips, so that some straight joint segments between neighbouring nodes' images
+    // (the chords) cut a tip.
     let mask = crate::wild::scene(2020, 10).mask();
     let chart = Chart::of_mask(&mask, None).expect("free space");
     let checker = CollisionChecker::new(&mask);
-    let theta = chart.map(&crate::planner::LatentGrid::latents(chords::GRID));
-    let mut tally = crate::metrics::map::EdgeTally::new(theta, &checker);
-    tally.advance(&checker, chords::GRID);
-    let cut = tally.colliding().expect("every row checked");
-    let stats = chart.stats();
+    let n = crate::planner::LatentGrid::PAPER_SIZE;
+    let z = crate::planner::LatentGrid::latents(n);
+    let theta = chart.map(&z);
+    let step = chart
+        .follow_step_deg()
+        .expect("the chart asks to be followed");
+    let (mut cut, mut followed_cut) = (0, 0);
+    for i in 0..n {
+        for j in 0..n {
+            let a = i * n + j;
+            for b in crate::metrics::map::edges_leaving(n, i, j) {
+                if checker
+                    .first_collision_on_segment(theta[a], theta[b])
+                    .is_none()
+                {
+                    continue;
+                }
+                cut += 1;
+                let (_, image, _) =
+                    latent::follow(&chart, step, &[z[a], z[b]], &[theta[a], theta[b]]);
+                if checker.first_collision_on_path(&image).is_some() {
+                    followed_cut += 1;
+                }
+            }
+        }
+    }
     assert!(
         cut > 0,
-        "this scene's chart should keep some colliding chords"
+        "this scene's chart should have chords that cut a tip"
     );
-    assert_eq!(stats.colliding_chords, cut);
-    assert!(stats.focus_rounds <= 3);
+    assert_eq!(followed_cut, 0, "of {cut} cut chords");
 }

@@ -20,7 +20,9 @@ struct State {
 /// Latent A* with one criterion.
 ///
 /// The start and goal are attached to their nearest grid nodes (by generated configuration)
-/// and inverted for the latent path; the joint path is `[start, G(nodes)…, goal]`.
+/// and inverted for the latent path; the joint path is `[start, G(nodes)…, goal]`, with the
+/// map's image of each latent segment sampled in where the map asks for it
+/// ([`LatentMap::follow_step_deg`](crate::latent::LatentMap::follow_step_deg): the chart).
 ///
 /// # Example
 /// ```
@@ -176,6 +178,14 @@ fn path_candidate(
     nodes.push(NodeId::Goal);
     joints.push(request.goal);
     latents.push(inv_g.0);
+    if let Some(step) = ctx.map().follow_step_deg() {
+        let from;
+        (latents, joints, from) = crate::latent::follow(ctx.map(), step, &latents, &joints);
+        nodes = from
+            .iter()
+            .map(|k| k.map_or(NodeId::Along, |k| nodes[k]))
+            .collect();
+    }
     Candidate {
         joint_path: joints,
         latent_path: Some(latents),

@@ -13,7 +13,10 @@
 //! ([`LatentGrid`], one batched [`LatentMap::map`](crate::latent::LatentMap::map) call). Latent A* searches that grid with any
 //! edge cost and no collision checks; start and goal are inverted into the latent square
 //! ([`invert`](fn@invert)). The joint path is the requested start, the generated configurations along the
-//! latent path, and the requested goal, joined by straight joint segments.
+//! latent path, and the requested goal, joined by straight joint segments; where the map asks
+//! for it ([`LatentMap::follow_step_deg`](crate::latent::LatentMap::follow_step_deg), the
+//! chart), latent A*'s path follows the map's image of each latent segment instead, sampled
+//! finely (the samples are [`NodeId::Along`]).
 //!
 //! # Repair
 //! When a latent path collides, [`Repair`] (a) replans on the grid with the generated

@@ -142,22 +142,31 @@ pub fn repair(
     original
 }
 
-/// Removes the grid edges (or endpoint connections) of `plan` whose joint segment collides;
+/// Removes the grid edges (or endpoint connections) of `plan` whose joint path collides (a
+/// straight segment, or any piece of a followed segment: the samples between two vertices);
 /// returns whether anything new was removed.
 fn remove_colliding_edges(ctx: &PlanContext<'_>, plan: &Plan, removed: &mut Removed) -> bool {
     let Some(nodes) = &plan.nodes else {
         return false;
     };
     let mut changed = false;
-    for (w, ids) in plan.joint_path.windows(2).zip(nodes.windows(2)) {
+    let mut from = 0;
+    for (i, w) in plan.joint_path.windows(2).enumerate() {
+        if nodes[i] != NodeId::Along {
+            from = i;
+        }
         if ctx
             .checker()
             .first_collision_on_segment(w[0], w[1])
             .is_some()
         {
+            let to = (i + 1..nodes.len())
+                .find(|&j| nodes[j] != NodeId::Along)
+                .unwrap_or(nodes.len() - 1);
+            let ids = [nodes[from], nodes[to]];
             changed |= removed.remove_edge(ids[0], ids[1]);
             for id in ids {
-                if let NodeId::Grid(k) = *id
+                if let NodeId::Grid(k) = id
                     && ctx.checker().collides(ctx.latent_grid().theta(k))
                 {
                     changed |= removed.remove_node(k);

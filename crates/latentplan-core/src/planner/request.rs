@@ -15,6 +15,9 @@ pub enum NodeId {
     Goal,
     /// Node `k` of the [`super::LatentGrid`].
     Grid(usize),
+    /// A sample of the map's image of the latent segment between the vertices on either side
+    /// that are not samples ([`LatentMap::follow_step_deg`](crate::latent::LatentMap::follow_step_deg)); never a removed node or an edge's end.
+    Along,
 }
 
 /// Latent grid nodes and edges a replanning round must avoid.
@@ -55,6 +58,7 @@ impl Removed {
             NodeId::Start => (0, 0),
             NodeId::Grid(k) => (1, k),
             NodeId::Goal => (2, 0),
+            NodeId::Along => (3, 0),
         };
         if rank(a) <= rank(b) { (a, b) } else { (b, a) }
     }

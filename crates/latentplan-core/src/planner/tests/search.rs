@@ -213,3 +213,88 @@ fn traces_replay_to_their_counts_and_only_baselines_check_collisions() {
         }
     }
 }
+
+/// A map that asks latent grid planners to follow its image of each latent segment.
+struct Followed<M>(M);
+
+impl<M: LatentMap> LatentMap for Followed<M> {
+    fn map(&self, z: &[DVec2]) -> Vec<Joints> {
+        self.0.map(z)
+    }
+
+    fn follow_step_deg(&self) -> Option<f64> {
+        Some(0.5)
+    }
+}
+
+#[test]
+fn followed_paths_sample_the_maps_image_between_the_same_nodes() {
+    let mask = Scene::empty().mask();
+    let (a, b) = (Joints::new(-70.0, 20.0), Joints::new(60.0, 130.0));
+    let astar = LatentAStar::new(Cost::joint());
+    let plain = PlanContext::new(&mask, &Leaky);
+    let followed = PlanContext::new(&mask, &Followed(Leaky));
+    let p = plan(&astar, &plain, a, b, &Repair::none()).expect("free");
+    let f = plan(&astar, &followed, a, b, &Repair::none()).expect("free");
+    assert!(p.is_valid() && f.is_valid());
+    let (pn, fn_) = (
+        p.nodes.as_ref().expect("grid"),
+        f.nodes.as_ref().expect("grid"),
+    );
+    let kept: Vec<NodeId> = fn_
+        .iter()
+        .copied()
+        .filter(|n| *n != NodeId::Along)
+        .collect();
+    assert_eq!(&kept, pn, "the search is the same; only samples are added");
+    assert!(
+        fn_.len() > 2 * pn.len(),
+        "Leaky's nodes lie over a degree apart"
+    );
+    let (q, z) = (f.joint_path(), f.latent_path().expect("latent"));
+    assert_eq!(q.len(), z.len());
+    for (i, n) in fn_.iter().enumerate() {
+        if *n == NodeId::Along {
+            assert!(
+                q[i].distance(Leaky.map_one(z[i])) < 1e-9,
+                "sample {i} is the map's image"
+            );
+        }
+    }
+    // Within 0.5° everywhere but where a requested end meets its inverted latent's image.
+    let last = q.len() - 2;
+    for (i, w) in q
+        .windows(2)
+        .enumerate()
+        .filter(|(i, _)| *i != 0 && *i != last)
+    {
+        assert!(w[0].distance(w[1]) <= 0.5 + 1e-9, "piece {i}: {w:?}");
+    }
+    // The image is curved, so following it is longer than the chords, but not by much.
+    assert!(f.length_joint_deg() >= p.length_joint_deg() - 1e-9);
+    assert!(f.length_joint_deg() < 1.05 * p.length_joint_deg());
+}
+
+#[test]
+fn repair_of_a_followed_path_removes_the_grid_edges_around_its_colliding_samples() {
+    let ctx = PlanContext::new(&disk_scene().mask(), &Followed(Leaky));
+    let (a, b) = (Joints::new(-60.0, 30.0), Joints::new(60.0, 30.0));
+    let astar = LatentAStar::new(Cost::joint());
+    let raw = plan(&astar, &ctx, a, b, &Repair::none()).expect("free endpoints");
+    assert!(!raw.is_valid(), "Leaky ignores the disk");
+    let replan = Repair {
+        replan: true,
+        max_rounds: 64,
+        fallback: None,
+    };
+    let fixed = plan(&astar, &ctx, a, b, &replan).expect("free endpoints");
+    assert!(
+        fixed.is_valid(),
+        "replanning alone should get around the disk"
+    );
+    assert!(matches!(
+        fixed.fallback_used(),
+        Some(Repaired::Replan { .. })
+    ));
+    assert!(fixed.nodes.as_ref().expect("grid").contains(&NodeId::Along));
+}
