@@ -6,7 +6,7 @@ use super::Palette;
 use super::section::{Header, Open, Section};
 use crate::doc::{Doc, End, path_fraction};
 use crate::link::lesson::{Lesson, Panel};
-use crate::plan::{Criterion, CriterionText, PlannerKind};
+use crate::plan::{Criterion, CriterionText, PlannedPath, PlannerKind};
 use latentplan_core::planner::Violation;
 
 /// The planning panel.
@@ -191,26 +191,7 @@ impl PlanningView {
                 ui.label(RichText::new(format!("✖ Invalid: {why}")).color(pal.collision));
             }
         }
-        let len: f64 = path.joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-        let grid = if doc.planner().is_latent() {
-            format!(", latent grid {n}×{n}", n = doc.pipe.timings.plan_grid)
-        } else {
-            String::new()
-        };
-        let label = ui.weak(format!(
-            "{} vertices, joint length {:.0}°{grid}",
-            path.joints.len(),
-            len
-        ));
-        if let Some(step) = path.followed_deg {
-            label.on_hover_text(format!(
-                "The path follows the map's own image of each latent edge, sampled at most {step}° apart, rather than the straight joint segment between the nodes' poses, which can cut the tip of an obstacle that a latent cell's image bends around."
-            ));
-        }
-        if let Some([s, g]) = path.inversion_residual_deg {
-            ui.weak(format!("start/goal reached from the latent square within {s:.2}° / {g:.2}°"))
-                .on_hover_text("The planner inverts the generator: it looks for the latent whose configuration is nearest to the start (goal). A large residual means the generator never produces that pose.");
-        }
+        path_summary_ui(ui, doc, path);
     }
 
     fn playback_ui(&self, ui: &mut Ui, doc: &mut Doc) {
@@ -294,5 +275,34 @@ impl Section for PlanningView {
 
     fn space_after(&self) -> f32 {
         4.0
+    }
+}
+
+/// The path's vertices, joint length and grid, and how near the ends the latent square reaches.
+fn path_summary_ui(ui: &mut Ui, doc: &Doc, path: &PlannedPath) {
+    let len: f64 = path.joints.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+    let grid = if doc.planner().is_latent() {
+        format!(", latent grid {n}×{n}", n = doc.pipe.timings.plan_grid)
+    } else {
+        String::new()
+    };
+    let followed = if path.followed_deg.is_some() {
+        " (the map's image followed)"
+    } else {
+        ""
+    };
+    let label = ui.weak(format!(
+        "{} vertices{followed}, joint length {:.0}°{grid}",
+        path.joints.len(),
+        len
+    ));
+    if let Some(step) = path.followed_deg {
+        label.on_hover_text(format!(
+                "The path follows the map's own image of each latent edge, sampled at most {step}° apart, rather than the straight joint segment between the nodes' poses, which can cut the tip of an obstacle that a latent cell's image bends around."
+            ));
+    }
+    if let Some([s, g]) = path.inversion_residual_deg {
+        ui.weak(format!("start/goal reached from the latent square within {s:.2}° / {g:.2}°"))
+                .on_hover_text("The planner inverts the generator: it looks for the latent whose configuration is nearest to the start (goal). A large residual means the generator never produces that pose.");
     }
 }
