@@ -179,6 +179,9 @@ pub struct Chart {
     /// The triangles bucketed by their chart latents (where to look first: the harmonic
     /// embedding crowds a squeezed finger's triangles into few buckets).
     near: locate::Locator,
+    /// The triangles bucketed by their normalised poses, for [`LatentMap::preimage`]: built
+    /// the first time a pose is inverted.
+    poses: std::sync::OnceLock<(Vec<DVec2>, locate::Locator)>,
     stats: ChartStats,
 }
 
@@ -269,6 +272,7 @@ impl Chart {
             boundary: mesh.boundary,
             locator,
             near,
+            poses: std::sync::OnceLock::new(),
             stats,
         })
     }
@@ -353,6 +357,7 @@ impl Chart {
             boundary,
             locator,
             near,
+            poses: std::sync::OnceLock::new(),
             stats,
         })
     }
@@ -411,6 +416,30 @@ impl LatentMap for Chart {
     /// can cut an obstacle's tip that a latent cell's image bends around.
     fn follow_step_deg(&self) -> Option<f64> {
         Some(FOLLOW_STEP_DEG)
+    }
+
+    /// Through the mesh triangle holding `q` in joint space: its barycentric weights in the
+    /// harmonic embedding, carried through the warps (the chart's map run backwards); `None`
+    /// where no triangle holds `q` (the rim the trim left out, or outside the piece).
+    fn preimage(&self, q: Joints) -> Option<DVec2> {
+        let (poses, locator) = self.poses.get_or_init(|| {
+            let poses: Vec<DVec2> = self
+                .joints
+                .iter()
+                .map(|&q| kinematics::normalize(q))
+                .collect();
+            let locator = locate::Locator::new(&poses, &self.triangles);
+            (poses, locator)
+        });
+        let p = kinematics::normalize(q);
+        if !p.is_finite() {
+            return None;
+        }
+        let (t, w) = locator.find(p, poses, &self.triangles, p)?;
+        let [a, b, c] = self.triangles[t as usize].map(|v| self.harmonic[v as usize]);
+        let h = a * w[0] + b * w[1] + c * w[2];
+        let z = self.warps.iter().fold(h, |z, warp| warp.forward(z));
+        Some(z.clamp(DVec2::ZERO, DVec2::ONE))
     }
 }
 

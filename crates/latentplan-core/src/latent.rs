@@ -28,6 +28,15 @@ pub trait LatentMap {
     fn follow_step_deg(&self) -> Option<f64> {
         None
     }
+
+    /// A latent that this map sends onto `q`, where the map can tell exactly (the
+    /// [chart](crate::chart::Chart), through the mesh triangle holding `q`). `None` by default
+    /// and where `q` lies outside what the map can invert: the planners then search for the
+    /// latent whose image is nearest ([`crate::planner::invert()`]).
+    fn preimage(&self, q: Joints) -> Option<DVec2> {
+        let _ = q;
+        None
+    }
 }
 
 /// The identity map `θ = denormalize(z)`: what the identity loss pulls the generator toward,
@@ -50,6 +59,10 @@ impl<T: LatentMap + ?Sized> LatentMap for &T {
 
     fn follow_step_deg(&self) -> Option<f64> {
         (**self).follow_step_deg()
+    }
+
+    fn preimage(&self, q: Joints) -> Option<DVec2> {
+        (**self).preimage(q)
     }
 }
 

@@ -4,8 +4,10 @@
 //! carry latents and latent edges into it. A point next to the piece's outside (or on a joint
 //! limit, where the piece's boundary runs along the limit) whose exact
 //! workspace clearance is below [`TRIM`] is dropped, then points closer than [`RIDGE`] are
-//! peeled from the new rim inward (a ridge thinner than the grid), and the largest 4-connected
-//! part of what is left is kept, so a corridor the trim would cut off is kept whole instead.
+//! peeled from the new rim inward (a ridge thinner than the grid). Where that cuts the piece
+//! apart, each part cut off is joined back to the largest by a shortest chain of the dropped
+//! points (a neck and the pocket behind it stay in the chart, so a start or goal there can be
+//! inverted exactly).
 
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid};
@@ -98,9 +100,9 @@ pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>,
 }
 
 /// One trim: the rim's points closer than `rim` to an obstacle, then points closer than `ridge`
-/// peeled from the new rim inward; the largest part left and how many points were left out, or
-/// `None` where the parts cut off are more than the trimmed rim itself (a corridor and what lies
-/// behind it) or nothing is left (a piece that is all rim).
+/// peeled from the new rim inward; what is left, its parts joined ([`reconnect`]), and how many
+/// points were left out, or `None` where nothing is left (a piece that is all rim) or, should
+/// the joining fail, the parts cut off are more than the trimmed rim itself.
 fn trim_at(
     points: &[usize],
     inside: &[bool],
@@ -148,11 +150,72 @@ fn trim_at(
         grid,
         collides: kept.iter().map(|&k| !k).collect(),
     };
-    let part = left
-        .free_components()
-        .into_iter()
-        .next()
-        .unwrap_or_default();
+    let part = reconnect(left.free_components(), inside, &mut kept);
     let lost = points.len() - part.len();
     (!part.is_empty() && lost <= 2 * dropped.len()).then_some((part, lost))
+}
+
+/// The largest of the trimmed piece's `parts` (largest first), joined to each other part by a
+/// shortest chain of the dropped points between them, put back (a neck the trim would cut,
+/// and the pocket behind it: a start or goal there would otherwise lie outside the chart);
+/// the points sorted. `inside` holds the untrimmed piece and `kept` what the trim kept (the
+/// chains are added to it).
+fn reconnect(parts: Vec<Vec<usize>>, inside: &[bool], kept: &mut [bool]) -> Vec<usize> {
+    let grid = JointGrid::EVALUATION;
+    let mut parts = parts.into_iter();
+    let Some(mut joined) = parts.next() else {
+        return Vec::new();
+    };
+    let others: Vec<Vec<usize>> = parts.collect();
+    if others.is_empty() {
+        return joined;
+    }
+    let mut label = vec![usize::MAX; grid.len()];
+    for (c, part) in others.iter().enumerate() {
+        for &k in part {
+            label[k] = c;
+        }
+    }
+    let mut done = vec![false; others.len()];
+    let mut from = vec![usize::MAX; grid.len()];
+    for _ in 0..others.len() {
+        // A breadth-first search from the joined points through the dropped ones, to the
+        // nearest point of a part not yet joined.
+        from.fill(usize::MAX);
+        let mut queue: std::collections::VecDeque<usize> = joined.iter().copied().collect();
+        for &k in &joined {
+            from[k] = k;
+        }
+        let mut reached = None;
+        'search: while let Some(k) = queue.pop_front() {
+            for next in grid.neighbours4(k).into_iter().flatten() {
+                if !inside[next] || from[next] != usize::MAX {
+                    continue;
+                }
+                from[next] = k;
+                if kept[next] {
+                    if label[next] != usize::MAX && !done[label[next]] {
+                        reached = Some(next);
+                        break 'search;
+                    }
+                } else {
+                    queue.push_back(next);
+                }
+            }
+        }
+        let Some(end) = reached else {
+            break;
+        };
+        let mut k = from[end];
+        while from[k] != k {
+            kept[k] = true;
+            joined.push(k);
+            k = from[k];
+        }
+        let c = label[end];
+        done[c] = true;
+        joined.extend_from_slice(&others[c]);
+    }
+    joined.sort_unstable();
+    joined
 }

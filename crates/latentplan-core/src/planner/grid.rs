@@ -133,6 +133,22 @@ impl LatentGrid {
         best
     }
 
+    /// The node nearest to latent `z` among those `allowed` (its rounded node where that is
+    /// allowed); `None` when none is.
+    pub fn nearest_to_latent(&self, z: DVec2, allowed: impl Fn(usize) -> bool) -> Option<usize> {
+        let m = (self.n - 1) as f64;
+        let index = |x: f64| ((x.clamp(0.0, 1.0) * m).round() as usize).min(self.n - 1);
+        let k = index(z.x) * self.n + index(z.y);
+        if allowed(k) {
+            return Some(k);
+        }
+        (0..self.len()).filter(|&k| allowed(k)).min_by(|&a, &b| {
+            self.z(a)
+                .distance_squared(z)
+                .total_cmp(&self.z(b).distance_squared(z))
+        })
+    }
+
     /// The latent of the node whose configuration is nearest to `q` (no refinement; cheap, for
     /// hovering and for showing where a joint-space path lies in the latent square).
     pub fn nearest_latent(&self, q: Joints) -> DVec2 {

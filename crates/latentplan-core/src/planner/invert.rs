@@ -33,8 +33,9 @@ pub struct Inversion {
     pub node: usize,
 }
 
-/// Inverts `target` on `grid` among the nodes `allowed`: nearest grid node, then refinement.
-/// `None` when no node is allowed.
+/// Inverts `target` on `grid` among the nodes `allowed`: the map's own preimage where it has
+/// one ([`LatentMap::preimage`], with the node nearest to it in latent), else the nearest grid
+/// node by configuration, then refinement. `None` when no node is allowed.
 ///
 /// # Example
 /// ```
@@ -50,6 +51,20 @@ pub fn invert(
     target: Joints,
     allowed: impl Fn(usize) -> bool,
 ) -> Option<Inversion> {
+    if let Some(z) = map.preimage(target).filter(|z| z.is_finite()) {
+        // The map's own inverse: the node nearest in the latent square, whose latent segment
+        // to `z` a followed path runs along.
+        let node = grid
+            .nearest_to_latent(z, &allowed)
+            .or_else(|| grid.nearest(target, &allowed))?;
+        let theta = map.map_one(z);
+        return Some(Inversion {
+            z,
+            theta,
+            residual_deg: (theta - target).length(),
+            node,
+        });
+    }
     let node = grid.nearest(target, allowed)?;
     let step = 1.0 / (grid.n() - 1) as f64;
     let (z, theta) = refine(map, grid.z(node), grid.theta(node), target, step);

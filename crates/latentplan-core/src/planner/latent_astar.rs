@@ -5,7 +5,8 @@ use pathfinding::directed::astar::astar;
 
 use super::cost::{self, Cost, Edge, Node};
 use super::{
-    Candidate, NodeId, PlanContext, PlanError, Planner, Request, Result, Trace, TracePoint, invert,
+    Candidate, Inversion, NodeId, PlanContext, PlanError, Planner, Request, Result, Trace,
+    TracePoint, invert,
 };
 
 const NONE: u32 = u32::MAX;
@@ -75,16 +76,15 @@ impl Planner for LatentAStar {
         let grid = ctx.latent_grid();
         let removed = &request.removed;
         let no_path = || PlanError::NoPath(self.name.clone());
-        let s = grid
-            .nearest(request.start, |k| {
-                !removed.has_node(k) && !removed.has_edge(NodeId::Start, NodeId::Grid(k))
-            })
-            .ok_or_else(no_path)?;
-        let g = grid
-            .nearest(request.goal, |k| {
-                !removed.has_node(k) && !removed.has_edge(NodeId::Grid(k), NodeId::Goal)
-            })
-            .ok_or_else(no_path)?;
+        let inv_s = invert(ctx.map(), grid, request.start, |k| {
+            !removed.has_node(k) && !removed.has_edge(NodeId::Start, NodeId::Grid(k))
+        })
+        .ok_or_else(no_path)?;
+        let inv_g = invert(ctx.map(), grid, request.goal, |k| {
+            !removed.has_node(k) && !removed.has_edge(NodeId::Grid(k), NodeId::Goal)
+        })
+        .ok_or_else(no_path)?;
+        let (s, g) = (inv_s.node, inv_g.node);
         let node = |k: u32| {
             let k = k as usize;
             Node {
@@ -143,8 +143,7 @@ impl Planner for LatentAStar {
         Ok(path_candidate(
             ctx,
             request,
-            s,
-            g,
+            [inv_s, inv_g],
             states.iter().map(|st| st.node as usize),
         ))
     }
@@ -154,19 +153,18 @@ impl Planner for LatentAStar {
     }
 }
 
-/// The candidate of a latent grid path: the requested start, the path's nodes (`s` first, `g`
-/// last), the requested goal; its latents with the endpoints inverted.
+/// The candidate of a latent grid path: the requested start, the path's nodes (the start's
+/// inversion's node first, the goal's last), the requested goal; its latents with the
+/// endpoints inverted.
 fn path_candidate(
     ctx: &PlanContext<'_>,
     request: &Request,
-    s: usize,
-    g: usize,
+    [inv_s, inv_g]: [Inversion; 2],
     path: impl Iterator<Item = usize>,
 ) -> Candidate {
     let grid = ctx.latent_grid();
-    let step = 1.0 / (grid.n() - 1) as f64;
-    let inv = |k: usize, q| invert::refine(ctx.map(), grid.z(k), grid.theta(k), q, step);
-    let (inv_s, inv_g) = (inv(s, request.start), inv(g, request.goal));
+    let inv_s = (inv_s.z, inv_s.theta);
+    let inv_g = (inv_g.z, inv_g.theta);
     let mut nodes = vec![NodeId::Start];
     let mut joints = vec![request.start];
     let mut latents = vec![inv_s.0];
