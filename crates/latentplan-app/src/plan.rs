@@ -232,10 +232,7 @@ pub fn plan(
         search_ms: t.search.as_secs_f64() * 1e3,
         validate_ms: (t.validate + t.repair).as_secs_f64() * 1e3,
         replans,
-        followed_deg: ctx
-            .map()
-            .follow_step_deg()
-            .filter(|_| planner.name().starts_with("astar")),
+        followed_deg: ctx.map().follow_step_deg().filter(|_| plan.follows_image()),
     })
 }
 

@@ -7,7 +7,7 @@
 //! A chart exists for every piece of this arm: each C-space obstacle reaches the joint box's
 //! border (the poses where link 2 touches a point form a curve whose ends lie at θ2 = 0° or
 //! 180°, outside the limits, and link 1's contacts are whole θ2 columns), so no piece has a
-//! hole and every piece is a disk. It is built in six steps:
+//! hole and every piece is a disk. It is built in five steps:
 //!
 //! 1. *mesh*: the piece's 1° grid points as pixels, four triangles each; a disk with one
 //!    boundary loop (where the 1° grid sees an obstacle as an island, a chain of pixels from it
@@ -123,8 +123,9 @@ pub struct ChartStats {
     pub interior_moved: usize,
     /// Piece points left out of the mesh because an obstacle nearly touches them ([`TRIM`]).
     pub trimmed: usize,
-    /// How many times the trim was weakened so as not to cut off part of the piece (0: the
-    /// full trim; [`ChartStats::trim_undone`]: none kept, the piece whole).
+    /// How many times the trim was weakened so as to leave any of the piece (0: the full trim;
+    /// [`ChartStats::trim_undone`]: none kept, the piece whole). Before the trim joined the
+    /// parts it cuts off back, it was weakened so as not to cut part of the piece off.
     pub trim_level: usize,
     /// Density-equalisation rounds taken.
     pub equalise_rounds: usize,
@@ -137,7 +138,7 @@ pub struct ChartStats {
 }
 
 impl ChartStats {
-    /// Whether the trim was undone because every level of it would have cut off part of the
+    /// Whether the trim was undone because every level of it would have left nothing of the
     /// piece.
     pub fn trim_undone(&self) -> bool {
         self.trim_level == trim::UNDONE

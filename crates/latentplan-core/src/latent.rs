@@ -20,9 +20,9 @@ pub trait LatentMap {
     /// How a latent grid planner's joint path runs between the images of its path's latents.
     ///
     /// `None` (the default, and the paper's): straight joint segments between the images of the
-    /// path's vertices. `Some(step)`: the map's own image of each latent segment, sampled at
-    /// latents evenly spaced along it, enough that the images of the segment's ends lie at most
-    /// `step` degrees apart per piece (the pieces joined by straight segments). A map whose image
+    /// path's vertices. `Some(step)`: the map's own image of each latent segment, sampled
+    /// ([`follow`]) until consecutive samples' images lie at most `step` degrees apart (the
+    /// samples joined by straight segments). A map whose image
     /// of a latent segment stays in the free space where the chord between its ends' images need
     /// not (the [chart](crate::chart::Chart), around an obstacle's tip) asks for it.
     fn follow_step_deg(&self) -> Option<f64> {
@@ -105,18 +105,17 @@ pub fn follow(
             1
         }
     };
+    let counts: Vec<usize> = (1..n).map(|k| pieces(theta[k - 1], theta[k])).collect();
     let inner: Vec<DVec2> = (1..n)
-        .flat_map(|k| {
-            let m = pieces(theta[k - 1], theta[k]);
-            (1..m).map(move |i| z[k - 1].lerp(z[k], i as f64 / m as f64))
-        })
+        .zip(&counts)
+        .flat_map(|(k, &m)| (1..m).map(move |i| z[k - 1].lerp(z[k], i as f64 / m as f64)))
         .collect();
     let mut images = map.map(&inner).into_iter();
     let mut inner = inner.into_iter();
     let mut out: Vec<(DVec2, Joints, Option<usize>)> = Vec::new();
     for k in 0..n {
         if k > 0 {
-            for _ in 1..pieces(theta[k - 1], theta[k]) {
+            for _ in 1..counts[k - 1] {
                 let (zi, qi) = (inner.next(), images.next());
                 out.push((zi.unwrap_or(DVec2::NAN), qi.unwrap_or(Joints::NAN), None));
             }

@@ -35,10 +35,10 @@ const RIDGE_ROUNDS: usize = 3;
 /// What trimming did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub(crate) struct Trimmed {
-    /// Points dropped (nearly touched, or cut off from the kept part).
+    /// Points dropped (nearly touched, and not put back to join a part cut off).
     pub dropped: usize,
-    /// The level of [`LEVELS`] kept; [`UNDONE`] where each would have cut the piece in parts
-    /// and the piece is kept whole.
+    /// The level of [`LEVELS`] kept; [`UNDONE`] where each would have left nothing and the
+    /// piece is kept whole.
     pub level: usize,
 }
 
@@ -74,15 +74,15 @@ fn on_limit(k: usize) -> bool {
     i == 0 || j == 0 || i + 1 == grid.n1 || j + 1 == grid.n2
 }
 
-/// The trims tried in turn, each `(rim clearance, ridge clearance)`: where one would cut the
-/// piece apart, the next, weaker one.
+/// The trims tried in turn, each `(rim clearance, ridge clearance)`: where one would leave
+/// nothing of the piece (a piece that is all rim), the next, weaker one.
 const LEVELS: [(f64, f64); 4] = [(TRIM, RIDGE), (TRIM, 0.0), (0.02, 0.0), (0.012, 0.0)];
 
 /// The trim level that says every trim was undone (the piece kept whole).
 pub(crate) const UNDONE: usize = LEVELS.len();
 
 /// The piece's `points` (sorted grid indices) less those an obstacle nearly touches: the
-/// strongest of [`LEVELS`] that keeps the piece in one part, or the piece whole where none does.
+/// strongest of [`LEVELS`] that leaves any of the piece, or the piece whole where none does.
 pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>, Trimmed) {
     let inside = membership(points);
     for (level, &(rim, ridge)) in LEVELS.iter().enumerate() {
@@ -101,8 +101,7 @@ pub(crate) fn trim(points: &[usize], checker: &CollisionChecker) -> (Vec<usize>,
 
 /// One trim: the rim's points closer than `rim` to an obstacle, then points closer than `ridge`
 /// peeled from the new rim inward; what is left, its parts joined ([`reconnect`]), and how many
-/// points were left out, or `None` where nothing is left (a piece that is all rim) or, should
-/// the joining fail, the parts cut off are more than the trimmed rim itself.
+/// points were left out, or `None` where nothing is left (a piece that is all rim).
 fn trim_at(
     points: &[usize],
     inside: &[bool],
@@ -151,8 +150,10 @@ fn trim_at(
         collides: kept.iter().map(|&k| !k).collect(),
     };
     let part = reconnect(left.free_components(), inside, &mut kept);
+    // The piece is one 4-connected part, so the joining reaches every part: only the points
+    // dropped and not put back are lost.
     let lost = points.len() - part.len();
-    (!part.is_empty() && lost <= 2 * dropped.len()).then_some((part, lost))
+    (!part.is_empty()).then_some((part, lost))
 }
 
 /// The largest of the trimmed piece's `parts` (largest first), joined to each other part by a

@@ -163,11 +163,9 @@ fn path_candidate(
     path: impl Iterator<Item = usize>,
 ) -> Candidate {
     let grid = ctx.latent_grid();
-    let inv_s = (inv_s.z, inv_s.theta);
-    let inv_g = (inv_g.z, inv_g.theta);
     let mut nodes = vec![NodeId::Start];
     let mut joints = vec![request.start];
-    let mut latents = vec![inv_s.0];
+    let mut latents = vec![inv_s.z];
     for k in path {
         nodes.push(NodeId::Grid(k));
         joints.push(grid.theta(k));
@@ -175,7 +173,7 @@ fn path_candidate(
     }
     nodes.push(NodeId::Goal);
     joints.push(request.goal);
-    latents.push(inv_g.0);
+    latents.push(inv_g.z);
     if let Some(step) = ctx.map().follow_step_deg() {
         let from;
         (latents, joints, from) = crate::latent::follow(ctx.map(), step, &latents, &joints);
@@ -188,9 +186,6 @@ fn path_candidate(
         joint_path: joints,
         latent_path: Some(latents),
         nodes: Some(nodes),
-        inversion_residual_deg: Some([
-            (inv_s.1 - request.start).length(),
-            (inv_g.1 - request.goal).length(),
-        ]),
+        inversion_residual_deg: Some([inv_s.residual_deg, inv_g.residual_deg]),
     }
 }

@@ -87,6 +87,14 @@ impl Plan {
         self.valid_without_repair
     }
 
+    /// Whether the joint path follows the map's image of its latent edges (samples between the
+    /// grid nodes, [`NodeId::Along`]), not only straight segments between the nodes' images.
+    pub fn follows_image(&self) -> bool {
+        self.nodes
+            .as_ref()
+            .is_some_and(|n| n.contains(&NodeId::Along))
+    }
+
     /// Residuals of the start and goal inversions in degrees (latent planners).
     pub fn inversion_residual_deg(&self) -> Option<[f64; 2]> {
         self.inversion_residual_deg
