@@ -16,10 +16,13 @@
 //!    [`RIDGE`]) are left out first, by the strongest trim that does not cut the piece apart:
 //!    an obstacle's tip or thin ridge between them would otherwise lie under latents.
 //! 2. *margin*: the boundary loop pulled into the exact free space (clearance
-//!    [`CLEARANCE`], every loop segment free by the continuous check).
-//! 3. *harmonic*: the loop laid along the square's perimeter by arc length between four
-//!    canonical corners (the loop points nearest the joint box's corners), the interior
-//!    harmonic — a Tutte embedding, which folds nothing.
+//!    [`CLEARANCE`], every loop segment free by the continuous check), then smoothed where it
+//!    runs as a staircase askew to the grid.
+//! 3. *harmonic*: the loop laid along the square's perimeter between four canonical corners
+//!    (the loop points nearest the joint box's corners) by arc length, weighted down where the
+//!    piece is thin (a finger one point wide takes 1/17 of its length; a thin finger laid by
+//!    plain arc length takes a wedge of the square whose cells' images turn over), the
+//!    interior harmonic — a Tutte embedding, which folds nothing.
 //! 4. *equalise*: a density-equalising flow of the latent square, so that each latent cell
 //!    holds about the same joint area (fingers of the piece get their share of latents). Each
 //!    round's flow is kept as a one-to-one map of the square onto itself (a *warp*, bilinear on

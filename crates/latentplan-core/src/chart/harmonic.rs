@@ -1,5 +1,6 @@
 //! The harmonic (Tutte) embedding of the piece's mesh in the latent square: the boundary loop
-//! laid along the square's perimeter by arc length between four canonical corners, every
+//! laid along the square's perimeter between four canonical corners by arc length, weighted
+//! down where the piece is thin ([`WIDTH_REACH`]), every
 //! interior vertex a weighted mean of its neighbours (one sparse Cholesky solve, faer, in a
 //! nested-dissection order of the pixels' corner lattice).
 //!
@@ -18,7 +19,20 @@ use faer::{Conj, Par, Side};
 use glam::DVec2;
 
 use super::mesh::PieceMesh;
+use crate::cspace::JointGrid;
 use crate::kinematics;
+
+/// How far (grid steps) [`width_weights`] looks for the piece's depth: a boundary step where the
+/// piece is `2r + 1` or more points wide counts its whole length along the square's perimeter,
+/// a finger one point wide `1 / (2r + 1)` of it. A thin finger laid by plain arc length takes a
+/// share of the perimeter far above its share of the area; the harmonic map then makes it a
+/// wedge of long slivers whose staircase sides zig-zag by more than a latent cell's joint width
+/// (cells turned over), or, where both its sides lie on one side of the square, a sliver of no
+/// area at all. Chosen on the wild scenes of seed 7 (with [`super::margin`]'s loop smoothing):
+/// folded cells 0.0010 (a one-point finger weighted 0.1, the rest 1), 0.0008 at r = 5, 0.0007
+/// at 8, 0.0006 at 12, against 0.0041 by plain arc length; latent A* valid without repair
+/// 99.87 % at 8, as without.
+const WIDTH_REACH: usize = 8;
 
 /// Extra weight of a pixel's sides over its diagonals, so that the fan's corner–corner edges
 /// keep a positive weight (the cotangent weights of the fan give them none).
@@ -67,19 +81,99 @@ pub(crate) fn corners(mesh: &PieceMesh) -> [usize; 4] {
     out
 }
 
-/// Cumulative arc length (normalised joint units) along the loop from loop index `start`:
-/// `m + 1` values, the last the whole loop's length.
+/// Cumulative arc length (normalised joint units) along the loop from loop index `start`,
+/// each step weighted by the piece's local width at its ends ([`width_weights`]): `m + 1`
+/// values, the last the whole loop's weighted length.
 fn arc_lengths(mesh: &PieceMesh, start: usize) -> Vec<f64> {
     let m = mesh.boundary.len();
     let at = |k: usize| kinematics::normalize(mesh.joints[mesh.boundary[(start + k) % m] as usize]);
+    let width = width_weights(mesh, WIDTH_REACH);
+    let vertex = |k: usize| mesh.boundary[(start + k) % m] as usize;
     let mut out = Vec::with_capacity(m + 1);
     let mut s = 0.0;
     out.push(0.0);
     for k in 0..m {
-        s += at(k).distance(at(k + 1));
+        let w = 0.5 * (width[vertex(k)] + width[vertex(k + 1)]);
+        s += w * at(k).distance(at(k + 1));
         out.push(s);
     }
     out
+}
+
+/// Per vertex, the piece's local width around it as a share of `2r + 1` grid steps (at most 1):
+/// `2·depth − 1` for the deepest point within `r` steps of the vertex's pixel (4-connected,
+/// inside the piece), where a point next to a grid point outside the piece has depth 1 and
+/// each step inward adds one (a joint limit is not an outside: a piece without an outside
+/// point, the empty scene's, is wide everywhere). A vertex takes the widest of its pixels;
+/// only the boundary's are read.
+pub(crate) fn width_weights(mesh: &PieceMesh, r: usize) -> Vec<f64> {
+    let grid = JointGrid::EVALUATION;
+    let (n1, n2) = (grid.n1, grid.n2);
+    let inside = super::trim::membership(&mesh.points);
+    let mut depth = vec![0u32; grid.len()];
+    let mut frontier = Vec::new();
+    for &k in &mesh.points {
+        let (i, j) = (k / n2, k % n2);
+        // A joint limit is no outside here: the box's corners keep their share (on the empty
+        // scene the chart stays the identity).
+        let rim = (i > 0 && !inside[k - n2])
+            || (i + 1 < n1 && !inside[k + n2])
+            || (j > 0 && !inside[k - 1])
+            || (j + 1 < n2 && !inside[k + 1]);
+        if rim {
+            depth[k] = 1;
+            frontier.push(k);
+        }
+    }
+    let neighbours = |k: usize| {
+        let (i, j) = (k / n2, k % n2);
+        [
+            (i > 0).then(|| k - n2),
+            (i + 1 < n1).then(|| k + n2),
+            (j > 0).then(|| k - 1),
+            (j + 1 < n2).then(|| k + 1),
+        ]
+        .into_iter()
+        .flatten()
+    };
+    let mut d = 1;
+    while !frontier.is_empty() {
+        d += 1;
+        let mut next = Vec::new();
+        for &k in &frontier {
+            for l in neighbours(k) {
+                if inside[l] && depth[l] == 0 {
+                    depth[l] = d;
+                    next.push(l);
+                }
+            }
+        }
+        frontier = next;
+    }
+    let mut reach = depth.clone();
+    for _ in 0..r {
+        let before = reach.clone();
+        for &k in &mesh.points {
+            let best = neighbours(k)
+                .filter(|&l| inside[l])
+                .map(|l| before[l])
+                .max()
+                .unwrap_or(0);
+            reach[k] = reach[k].max(best);
+        }
+    }
+    let full = (2 * r + 1) as f64;
+    let mut w = vec![0.0f64; mesh.len()];
+    for p in &mesh.pixels {
+        let width = match reach[p.point] {
+            0 => 1.0, // no outside within the piece at all
+            d => (2.0 * f64::from(d) - 1.0) / full,
+        };
+        for &c in &p.corners {
+            w[c as usize] = w[c as usize].max(width.min(1.0));
+        }
+    }
+    w
 }
 
 /// Latent positions of the boundary loop: each stretch between two corners along one side of
@@ -413,6 +507,62 @@ mod tests {
         let col = m.as_ref().col_range(2);
         assert_eq!(m.as_ref().symbolic().row_idx()[col.clone()], [0, 1, 2]);
         assert_eq!(m.as_ref().val()[col], [-0.3, -0.5, 1.0]);
+    }
+
+    #[test]
+    fn a_finger_one_point_wide_lays_a_share_of_its_length_along_the_square() {
+        // A block of 30 × 30 points and a finger one point wide and 40 long leaving its side.
+        let grid = JointGrid::EVALUATION;
+        let mut points: Vec<usize> = (50..80)
+            .flat_map(|i| (20..50).map(move |j| i * grid.n2 + j))
+            .collect();
+        points.extend((80..120).map(|i| i * grid.n2 + 35));
+        let mesh = PieceMesh::new(&points).expect("one piece");
+        let width = width_weights(&mesh, WIDTH_REACH);
+        let full = (2 * WIDTH_REACH + 1) as f64;
+        // θ1 = i − 90, θ2 = j + 5: the finger more than 8 steps from the block, the middle of
+        // the block's far side (more than 8 steps from its corners).
+        let finger = |q: DVec2| q.x > 0.0;
+        let side = |q: DVec2| q.x < -40.0 && (33.0..47.0).contains(&q.y);
+        let (mut on_finger, mut on_side) = (0, 0);
+        for &v in &mesh.boundary {
+            let q = mesh.joints[v as usize];
+            if finger(q) {
+                assert!((width[v as usize] - 1.0 / full).abs() < 1e-12, "{q}");
+                on_finger += 1;
+            } else if side(q) {
+                assert_eq!(width[v as usize], 1.0, "{q}");
+                on_side += 1;
+            }
+        }
+        assert!(on_finger > 50 && on_side > 10, "{on_finger} {on_side}");
+        // The loop's weighted length: the finger's steps count 1/17 of theirs.
+        let length = arc_lengths(&mesh, 0);
+        let m = mesh.boundary.len();
+        let (mut weighted, mut plain) = (0.0, 0.0);
+        for k in 0..m {
+            let (a, b) = (
+                mesh.boundary[k] as usize,
+                mesh.boundary[(k + 1) % m] as usize,
+            );
+            if finger(mesh.joints[a]) && finger(mesh.joints[b]) {
+                weighted += length[k + 1] - length[k];
+                let (na, nb) = (
+                    kinematics::normalize(mesh.joints[a]),
+                    kinematics::normalize(mesh.joints[b]),
+                );
+                plain += na.distance(nb);
+            }
+        }
+        assert!(
+            (weighted - plain / full).abs() < 1e-12,
+            "{weighted} {plain}"
+        );
+        // The empty scene's box has no outside: every vertex counts in full.
+        let all: Vec<usize> = (0..grid.len()).collect();
+        let box_mesh = PieceMesh::new(&all).expect("one piece");
+        let w = width_weights(&box_mesh, WIDTH_REACH);
+        assert!(box_mesh.boundary.iter().all(|&v| w[v as usize] == 1.0));
     }
 
     #[test]

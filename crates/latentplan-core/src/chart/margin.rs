@@ -23,6 +23,12 @@ pub const CLEARANCE: f64 = 0.05;
 /// 0.0012 of the latent cells folded, against 0.0052 with none).
 const SPREAD_RINGS: u32 = 2;
 
+/// Rounds of [`smooth_loop`] (chosen on the wild scenes of seed 7, with a one-point finger's
+/// steps of the loop weighted 0.1 along the square's perimeter: 6 rounds left 0.0010 of the
+/// latent cells folded against 0.0017 with none, at the same valid share of latent A*'s paths;
+/// 12 rounds 0.0009, with 0.07 % fewer valid).
+const SMOOTH_ROUNDS: usize = 6;
+
 /// Rounds of pulling both ends of a boundary segment that the exact check finds colliding.
 const SEGMENT_ROUNDS: usize = 4;
 
@@ -120,9 +126,91 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
             break;
         }
     }
+    smooth_loop(mesh, checker);
     pulled.interior_moved = free_interior_corners(mesh, &corner, &free, checker);
     spread(mesh, &corner, checker);
     pulled
+}
+
+/// Smooths the boundary loop in joint space: the pixels' corners make a staircase wherever the
+/// piece's boundary runs askew to the grid, while the latent border runs straight along it, so
+/// where the chart squeezes a band along the boundary, a latent cell's image there zig-zags by
+/// more than the cell's own joint width (its quadrilateral turns over). Each of
+/// [`SMOOTH_ROUNDS`] rounds moves every loop vertex in turn to `(p₋ + 2p + p₊) / 4` of itself
+/// and its two loop neighbours, unless the move brings it closer to an obstacle than
+/// [`CLEARANCE`] (or than it was, where it was closer) or turns one of its triangles over; a
+/// vertex past a joint limit stays (the loop runs straight along the limit, and the box's
+/// corners stay where they are). In the end, both ends of a loop segment that the moves made
+/// collide go back.
+fn smooth_loop(mesh: &mut PieceMesh, checker: &CollisionChecker) {
+    let m = mesh.boundary.len();
+    if m < 3 {
+        return;
+    }
+    let mut incident: Vec<Vec<u32>> = vec![Vec::new(); mesh.len()];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for &v in tri {
+            if mesh.on_boundary[v as usize] {
+                incident[v as usize].push(t as u32);
+            }
+        }
+    }
+    let clear = |q: DVec2| checker.clearance(kinematics::clamp_to_limits(q));
+    let keep: Vec<f64> = mesh
+        .boundary
+        .iter()
+        .map(|&v| clear(mesh.joints[v as usize]).min(CLEARANCE))
+        .collect();
+    let start: Vec<DVec2> = mesh
+        .boundary
+        .iter()
+        .map(|&v| mesh.joints[v as usize])
+        .collect();
+    let mut before = Vec::new();
+    for _ in 0..SMOOTH_ROUNDS {
+        for (k, &keep) in keep.iter().enumerate() {
+            let v = mesh.boundary[k] as usize;
+            let old = mesh.joints[v];
+            if kinematics::clamp_to_limits(old) != old {
+                continue; // past a joint limit: the loop runs along the limit there
+            }
+            let prev = mesh.joints[mesh.boundary[(k + m - 1) % m] as usize];
+            let next = mesh.joints[mesh.boundary[(k + 1) % m] as usize];
+            let target = (prev + 2.0 * old + next) / 4.0;
+            if target.distance_squared(old) < 1e-12 {
+                continue;
+            }
+            before.clear();
+            before.extend(
+                incident[v]
+                    .iter()
+                    .map(|&t| doubled_area(&mesh.joints, &mesh.triangles[t as usize])),
+            );
+            mesh.joints[v] = target;
+            let turned = incident[v].iter().zip(&before).any(|(&t, &area)| {
+                area > 0.0 && doubled_area(&mesh.joints, &mesh.triangles[t as usize]) <= 0.0
+            });
+            if turned || clear(target) < keep {
+                mesh.joints[v] = old;
+            }
+        }
+    }
+    let collides = |a: DVec2, b: DVec2| {
+        checker
+            .first_collision_on_segment(
+                kinematics::clamp_to_limits(a),
+                kinematics::clamp_to_limits(b),
+            )
+            .is_some()
+    };
+    for k in 0..m {
+        let l = (k + 1) % m;
+        let (a, b) = (mesh.boundary[k] as usize, mesh.boundary[l] as usize);
+        if collides(mesh.joints[a], mesh.joints[b]) && !collides(start[k], start[l]) {
+            mesh.joints[a] = start[k];
+            mesh.joints[b] = start[l];
+        }
+    }
 }
 
 /// Spreads the pulls into the mesh: each vertex within [`SPREAD_RINGS`] triangle edges of a
@@ -254,4 +342,47 @@ fn free_interior_corners(
         }
     }
     moved
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cspace::JointGrid;
+    use crate::mask::Mask;
+
+    #[test]
+    fn the_loop_smoothing_flattens_a_staircase_and_turns_no_triangle() {
+        // A block of grid points cut along a diagonal (i + j < 150, with θ1 = i − 90 and
+        // θ2 = j + 5) on the empty scene: along the cut the loop's pixel corners alternate
+        // between two lines θ1 + θ2 = c and c + 1.
+        let grid = JointGrid::EVALUATION;
+        let points: Vec<usize> = (20..100)
+            .flat_map(|i| {
+                (10..100)
+                    .filter(move |&j| i + j < 150)
+                    .map(move |j| i * grid.n2 + j)
+            })
+            .collect();
+        let mut mesh = PieceMesh::new(&points).expect("one piece");
+        let spread = |mesh: &PieceMesh| {
+            let s: Vec<f64> = mesh
+                .boundary
+                .iter()
+                .map(|&v| mesh.joints[v as usize])
+                .filter(|q| (-30.0..0.0).contains(&q.x) && q.y > 40.0)
+                .map(|q| q.x + q.y)
+                .collect();
+            assert!(s.len() > 50, "{}", s.len());
+            let mean = s.iter().sum::<f64>() / s.len() as f64;
+            s.iter().map(|x| (x - mean).abs()).fold(0.0, f64::max)
+        };
+        assert!((spread(&mesh) - 0.5).abs() < 1e-9);
+        smooth_loop(&mut mesh, &CollisionChecker::new(&Mask::EMPTY));
+        assert!(spread(&mesh) < 0.05, "{}", spread(&mesh));
+        assert!(
+            mesh.triangles
+                .iter()
+                .all(|t| doubled_area(&mesh.joints, t) > 0.0)
+        );
+    }
 }

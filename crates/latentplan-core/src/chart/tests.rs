@@ -302,14 +302,28 @@ fn pulls_spread_over_rings_of_pixels_leave_no_flattened_border_to_fold() {
     // Wild scene 24 of seed 2020: its boundary pulled onto the pixels' centres left 5 % of the
     // latent cells folded along the square's border before the pulls were spread (0.09 %
     // after). Since the trim joins the pockets it cuts off back through their necks, 2.3 %
-    // fold again (where in the square was not traced).
+    // folded again, in the wedges the necks make; since the loop is laid by the piece's width
+    // and smoothed, 0.8 %.
     let mask = crate::wild::scene(2020, 24).mask();
     let chart = Chart::of_mask(&mask, None).expect("free space");
     let thetas = chart.map(&crate::metrics::map::edge_latents());
     let folded = folded_share_of(&thetas);
-    assert!(folded < 0.03, "{folded}");
+    assert!(folded < 0.012, "{folded}");
     let checker = CollisionChecker::new(&mask);
     assert!(thetas.iter().all(|&q| !checker.collides(q)));
+}
+
+#[test]
+fn a_thin_finger_laid_along_the_square_by_its_width_turns_few_latent_cells_over() {
+    // Wild scene 10 of seed 2020: a finger one point wide and about 90° long, joined back by
+    // the trim, and a second one 3–5° wide. Laid along the square by plain arc length, their
+    // sides took two wedges of the square, about a seventh of it each, of slivers whose staircase
+    // sides zig-zag by more than a latent cell's joint width there: 4.4 % of the cells turned
+    // over. Laid by width and smoothed, 0.6 %.
+    let mask = crate::wild::scene(2020, 10).mask();
+    let chart = Chart::of_mask(&mask, None).expect("free space");
+    let folded = folded_share_of(&chart.map(&crate::metrics::map::edge_latents()));
+    assert!(folded < 0.01, "{folded}");
 }
 
 #[test]
