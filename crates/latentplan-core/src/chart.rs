@@ -16,8 +16,8 @@
 //!    [`RIDGE`]) are left out first, by the strongest trim that does not cut the piece apart:
 //!    an obstacle's tip or thin ridge between them would otherwise lie under latents.
 //! 2. *margin*: the boundary loop pulled into the exact free space (clearance
-//!    [`CLEARANCE`], every loop segment free by the continuous check), then smoothed where it
-//!    runs as a staircase askew to the grid.
+//!    [`CLEARANCE`], every loop segment free by the continuous check), then smoothed (its
+//!    staircases, where it runs askew to the grid, become lines).
 //! 3. *harmonic*: the loop laid along the square's perimeter between four canonical corners
 //!    (the loop points nearest the joint box's corners) by arc length, weighted down where the
 //!    piece is thin (a finger one point wide takes 1/17 of its length; a thin finger laid by

@@ -28,10 +28,11 @@ use crate::kinematics;
 /// share of the perimeter far above its share of the area; the harmonic map then makes it a
 /// wedge of long slivers whose staircase sides zig-zag by more than a latent cell's joint width
 /// (cells turned over), or, where both its sides lie on one side of the square, a sliver of no
-/// area at all. Chosen on the wild scenes of seed 7 (with [`super::margin`]'s loop smoothing):
-/// folded cells 0.0010 (a one-point finger weighted 0.1, the rest 1), 0.0008 at r = 5, 0.0007
-/// at 8, 0.0006 at 12, against 0.0041 by plain arc length; latent A* valid without repair
-/// 99.87 % at 8, as without.
+/// area at all. Chosen on the wild scenes of seed 7, with [`super::margin`]'s loop smoothing:
+/// folded cells 0.0010 with a one-point finger's steps weighted 0.1 and the rest 1, 0.0008 at
+/// r = 5, 0.0007 at 8, 0.0006 at 12 (0.0007 at 8 with the code as it is, the joint limits no
+/// outside and the smoothing's end checks strict), against 0.0041 by plain arc length without
+/// smoothing; latent A* valid without repair 99.87 % at 8, as before.
 const WIDTH_REACH: usize = 8;
 
 /// Extra weight of a pixel's sides over its diagonals, so that the fan's corner–corner edges
@@ -67,7 +68,8 @@ pub(crate) fn corners(mesh: &PieceMesh) -> [usize; 4] {
     if m >= 4 && offset(1) > 0 && offset(1) < offset(2) && offset(2) < offset(3) {
         return found;
     }
-    // Degenerate pieces (a thin sliver): quarters of the loop's length from the first corner.
+    // Degenerate pieces (a thin sliver): quarters of the loop's weighted length from the first
+    // corner.
     let length = arc_lengths(mesh, found[0]);
     let total = *length.last().unwrap_or(&0.0);
     let mut out = [found[0]; 4];
@@ -177,7 +179,7 @@ pub(crate) fn width_weights(mesh: &PieceMesh, r: usize) -> Vec<f64> {
 }
 
 /// Latent positions of the boundary loop: each stretch between two corners along one side of
-/// the square, by arc length.
+/// the square, by weighted arc length ([`arc_lengths`]).
 pub(crate) fn boundary_latents(mesh: &PieceMesh, corners: [usize; 4]) -> Vec<DVec2> {
     let m = mesh.boundary.len();
     let square = [
@@ -558,6 +560,23 @@ mod tests {
             (weighted - plain / full).abs() < 1e-12,
             "{weighted} {plain}"
         );
+        // A finger three points wide rates 3/17.
+        let mut points: Vec<usize> = (50..80)
+            .flat_map(|i| (20..50).map(move |j| i * grid.n2 + j))
+            .collect();
+        points.extend((80..120).flat_map(|i| (34..37).map(move |j| i * grid.n2 + j)));
+        let wide = PieceMesh::new(&points).expect("one piece");
+        let width = width_weights(&wide, WIDTH_REACH);
+        let on_finger: Vec<u32> = wide
+            .boundary
+            .iter()
+            .copied()
+            .filter(|&v| finger(wide.joints[v as usize]))
+            .collect();
+        assert!(on_finger.len() > 50);
+        for v in on_finger {
+            assert!((width[v as usize] - 3.0 / full).abs() < 1e-12);
+        }
         // The empty scene's box has no outside: every vertex counts in full.
         let all: Vec<usize> = (0..grid.len()).collect();
         let box_mesh = PieceMesh::new(&all).expect("one piece");

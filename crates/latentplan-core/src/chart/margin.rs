@@ -48,6 +48,17 @@ pub(crate) struct Pulled {
 /// `checker`, and spreads the moves inward ([`spread`]); positions stay unclamped (the chart
 /// clamps them into the joint limits).
 pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pulled {
+    let corner: Vec<DVec2> = mesh.joints.clone();
+    let mut pulled = pull_loop_and_corners(mesh, checker);
+    pulled.colliding_segments = smooth_loop(mesh, checker, pulled.colliding_segments);
+    spread(mesh, &corner, checker);
+    pulled
+}
+
+/// The pulls of [`pull_inside`] before the smoothing and the spread: the loop's vertices toward
+/// their pixels' centres, then the ends of colliding loop segments deeper, then the colliding
+/// interior corners.
+fn pull_loop_and_corners(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pulled {
     let n = mesh.len();
     // The mean of the centres of the pixels around each corner.
     let mut sum = vec![DVec2::ZERO; n];
@@ -126,9 +137,7 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
             break;
         }
     }
-    smooth_loop(mesh, checker);
     pulled.interior_moved = free_interior_corners(mesh, &corner, &free, checker);
-    spread(mesh, &corner, checker);
     pulled
 }
 
@@ -137,16 +146,18 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
 /// where the chart squeezes a band along the boundary, a latent cell's image there zig-zags by
 /// more than the cell's own joint width (its quadrilateral turns over). Each of
 /// [`SMOOTH_ROUNDS`] rounds moves every loop vertex in turn to `(p₋ + 2p + p₊) / 4` of itself
-/// and its two loop neighbours, unless the move brings it closer to an obstacle than
-/// [`CLEARANCE`] (or than it was, where it was closer) or turns one of its triangles over; a
-/// vertex past a joint limit stays (the loop runs straight along the limit, and the box's
-/// corners stay where they are). In the end, both ends of a loop segment that the moves made
-/// collide go back.
-fn smooth_loop(mesh: &mut PieceMesh, checker: &CollisionChecker) {
+/// and its two loop neighbours (a staircase becomes a line; tips and corners round a little),
+/// unless the move brings it closer to an obstacle than [`CLEARANCE`] (or than it was, where it
+/// was closer) or takes a triangle's area away; a vertex on or past a joint limit stays (the
+/// loop runs straight along the limit, and the box's corners stay). In the end, until none is
+/// left, the moved ends of a loop segment that now collides but did not, and the moved corners
+/// of a triangle that had area and has none, go back. A triangle of no area (a corner pulled
+/// onto its pixel's centre) may come out of it with less than none; [`spread`] then moves the
+/// centres behind the loop with it (wild 10-clutter of seed 2020 keeps 2 triangles turned over
+/// in the end, where the pulls alone left 13). Returns the loop segments colliding after it,
+/// given those colliding before (`colliding`).
+fn smooth_loop(mesh: &mut PieceMesh, checker: &CollisionChecker, colliding: usize) -> usize {
     let m = mesh.boundary.len();
-    if m < 3 {
-        return;
-    }
     let mut incident: Vec<Vec<u32>> = vec![Vec::new(); mesh.len()];
     for (t, tri) in mesh.triangles.iter().enumerate() {
         for &v in tri {
@@ -161,18 +172,20 @@ fn smooth_loop(mesh: &mut PieceMesh, checker: &CollisionChecker) {
         .iter()
         .map(|&v| clear(mesh.joints[v as usize]).min(CLEARANCE))
         .collect();
-    let start: Vec<DVec2> = mesh
-        .boundary
-        .iter()
-        .map(|&v| mesh.joints[v as usize])
-        .collect();
+    let start = mesh.joints.clone();
+    let on_or_past_limit = |q: DVec2| {
+        q.x <= kinematics::THETA1_MIN
+            || q.x >= kinematics::THETA1_MAX
+            || q.y <= kinematics::THETA2_MIN
+            || q.y >= kinematics::THETA2_MAX
+    };
     let mut before = Vec::new();
     for _ in 0..SMOOTH_ROUNDS {
         for (k, &keep) in keep.iter().enumerate() {
             let v = mesh.boundary[k] as usize;
             let old = mesh.joints[v];
-            if kinematics::clamp_to_limits(old) != old {
-                continue; // past a joint limit: the loop runs along the limit there
+            if on_or_past_limit(old) {
+                continue;
             }
             let prev = mesh.joints[mesh.boundary[(k + m - 1) % m] as usize];
             let next = mesh.joints[mesh.boundary[(k + 1) % m] as usize];
@@ -187,14 +200,31 @@ fn smooth_loop(mesh: &mut PieceMesh, checker: &CollisionChecker) {
                     .map(|&t| doubled_area(&mesh.joints, &mesh.triangles[t as usize])),
             );
             mesh.joints[v] = target;
-            let turned = incident[v].iter().zip(&before).any(|(&t, &area)| {
+            // A triangle with area may not lose it; one of none may pass through none on the
+            // way (its other corners' moves may turn it back), the end's check is strict.
+            let turns = incident[v].iter().zip(&before).any(|(&t, &area)| {
                 area > 0.0 && doubled_area(&mesh.joints, &mesh.triangles[t as usize]) <= 0.0
             });
-            if turned || clear(target) < keep {
+            if turns || clear(target) < keep {
                 mesh.joints[v] = old;
             }
         }
     }
+    undo_harm(mesh, checker, &start, &incident, colliding)
+}
+
+/// The end of [`smooth_loop`]: until none is left, the moved ends of a loop segment that now
+/// collides but did not at `start`, and the moved corners of a triangle that had area there
+/// and has none, go back to `start`. Returns the loop segments colliding after it, given those
+/// colliding at `start` (`colliding`).
+fn undo_harm(
+    mesh: &mut PieceMesh,
+    checker: &CollisionChecker,
+    start: &[DVec2],
+    incident: &[Vec<u32>],
+    colliding: usize,
+) -> usize {
+    let m = mesh.boundary.len();
     let collides = |a: DVec2, b: DVec2| {
         checker
             .first_collision_on_segment(
@@ -203,14 +233,53 @@ fn smooth_loop(mesh: &mut PieceMesh, checker: &CollisionChecker) {
             )
             .is_some()
     };
-    for k in 0..m {
-        let l = (k + 1) % m;
-        let (a, b) = (mesh.boundary[k] as usize, mesh.boundary[l] as usize);
-        if collides(mesh.joints[a], mesh.joints[b]) && !collides(start[k], start[l]) {
-            mesh.joints[a] = start[k];
-            mesh.joints[b] = start[l];
+    let ends = |k: usize| {
+        (
+            mesh.boundary[k] as usize,
+            mesh.boundary[(k + 1) % m] as usize,
+        )
+    };
+    // Whether each loop segment collided before the smoothing (asked only of moved ones).
+    let mut collided: Vec<Option<bool>> = vec![None; m];
+    loop {
+        let mut undone = false;
+        for (k, collided) in collided.iter_mut().enumerate() {
+            let (a, b) = ends(k);
+            if mesh.joints[a] == start[a] && mesh.joints[b] == start[b] {
+                continue;
+            }
+            let was = *collided.get_or_insert_with(|| collides(start[a], start[b]));
+            if !was && collides(mesh.joints[a], mesh.joints[b]) {
+                mesh.joints[a] = start[a];
+                mesh.joints[b] = start[b];
+                undone = true;
+            }
+        }
+        for &v in &mesh.boundary {
+            for &t in &incident[v as usize] {
+                let tri = mesh.triangles[t as usize];
+                if doubled_area(start, &tri) > 0.0 && doubled_area(&mesh.joints, &tri) <= 0.0 {
+                    for w in tri {
+                        undone |= mesh.joints[w as usize] != start[w as usize];
+                        mesh.joints[w as usize] = start[w as usize];
+                    }
+                }
+            }
+        }
+        if !undone {
+            break;
         }
     }
+    // The segments that moved and no longer collide (none that moved collides anew).
+    let freed = (0..m)
+        .filter(|&k| {
+            let (a, b) = ends(k);
+            collided[k] == Some(true)
+                && (mesh.joints[a] != start[a] || mesh.joints[b] != start[b])
+                && !collides(mesh.joints[a], mesh.joints[b])
+        })
+        .count();
+    colliding.saturating_sub(freed)
 }
 
 /// Spreads the pulls into the mesh: each vertex within [`SPREAD_RINGS`] triangle edges of a
@@ -351,6 +420,63 @@ mod tests {
     use crate::mask::Mask;
 
     #[test]
+    fn the_smoothing_on_a_cluttered_scene_takes_no_area_away_and_makes_no_segment_collide() {
+        // Wild scene 10 of seed 2020: a finger one point wide whose corners the pulls leave on
+        // its centre line (triangles of no area), staircases along obstacles, a piece on the
+        // joint limits.
+        let mask = crate::wild::scene(2020, 10).mask();
+        let checker = CollisionChecker::new(&mask);
+        let cspace = crate::cspace::CSpace::compute_with(&checker, JointGrid::EVALUATION);
+        let piece = cspace.target_piece(None).expect("free space");
+        let (points, _) = super::super::trim::trim(&piece.points, &checker);
+        let mut mesh = PieceMesh::new(&points).expect("a mesh");
+        let pulled = pull_loop_and_corners(&mut mesh, &checker);
+        let start = mesh.joints.clone();
+        let flat = mesh
+            .triangles
+            .iter()
+            .filter(|t| doubled_area(&start, t) == 0.0)
+            .count();
+        assert!(flat > 0, "the scene should have triangles of no area");
+        let colliding = smooth_loop(&mut mesh, &checker, pulled.colliding_segments);
+        let moved = mesh
+            .boundary
+            .iter()
+            .filter(|&&v| mesh.joints[v as usize] != start[v as usize])
+            .count();
+        assert!(moved > 100, "{moved} of {}", mesh.boundary.len());
+        for t in &mesh.triangles {
+            let (a, b) = (doubled_area(&start, t), doubled_area(&mesh.joints, t));
+            assert!(a <= 0.0 || b > 0.0, "{t:?}: {a} → {b}");
+        }
+        let m = mesh.boundary.len();
+        let collides = |at: &[DVec2], k: usize| {
+            let (a, b) = (
+                mesh.boundary[k] as usize,
+                mesh.boundary[(k + 1) % m] as usize,
+            );
+            checker
+                .first_collision_on_segment(
+                    kinematics::clamp_to_limits(at[a]),
+                    kinematics::clamp_to_limits(at[b]),
+                )
+                .is_some()
+        };
+        assert!((0..m).all(|k| !collides(&mesh.joints, k) || collides(&start, k)));
+        assert_eq!(
+            colliding,
+            (0..m).filter(|&k| collides(&mesh.joints, k)).count()
+        );
+        // Nothing on or past a joint limit moved.
+        for &v in &mesh.boundary {
+            let q = start[v as usize];
+            if !kinematics::within_limits(q) || q.x.abs() == 90.0 || q.y == 5.0 || q.y == 150.0 {
+                assert_eq!(mesh.joints[v as usize], q);
+            }
+        }
+    }
+
+    #[test]
     fn the_loop_smoothing_flattens_a_staircase_and_turns_no_triangle() {
         // A block of grid points cut along a diagonal (i + j < 150, with θ1 = i − 90 and
         // θ2 = j + 5) on the empty scene: along the cut the loop's pixel corners alternate
@@ -377,7 +503,7 @@ mod tests {
             s.iter().map(|x| (x - mean).abs()).fold(0.0, f64::max)
         };
         assert!((spread(&mesh) - 0.5).abs() < 1e-9);
-        smooth_loop(&mut mesh, &CollisionChecker::new(&Mask::EMPTY));
+        smooth_loop(&mut mesh, &CollisionChecker::new(&Mask::EMPTY), 0);
         assert!(spread(&mesh) < 0.05, "{}", spread(&mesh));
         assert!(
             mesh.triangles

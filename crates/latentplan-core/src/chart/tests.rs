@@ -323,7 +323,16 @@ fn a_thin_finger_laid_along_the_square_by_its_width_turns_few_latent_cells_over(
     let mask = crate::wild::scene(2020, 10).mask();
     let chart = Chart::of_mask(&mask, None).expect("free space");
     let folded = folded_share_of(&chart.map(&crate::metrics::map::edge_latents()));
+    // Mesh triangles turned over in joint space, where the pulls put a corner past its pixel's
+    // centre: 13 without the smoothing (folded cells 1.8 %), 2 with it.
+    let parts = chart.to_parts();
+    let turned = parts
+        .triangles
+        .iter()
+        .filter(|t| super::mesh::doubled_area(&parts.joints, t) < 0.0)
+        .count();
     assert!(folded < 0.01, "{folded}");
+    assert!(turned <= 2, "{turned}");
 }
 
 #[test]
