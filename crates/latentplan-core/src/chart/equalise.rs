@@ -257,14 +257,14 @@ fn blend(r: usize, nodes: &[DVec2], share: f64, own: &[f64]) -> Vec<DVec2> {
 }
 
 /// The triangles at each vertex (a counting-sorted list), the same for every round.
-struct VertexTriangles {
+pub(super) struct VertexTriangles {
     /// `start[v]..start[v + 1]` indexes `triangles` for vertex `v`.
     start: Vec<u32>,
     triangles: Vec<u32>,
 }
 
 impl VertexTriangles {
-    fn new(vertices: usize, triangles: &[[u32; 3]]) -> VertexTriangles {
+    pub(super) fn new(vertices: usize, triangles: &[[u32; 3]]) -> VertexTriangles {
         let (start, triangles) = group(
             vertices,
             triangles
@@ -275,7 +275,7 @@ impl VertexTriangles {
         VertexTriangles { start, triangles }
     }
 
-    fn at(&self, v: usize) -> &[u32] {
+    pub(super) fn at(&self, v: usize) -> &[u32] {
         &self.triangles[self.start[v] as usize..self.start[v + 1] as usize]
     }
 }

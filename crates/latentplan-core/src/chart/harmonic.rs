@@ -88,9 +88,9 @@ pub(crate) fn corners(mesh: &PieceMesh) -> [usize; 4] {
 /// values, the last the whole loop's weighted length.
 fn arc_lengths(mesh: &PieceMesh, start: usize) -> Vec<f64> {
     let m = mesh.boundary.len();
-    let at = |k: usize| kinematics::normalize(mesh.joints[mesh.boundary[(start + k) % m] as usize]);
-    let width = width_weights(mesh, WIDTH_REACH);
     let vertex = |k: usize| mesh.boundary[(start + k) % m] as usize;
+    let at = |k: usize| kinematics::normalize(mesh.joints[vertex(k)]);
+    let width = width_weights(mesh, WIDTH_REACH);
     let mut out = Vec::with_capacity(m + 1);
     let mut s = 0.0;
     out.push(0.0);
@@ -110,34 +110,18 @@ fn arc_lengths(mesh: &PieceMesh, start: usize) -> Vec<f64> {
 /// only the boundary's are read.
 pub(crate) fn width_weights(mesh: &PieceMesh, r: usize) -> Vec<f64> {
     let grid = JointGrid::EVALUATION;
-    let (n1, n2) = (grid.n1, grid.n2);
     let inside = super::trim::membership(&mesh.points);
+    let neighbours = |k: usize| grid.neighbours4(k).into_iter().flatten();
     let mut depth = vec![0u32; grid.len()];
     let mut frontier = Vec::new();
     for &k in &mesh.points {
-        let (i, j) = (k / n2, k % n2);
-        // A joint limit is no outside here: the box's corners keep their share (on the empty
-        // scene the chart stays the identity).
-        let rim = (i > 0 && !inside[k - n2])
-            || (i + 1 < n1 && !inside[k + n2])
-            || (j > 0 && !inside[k - 1])
-            || (j + 1 < n2 && !inside[k + 1]);
-        if rim {
+        // A joint limit is no outside here (the grid has no neighbour past it): the box's
+        // corners keep their share (on the empty scene the chart stays the identity).
+        if neighbours(k).any(|l| !inside[l]) {
             depth[k] = 1;
             frontier.push(k);
         }
     }
-    let neighbours = |k: usize| {
-        let (i, j) = (k / n2, k % n2);
-        [
-            (i > 0).then(|| k - n2),
-            (i + 1 < n1).then(|| k + n2),
-            (j > 0).then(|| k - 1),
-            (j + 1 < n2).then(|| k + 1),
-        ]
-        .into_iter()
-        .flatten()
-    };
     let mut d = 1;
     while !frontier.is_empty() {
         d += 1;

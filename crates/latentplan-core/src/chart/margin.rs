@@ -6,6 +6,7 @@
 
 use glam::DVec2;
 
+use super::equalise::VertexTriangles;
 use super::mesh::{PieceMesh, doubled_area};
 use crate::collision::CollisionChecker;
 use crate::kinematics;
@@ -49,7 +50,7 @@ pub(crate) struct Pulled {
 /// clamps them into the joint limits).
 pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pulled {
     let corner: Vec<DVec2> = mesh.joints.clone();
-    let mut pulled = pull_loop_and_corners(mesh, checker);
+    let mut pulled = pull_loop_and_corners(mesh, checker, &corner);
     pulled.colliding_segments = smooth_loop(mesh, checker, pulled.colliding_segments);
     spread(mesh, &corner, checker);
     pulled
@@ -57,8 +58,12 @@ pub(crate) fn pull_inside(mesh: &mut PieceMesh, checker: &CollisionChecker) -> P
 
 /// The pulls of [`pull_inside`] before the smoothing and the spread: the loop's vertices toward
 /// their pixels' centres, then the ends of colliding loop segments deeper, then the colliding
-/// interior corners.
-fn pull_loop_and_corners(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pulled {
+/// interior corners. `corner` holds the positions before any pull.
+fn pull_loop_and_corners(
+    mesh: &mut PieceMesh,
+    checker: &CollisionChecker,
+    corner: &[DVec2],
+) -> Pulled {
     let n = mesh.len();
     // The mean of the centres of the pixels around each corner.
     let mut sum = vec![DVec2::ZERO; n];
@@ -74,7 +79,6 @@ fn pull_loop_and_corners(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pu
             }
         }
     }
-    let corner: Vec<DVec2> = mesh.joints.clone();
     let target = |v: usize| sum[v] / f64::from(count[v].max(1));
     let at = |v: usize, rung: usize| corner[v].lerp(target(v), PULLS[rung]);
     let free = |q: DVec2| checker.clearance(kinematics::clamp_to_limits(q)) >= CLEARANCE;
@@ -112,11 +116,7 @@ fn pull_loop_and_corners(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pu
                 mesh.boundary[k] as usize,
                 mesh.boundary[(k + 1) % loop_len] as usize,
             );
-            let (qa, qb) = (
-                kinematics::clamp_to_limits(mesh.joints[a]),
-                kinematics::clamp_to_limits(mesh.joints[b]),
-            );
-            if checker.first_collision_on_segment(qa, qb).is_none() {
+            if !segment_collides(checker, mesh.joints[a], mesh.joints[b]) {
                 continue;
             }
             colliding += 1;
@@ -137,8 +137,18 @@ fn pull_loop_and_corners(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pu
             break;
         }
     }
-    pulled.interior_moved = free_interior_corners(mesh, &corner, &free, checker);
+    pulled.interior_moved = free_interior_corners(mesh, corner, &free, checker);
     pulled
+}
+
+/// Whether the loop segment from `a` to `b` (unclamped positions) touches an obstacle.
+fn segment_collides(checker: &CollisionChecker, a: DVec2, b: DVec2) -> bool {
+    checker
+        .first_collision_on_segment(
+            kinematics::clamp_to_limits(a),
+            kinematics::clamp_to_limits(b),
+        )
+        .is_some()
 }
 
 /// Smooths the boundary loop in joint space: the pixels' corners make a staircase wherever the
@@ -158,14 +168,7 @@ fn pull_loop_and_corners(mesh: &mut PieceMesh, checker: &CollisionChecker) -> Pu
 /// given those colliding before (`colliding`).
 fn smooth_loop(mesh: &mut PieceMesh, checker: &CollisionChecker, colliding: usize) -> usize {
     let m = mesh.boundary.len();
-    let mut incident: Vec<Vec<u32>> = vec![Vec::new(); mesh.len()];
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for &v in tri {
-            if mesh.on_boundary[v as usize] {
-                incident[v as usize].push(t as u32);
-            }
-        }
-    }
+    let incident = VertexTriangles::new(mesh.len(), &mesh.triangles);
     let clear = |q: DVec2| checker.clearance(kinematics::clamp_to_limits(q));
     let keep: Vec<f64> = mesh
         .boundary
@@ -195,14 +198,15 @@ fn smooth_loop(mesh: &mut PieceMesh, checker: &CollisionChecker, colliding: usiz
             }
             before.clear();
             before.extend(
-                incident[v]
+                incident
+                    .at(v)
                     .iter()
                     .map(|&t| doubled_area(&mesh.joints, &mesh.triangles[t as usize])),
             );
             mesh.joints[v] = target;
             // A triangle with area may not lose it; one of none may pass through none on the
             // way (its other corners' moves may turn it back), the end's check is strict.
-            let turns = incident[v].iter().zip(&before).any(|(&t, &area)| {
+            let turns = incident.at(v).iter().zip(&before).any(|(&t, &area)| {
                 area > 0.0 && doubled_area(&mesh.joints, &mesh.triangles[t as usize]) <= 0.0
             });
             if turns || clear(target) < keep {
@@ -221,18 +225,11 @@ fn undo_harm(
     mesh: &mut PieceMesh,
     checker: &CollisionChecker,
     start: &[DVec2],
-    incident: &[Vec<u32>],
+    incident: &VertexTriangles,
     colliding: usize,
 ) -> usize {
     let m = mesh.boundary.len();
-    let collides = |a: DVec2, b: DVec2| {
-        checker
-            .first_collision_on_segment(
-                kinematics::clamp_to_limits(a),
-                kinematics::clamp_to_limits(b),
-            )
-            .is_some()
-    };
+    let collides = |a: DVec2, b: DVec2| segment_collides(checker, a, b);
     let ends = |k: usize| {
         (
             mesh.boundary[k] as usize,
@@ -256,7 +253,7 @@ fn undo_harm(
             }
         }
         for &v in &mesh.boundary {
-            for &t in &incident[v as usize] {
+            for &t in incident.at(v as usize) {
                 let tri = mesh.triangles[t as usize];
                 if doubled_area(start, &tri) > 0.0 && doubled_area(&mesh.joints, &tri) <= 0.0 {
                     for w in tri {
@@ -430,7 +427,8 @@ mod tests {
         let piece = cspace.target_piece(None).expect("free space");
         let (points, _) = super::super::trim::trim(&piece.points, &checker);
         let mut mesh = PieceMesh::new(&points).expect("a mesh");
-        let pulled = pull_loop_and_corners(&mut mesh, &checker);
+        let corner = mesh.joints.clone();
+        let pulled = pull_loop_and_corners(&mut mesh, &checker, &corner);
         let start = mesh.joints.clone();
         let flat = mesh
             .triangles
