@@ -12,8 +12,9 @@
 //! 1. *mesh*: the piece's 1° grid points as pixels, four triangles each; a disk with one
 //!    boundary loop (where the 1° grid sees an obstacle as an island, a chain of pixels from it
 //!    to the boundary is cut away, and counted). The rim's points that an obstacle nearly
-//!    touches (clearance below [`TRIM`], on a joint limit too, then a ridge's points below
-//!    [`RIDGE`]) are left out first, by the strongest trim that does not cut the piece apart:
+//!    touches (link 2's clearance below [`TRIM`], on a joint limit too, then a ridge's points
+//!    below [`RIDGE`]; link 1's C-space obstacles are straight bands of θ1 and need no trim)
+//!    are left out first, by the strongest trim that does not cut the piece apart:
 //!    an obstacle's tip or thin ridge between them would otherwise lie under latents.
 //! 2. *margin*: the boundary loop pulled into the exact free space (clearance
 //!    [`CLEARANCE`], every loop segment free by the continuous check), then smoothed (its

@@ -2,9 +2,17 @@
 //! obstacle's tip can reach up to half a degree past the last free grid points, and a thin
 //! ridge of one can pass between two of them, where the pixels around those points would
 //! carry latents and latent edges into it. A point next to the piece's outside (or on a joint
-//! limit, where the piece's boundary runs along the limit) whose exact
-//! workspace clearance is below [`TRIM`] is dropped, then points closer than [`RIDGE`] are
-//! peeled from the new rim inward (a ridge thinner than the grid). Where that cuts the piece
+//! limit, where the piece's boundary runs along the limit) whose link 2 has an exact
+//! workspace clearance below [`TRIM`] is dropped, then points closer than [`RIDGE`] are
+//! peeled from the new rim inward (a ridge thinner than the grid).
+//!
+//! Link 1's clearance is not read, except where link 1 touches an obstacle: its C-space
+//! obstacles are whole bands of θ1, the boundary of each a straight line θ1 = const, with no
+//! tip and no ridge (an occupied cell within link 1's reach spans several degrees of θ1), and
+//! the margin's pull keeps the loop on the free side of the line. Trimming by both links' clearance
+//! dropped the whole column of points beside each such band: on the wild scenes of seed 7,
+//! coverage 0.845, against 0.884 reading link 2 only, at the same valid share of latent A*'s
+//! paths (99.87 %) and no loop segment colliding. Where that cuts the piece
 //! apart, each part cut off is joined back to the largest by a shortest chain of the dropped
 //! points (a neck and the pocket behind it stay in the chart, so a start or goal there can be
 //! inverted exactly).
@@ -12,8 +20,9 @@
 use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid};
 
-/// Workspace clearance below which a point next to the piece's outside (or on a joint limit) is
-/// left out (one degree of the elbow moves the tip 0.017). Chosen on the wild scenes of seed 7:
+/// Link 2's workspace clearance below which a point next to the piece's outside (or on a joint
+/// limit) is left out (one degree of the elbow moves the tip 0.017; the figures below were
+/// taken with both links' clearance read). Chosen on the wild scenes of seed 7:
 /// the planner graph's colliding edges there fell from 1,707 (no trim) to 826 (0.012) and 713
 /// (0.02), and the landing scene's first path turned valid; with the limits trimmed too, latent
 /// A* found valid paths without repair for 98.1 % of the pairs at 0.02, 98.9 % at 0.03 and
@@ -28,6 +37,13 @@ pub const TRIM: f64 = 0.03;
 /// 98.9 % to 99.1 % and left no boundary segment colliding (3 before), at 2.3 points of
 /// coverage (0.867 to 0.844); at 0.005 it kept the coverage (0.861) but not the ridge.
 pub const RIDGE: f64 = 0.01;
+
+/// Link 1's clearance below which a point counts as touched by link 1 and is trimmed like one
+/// that link 2 nearly touches. Link 1 lying along an occupied cell's edge (θ1 = −90° beside
+/// a cell under the base, on seed 7's wild 15-clutter) has clearance 0 while the grid counts
+/// the point free, and every loop segment along that limit collided (148) until such points
+/// were trimmed.
+const LINK1_TOUCH: f64 = 0.002;
 
 /// The most rings peeled for [`RIDGE`].
 const RIDGE_ROUNDS: usize = 3;
@@ -110,7 +126,10 @@ fn trim_at(
     ridge: f64,
 ) -> Option<(Vec<usize>, usize)> {
     let grid = JointGrid::EVALUATION;
-    let clearance = |k: usize| checker.clearance(grid.point(k));
+    let clearance = |k: usize| {
+        let [link1, link2] = checker.link_clearances(grid.point(k));
+        if link1 < LINK1_TOUCH { link1 } else { link2 }
+    };
     let mut kept = inside.to_vec();
     let mut dropped: Vec<usize> = points
         .iter()
