@@ -394,3 +394,37 @@ fn a_pocket_behind_a_neck_the_trim_cuts_stays_in_the_chart_and_inverts_exactly()
     assert!(plan.is_valid(), "{:?}", plan.violation());
     assert!(plan.inversion_residual_deg().expect("latent")[0] < 1e-6);
 }
+
+#[test]
+fn the_column_beside_a_band_where_link_1_meets_an_obstacle_stays_in_the_chart() {
+    use crate::cspace::JointGrid;
+    let grid = JointGrid::EVALUATION;
+    // A small obstacle within link 1's reach: link 1 meets it over a band of θ1 at every θ2,
+    // and the column of points beside the band passes it closer than the trim's clearance.
+    let mask = scene(
+        r#"{"version": 1, "obstacles": [{"circle": {"center": [0.5, -0.55], "radius": 0.1}}]}"#,
+    );
+    let checker = CollisionChecker::new(&mask);
+    let cspace = crate::CSpace::compute_with(&checker, grid);
+    let piece = cspace.target_piece(None).expect("free space");
+    let (points, trimmed) = super::trim::trim(&piece.points, &checker);
+    let kept: std::collections::HashSet<usize> = points.iter().copied().collect();
+    // Link 1's near points that link 2 keeps clear of the obstacle.
+    let beside: Vec<usize> = piece
+        .points
+        .iter()
+        .copied()
+        .filter(|&k| {
+            let [link1, link2] = checker.link_clearances(grid.point(k));
+            (0.002..super::TRIM).contains(&link1) && link2 >= super::TRIM
+        })
+        .collect();
+    assert!(beside.len() >= 100, "{}", beside.len());
+    assert!(beside.iter().all(|k| kept.contains(k)), "{trimmed:?}");
+    // The loop runs along them, free.
+    let chart = Chart::new(&checker, &piece).expect("a chart");
+    assert_eq!(chart.stats().colliding_boundary_segments, 0);
+    assert!(chart.stats().trimmed < beside.len(), "{:?}", chart.stats());
+    let z = crate::latent::cell_centres(64, 64);
+    assert!(chart.map(&z).iter().all(|&q| !checker.collides(q)));
+}
