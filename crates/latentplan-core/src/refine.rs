@@ -77,7 +77,7 @@
 //! `θ = lo + span · (sigmoid(logit(z) + Δ) + w)`, where the network's errors are a share of the
 //! frame instead of the joint box. And the shape term's weight is divided by the piece's share
 //! of the box ([`RefineConfig::shape_per_share`]). The budget toward a chart is
-//! [`CHART_STEPS`] (800) steps of 256 latents rather than 300 of 1024: more, smaller steps fold
+//! [`CHART_STEPS`] (1,200) steps of 256 latents rather than 300 of 1024: more, smaller steps fold
 //! fewer cells. `docs/planning.md` gives what it reaches.
 //!
 //! Toward a teacher the loop also keeps a checkpoint of the map every ten steps from step 20

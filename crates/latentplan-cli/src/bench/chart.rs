@@ -43,7 +43,7 @@ pub struct ChartArgs {
     #[arg(long, default_value = ".")]
     pub out: PathBuf,
     /// Also the generator regressed toward each scene's chart (`--map chart-adapted`) for
-    /// N steps (0: not; the app's budget is `refine::CHART_STEPS`, 800).
+    /// N steps (0: not; the app's budget is `refine::CHART_STEPS`, 1,200).
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=100_000))]
     pub adapt: u32,
 }

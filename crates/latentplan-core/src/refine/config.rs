@@ -10,8 +10,9 @@ pub const DEFAULT_STEPS: usize = 300;
 /// chart-adapted`), each at a quarter of the batch of [`DEFAULT_STEPS`]'
 /// ([`RefineConfig::toward_chart`]): more, smaller steps fold fewer latent cells (on the wild
 /// scenes of seed 7, in about the same time: 512 × 500 folded 1.24 % of the cells, 256 × 800
-/// 0.99 %).
-pub const CHART_STEPS: usize = 800;
+/// 0.99 %). 1,200 steps, half as long again, folded 0.87 % against 1.08 % at 800 on the charts
+/// of 2026-12-25, with latent A* valid without repair on 98.47 % of the pairs against 97.60 %.
+pub const CHART_STEPS: usize = 1200;
 
 /// The least share of the joint box that [`RefineConfig::shape_per_share`] divides by.
 pub const SHAPE_SHARE_FLOOR: f64 = 0.002;
