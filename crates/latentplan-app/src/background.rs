@@ -452,7 +452,7 @@ fn adapt(
     let (start, target, config) = match &chart {
         Ok(chart) => (
             shipped.with_free_border(),
-            Target::from_piece(piece).with_teacher(chart),
+            Target::toward_chart(piece, chart, checker),
             RefineConfig::toward_chart(),
         ),
         Err(_) => (

@@ -226,7 +226,7 @@ pub fn toward_chart(
     steps: usize,
 ) -> (SceneGenerator, Adapted) {
     let t0 = std::time::Instant::now();
-    let target = Target::from_piece(piece).with_teacher(chart);
+    let target = Target::toward_chart(piece, chart, &CollisionChecker::new(mask));
     let config = RefineConfig {
         steps,
         ..RefineConfig::toward_chart()

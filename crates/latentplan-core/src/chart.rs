@@ -60,6 +60,14 @@ use crate::mask::Mask;
 pub use margin::CLEARANCE;
 pub use trim::{RIDGE, TRIM};
 
+/// The grid points of `piece` that its chart is laid over: the piece less the rim an obstacle
+/// nearly touches ([`TRIM`], [`RIDGE`]; the step [`Chart::new`] takes first), in ascending
+/// order. Regressing a generator toward the chart keeps its penalties' margin inside these
+/// (`refine::Target::toward_chart`).
+pub fn kept_points(checker: &CollisionChecker, piece: &TargetPiece) -> Vec<usize> {
+    trim::trim(&piece.points, checker).0
+}
+
 /// The most rounds of density equalisation (the cartogram flow of step 4; fewer where the
 /// density is even already, or where no share of a round's flow makes a one-to-one map).
 pub const EQUALISE_ROUNDS: usize = 6;

@@ -78,7 +78,11 @@
 //! frame instead of the joint box. And the shape term's weight is divided by the piece's share
 //! of the box ([`RefineConfig::shape_per_share`]). The budget toward a chart is
 //! [`CHART_STEPS`] (1,200) steps of 256 latents rather than 300 of 1024: more, smaller steps fold
-//! fewer cells. `docs/planning.md` gives what it reaches.
+//! fewer cells. Toward a chart the pose and edge penalties read their signed distance on the
+//! points the chart is laid over (the piece less the rim an obstacle nearly touches,
+//! [`Target::toward_chart`]), 0.75° inside them: the 1° grid does not see a tip that reaches
+//! between its points, and the chart's trim has read the exact clearance there.
+//! `docs/planning.md` gives what it reaches.
 //!
 //! Toward a teacher the loop also keeps a checkpoint of the map every ten steps from step 20
 //! where the teacher term's level (its median over the last five steps) is the lowest of the

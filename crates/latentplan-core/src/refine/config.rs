@@ -135,10 +135,12 @@ impl Default for RefineConfig {
 
 impl RefineConfig {
     /// The settings for regressing the generator toward a teacher, a chart of the target piece
-    /// ([`Target::with_teacher`](super::Target::with_teacher)): the teacher and shape terms in
+    /// ([`Target::toward_chart`](super::Target::toward_chart)): the teacher and shape terms in
     /// place of the cover term, the pose and edge penalties kept (a generator's smooth map only
-    /// comes near the chart, and the chart's border runs close to the obstacles), no border
-    /// gain (the free-border head's gradient is not squashed).
+    /// comes near the chart, and the chart's border runs close to the obstacles) with a margin
+    /// of 0.75° inside the points the chart keeps (swept on seed 7's wild scenes: 0, 0.5, 0.75,
+    /// 1 and 1.5° gave latent A* valid without repair 97.93, 98.87, 99.20, 99.00 and 98.93 %),
+    /// no border gain (the free-border head's gradient is not squashed).
     /// The map is placed in the piece's frame first ([`RefineConfig::frame_to_piece`]), and
     /// the shape term weighs in per the piece's share of the box
     /// ([`RefineConfig::shape_per_share`]); the budget is [`CHART_STEPS`] steps of 256 latents.
@@ -153,6 +155,7 @@ impl RefineConfig {
             border_share: 0.1,
             border_gain: 1.0,
             frame_to_piece: true,
+            margin_deg: 0.75,
             ..RefineConfig::default()
         }
     }

@@ -398,7 +398,7 @@ mod tests {
         let truth = SceneTruth::new(&mask, None);
         let piece = truth.piece.clone().expect("free space");
         let chart = crate::chart::Chart::new(&truth.checker, &piece).expect("a chart");
-        let target = Target::from_piece(piece).with_teacher(&chart);
+        let target = Target::toward_chart(piece, &chart, &truth.checker);
         let (lo, span) = target.frame(super::super::config::FRAME_PAD_DEG);
         assert!(span.x < 0.2, "{span}");
         let start = small_generator(&mask).identity_like();

@@ -1,11 +1,14 @@
 //! The scene's target ([`Target`]): the free piece of its 1° C-space the map should cover
-//! ([`CSpace::target_piece`]), with the piece's signed distance field.
+//! ([`CSpace::target_piece`]), with the signed distance field of the piece (or, toward a
+//! chart, of the points the chart keeps) that the pose and edge penalties read.
 
 use glam::DVec2;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::teacher::Teacher;
+use crate::chart::{self, Chart};
+use crate::collision::CollisionChecker;
 use crate::cspace::{CSpace, JointGrid, TargetPiece};
 use crate::field::JointField;
 use crate::kinematics::{self, Joints};
@@ -63,6 +66,29 @@ impl Target {
         Target {
             teacher: Some(std::sync::Arc::new(Teacher::of_map(map))),
             ..self
+        }
+    }
+
+    /// The target for regressing the generator toward `chart`, the exact chart of `piece` on
+    /// the scene of `checker`: the chart as the teacher ([`Target::with_teacher`]), and the
+    /// penalties' signed distance taken on the points the chart is laid over
+    /// ([`chart::kept_points`]) rather than on the whole piece. The 1° grid does not see an
+    /// obstacle's tip that reaches between its points, and the field of the whole piece puts
+    /// such a tip well inside the margin; the chart's trim has read the exact clearance there.
+    /// On seed 7's wild scenes (the tuning set; `latentplan bench chart --seed 7 --fold0 0
+    /// --adapt 1200`) this took latent A* valid without repair from 98.47 % to 99.20 % and
+    /// folded cells from 0.87 % to 0.78 %, with the margin at 0.75° (`RefineConfig::toward_chart`).
+    pub fn toward_chart(piece: TargetPiece, chart: &Chart, checker: &CollisionChecker) -> Target {
+        let kept = TargetPiece {
+            points: chart::kept_points(checker, &piece),
+            holds_query: piece.holds_query,
+        };
+        let field =
+            JointField::signed_distance(&kept.as_cspace(JointGrid::EVALUATION), FIELD_CAP_DEG);
+        Target {
+            piece,
+            field,
+            teacher: Some(std::sync::Arc::new(Teacher::of_map(chart))),
         }
     }
 
@@ -172,6 +198,28 @@ mod tests {
         // No points: the whole box.
         target.piece.points.clear();
         assert_eq!(target.frame(3.0), (DVec2::ZERO, DVec2::ONE));
+    }
+
+    #[test]
+    fn toward_a_chart_the_margin_is_read_inside_the_points_the_chart_keeps() {
+        // Seed 7's wild scene 0 (clutter): the chart's trim leaves out rim points that
+        // obstacles nearly touch; the penalties' field counts them as outside.
+        let mask = crate::wild::scene(7, 0).mask();
+        let truth = crate::metrics::map::SceneTruth::new(&mask, None);
+        let piece = truth.piece.clone().expect("free space");
+        let chart = Chart::new(&truth.checker, &piece).expect("a chart");
+        let whole = Target::from_piece(piece.clone());
+        let toward = Target::toward_chart(piece.clone(), &chart, &truth.checker);
+        assert_eq!(toward.piece, piece, "the piece itself stays the target");
+        assert!(toward.teacher.is_some());
+        let kept = chart::kept_points(&truth.checker, &piece);
+        assert!(kept.len() < piece.points.len(), "the trim left nothing out");
+        for &k in &piece.points {
+            let (w, t) = (whole.field.at(k), toward.field.at(k));
+            assert!(t <= w, "{k}: {t} > {w}");
+            // A point the chart leaves out lies outside its field; one it keeps inside.
+            assert_eq!(t > 0.0, kept.binary_search(&k).is_ok(), "{k}: {t}");
+        }
     }
 
     #[test]
