@@ -139,7 +139,7 @@ pub fn chosen_map(
                 .ok_or_else(|| UserError("cannot chart the scene: no free space".to_owned()))?;
             let chart = Chart::new(&checker, &piece)
                 .map_err(|e| UserError(format!("cannot chart the scene: {e}")))?;
-            let (map, mut adapted) = toward_chart(g, mask, piece, &chart, steps);
+            let (map, mut adapted) = toward_chart(g, &checker, piece, &chart, steps);
             adapted.seconds += chart.stats().total_millis() / 1e3;
             Ok(SceneMap {
                 map: Box::new(map),
@@ -214,24 +214,24 @@ pub fn scene_map(
     Ok((if kept_adapted { adapted } else { map }, Some(info)))
 }
 
-/// `g` conditioned on `mask`, given a free-border head and regressed for `steps` toward
-/// `chart`, the exact chart of `piece` (`RefineConfig::toward_chart`; a run that diverged hands
-/// over its best checkpoint, `Refiner::result`); what adaptation did (its time not counting the
-/// chart's build).
+/// `g` conditioned on the mask of `checker`, given a free-border head and regressed for `steps`
+/// toward `chart`, the exact chart of `piece` on that scene (`RefineConfig::toward_chart`,
+/// `Target::toward_chart`; a run that diverged hands over its best checkpoint,
+/// `Refiner::result`); what adaptation did (its time not counting the chart's build).
 pub fn toward_chart(
     g: &Generator,
-    mask: &Mask,
+    checker: &CollisionChecker,
     piece: latentplan_core::cspace::TargetPiece,
     chart: &Chart,
     steps: usize,
 ) -> (SceneGenerator, Adapted) {
     let t0 = std::time::Instant::now();
-    let target = Target::toward_chart(piece, chart, &CollisionChecker::new(mask));
+    let target = Target::toward_chart(piece, chart, checker);
     let config = RefineConfig {
         steps,
         ..RefineConfig::toward_chart()
     };
-    let mut r = Refiner::new(&g.scene(mask).with_free_border(), target, config);
+    let mut r = Refiner::new(&g.scene(checker.mask()).with_free_border(), target, config);
     r.run(steps, None);
     let (map, from_checkpoint) = r.result();
     let info = Adapted {

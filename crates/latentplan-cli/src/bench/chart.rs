@@ -120,7 +120,8 @@ pub fn compare(
     let after = map_row(&truth, &ctx, &pairs);
     let mut from_checkpoint = false;
     let adapted = (adapt > 0).then(|| {
-        let (map, info) = crate::adapt::toward_chart(g, &mask, piece.clone(), &chart, adapt);
+        let (map, info) =
+            crate::adapt::toward_chart(g, &truth.checker, piece.clone(), &chart, adapt);
         from_checkpoint = info.from_checkpoint;
         let ctx = PlanContext::new(&mask, &map as &dyn LatentMap);
         (map_row(&truth, &ctx, &pairs), chart_ms + info.seconds * 1e3)
